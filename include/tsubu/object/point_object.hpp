@@ -1,0 +1,37 @@
+// A set of points (particles): positions with optional per-point colour,
+// normal and size. Particle sets for ensemble rendering are contiguous runs of
+// points described by set_offsets.
+#pragma once
+
+#include <cstdint>
+
+#include "tsubu/core/array.hpp"
+#include "tsubu/core/error.hpp"
+#include "tsubu/core/math.hpp"
+
+namespace tsubu {
+
+struct PointObject {
+  Array<glm::vec3> positions;
+  // Empty: every point has `color`. Otherwise one colour per point.
+  Array<glm::u8vec3> colors;
+  glm::u8vec3 color{255, 255, 255};
+  // Empty: no normals (unshaded). Otherwise one unit normal per point.
+  Array<glm::vec3> normals;
+  // Empty: every point has `size`. Otherwise one size per point (the renderer
+  // decides the unit: pixels or object-space diameter).
+  Array<float> sizes;
+  float size = 1.0f;
+  // Empty: one set holding all points. Otherwise set k is the points
+  // [set_offsets[k], set_offsets[k+1]); size is the number of sets + 1.
+  Array<std::uint64_t> set_offsets;
+  glm::mat4 xform{1.0f};
+
+  std::size_t point_count() const { return positions.size(); }
+  std::size_t set_count() const { return set_offsets.empty() ? 1 : set_offsets.size() - 1; }
+  Bounds bounds() const;
+  Validation validate() const;
+  PointObject clone() const;
+};
+
+}  // namespace tsubu

@@ -1,0 +1,63 @@
+// The software framebuffer: a pass buffer that renderers write nearest opaque
+// fragments into, an accumulation buffer that sums passes, and the image that
+// the average makes.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "tsubu/core/math.hpp"
+
+namespace tsubu {
+
+// A float image: RGBA in [0, 1], alpha-premultiplied (associated), and a view-axis depth per
+// pixel (infinity where nothing was drawn). Row 0 is the top of the image.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<glm::vec4> color;
+  std::vector<float> depth;
+
+  Image() = default;
+  Image(int w, int h);
+  // 8-bit RGBA, rounded to nearest; NaN never appears (it maps to 0).
+  std::vector<std::uint8_t> to_rgba8() const;
+};
+
+// What renderers write into during one pass: the nearest fragment's colour and
+// depth per pixel. Colour is RGBA with alpha as coverage; a stochastic renderer
+// writes alpha 1.
+struct PassBuffer {
+  int width = 0, height = 0;
+  std::vector<glm::vec4> color;
+  std::vector<float> depth;
+
+  PassBuffer() = default;
+  PassBuffer(int w, int h);
+  void clear_rect(int x0, int y0, int x1, int y1);
+  // The depth test: keeps the fragment if it is nearer than what is there.
+  void write(int x, int y, const glm::vec4& rgba, float z) {
+    const std::size_t i = std::size_t(y) * width + x;
+    if (z < depth[i]) {
+      depth[i] = z;
+      color[i] = rgba;
+    }
+  }
+};
+
+// Sums passes in double: 10,000 passes of 8-bit-quantised values stay exact to
+// far below 1/255 (a float sum would lose about 10 bits by then).
+struct AccumulationBuffer {
+  int width = 0, height = 0;
+  std::vector<glm::dvec4> sum;
+  std::vector<glm::dvec4> sum_sq;  // per-channel sum of squares, for variance estimates
+  std::vector<float> nearest;      // nearest depth seen in any pass
+  std::uint32_t passes = 0;
+
+  AccumulationBuffer() = default;
+  AccumulationBuffer(int w, int h);
+  void add_rect(const PassBuffer& pass, int x0, int y0, int x1, int y1);
+  // Averages once and composites over the background: out = c + (1 - a) * bg.
+  Image average(const glm::vec4& background) const;
+};
+
+}  // namespace tsubu

@@ -1,0 +1,67 @@
+#include "tsubu/render/framebuffer.hpp"
+
+#include <limits>
+
+namespace tsubu {
+
+namespace {
+constexpr float kFar = std::numeric_limits<float>::infinity();
+}
+
+Image::Image(int w, int h)
+    : width(w), height(h), color(std::size_t(w) * h, glm::vec4(0.0f)), depth(std::size_t(w) * h, kFar) {}
+
+std::vector<std::uint8_t> Image::to_rgba8() const {
+  std::vector<std::uint8_t> out(color.size() * 4);
+  for (std::size_t i = 0; i < color.size(); ++i)
+    for (int c = 0; c < 4; ++c) out[4 * i + c] = to_unorm8(color[i][c]);
+  return out;
+}
+
+PassBuffer::PassBuffer(int w, int h)
+    : width(w), height(h), color(std::size_t(w) * h, glm::vec4(0.0f)), depth(std::size_t(w) * h, kFar) {}
+
+void PassBuffer::clear_rect(int x0, int y0, int x1, int y1) {
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t row = std::size_t(y) * width;
+    for (int x = x0; x < x1; ++x) {
+      color[row + x] = glm::vec4(0.0f);
+      depth[row + x] = kFar;
+    }
+  }
+}
+
+AccumulationBuffer::AccumulationBuffer(int w, int h)
+    : width(w),
+      height(h),
+      sum(std::size_t(w) * h, glm::dvec4(0.0)),
+      sum_sq(std::size_t(w) * h, glm::dvec4(0.0)),
+      nearest(std::size_t(w) * h, kFar) {}
+
+void AccumulationBuffer::add_rect(const PassBuffer& pass, int x0, int y0, int x1, int y1) {
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t row = std::size_t(y) * width;
+    for (int x = x0; x < x1; ++x) {
+      const std::size_t i = row + x;
+      const glm::dvec4 c(pass.color[i]);
+      sum[i] += c;
+      sum_sq[i] += c * c;
+      if (pass.depth[i] < nearest[i]) nearest[i] = pass.depth[i];
+    }
+  }
+}
+
+Image AccumulationBuffer::average(const glm::vec4& background) const {
+  Image img(width, height);
+  if (passes == 0) return img;
+  const double inv = 1.0 / double(passes);
+  const glm::dvec4 bg(background);
+  for (std::size_t i = 0; i < sum.size(); ++i) {
+    const glm::dvec4 c = sum[i] * inv;
+    img.color[i] = glm::vec4(c + (1.0 - c.a) * bg);
+    img.depth[i] = nearest[i];
+  }
+  return img;
+}
+
+}  // namespace tsubu

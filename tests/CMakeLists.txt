@@ -1,0 +1,41 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test binary; tests mirror the library: tests/<role>/<concept>_test.cpp.
+file(GLOB_RECURSE TSUBU_TEST_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+list(FILTER TSUBU_TEST_SOURCES EXCLUDE REGEX "/consumer/")
+add_executable(tsubu_tests ${TSUBU_TEST_SOURCES})
+target_include_directories(tsubu_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/lib)
+target_link_libraries(tsubu_tests PRIVATE tsubu tsubu_warnings GTest::gtest GTest::gtest_main
+  TBB::tbb embree)
+if(TSUBU_WITH_TETGEN)
+  target_link_libraries(tsubu_tests PRIVATE tsubu_tetgen)
+  target_compile_definitions(tsubu_tests PRIVATE TSUBU_WITH_TETGEN=1)
+endif()
+target_compile_definitions(tsubu_tests PRIVATE
+  TSUBU_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  TSUBU_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  TSUBU_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
+gtest_discover_tests(tsubu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+
+# The tsubu command, driven as a user would.
+if(TSUBU_BUILD_TOOLS)
+  add_test(NAME cli.demo_renders COMMAND tsubu_cli render --demo --size 128x128 --passes 4 -q
+    -o ${CMAKE_CURRENT_BINARY_DIR}/output/cli_demo.png)
+  add_test(NAME cli.help COMMAND tsubu_cli render --help)
+  add_test(NAME cli.bad_size COMMAND tsubu_cli render --demo --size 12xx -o x.png)
+  set_tests_properties(cli.bad_size PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME cli.unknown_flag COMMAND tsubu_cli render --no-such-flag)
+  set_tests_properties(cli.unknown_flag PROPERTIES WILL_FAIL TRUE)
+endif()
+
+# Server code embeds tsubu through the installed package: install into a
+# scratch prefix, then configure, build and run a small consumer against it.
+add_test(NAME install.consumer
+  COMMAND ${CMAKE_COMMAND}
+    -DTSUBU_BUILD_DIR=${PROJECT_BINARY_DIR}
+    -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
+    -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+set_tests_properties(install.consumer PROPERTIES TIMEOUT 600)
