@@ -22,7 +22,7 @@ gtest_discover_tests(tsubu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 # The tsubu command, driven as a user would.
 if(TSUBU_BUILD_TOOLS)
   add_test(NAME cli.demo_renders COMMAND tsubu_cli render --demo --size 128x128 --passes 4 -q
-    -o ${CMAKE_CURRENT_BINARY_DIR}/output/cli_demo.png)
+    -o ${CMAKE_CURRENT_BINARY_DIR}/cli_demo.png)
   add_test(NAME cli.help COMMAND tsubu_cli render --help)
   add_test(NAME cli.bad_size COMMAND tsubu_cli render --demo --size 12xx -o x.png)
   set_tests_properties(cli.bad_size PROPERTIES WILL_FAIL TRUE)

@@ -1,0 +1,149 @@
+#include <gtest/gtest.h>
+
+#include "tsubu/object/object.hpp"
+
+namespace tsubu {
+namespace {
+
+// The message of the first broken invariant, or "" when the object is sound.
+template <class T>
+std::string problem(const T& o) {
+  const Validation v = o.validate();
+  return v ? v->message() : std::string();
+}
+
+TEST(PointObject, ValidatesCountsAndSets) {
+  PointObject p;
+  p.positions = Array<glm::vec3>{{0, 0, 0}, {1, 1, 1}, {2, 0, 0}};
+  EXPECT_EQ(problem(p), "");
+  p.colors = Array<glm::u8vec3>{{1, 2, 3}};
+  EXPECT_EQ(problem(p), "colors has 1 entries, expected 0 or 3");
+  p.colors = {};
+  p.set_offsets = Array<std::uint64_t>{0, 2, 2};
+  EXPECT_EQ(problem(p), "the last set offset (2) must equal the point count (3)");
+  p.set_offsets = Array<std::uint64_t>{0, 2, 3};
+  EXPECT_EQ(problem(p), "");
+  EXPECT_EQ(p.set_count(), 2u);
+  p.positions[1].y = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(problem(p), "positions[1] is not finite");
+}
+
+TEST(PointObject, BoundsFollowXform) {
+  PointObject p;
+  p.positions = Array<glm::vec3>{{0, 0, 0}, {1, 2, 3}};
+  p.xform = glm::translate(glm::mat4(1.0f), glm::vec3(10, 0, 0));
+  const Bounds b = p.bounds();
+  EXPECT_EQ(b.min, glm::vec3(10, 0, 0));
+  EXPECT_EQ(b.max, glm::vec3(11, 2, 3));
+}
+
+TEST(Objects, CopySharesCloneDoesNot) {
+  PolygonObject m;
+  m.positions = Array<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.triangles = Array<glm::uvec3>{{0, 1, 2}};
+  PolygonObject shallow = m;
+  PolygonObject deep = m.clone();
+  m.positions[0].x = 5.0f;
+  EXPECT_EQ(shallow.positions[0].x, 5.0f);
+  EXPECT_EQ(deep.positions[0].x, 0.0f);
+}
+
+TEST(LineObject, ValidatesConnections) {
+  LineObject l;
+  l.type = LineType::Segment;
+  l.positions = Array<glm::vec3>{{0, 0, 0}, {1, 0, 0}};
+  l.connections = Array<std::uint32_t>{0, 1, 1};
+  EXPECT_EQ(problem(l), "connections must hold pairs, has 3 entries");
+  l.connections = Array<std::uint32_t>{0, 2};
+  EXPECT_EQ(problem(l), "connections[1] = 2 is out of range (2 vertices)");
+  l.connections = Array<std::uint32_t>{0, 1};
+  l.color_binding = ColorBinding::Primitive;
+  l.colors = Array<glm::u8vec3>{{1, 1, 1}, {2, 2, 2}};
+  EXPECT_EQ(problem(l), "colors has 2 entries, expected 1");
+  l.colors = Array<glm::u8vec3>{{1, 1, 1}};
+  EXPECT_EQ(problem(l), "");
+}
+
+TEST(PolygonObject, ValidatesIndicesBindingsAndOpacity) {
+  PolygonObject m;
+  m.positions = Array<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  m.triangles = Array<glm::uvec3>{{0, 1, 3}};
+  EXPECT_EQ(problem(m), "triangles[0] refers to vertex 3, but there are 3 vertices");
+  m.triangles = Array<glm::uvec3>{{0, 1, 2}};
+  m.opacity_binding = ColorBinding::Vertex;
+  m.opacities = Array<float>{1.0f, 0.5f, 2.0f};
+  EXPECT_EQ(problem(m), "opacities[2] is outside [0, 1]");
+  m.opacities[2] = 1.0f;
+  EXPECT_EQ(problem(m), "");
+  EXPECT_FALSE(m.is_opaque());
+  m.normal_binding = NormalBinding::Face;
+  EXPECT_EQ(problem(m), "normals has 0 entries, expected 1 (per face)");
+}
+
+TEST(StructuredVolumeObject, ValidatesGridKinds) {
+  StructuredVolumeObject v;
+  v.dims = {2, 2, 0};
+  EXPECT_EQ(problem(v), "dims must be positive in every axis, got 2x2x0");
+  v.dims = {2, 2, 2};
+  v.values = Array<std::uint16_t>(7);
+  EXPECT_EQ(problem(v), "values has 7 entries, expected 8 (nodes x veclen)");
+  v.values = Array<std::uint16_t>(8, 3);
+  EXPECT_EQ(problem(v), "");
+  v.spacing.y = 0.0f;
+  EXPECT_EQ(problem(v), "spacing must be finite and positive in every axis");
+  v.spacing.y = 1.0f;
+  v.grid = GridType::Rectilinear;
+  v.coords[0] = Array<float>{0, 1};
+  v.coords[1] = Array<float>{0, 1};
+  v.coords[2] = Array<float>{1, 1};
+  EXPECT_EQ(problem(v), "coords[2] must increase strictly (at 1)");
+  v.coords[2] = Array<float>{1, 3};
+  EXPECT_EQ(problem(v), "");
+  EXPECT_EQ(v.bounds().max, glm::vec3(1, 1, 3));
+  v.grid = GridType::Curvilinear;
+  EXPECT_EQ(problem(v), "points has 0 entries, expected 8");
+}
+
+TEST(StructuredVolumeObject, RangeFromDataOrUser) {
+  StructuredVolumeObject v;
+  v.dims = {2, 1, 1};
+  v.values = Array<float>{-1.0f, 4.0f};
+  EXPECT_EQ(v.range().min, -1.0);
+  EXPECT_EQ(v.range().max, 4.0);
+  v.value_range = ValueRange{0.0, 10.0};
+  EXPECT_EQ(v.range().max, 10.0);
+}
+
+TEST(UnstructuredVolumeObject, ValidatesCellsAndMixed) {
+  UnstructuredVolumeObject u;
+  u.positions = Array<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {1, 1, 1}};
+  u.connectivity = Array<std::uint32_t>{0, 1, 2, 3, 4};
+  EXPECT_EQ(problem(u), "connectivity has 5 entries, not a multiple of 4 (tetrahedra)");
+  u.connectivity = Array<std::uint32_t>{0, 1, 2, 9};
+  EXPECT_EQ(problem(u), "connectivity[3] = 9 is out of range (5 nodes)");
+  u.connectivity = Array<std::uint32_t>{0, 1, 2, 3};
+  u.values = Array<float>(5, 1.0f);
+  EXPECT_EQ(problem(u), "");
+  EXPECT_EQ(u.cell_count(), 1u);
+  u.cell_type = CellType::Mixed;
+  u.connectivity = Array<std::uint32_t>{0, 1, 2, 3, 1, 2, 3, 4, 0};
+  u.cell_types = Array<CellType>{CellType::Tetrahedra, CellType::Pyramid};
+  u.cell_offsets = Array<std::uint64_t>{0, 4, 9};
+  EXPECT_EQ(problem(u), "");
+  EXPECT_EQ(u.cell_count(), 2u);
+  EXPECT_EQ(u.cell(1).size(), 5u);
+  u.cell_offsets = Array<std::uint64_t>{0, 4, 8};
+  EXPECT_EQ(problem(u), "cell 1 (pyramid) needs 5 nodes");
+}
+
+TEST(Object, VariantHelpers) {
+  PointObject p;
+  p.positions = Array<glm::vec3>{{1, 2, 3}};
+  const Object o = p;
+  EXPECT_EQ(type_name(o), "PointObject");
+  EXPECT_FALSE(validate(o).has_value());
+  EXPECT_EQ(bounds_of(o).min, glm::vec3(1, 2, 3));
+}
+
+}  // namespace
+}  // namespace tsubu

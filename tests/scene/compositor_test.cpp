@@ -1,0 +1,151 @@
+#include "tsubu/scene/stochastic_rendering_compositor.hpp"
+
+#include <algorithm>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "support/test_scenes.hpp"
+#include "tsubu/render/stochastic_point_renderer.hpp"
+#include "tsubu/scene/demo_scene.hpp"
+
+namespace tsubu {
+namespace {
+
+bool decided(const RenderStats& s, const std::string& what) {
+  return std::any_of(s.decisions.begin(), s.decisions.end(),
+                     [&](const std::string& d) { return d.find(what) != std::string::npos; });
+}
+
+Scene opaque_scene() {
+  PointObject p;
+  p.positions = Array<glm::vec3>{{0, 0, 0}, {0.5f, 0.5f, 0}};
+  Scene s;
+  s.add(make_object(p), std::make_shared<StochasticPointRenderer>());
+  s.camera = Camera::look_at_bounds(s.bounds(), {0, 0, 1}, 32, 32);
+  return s;
+}
+
+TEST(Compositor, OpaqueSceneNeedsOnePass) {
+  RenderOptions opt;
+  opt.passes = 50;
+  const RenderResult r = render(opaque_scene(), opt);
+  EXPECT_EQ(r.stats.passes, 1u);
+  EXPECT_TRUE(decided(r.stats, "1 pass instead of 50"));
+  opt.force_passes = true;
+  EXPECT_EQ(render(opaque_scene(), opt).stats.passes, 50u);
+}
+
+TEST(Compositor, StochasticSceneRunsAllPasses) {
+  RenderOptions opt;
+  opt.passes = 5;
+  const RenderResult r = render(demo_scene({64, 64, 1}), opt);
+  EXPECT_EQ(r.stats.passes, 5u);
+  EXPECT_EQ(r.stats.pass_ms.size(), 5u);
+  EXPECT_TRUE(decided(r.stats, "'torus': stochastic"));
+}
+
+TEST(Compositor, ProgressCanStopEarly) {
+  RenderOptions opt;
+  opt.passes = 10;
+  opt.progress = [](std::uint32_t done, std::uint32_t) { return done < 3; };
+  const RenderResult r = render(demo_scene({32, 32, 1}), opt);
+  EXPECT_EQ(r.stats.passes, 3u);
+}
+
+TEST(Compositor, ObjectOutOfViewIsSkipped) {
+  Scene s = opaque_scene();
+  PointObject far;
+  far.positions = Array<glm::vec3>{{1000, 0, 0}};
+  s.add(make_object(far), std::make_shared<StochasticPointRenderer>(), "far");
+  const RenderResult r = render(s);
+  EXPECT_TRUE(decided(r.stats, "'far': nothing in view, skipped"));
+}
+
+TEST(Compositor, BadOptionsAndScenesAreErrors) {
+  RenderOptions opt;
+  opt.passes = 0;
+  EXPECT_THROW(render(opaque_scene(), opt), Error);
+  Scene s = opaque_scene();
+  s.camera.width = 0;
+  EXPECT_THROW(render(s), Error);
+  Scene bad = opaque_scene();
+  PointObject broken;
+  broken.positions = Array<glm::vec3>{{0, 0, 0}};
+  broken.sizes = Array<float>{1.0f, 2.0f};
+  bad.add(make_object(broken), std::make_shared<StochasticPointRenderer>(), "broken");
+  try {
+    render(bad);
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()), "nodes[1](broken): sizes has 2 entries, expected 0 or 1");
+  }
+}
+
+TEST(Compositor, ChildrenInheritTheParentXform) {
+  PointObject p;
+  p.positions = Array<glm::vec3>{{0, 0, 0}};
+  Scene s;
+  Node& parent = s.add(nullptr, nullptr, "group");
+  parent.xform = glm::translate(glm::mat4(1.0f), glm::vec3(0.5f, 0, 0));
+  Node child;
+  child.object = make_object(p);
+  child.renderer = std::make_shared<StochasticPointRenderer>();
+  parent.children.push_back(child);
+  s.camera.projection = Projection::Orthographic;
+  s.camera.eye = {0, 0, 5};
+  s.camera.ortho_height = 2.0f;
+  s.camera.width = s.camera.height = 20;
+  const Image img = render(s).image;
+  // x = 0.5 is column 15 (pixel centres at -1 + (i + 0.5) * 0.1).
+  EXPECT_EQ(img.color[10 * 20 + 15].r, 1.0f);
+}
+
+// Determinism: the same scene gives the same bytes for any thread count and
+// tile size.
+TEST(Determinism, SameBytesForAnyThreadCountAndTileSize) {
+  const Scene scene = demo_scene({160, 120, 3});
+  RenderOptions base;
+  base.passes = 6;
+  base.threading.threads = 1;
+  base.tile_size = 16;
+  const auto reference = test::render_bytes(scene, base);
+  for (int threads : {1, 2, 3, 8})
+    for (int tile : {16, 7}) {
+      RenderOptions o = base;
+      o.threading.threads = threads;
+      o.tile_size = tile;
+      EXPECT_EQ(test::render_bytes(scene, o), reference) << threads << " threads, tile " << tile;
+    }
+}
+
+TEST(Determinism, SeedChangesTheStochasticPart) {
+  RenderOptions o;
+  o.passes = 2;
+  EXPECT_NE(test::render_bytes(demo_scene({96, 96, 1}), o),
+            test::render_bytes(demo_scene({96, 96, 2}), o));
+}
+
+// Concurrency: two scenes rendered at once from two threads give the same bytes
+// as each rendered alone.
+TEST(Concurrency, TwoScenesAtOnceMatchEachAlone) {
+  const Scene a = demo_scene({128, 96, 11});
+  Scene b = demo_scene({96, 128, 12});
+  b.background = {0.3f, 0.0f, 0.0f, 1.0f};
+  RenderOptions o;
+  o.passes = 4;
+  const auto alone_a = test::render_bytes(a, o);
+  const auto alone_b = test::render_bytes(b, o);
+  std::vector<std::uint8_t> together_a, together_b;
+  for (int round = 0; round < 3; ++round) {
+    std::thread ta([&] { together_a = test::render_bytes(a, o); });
+    std::thread tb([&] { together_b = test::render_bytes(b, o); });
+    ta.join();
+    tb.join();
+    EXPECT_EQ(together_a, alone_a);
+    EXPECT_EQ(together_b, alone_b);
+  }
+}
+
+}  // namespace
+}  // namespace tsubu
