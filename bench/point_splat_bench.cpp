@@ -45,18 +45,26 @@ void BM_PointSplat(benchmark::State& state) {
   RenderOptions opt;
   opt.passes = 1;
   opt.threading.threads = threads;
+  double prepare_ms = 0.0, pass_ms = 0.0;
   for (auto _ : state) {
     RenderResult r = render(scene, opt);
     benchmark::DoNotOptimize(r.image.color.data());
+    prepare_ms += r.stats.prepare_ms;
+    pass_ms += r.stats.pass_ms.empty() ? 0.0 : r.stats.pass_ms[0];
   }
+  // Where the time goes: projection + binning (prepare) against splatting (the pass).
+  state.counters["prepare_ms"] = prepare_ms / double(state.iterations());
+  state.counters["splat_ms"] = pass_ms / double(state.iterations());
   state.counters["splats/s"] =
       benchmark::Counter(double(n) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["threads"] = threads;
   state.counters["peak_MiB"] = tsubu::bench::peak_rss_mib();
 }
 BENCHMARK(BM_PointSplat)
     ->ArgsProduct({{1000000, 10000000}, {1, 2}})
     ->ArgNames({"points", "threads"})
     ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime()  // CPU time of all threads: less sensitive to a loaded machine
     ->UseRealTime();
 
 }  // namespace

@@ -7,24 +7,34 @@ namespace tsubu {
 
 std::string_view to_string(DataType type) {
   switch (type) {
-    case DataType::U8: return "u8";
-    case DataType::I16: return "i16";
-    case DataType::U16: return "u16";
-    case DataType::I32: return "i32";
-    case DataType::F32: return "f32";
-    case DataType::F64: return "f64";
+    case DataType::U8:
+      return "u8";
+    case DataType::I16:
+      return "i16";
+    case DataType::U16:
+      return "u16";
+    case DataType::I32:
+      return "i32";
+    case DataType::F32:
+      return "f32";
+    case DataType::F64:
+      return "f64";
   }
   return "?";
 }
 
 std::size_t size_of(DataType type) {
   switch (type) {
-    case DataType::U8: return 1;
+    case DataType::U8:
+      return 1;
     case DataType::I16:
-    case DataType::U16: return 2;
+    case DataType::U16:
+      return 2;
     case DataType::I32:
-    case DataType::F32: return 4;
-    case DataType::F64: return 8;
+    case DataType::F32:
+      return 4;
+    case DataType::F64:
+      return 8;
   }
   return 0;
 }

@@ -6,11 +6,16 @@ namespace tsubu {
 
 std::string_view to_string(ErrorKind kind) {
   switch (kind) {
-    case ErrorKind::InvalidArgument: return "invalid argument";
-    case ErrorKind::InvalidObject: return "invalid object";
-    case ErrorKind::Io: return "i/o error";
-    case ErrorKind::Parse: return "parse error";
-    case ErrorKind::Unsupported: return "unsupported";
+    case ErrorKind::InvalidArgument:
+      return "invalid argument";
+    case ErrorKind::InvalidObject:
+      return "invalid object";
+    case ErrorKind::Io:
+      return "i/o error";
+    case ErrorKind::Parse:
+      return "parse error";
+    case ErrorKind::Unsupported:
+      return "unsupported";
   }
   return "error";
 }

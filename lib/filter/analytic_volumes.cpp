@@ -26,8 +26,8 @@ StructuredVolumeObject marschner_lobb(unsigned n, float f_m, float alpha) {
   for (unsigned k = 0; k < n; ++k)
     for (unsigned j = 0; j < n; ++j)
       for (unsigned i = 0; i < n; ++i)
-        values[v.index(i, j, k)] =
-            marschner_lobb_value(v.origin + v.spacing * glm::vec3(float(i), float(j), float(k)), f_m, alpha);
+        values[v.index(i, j, k)] = marschner_lobb_value(
+            v.origin + v.spacing * glm::vec3(float(i), float(j), float(k)), f_m, alpha);
   v.values = values;
   v.value_range = ValueRange{0.0, 1.0};
   return v;

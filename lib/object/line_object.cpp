@@ -6,10 +6,13 @@ namespace tsubu {
 
 std::size_t LineObject::line_count() const {
   switch (type) {
-    case LineType::Strip: return positions.size() >= 2 ? 1 : 0;
-    case LineType::Uniline: return connections.size() >= 2 ? 1 : 0;
+    case LineType::Strip:
+      return positions.size() >= 2 ? 1 : 0;
+    case LineType::Uniline:
+      return connections.size() >= 2 ? 1 : 0;
     case LineType::Polyline:
-    case LineType::Segment: return connections.size() / 2;
+    case LineType::Segment:
+      return connections.size() / 2;
   }
   return 0;
 }
@@ -36,8 +39,8 @@ Validation LineObject::validate() const {
   }
   for (std::size_t i = 0; i < connections.size(); ++i)
     if (connections[i] >= n)
-      return invalid_object("connections[" + std::to_string(i) + "] = " +
-                            std::to_string(connections[i]) + " is out of range (" +
+      return invalid_object("connections[" + std::to_string(i) +
+                            "] = " + std::to_string(connections[i]) + " is out of range (" +
                             std::to_string(n) + " vertices)");
   if (type == LineType::Polyline) {
     for (std::size_t i = 0; i + 1 < connections.size(); i += 2)
@@ -45,7 +48,8 @@ Validation LineObject::validate() const {
         return invalid_object("polyline " + std::to_string(i / 2) + " runs backwards");
   }
   switch (color_binding) {
-    case ColorBinding::Object: break;
+    case ColorBinding::Object:
+      break;
     case ColorBinding::Vertex:
       if (colors.size() != n)
         return invalid_object(detail::count_message("colors", colors.size(), std::to_string(n)));

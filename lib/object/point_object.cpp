@@ -4,7 +4,9 @@
 
 namespace tsubu {
 
-Bounds PointObject::bounds() const { return detail::bounds_of_points(positions, xform); }
+Bounds PointObject::bounds() const {
+  return detail::bounds_of_points(positions, xform);
+}
 
 Validation PointObject::validate() const {
   const std::size_t n = positions.size();

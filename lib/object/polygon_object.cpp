@@ -4,13 +4,16 @@
 
 namespace tsubu {
 
-Bounds PolygonObject::bounds() const { return detail::bounds_of_points(positions, xform); }
+Bounds PolygonObject::bounds() const {
+  return detail::bounds_of_points(positions, xform);
+}
 
 namespace {
-Validation check_binding(ColorBinding b, std::size_t got, std::size_t vertices,
-                         std::size_t faces, const char* what) {
+Validation check_binding(ColorBinding b, std::size_t got, std::size_t vertices, std::size_t faces,
+                         const char* what) {
   if (b == ColorBinding::Vertex && got != vertices)
-    return invalid_object(detail::count_message(what, got, std::to_string(vertices) + " (per vertex)"));
+    return invalid_object(
+        detail::count_message(what, got, std::to_string(vertices) + " (per vertex)"));
   if (b == ColorBinding::Primitive && got != faces)
     return invalid_object(detail::count_message(what, got, std::to_string(faces) + " (per face)"));
   return std::nullopt;
@@ -34,9 +37,11 @@ Validation PolygonObject::validate() const {
       return invalid_object("opacities[" + std::to_string(i) + "] is outside [0, 1]");
   if (!(opacity >= 0.0f && opacity <= 1.0f)) return invalid_object("opacity must be in [0, 1]");
   if (normal_binding == NormalBinding::Vertex && normals.size() != n)
-    return invalid_object(detail::count_message("normals", normals.size(), std::to_string(n) + " (per vertex)"));
+    return invalid_object(
+        detail::count_message("normals", normals.size(), std::to_string(n) + " (per vertex)"));
   if (normal_binding == NormalBinding::Face && normals.size() != f)
-    return invalid_object(detail::count_message("normals", normals.size(), std::to_string(f) + " (per face)"));
+    return invalid_object(
+        detail::count_message("normals", normals.size(), std::to_string(f) + " (per face)"));
   return std::nullopt;
 }
 

@@ -68,8 +68,8 @@ Validation StructuredVolumeObject::validate() const {
     case GridType::Rectilinear:
       for (int a = 0; a < 3; ++a) {
         if (coords[a].size() != dims[a])
-          return invalid_object(detail::count_message("coords[axis]", coords[a].size(),
-                                                      std::to_string(dims[a])));
+          return invalid_object(
+              detail::count_message("coords[axis]", coords[a].size(), std::to_string(dims[a])));
         for (std::size_t i = 1; i < coords[a].size(); ++i)
           if (!(coords[a][i] > coords[a][i - 1]))
             return invalid_object("coords[" + std::to_string(a) + "] must increase strictly (at " +

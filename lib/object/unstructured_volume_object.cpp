@@ -6,26 +6,40 @@ namespace tsubu {
 
 std::string_view to_string(CellType type) {
   switch (type) {
-    case CellType::Tetrahedra: return "tetrahedra";
-    case CellType::QuadraticTetrahedra: return "quadratic tetrahedra";
-    case CellType::Hexahedra: return "hexahedra";
-    case CellType::QuadraticHexahedra: return "quadratic hexahedra";
-    case CellType::Pyramid: return "pyramid";
-    case CellType::Prism: return "prism";
-    case CellType::Mixed: return "mixed";
+    case CellType::Tetrahedra:
+      return "tetrahedra";
+    case CellType::QuadraticTetrahedra:
+      return "quadratic tetrahedra";
+    case CellType::Hexahedra:
+      return "hexahedra";
+    case CellType::QuadraticHexahedra:
+      return "quadratic hexahedra";
+    case CellType::Pyramid:
+      return "pyramid";
+    case CellType::Prism:
+      return "prism";
+    case CellType::Mixed:
+      return "mixed";
   }
   return "?";
 }
 
 int nodes_per_cell(CellType type) {
   switch (type) {
-    case CellType::Tetrahedra: return 4;
-    case CellType::QuadraticTetrahedra: return 10;
-    case CellType::Hexahedra: return 8;
-    case CellType::QuadraticHexahedra: return 20;
-    case CellType::Pyramid: return 5;
-    case CellType::Prism: return 6;
-    case CellType::Mixed: return 0;
+    case CellType::Tetrahedra:
+      return 4;
+    case CellType::QuadraticTetrahedra:
+      return 10;
+    case CellType::Hexahedra:
+      return 8;
+    case CellType::QuadraticHexahedra:
+      return 20;
+    case CellType::Pyramid:
+      return 5;
+    case CellType::Prism:
+      return 6;
+    case CellType::Mixed:
+      return 0;
   }
   return 0;
 }
@@ -61,7 +75,8 @@ Validation UnstructuredVolumeObject::validate() const {
     if (cell_offsets.empty()) return invalid_object("a Mixed mesh needs cell_offsets");
     cells = cell_offsets.size() - 1;
     if (cell_types.size() != cells)
-      return invalid_object(detail::count_message("cell_types", cell_types.size(), std::to_string(cells)));
+      return invalid_object(
+          detail::count_message("cell_types", cell_types.size(), std::to_string(cells)));
     if (cell_offsets[0] != 0) return invalid_object("cell_offsets[0] must be 0");
     for (std::size_t c = 0; c < cells; ++c) {
       const CellType t = cell_types[c];
@@ -85,15 +100,15 @@ Validation UnstructuredVolumeObject::validate() const {
   }
   for (std::size_t i = 0; i < connectivity.size(); ++i)
     if (connectivity[i] >= n)
-      return invalid_object("connectivity[" + std::to_string(i) + "] = " +
-                            std::to_string(connectivity[i]) + " is out of range (" +
+      return invalid_object("connectivity[" + std::to_string(i) +
+                            "] = " + std::to_string(connectivity[i]) + " is out of range (" +
                             std::to_string(n) + " nodes)");
   if (!values.empty() && values.size() != n * std::size_t(veclen))
     return invalid_object(detail::count_message("values", values.size(),
                                                 std::to_string(n * veclen) + " (nodes x veclen)"));
   if (!cell_values.empty() && cell_values.size() != cells * std::size_t(veclen))
-    return invalid_object(detail::count_message("cell_values", cell_values.size(),
-                                                std::to_string(cells * veclen) + " (cells x veclen)"));
+    return invalid_object(detail::count_message(
+        "cell_values", cell_values.size(), std::to_string(cells * veclen) + " (cells x veclen)"));
   if (value_range && !(value_range->min <= value_range->max))
     return invalid_object("value_range min must not exceed max");
   return std::nullopt;

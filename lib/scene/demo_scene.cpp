@@ -81,8 +81,8 @@ Scene demo_scene(const DemoOptions& options) {
                           std::make_shared<StochasticPointRenderer>(torus_params), "torus");
   torus.xform = glm::rotate(glm::mat4(1.0f), 0.45f, glm::vec3(1.0f, 0.0f, 0.3f));
 
-  scene.camera = Camera::look_at_bounds(scene.bounds(), glm::vec3(0.3f, 0.45f, 1.0f),
-                                        options.width, options.height, 30.0f);
+  scene.camera = Camera::look_at_bounds(scene.bounds(), glm::vec3(0.3f, 0.45f, 1.0f), options.width,
+                                        options.height, 30.0f);
   Light key;
   key.type = LightType::Directional;
   key.direction = glm::normalize(glm::vec3(-0.5f, -0.6f, -1.0f));

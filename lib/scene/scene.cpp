@@ -22,7 +22,8 @@ void extend_bounds(const Node& node, const glm::mat4& parent, Bounds& out) {
 Validation validate_node(const Node& node, const std::string& path) {
   if (node.object) {
     if (auto e = validate(*node.object))
-      return Error(e->kind(), e->message(), ErrorLocation{.file = {}, .line = {}, .byte_offset = {}, .key = path});
+      return Error(e->kind(), e->message(),
+                   ErrorLocation{.file = {}, .line = {}, .byte_offset = {}, .key = path});
   } else if (node.renderer) {
     return Error(ErrorKind::InvalidObject, "a node with a renderer needs an object",
                  ErrorLocation{.file = {}, .line = {}, .byte_offset = {}, .key = path});
@@ -43,8 +44,8 @@ Bounds Scene::bounds() const {
 Validation Scene::validate() const {
   if (auto e = camera.validate()) return e;
   for (std::size_t i = 0; i < nodes.size(); ++i) {
-    const std::string path =
-        "nodes[" + std::to_string(i) + "]" + (nodes[i].name.empty() ? "" : "(" + nodes[i].name + ")");
+    const std::string path = "nodes[" + std::to_string(i) + "]" +
+                             (nodes[i].name.empty() ? "" : "(" + nodes[i].name + ")");
     if (auto e = validate_node(nodes[i], path)) return e;
   }
   return std::nullopt;

@@ -60,8 +60,8 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
     frame.threading = options_.threading;
     auto d = f.node->renderer->prepare(*f.node->object, frame);
     const DrawableTraits t = d->traits();
-    const std::string label = f.node->renderer->name() +
-                              (f.node->name.empty() ? "" : " '" + f.node->name + "'");
+    const std::string label =
+        f.node->renderer->name() + (f.node->name.empty() ? "" : " '" + f.node->name + "'");
     if (t.empty) {
       stats.decisions.push_back(label + ": nothing in view, skipped");
       continue;

@@ -12,13 +12,20 @@ namespace {
 // TetGen reports failures by throwing an int (with TETLIBRARY defined).
 std::string tetgen_reason(int code) {
   switch (code) {
-    case 1: return "out of memory";
-    case 2: return "internal error";
-    case 3: return "a self-intersection was found in the surface";
-    case 4: return "a very small input feature size was found";
-    case 5: return "two very close input facets were found";
-    case 10: return "an input error was found";
-    default: return "TetGen error " + std::to_string(code);
+    case 1:
+      return "out of memory";
+    case 2:
+      return "internal error";
+    case 3:
+      return "a self-intersection was found in the surface";
+    case 4:
+      return "a very small input feature size was found";
+    case 5:
+      return "two very close input facets were found";
+    case 10:
+      return "an input error was found";
+    default:
+      return "TetGen error " + std::to_string(code);
   }
 }
 }  // namespace
@@ -67,8 +74,8 @@ UnstructuredVolumeObject tetrahedralize(const PolygonObject& surface,
   mesh.cell_type = CellType::Tetrahedra;
   mesh.positions = Array<glm::vec3>(std::size_t(out.numberofpoints));
   for (int i = 0; i < out.numberofpoints; ++i)
-    mesh.positions[std::size_t(i)] = glm::vec3(out.pointlist[3 * i], out.pointlist[3 * i + 1],
-                                               out.pointlist[3 * i + 2]);
+    mesh.positions[std::size_t(i)] =
+        glm::vec3(out.pointlist[3 * i], out.pointlist[3 * i + 1], out.pointlist[3 * i + 2]);
   const int corners = out.numberofcorners;
   mesh.connectivity = Array<std::uint32_t>(std::size_t(out.numberoftetrahedra) * 4);
   for (int t = 0; t < out.numberoftetrahedra; ++t)

@@ -29,7 +29,11 @@ double correlation(int n, A&& a, B&& b) {
   double sa = 0, sb = 0, saa = 0, sbb = 0, sab = 0;
   for (int i = 0; i < n; ++i) {
     const double x = a(i), y = b(i);
-    sa += x; sb += y; saa += x * x; sbb += y * y; sab += x * y;
+    sa += x;
+    sb += y;
+    saa += x * x;
+    sbb += y * y;
+    sab += x * y;
   }
   const double cov = sab / n - (sa / n) * (sb / n);
   const double va = saa / n - (sa / n) * (sa / n), vb = sbb / n - (sb / n) * (sb / n);
@@ -43,11 +47,21 @@ constexpr int kSamples = 200000;
 constexpr double kMaxCorrelation = 0.0112;
 
 TEST(Random, UniformAlongEveryKeyField) {
-  EXPECT_LT(chi_square(kSamples, 100, [](int i) { return RandomKey{1, 0, std::uint32_t(i), 0, 0, 0}.uniform(); }), kChi2Critical99);
-  EXPECT_LT(chi_square(kSamples, 100, [](int i) { return RandomKey{1, std::uint32_t(i), 0, 0, 0, 0}.uniform(); }), kChi2Critical99);
-  EXPECT_LT(chi_square(kSamples, 100, [](int i) { return RandomKey{1, 0, 0, 0, std::uint64_t(i), 0}.uniform(); }), kChi2Critical99);
-  EXPECT_LT(chi_square(kSamples, 100, [](int i) { return RandomKey{std::uint64_t(i), 0, 0, 0, 0, 0}.uniform(); }), kChi2Critical99);
-  EXPECT_LT(chi_square(kSamples, 100, [](int i) { return RandomKey{1, 0, 0, std::uint32_t(i), 0, 0}.uniform(); }), kChi2Critical99);
+  EXPECT_LT(chi_square(kSamples, 100,
+                       [](int i) { return RandomKey{1, 0, std::uint32_t(i), 0, 0, 0}.uniform(); }),
+            kChi2Critical99);
+  EXPECT_LT(chi_square(kSamples, 100,
+                       [](int i) { return RandomKey{1, std::uint32_t(i), 0, 0, 0, 0}.uniform(); }),
+            kChi2Critical99);
+  EXPECT_LT(chi_square(kSamples, 100,
+                       [](int i) { return RandomKey{1, 0, 0, 0, std::uint64_t(i), 0}.uniform(); }),
+            kChi2Critical99);
+  EXPECT_LT(chi_square(kSamples, 100,
+                       [](int i) { return RandomKey{std::uint64_t(i), 0, 0, 0, 0, 0}.uniform(); }),
+            kChi2Critical99);
+  EXPECT_LT(chi_square(kSamples, 100,
+                       [](int i) { return RandomKey{1, 0, 0, std::uint32_t(i), 0, 0}.uniform(); }),
+            kChi2Critical99);
 }
 
 TEST(Random, ChiSquareRejectsABiasedSource) {
@@ -63,15 +77,23 @@ TEST(Random, NeighbouringKeysAreUncorrelated) {
   auto at = [](std::uint32_t pixel, std::uint32_t pass, std::uint64_t prim, std::uint32_t dim) {
     return double(RandomKey{7, pass, pixel, 3, prim, dim}.uniform());
   };
-  EXPECT_LT(std::abs(correlation(kSamples, [&](int i) { return at(i, 0, 0, 0); },
-                                 [&](int i) { return at(i + 1, 0, 0, 0); })), kMaxCorrelation);
-  EXPECT_LT(std::abs(correlation(kSamples, [&](int i) { return at(5, i, 0, 0); },
-                                 [&](int i) { return at(5, i + 1, 0, 0); })), kMaxCorrelation);
-  EXPECT_LT(std::abs(correlation(kSamples, [&](int i) { return at(5, 0, i, 0); },
-                                 [&](int i) { return at(5, 0, i + 1, 0); })), kMaxCorrelation);
+  EXPECT_LT(std::abs(correlation(
+                kSamples, [&](int i) { return at(i, 0, 0, 0); },
+                [&](int i) { return at(i + 1, 0, 0, 0); })),
+            kMaxCorrelation);
+  EXPECT_LT(std::abs(correlation(
+                kSamples, [&](int i) { return at(5, i, 0, 0); },
+                [&](int i) { return at(5, i + 1, 0, 0); })),
+            kMaxCorrelation);
+  EXPECT_LT(std::abs(correlation(
+                kSamples, [&](int i) { return at(5, 0, i, 0); },
+                [&](int i) { return at(5, 0, i + 1, 0); })),
+            kMaxCorrelation);
   // Two dimensions of one identity (e.g. x and y of a jitter) are independent.
-  EXPECT_LT(std::abs(correlation(kSamples, [&](int i) { return at(5, 0, i, 0); },
-                                 [&](int i) { return at(5, 0, i, 1); })), kMaxCorrelation);
+  EXPECT_LT(
+      std::abs(correlation(
+          kSamples, [&](int i) { return at(5, 0, i, 0); }, [&](int i) { return at(5, 0, i, 1); })),
+      kMaxCorrelation);
 }
 
 TEST(Random, StreamMatchesFullKey) {

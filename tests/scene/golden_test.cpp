@@ -15,7 +15,9 @@ RenderResult demo_256() {
   return render(demo_scene({256, 256, 1}), o);
 }
 
-TEST(Golden, Demo256) { EXPECT_TRUE(test::matches_golden(demo_256().image, "demo_256")); }
+TEST(Golden, Demo256) {
+  EXPECT_TRUE(test::matches_golden(demo_256().image, "demo_256"));
+}
 
 }  // namespace
 }  // namespace tsubu

@@ -37,7 +37,8 @@ CompareResult compare_images(const Image& actual, const Image& expected,
   }
   r.wrong_fraction = pixels ? double(r.wrong_pixels) / double(pixels) : 0.0;
   r.mean_difference = pixels ? sum / double(pixels * 4) : 0.0;
-  r.matches = r.wrong_fraction <= tol.max_wrong_fraction && r.mean_difference <= tol.max_mean_difference;
+  r.matches =
+      r.wrong_fraction <= tol.max_wrong_fraction && r.mean_difference <= tol.max_mean_difference;
   return r;
 }
 
@@ -48,7 +49,8 @@ Image diff_image(const Image& a, const Image& b, int tolerance) {
   const auto pb = b.to_rgba8();
   for (std::size_t i = 0; i < d.color.size(); ++i) {
     int worst = 0;
-    for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(int(pa[4 * i + c]) - int(pb[4 * i + c])));
+    for (int c = 0; c < 4; ++c)
+      worst = std::max(worst, std::abs(int(pa[4 * i + c]) - int(pb[4 * i + c])));
     const float v = std::min(1.0f, float(worst) * 4.0f / 255.0f);
     d.color[i] = worst > tolerance ? glm::vec4(1.0f, 0.0f, 0.0f, 1.0f) : glm::vec4(v, v, v, 1.0f);
   }
@@ -76,7 +78,8 @@ Image diff_image(const Image& a, const Image& b, int tolerance) {
   const fs::path actual_path = out_dir / (name + ".actual.png");
   const fs::path diff_path = out_dir / (name + ".diff.png");
   write_image(actual_path.string(), actual);
-  if (r.same_size) write_image(diff_path.string(), diff_image(actual, expected, tol.pixel_tolerance));
+  if (r.same_size)
+    write_image(diff_path.string(), diff_image(actual, expected, tol.pixel_tolerance));
   return ::testing::AssertionFailure() << "golden " << name << " differs: " << r.summary()
                                        << "; see " << actual_path << " and " << diff_path;
 }

@@ -18,9 +18,9 @@
 namespace tsubu::test {
 
 struct CompareTolerance {
-  int pixel_tolerance = 8;              // in 1/255 steps
-  double max_wrong_fraction = 0.0005;   // of all pixels
-  double max_mean_difference = 0.5;     // in 1/255 steps, over all channels
+  int pixel_tolerance = 8;             // in 1/255 steps
+  double max_wrong_fraction = 0.0005;  // of all pixels
+  double max_mean_difference = 0.5;    // in 1/255 steps, over all channels
 };
 
 struct CompareResult {

@@ -39,7 +39,8 @@ bool parse_size(const std::string& s, int& w, int& h) {
 int run_render(const RenderArgs& a) {
   int w = 0, h = 0;
   if (!parse_size(a.size, w, h)) {
-    std::cerr << "tsubu render: --size must be WxH with positive integers, got '" << a.size << "'\n";
+    std::cerr << "tsubu render: --size must be WxH with positive integers, got '" << a.size
+              << "'\n";
     return 2;
   }
   if (!a.demo) {
@@ -73,8 +74,12 @@ int run_render(const RenderArgs& a) {
 }
 }  // namespace
 
-int exit_code() { return g_exit_code; }
-void set_exit_code(int code) { g_exit_code = code; }
+int exit_code() {
+  return g_exit_code;
+}
+void set_exit_code(int code) {
+  g_exit_code = code;
+}
 
 void add_render_command(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();

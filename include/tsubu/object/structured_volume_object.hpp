@@ -25,9 +25,9 @@ struct StructuredVolumeObject {
   glm::uvec3 dims{0};  // nodes per axis
   glm::vec3 origin{0.0f};
   glm::vec3 spacing{1.0f};
-  Array<float> coords[3];       // Rectilinear: dims[a] increasing coordinates per axis
-  Array<glm::vec3> points;      // Curvilinear: one position per node
-  ValueArray values;            // node values, veclen per node
+  Array<float> coords[3];   // Rectilinear: dims[a] increasing coordinates per axis
+  Array<glm::vec3> points;  // Curvilinear: one position per node
+  ValueArray values;        // node values, veclen per node
   int veclen = 1;
   // The range the transfer function maps; when unset, the finite range of the data.
   std::optional<ValueRange> value_range;

@@ -35,10 +35,10 @@ struct UnstructuredVolumeObject {
   // Node indices, nodes_per_cell(cell_type) per cell; for Mixed, cell c's nodes
   // are connectivity[cell_offsets[c] .. cell_offsets[c+1]).
   Array<std::uint32_t> connectivity;
-  Array<CellType> cell_types;          // Mixed only: one per cell, never Mixed
-  Array<std::uint64_t> cell_offsets;   // Mixed only: cell count + 1 entries
-  ValueArray values;                   // node values (veclen per node); may be empty
-  ValueArray cell_values;              // one value per cell (veclen per cell); may be empty
+  Array<CellType> cell_types;         // Mixed only: one per cell, never Mixed
+  Array<std::uint64_t> cell_offsets;  // Mixed only: cell count + 1 entries
+  ValueArray values;                  // node values (veclen per node); may be empty
+  ValueArray cell_values;             // one value per cell (veclen per cell); may be empty
   int veclen = 1;
   std::optional<ValueRange> value_range;
   glm::mat4 xform{1.0f};

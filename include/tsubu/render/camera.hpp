@@ -52,7 +52,9 @@ struct CameraFrame {
   // direction is unit length, so t along it is a Euclidean distance.
   Ray ray(float x, float y) const;
   // The view-axis depth of t along a ray from this camera.
-  float depth_along(const Ray& r, float t) const { return dot(r.origin + t * r.direction - eye, forward); }
+  float depth_along(const Ray& r, float t) const {
+    return dot(r.origin + t * r.direction - eye, forward);
+  }
   // Projects a world point: x, y in pixels (as for ray()), z the view-axis depth.
   // Points at or behind the eye (perspective) get z <= 0: callers cull them.
   glm::vec3 project(const glm::vec3& p) const;

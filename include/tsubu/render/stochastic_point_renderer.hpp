@@ -25,8 +25,7 @@ class StochasticPointRenderer : public Renderer {
 
   const Params& params() const { return params_; }
   std::string name() const override { return "StochasticPointRenderer"; }
-  std::unique_ptr<Drawable> prepare(const Object& object,
-                                    const FrameContext& frame) const override;
+  std::unique_ptr<Drawable> prepare(const Object& object, const FrameContext& frame) const override;
 
  private:
   Params params_;
