@@ -34,6 +34,7 @@ find_package(embree 3.13 REQUIRED)
 find_package(OpenImageIO REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(pugixml REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 
 file(GLOB_RECURSE TSUBU_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/lib/core/*.cpp
@@ -51,7 +52,8 @@ target_include_directories(tsubu PUBLIC
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/lib)
 # Public headers expose GLM and tsubu's own types only; the rest stays private.
 target_link_libraries(tsubu PUBLIC glm::glm
-  PRIVATE tsubu_warnings TBB::tbb embree OpenImageIO::OpenImageIO ZLIB::ZLIB pugixml::pugixml)
+  PRIVATE tsubu_warnings TBB::tbb embree OpenImageIO::OpenImageIO ZLIB::ZLIB pugixml::pugixml
+  nlohmann_json::nlohmann_json)
 set_target_properties(tsubu PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
 
 if(TSUBU_WITH_TETGEN)

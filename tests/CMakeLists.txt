@@ -16,6 +16,7 @@ endif()
 target_compile_definitions(tsubu_tests PRIVATE
   TSUBU_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   TSUBU_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
+  TSUBU_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
   TSUBU_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
 gtest_discover_tests(tsubu_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 
@@ -24,6 +25,15 @@ if(TSUBU_BUILD_TOOLS)
   add_test(NAME cli.demo_renders COMMAND tsubu_cli render --demo --size 128x128 --passes 4 -q
     -o ${CMAKE_CURRENT_BINARY_DIR}/cli_demo.png)
   add_test(NAME cli.help COMMAND tsubu_cli render --help)
+  # Every example scene in docs/examples renders.
+  file(GLOB TSUBU_EXAMPLE_SCENES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/examples/*.json)
+  foreach(scene ${TSUBU_EXAMPLE_SCENES})
+    get_filename_component(name ${scene} NAME_WE)
+    add_test(NAME cli.example.${name} COMMAND tsubu_cli render ${scene} -q
+      -o ${CMAKE_CURRENT_BINARY_DIR}/example_${name}.png)
+  endforeach()
+  add_test(NAME cli.bad_scene COMMAND tsubu_cli render ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt -o x.png)
+  set_tests_properties(cli.bad_scene PROPERTIES WILL_FAIL TRUE)
   add_test(NAME cli.bad_size COMMAND tsubu_cli render --demo --size 12xx -o x.png)
   set_tests_properties(cli.bad_size PROPERTIES WILL_FAIL TRUE)
   add_test(NAME cli.unknown_flag COMMAND tsubu_cli render --no-such-flag)

@@ -1,5 +1,6 @@
 #include "tsubu/render/framebuffer.hpp"
 
+#include <algorithm>
 #include <limits>
 
 namespace tsubu {
@@ -68,6 +69,21 @@ Image AccumulationBuffer::average(const glm::vec4& background) const {
     img.depth[i] = nearest[i];
   }
   return img;
+}
+
+double AccumulationBuffer::estimated_mse() const {
+  if (passes < 2 || sum.empty()) return 0.0;
+  const double n = double(passes);
+  double total = 0.0;
+  for (std::size_t i = 0; i < sum.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double mean = sum[i][c] / n;
+      // Sample variance with Bessel's correction; clamp the rounding below 0.
+      const double var = std::max(0.0, (sum_sq[i][c] - n * mean * mean) / (n - 1.0));
+      total += var / n;
+    }
+  }
+  return total / double(sum.size() * 3);
 }
 
 }  // namespace tsubu

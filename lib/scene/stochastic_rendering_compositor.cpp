@@ -1,6 +1,8 @@
 #include "tsubu/scene/stochastic_rendering_compositor.hpp"
 
 #include <chrono>
+#include <cmath>
+#include <limits>
 
 namespace tsubu {
 
@@ -26,7 +28,24 @@ void flatten(const Node& node, const glm::mat4& parent, std::vector<FlatNode>& o
   for (const Node& c : node.children) flatten(c, m, out, next_id);
 }
 
+// 10 log10(1 / mse); infinity for a zero error (no log of 0).
+double mse_to_psnr(double mse) {
+  return mse > 0.0 ? -10.0 * std::log10(mse) : std::numeric_limits<double>::infinity();
+}
+
 }  // namespace
+
+double psnr_db(const Image& image, const Image& reference) {
+  if (image.width != reference.width || image.height != reference.height)
+    throw invalid_argument("psnr_db: the images differ in size");
+  double total = 0.0;
+  for (std::size_t i = 0; i < image.color.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const double d = double(image.color[i][c]) - double(reference.color[i][c]);
+      total += d * d;
+    }
+  return mse_to_psnr(image.color.empty() ? 0.0 : total / double(image.color.size() * 3));
+}
 
 RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   const auto t_start = Clock::now();
@@ -103,9 +122,26 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
                                 " passes");
       break;
     }
+    if (pass + 1 < passes && pass + 1 >= options_.min_passes) {
+      if (options_.target_psnr_db > 0.0) {
+        const double est = mse_to_psnr(accum.estimated_mse());
+        if (est >= options_.target_psnr_db) {
+          stats.decisions.push_back("estimated PSNR " + std::to_string(est) + " dB reached the target after " +
+                                    std::to_string(pass + 1) + " passes");
+          break;
+        }
+      }
+      if (options_.time_budget_ms > 0.0 && ms_since(t_start) >= options_.time_budget_ms) {
+        stats.decisions.push_back("time budget reached after " + std::to_string(pass + 1) + " passes");
+        break;
+      }
+    }
   }
   stats.passes = accum.passes;
+  stats.estimated_psnr_db = mse_to_psnr(accum.estimated_mse());
   result.image = accum.average(scene.background);
+  stats.true_psnr_db = options_.reference ? psnr_db(result.image, *options_.reference)
+                                          : std::numeric_limits<double>::quiet_NaN();
   stats.total_ms = ms_since(t_start);
   return result;
 }

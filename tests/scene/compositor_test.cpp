@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "support/test_scenes.hpp"
+#include "tsubu/core/random.hpp"
 #include "tsubu/render/stochastic_point_renderer.hpp"
 #include "tsubu/scene/demo_scene.hpp"
 
@@ -145,6 +146,75 @@ TEST(Concurrency, TwoScenesAtOnceMatchEachAlone) {
     EXPECT_EQ(together_a, alone_a);
     EXPECT_EQ(together_b, alone_b);
   }
+}
+
+}  // namespace
+}  // namespace tsubu
+
+namespace tsubu {
+namespace {
+
+// A ball of 20k semi-transparent points: cheap passes, visible noise.
+Scene noisy_scene() {
+  PointObject p;
+  const std::size_t n = 20000;
+  p.positions = Array<glm::vec3>(n);
+  p.colors = Array<glm::u8vec3>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::vec3 q(to_unit_float(mix64(3 * i)), to_unit_float(mix64(3 * i + 1)),
+                      to_unit_float(mix64(3 * i + 2)));
+    p.positions[i] = 2.0f * q - 1.0f;
+    p.colors[i] = glm::u8vec3(q * 255.0f);
+  }
+  StochasticPointRenderer::Params params;
+  params.opacity = 0.3f;
+  Scene s;
+  s.add(make_object(p), std::make_shared<StochasticPointRenderer>(params));
+  s.camera = Camera::look_at_bounds(s.bounds(), {0.2f, 0.3f, 1.0f}, 48, 48);
+  return s;
+}
+
+TEST(ProgressiveRefinement, StopsAtTargetPsnr) {
+  RenderOptions o;
+  o.passes = 4000;
+  o.target_psnr_db = 30.0;
+  const RenderResult r = render(noisy_scene(), o);
+  EXPECT_LT(r.stats.passes, 4000u);
+  EXPECT_GE(r.stats.estimated_psnr_db, 30.0);
+  EXPECT_TRUE(std::any_of(r.stats.decisions.begin(), r.stats.decisions.end(),
+                          [](const std::string& d) { return d.find("reached the target") != std::string::npos; }));
+}
+
+TEST(ProgressiveRefinement, EstimateTracksTrueError) {
+  // The variance estimate should predict the true error against a converged
+  // reference to within a few dB.
+  RenderOptions ref_opt;
+  ref_opt.passes = 512;
+  const Image reference = render(noisy_scene(), ref_opt).image;
+  RenderOptions o;
+  o.passes = 32;
+  o.reference = &reference;
+  const RenderResult r = render(noisy_scene(), o);
+  EXPECT_NEAR(r.stats.estimated_psnr_db, r.stats.true_psnr_db, 3.0)
+      << "estimated " << r.stats.estimated_psnr_db << " true " << r.stats.true_psnr_db;
+}
+
+TEST(ProgressiveRefinement, DeterministicSceneIsExactAfterOnePass) {
+  RenderOptions o;
+  o.passes = 10;
+  o.target_psnr_db = 40.0;
+  const RenderResult r = render(opaque_scene(), o);
+  EXPECT_EQ(r.stats.passes, 1u);
+  EXPECT_TRUE(std::isinf(r.stats.estimated_psnr_db));
+  EXPECT_TRUE(std::isnan(r.stats.true_psnr_db));
+}
+
+TEST(ProgressiveRefinement, PsnrOfIdenticalImagesIsInfinite) {
+  Image a(4, 4);
+  EXPECT_TRUE(std::isinf(psnr_db(a, a)));
+  Image b = a;
+  b.color[0].r = 0.1f;
+  EXPECT_NEAR(psnr_db(b, a), -10.0 * std::log10(0.01 / 48.0), 1e-4);
 }
 
 }  // namespace

@@ -58,6 +58,10 @@ struct AccumulationBuffer {
   void add_rect(const PassBuffer& pass, int x0, int y0, int x1, int y1);
   // Averages once and composites over the background: out = c + (1 - a) * bg.
   Image average(const glm::vec4& background) const;
+  // The mean squared error of the running mean against its limit, estimated
+  // from the sample variance of each pixel's RGB over passes: mean over pixels
+  // and channels of s^2 / n. 0 with fewer than 2 passes.
+  double estimated_mse() const;
 };
 
 }  // namespace tsubu

@@ -21,6 +21,16 @@ struct RenderOptions {
   Threading threading;
   // Called after every pass with (passes done, passes planned); return false to stop.
   std::function<bool(std::uint32_t, std::uint32_t)> progress;
+
+  // Progressive refinement: stop before `passes` once the estimated PSNR of the
+  // running mean reaches target_psnr_db (0: off), or once time_budget_ms has
+  // passed (0: off). Neither is checked before min_passes passes, since a
+  // variance estimate from fewer is unreliable.
+  double target_psnr_db = 0.0;
+  double time_budget_ms = 0.0;
+  std::uint32_t min_passes = 4;
+  // When set, the stats report the true PSNR of the result against it.
+  const Image* reference = nullptr;
 };
 
 struct RenderStats {
@@ -31,7 +41,16 @@ struct RenderStats {
   int threads = 0;
   // What the compositor chose and why, one line per decision.
   std::vector<std::string> decisions;
+  // The PSNR (dB, peak 1, RGB) of the mean against the converged image, as
+  // estimated from the per-pixel variance over passes; infinity after one
+  // deterministic pass.
+  double estimated_psnr_db = 0.0;
+  // Against RenderOptions::reference, when one was given; else NaN.
+  double true_psnr_db = 0.0;
 };
+
+// PSNR in dB of `image` against `reference` over RGB, peak 1 (infinity when equal).
+double psnr_db(const Image& image, const Image& reference);
 
 struct RenderResult {
   Image image;
