@@ -79,6 +79,7 @@ Image read_image(const std::string& path) {
   if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, px.data()))
     throw io_error(path, "cannot decode image: " + in->geterror());
   Image img(spec.width, spec.height);
+  const int z = spec.z_channel >= 0 ? spec.z_channel : spec.channelindex("Z");
   for (std::size_t i = 0; i < img.color.size(); ++i) {
     const float* p = &px[i * nc];
     glm::vec4 c(0.0f, 0.0f, 0.0f, 1.0f);
@@ -88,8 +89,9 @@ Image read_image(const std::string& path) {
       c = {p[0], p[0], p[0], nc == 2 ? p[1] : 1.0f};
     }
     img.color[i] = c;
+    if (z >= 0) img.depth[i] = p[z];
   }
-  img.depth.clear();
+  if (z < 0) img.depth.clear();
   in->close();
   return img;
 }

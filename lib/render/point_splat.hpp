@@ -24,6 +24,9 @@ struct TileBins {
   std::vector<ProjectedPoint> projected;  // by point id
   std::vector<std::uint64_t> offsets;     // tile t's ids: ids[offsets[t] .. offsets[t+1])
   std::vector<std::uint32_t> ids;
+  // projected[ids[k]] for every k: the same data in bin order, so that splatting
+  // a tile streams through memory instead of gathering.
+  std::vector<ProjectedPoint> binned;
 };
 
 // Projects n points (world position from `position(i)`, disc diameter in pixels

@@ -62,6 +62,7 @@ TileBins bin_points(std::size_t n, const CameraFrame& cam, const TileGrid& grid,
   }
   bins.offsets[tiles] = total;
   bins.ids.resize(total);
+  bins.binned.resize(total);
 
   parallel_for(n, kGrain, threading, [&](std::size_t begin, std::size_t end) {
     std::uint64_t* cur = cursor.data() + (begin / kGrain) * tiles;
@@ -69,7 +70,11 @@ TileBins bin_points(std::size_t n, const CameraFrame& cam, const TileGrid& grid,
       int a0, a1, b0, b1;
       tile_range(bins.projected[i], a0, a1, b0, b1);
       for (int b = b0; b <= b1 && a0 <= a1; ++b)
-        for (int a = a0; a <= a1; ++a) bins.ids[cur[b * tx + a]++] = std::uint32_t(i);
+        for (int a = a0; a <= a1; ++a) {
+          const std::uint64_t k = cur[b * tx + a]++;
+          bins.ids[k] = std::uint32_t(i);
+          bins.binned[k] = bins.projected[i];
+        }
     }
   });
   return bins;

@@ -29,6 +29,7 @@ class PointDrawable final : public Drawable {
         points.positions.size(), cam, grid, frame.threading,
         [&](std::size_t i) { return glm::vec3(m * glm::vec4(pos[i], 1.0f)); },
         [&](std::size_t i) { return sizes ? sizes[i] : d; });
+    if (!bins_.ids.empty()) shade_points(cam);
   }
 
   DrawableTraits traits() const override {
@@ -41,8 +42,8 @@ class PointDrawable final : public Drawable {
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
     const TileGrid& g = bins_.grid;
-    // The compositor's tiles may differ from the bins' tiles: visit every bin
-    // tile that overlaps the compositor's tile.
+    // The bins use the compositor's tile size, but visit every bin tile that
+    // overlaps ctx.tile in case they differ.
     const int bx0 = ctx.tile.x0 / g.tile_size, bx1 = (ctx.tile.x1 - 1) / g.tile_size;
     const int by0 = ctx.tile.y0 / g.tile_size, by1 = (ctx.tile.y1 - 1) / g.tile_size;
     // Which ids this pass draws: the pass's particle set, or all points.
@@ -54,20 +55,20 @@ class PointDrawable final : public Drawable {
     }
     const bool thin = params_.opacity < 1.0f;
     const RandomStream rng(frame_.seed, ctx.pass, 0, frame_.object_id);
-    const CameraFrame& cam = *frame_.camera;
     for (int by = by0; by <= by1; ++by) {
       for (int bx = bx0; bx <= bx1; ++bx) {
         const int t = by * g.tiles_x() + bx;
-        const std::uint32_t* first = bins_.ids.data() + bins_.offsets[t];
-        const std::uint32_t* last = bins_.ids.data() + bins_.offsets[t + 1];
+        const std::uint32_t* ids = bins_.ids.data();
         // Ids in a bin are sorted: a set is a contiguous sub-range.
-        first = std::lower_bound(first, last, std::uint32_t(lo));
-        last = std::lower_bound(first, last, std::uint32_t(hi));
-        for (const std::uint32_t* it = first; it != last; ++it) {
-          const std::uint32_t id = *it;
+        const std::uint64_t first =
+            std::lower_bound(ids + bins_.offsets[t], ids + bins_.offsets[t + 1], std::uint32_t(lo)) - ids;
+        const std::uint64_t last =
+            std::lower_bound(ids + first, ids + bins_.offsets[t + 1], std::uint32_t(hi)) - ids;
+        for (std::uint64_t k = first; k != last; ++k) {
+          const std::uint32_t id = ids[k];
           if (thin && !(rng.uniform(id) < params_.opacity)) continue;
-          const detail::ProjectedPoint& p = bins_.projected[id];
-          const glm::vec4 rgba(color_of(id, cam), 1.0f);
+          const detail::ProjectedPoint& p = bins_.binned[k];
+          const glm::vec4& rgba = colors_[id];
           detail::for_each_covered_pixel(p, ctx.tile,
                                          [&](int x, int y) { out.write(x, y, rgba, p.z); });
         }
@@ -76,7 +77,17 @@ class PointDrawable final : public Drawable {
   }
 
  private:
-  glm::vec3 color_of(std::uint32_t id, const CameraFrame& cam) const {
+  // A point's colour is the same in every pass of a frame (lights and camera
+  // are fixed), so it is shaded once here, not once per pass and pixel.
+  void shade_points(const CameraFrame& cam) {
+    const std::size_t n = points_.positions.size();
+    colors_.resize(n);
+    parallel_for(n, 1 << 14, frame_.threading, [&](std::size_t b, std::size_t e) {
+      for (std::size_t id = b; id < e; ++id) colors_[id] = glm::vec4(color_of(id, cam), 1.0f);
+    });
+  }
+
+  glm::vec3 color_of(std::size_t id, const CameraFrame& cam) const {
     const glm::u8vec3 c8 = points_.colors.empty() ? points_.color : points_.colors[id];
     const glm::vec3 c = glm::vec3(c8) * (1.0f / 255.0f);
     if (!shaded_) return c;
@@ -97,6 +108,7 @@ class PointDrawable final : public Drawable {
   glm::mat3 normal_matrix_{1.0f};
   bool shaded_ = false;
   detail::TileBins bins_;
+  std::vector<glm::vec4> colors_;  // per point, shaded for this frame
 };
 
 }  // namespace

@@ -36,6 +36,7 @@ TEST(ImageIO, PngAndTiffRoundTripAt8Bits) {
     ASSERT_EQ(back.width, 17);
     ASSERT_EQ(back.height, 9);
     EXPECT_EQ(back.to_rgba8(), img.to_rgba8()) << ext;
+    EXPECT_TRUE(back.depth.empty()) << ext;
   }
 }
 
@@ -46,8 +47,8 @@ TEST(ImageIO, ExrKeepsFloatColourAndDepth) {
   write_image(p.string(), img);
   const Image back = read_image(p.string());
   EXPECT_EQ(back.color[3].r, 1.0f / 3.0f);
-  // read_image reads colour only; check the Z channel through its own file read.
-  EXPECT_TRUE(fs::file_size(p) > 0);
+  ASSERT_EQ(back.depth.size(), img.depth.size());
+  EXPECT_EQ(back.depth, img.depth);
 }
 
 TEST(ImageIO, ErrorsNameThePath) {

@@ -12,7 +12,8 @@ namespace tsubu {
 // failure. The file appears complete or not at all (written to a temporary
 // name beside it, then renamed).
 void write_image(const std::string& path, const Image& image);
-// Reads an image's colour (any format OpenImageIO reads); depth is left empty.
+// Reads an image (any format OpenImageIO reads): colour, and depth from a Z
+// channel when the file has one (else depth is left empty).
 Image read_image(const std::string& path);
 
 }  // namespace tsubu
