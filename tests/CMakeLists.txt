@@ -40,6 +40,13 @@ if(TSUBU_BUILD_TOOLS)
   set_tests_properties(cli.unknown_flag PROPERTIES WILL_FAIL TRUE)
 endif()
 
+if(TSUBU_WITH_VIEWER)
+  add_test(NAME viewer.screenshot_matches_offscreen
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/viewer/run_viewer_test.sh $<TARGET_FILE:tsubu_cli>
+      ${CMAKE_CURRENT_BINARY_DIR}/viewer)
+  set_tests_properties(viewer.screenshot_matches_offscreen PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 180)
+endif()
+
 # Server code embeds tsubu through the installed package: install into a
 # scratch prefix, then configure, build and run a small consumer against it.
 add_test(NAME install.consumer

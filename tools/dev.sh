@@ -15,6 +15,7 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools libopencv-core-dev python3-imath
   libtet1.5-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libpugixml-dev zlib1g-dev
+  libglfw3-dev libgl-dev xvfb xauth libgl1-mesa-dri
 )
 BUILD_DIR=${TSUBU_BUILD_DIR:-build}
 JOBS=${TSUBU_JOBS:-$(nproc)}

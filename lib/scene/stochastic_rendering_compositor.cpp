@@ -122,6 +122,10 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
                                 " passes");
       break;
     }
+    if (options_.preview && !options_.preview(accum.average(scene.background), pass + 1)) {
+      stats.decisions.push_back("stopped by the viewer after " + std::to_string(pass + 1) + " passes");
+      break;
+    }
     if (pass + 1 < passes && pass + 1 >= options_.min_passes) {
       if (options_.target_psnr_db > 0.0) {
         const double est = mse_to_psnr(accum.estimated_mse());

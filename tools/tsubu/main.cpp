@@ -11,6 +11,9 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("tsubu ") + TSUBU_VERSION_STRING);
   tsubu::cli::add_render_command(app);
+#ifdef TSUBU_WITH_VIEWER
+  tsubu::cli::add_view_command(app);
+#endif
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -22,6 +22,11 @@ struct RenderOptions {
   // Called after every pass with (passes done, passes planned); return false to stop.
   std::function<bool(std::uint32_t, std::uint32_t)> progress;
 
+  // Called after every pass with the image averaged so far, for a viewer that
+  // shows frames as they converge; return false to stop. Costs one average per
+  // pass, so leave it unset otherwise.
+  std::function<bool(const Image&, std::uint32_t passes_done)> preview;
+
   // Progressive refinement: stop before `passes` once the estimated PSNR of the
   // running mean reaches target_psnr_db (0: off), or once time_budget_ms has
   // passed (0: off). Neither is checked before min_passes passes, since a
