@@ -54,8 +54,11 @@ case "${1:-}" in
     build -DTSUBU_BUILD_TESTS=ON -DTSUBU_BUILD_BENCH=ON
     ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
     ;;
-  *)
+  -h|--help|help)
     sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'
+    ;;
+  *)
+    sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//' >&2
     exit 2
     ;;
 esac
