@@ -8,7 +8,7 @@
 # every image it wrote before committing it, and record the command in
 # tests/golden/README.md. Never run it to make a failing comparison go away.
 set -euo pipefail
-case "${1:-}" in -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
+case "${1:-}" in -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 cd "$(dirname "$0")/.."
 filter=${1:-Golden.*}
 bash tools/dev.sh build -DTSUBU_BUILD_TESTS=ON >/dev/null
