@@ -18,6 +18,10 @@ struct PointObject {
   glm::u8vec3 color{255, 255, 255};
   // Empty: no normals (unshaded). Otherwise one unit normal per point.
   Array<glm::vec3> normals;
+  // Empty: none. Otherwise one octahedral 32-bit normal per point
+  // (tsubu/object/packed_normal.hpp; 0 = no normal), 4 bytes instead of 12: what
+  // particle mappers write. A renderer uses `normals` when both are set.
+  Array<std::uint32_t> packed_normals;
   // Empty: every point has `size`. Otherwise one size per point (the renderer
   // decides the unit: pixels or object-space diameter).
   Array<float> sizes;

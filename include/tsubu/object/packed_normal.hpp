@@ -1,0 +1,49 @@
+// Unit normals packed into 32 bits: octahedral mapping (Meyer et al., "On
+// floating-point normal vectors", EGSR 2010; Cigolle et al., "A survey of
+// efficient representations for independent unit vectors", JCGT 3(2), 2014),
+// two 16-bit coordinates. The worst angular error is about 0.005 degrees.
+//
+// The code 0 means "no normal" (a zero or non-finite vector): encoded
+// coordinates use 1..65535, so no real normal ever packs to 0.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include <glm/glm.hpp>
+
+namespace tsubu {
+
+inline constexpr std::uint32_t kNoPackedNormal = 0;
+
+inline std::uint32_t pack_normal(const glm::vec3& n) {
+  const float s = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
+  if (!(s > 0.0f) || !std::isfinite(s)) return kNoPackedNormal;
+  float x = n.x / s, y = n.y / s;
+  if (n.z < 0.0f) {  // fold the lower hemisphere over the diagonals
+    const float fx = (1.0f - std::abs(y)) * (x >= 0.0f ? 1.0f : -1.0f);
+    const float fy = (1.0f - std::abs(x)) * (y >= 0.0f ? 1.0f : -1.0f);
+    x = fx;
+    y = fy;
+  }
+  auto q = [](float v) {
+    v = std::fmin(std::fmax(v, -1.0f), 1.0f);
+    return std::uint32_t(std::lround((v * 0.5f + 0.5f) * 65534.0f)) + 1u;
+  };
+  return q(x) | (q(y) << 16);
+}
+
+// The unit normal of a code, or (0, 0, 0) for kNoPackedNormal.
+inline glm::vec3 unpack_normal(std::uint32_t code) {
+  if (code == kNoPackedNormal) return glm::vec3(0.0f);
+  const float x = float(int(code & 0xffffu) - 1) / 65534.0f * 2.0f - 1.0f;
+  const float y = float(int(code >> 16) - 1) / 65534.0f * 2.0f - 1.0f;
+  glm::vec3 n(x, y, 1.0f - std::abs(x) - std::abs(y));
+  if (n.z < 0.0f) {
+    n.x = (1.0f - std::abs(y)) * (x >= 0.0f ? 1.0f : -1.0f);
+    n.y = (1.0f - std::abs(x)) * (y >= 0.0f ? 1.0f : -1.0f);
+  }
+  return glm::normalize(n);
+}
+
+}  // namespace tsubu

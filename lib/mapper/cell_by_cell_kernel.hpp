@@ -1,0 +1,254 @@
+// The cell-by-cell generation loop shared by every cell type: count, prefix
+// sum, fill. Internal to the library.
+//
+// A Source describes the cells:
+//   std::size_t cell_count() const;
+//   struct Cell;   // one cell's nodes, loaded once and shared by every set
+//   bool load(std::size_t c, Cell&, CellInfo&) const;  // false: no particle possible
+//   PointSample sample(const Cell&, const glm::vec3& r, bool gradient) const;
+//        // r uniform in [0,1)^3 -> a point uniform in the cell's reference domain
+//   // optional, for ParticleSampler::Layered:
+//   PointSample sample_layered(const Cell&, CellRandom&, bool gradient) const;
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "tsubu/core/error.hpp"
+#include "tsubu/core/random.hpp"
+#include "tsubu/mapper/cell_by_cell_sampling.hpp"
+#include "tsubu/mapper/particle_density.hpp"
+#include "tsubu/object/packed_normal.hpp"
+
+namespace tsubu::detail {
+
+struct CellInfo {
+  double volume = 0.0;        // physical volume
+  float mean_density = 0.0f;  // rho averaged over the cell (what the count uses)
+  float max_density = 0.0f;   // an upper bound of rho in the cell (rejection, Metropolis)
+  bool affine = true;         // uniform reference points are uniform in space (weight 1)
+};
+
+struct PointSample {
+  glm::vec3 position{0.0f};
+  float u = 0.0f;            // normalised value
+  glm::vec3 gradient{0.0f};  // of u, in object space (only when asked)
+  float weight = 1.0f;       // |det J| / max |det J|, in [0, 1], for curved cells
+};
+
+// The prefix of RandomKey{seed, pass = set, pixel = 0, object} (as RandomStream).
+inline std::uint64_t set_prefix(std::uint64_t seed, std::uint32_t set, std::uint32_t object) {
+  std::uint64_t h = mix64(seed ^ 0x243f6a8885a308d3ULL);
+  h = hash_combine(h, (std::uint64_t{set} << 32) | object);
+  return hash_combine(h, 0);
+}
+
+// One cell's random numbers in one set: RandomKey{..., primitive = cell,
+// dimension = n} for n = 0 (the count), then 1, 2, 3, ... in the order drawn.
+class CellRandom {
+ public:
+  CellRandom(std::uint64_t prefix, std::uint64_t cell) : h_(hash_combine(prefix, cell)) {}
+  float count_uniform() const { return to_unit_float(hash_combine(h_, 0)); }
+  float next() { return to_unit_float(hash_combine(h_, ++n_)); }
+  glm::vec3 next3() {
+    const float a = next(), b = next();
+    return {a, b, next()};
+  }
+
+ private:
+  std::uint64_t h_;
+  std::uint32_t n_ = 0;
+};
+
+// floor(x), plus one with probability frac(x): unbiased, E[n] = x.
+inline std::uint64_t stochastic_round(double x, float r) {
+  if (!(x > 0.0)) return 0;
+  const double f = std::floor(x);
+  return std::uint64_t(f) + (double(r) < x - f ? 1u : 0u);
+}
+
+struct KernelSettings {
+  ParticleSampler sampler = ParticleSampler::Uniform;
+  const ParticleDensityTable* density = nullptr;
+  const TransferFunction* tf = nullptr;
+  ParticleSamplingParams params;
+};
+
+template <class Source>
+struct HasLayered {
+  template <class S>
+  static auto test(int)
+      -> decltype(std::declval<const S&>().sample_layered(std::declval<const typename S::Cell&>(),
+                                                          std::declval<CellRandom&>(), false),
+                  std::true_type{});
+  template <class>
+  static std::false_type test(...);
+  static constexpr bool value = decltype(test<Source>(0))::value;
+};
+
+// Makes n particles of one cell and one set at out[at ..].
+template <class Source>
+void fill_cell(const Source& src, const typename Source::Cell& cell, const CellInfo& info,
+               CellRandom& rng, std::uint64_t n, const KernelSettings& k, glm::vec3* pos,
+               glm::u8vec3* col, std::uint32_t* nrm) {
+  const ParticleDensityTable& rho = *k.density;
+  const bool grad = nrm != nullptr;
+  const int trials = std::max(k.params.max_trials, 1);
+  auto emit = [&](std::uint64_t j, const PointSample& s) {
+    pos[j] = s.position;
+    const glm::vec4 c = k.tf->sample_normalized(s.u);
+    col[j] = glm::u8vec3(to_unorm8(c.r), to_unorm8(c.g), to_unorm8(c.b));
+    if (grad) nrm[j] = pack_normal(-s.gradient);
+  };
+  // The target density of a proposal, times the Jacobian weight that makes
+  // uniform reference points uniform in space on a curved cell.
+  auto target = [&](const PointSample& s) { return rho.at(s.u) * (info.affine ? 1.0f : s.weight); };
+  switch (k.sampler) {
+    case ParticleSampler::Uniform:
+      for (std::uint64_t j = 0; j < n; ++j) {
+        PointSample s = src.sample(cell, rng.next3(), grad);
+        for (int t = 1; !info.affine && t < trials && !(rng.next() < s.weight); ++t)
+          s = src.sample(cell, rng.next3(), grad);
+        emit(j, s);
+      }
+      break;
+    case ParticleSampler::Rejection: {
+      const float inv = info.max_density > 0.0f ? 1.0f / info.max_density : 0.0f;
+      for (std::uint64_t j = 0; j < n; ++j) {
+        PointSample s = src.sample(cell, rng.next3(), grad);
+        for (int t = 1; t < trials && !(rng.next() < target(s) * inv); ++t)
+          s = src.sample(cell, rng.next3(), grad);
+        emit(j, s);
+      }
+      break;
+    }
+    case ParticleSampler::Metropolis: {
+      // Start where the density is positive, then keep each accepted
+      // independence-proposal move (acceptance min(1, rho'/rho)).
+      PointSample cur = src.sample(cell, rng.next3(), grad);
+      float cur_d = target(cur);
+      for (int t = 1; t < trials && !(cur_d > 0.0f); ++t) {
+        cur = src.sample(cell, rng.next3(), grad);
+        cur_d = target(cur);
+      }
+      if (n > 0) emit(0, cur);
+      for (std::uint64_t j = 1; j < n; ++j) {
+        PointSample s;
+        float d = 0.0f;
+        for (int t = 0; t < trials; ++t) {
+          s = src.sample(cell, rng.next3(), grad);
+          d = target(s);
+          if (d >= cur_d || rng.next() * cur_d < d) break;
+        }
+        cur = s;
+        cur_d = d;
+        emit(j, cur);
+      }
+      break;
+    }
+    case ParticleSampler::Layered:
+      if constexpr (HasLayered<Source>::value) {
+        for (std::uint64_t j = 0; j < n; ++j) emit(j, src.sample_layered(cell, rng, grad));
+      }
+      break;
+  }
+}
+
+template <class Source>
+double expected_count(const Source& src, const Threading& threading) {
+  constexpr std::size_t kGrain = 4096;
+  const std::size_t cells = src.cell_count();
+  std::vector<double> sums((cells + kGrain - 1) / kGrain, 0.0);
+  parallel_for(cells, kGrain, threading, [&](std::size_t b, std::size_t e) {
+    typename Source::Cell cell;
+    CellInfo info;
+    double s = 0.0;
+    for (std::size_t c = b; c < e; ++c)
+      if (src.load(c, cell, info)) s += double(info.mean_density) * info.volume;
+    sums[b / kGrain] = s;
+  });
+  double total = 0.0;
+  for (double s : sums) total += s;  // in chunk order: deterministic
+  return total;
+}
+
+template <class Source>
+PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
+  constexpr std::size_t kGrain = 2048;
+  const std::size_t cells = src.cell_count();
+  const std::uint32_t sets = k.params.repetitions;
+  const std::size_t chunks = (cells + kGrain - 1) / kGrain;
+  std::vector<std::uint64_t> prefix(sets);
+  for (std::uint32_t s = 0; s < sets; ++s)
+    prefix[s] = set_prefix(k.params.seed, s, k.params.object);
+
+  // 1. Count: counts[chunk * sets + set].
+  std::vector<std::uint64_t> counts(chunks * sets, 0);
+  auto cell_count = [&](const CellInfo& info) { return double(info.mean_density) * info.volume; };
+  parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
+    std::uint64_t* cnt = counts.data() + (b / kGrain) * sets;
+    typename Source::Cell cell;
+    CellInfo info;
+    for (std::size_t c = b; c < e; ++c) {
+      if (!src.load(c, cell, info)) continue;
+      const double x = cell_count(info);
+      if (!(x > 0.0)) continue;
+      if (!(x < 1e9))
+        throw invalid_argument(
+            "a cell would hold more than 1e9 particles: the step or the "
+            "particle length is far too small for this volume");
+      for (std::uint32_t s = 0; s < sets; ++s)
+        cnt[s] += stochastic_round(x, CellRandom(prefix[s], c).count_uniform());
+    }
+  });
+
+  // 2. Prefix sum in (set, chunk) order: set k contiguous, cells in order.
+  std::vector<std::uint64_t> cursor(counts.size());
+  Array<std::uint64_t> offsets(std::size_t(sets) + 1);
+  std::uint64_t total = 0;
+  for (std::uint32_t s = 0; s < sets; ++s) {
+    offsets[s] = total;
+    for (std::size_t ch = 0; ch < chunks; ++ch) {
+      cursor[ch * sets + s] = total;
+      total += counts[ch * sets + s];
+    }
+    if (total - offsets[s] > k.params.max_particles)
+      throw invalid_argument("particle set " + std::to_string(s) + " would hold " +
+                             std::to_string(total - offsets[s]) +
+                             " particles, above max_particles");
+  }
+  offsets[sets] = total;
+
+  PointObject out;
+  out.positions = Array<glm::vec3>(total);
+  out.colors = Array<glm::u8vec3>(total);
+  if (k.params.shading) out.packed_normals = Array<std::uint32_t>(total);
+  out.set_offsets = offsets;
+  glm::vec3* pos = out.positions.data();
+  glm::u8vec3* col = out.colors.data();
+  std::uint32_t* nrm = k.params.shading ? out.packed_normals.data() : nullptr;
+
+  // 3. Fill: the same cells, the same counts, each at its own cursor.
+  parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
+    std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
+    typename Source::Cell cell;
+    CellInfo info;
+    for (std::size_t c = b; c < e; ++c) {
+      if (!src.load(c, cell, info)) continue;
+      const double x = cell_count(info);
+      if (!(x > 0.0)) continue;
+      for (std::uint32_t s = 0; s < sets; ++s) {
+        CellRandom rng(prefix[s], c);
+        const std::uint64_t n = stochastic_round(x, rng.count_uniform());
+        if (n == 0) continue;
+        const std::uint64_t at = cur[s];
+        fill_cell(src, cell, info, rng, n, k, pos + at, col + at, nrm ? nrm + at : nullptr);
+        cur[s] = at + n;
+      }
+    }
+  });
+  return out;
+}
+
+}  // namespace tsubu::detail

@@ -1,0 +1,214 @@
+#include "tsubu/mapper/cell_by_cell_sampling.hpp"
+
+#include <cmath>
+#include <cstring>
+
+#include <gtest/gtest.h>
+
+#include "support/mapper_volumes.hpp"
+#include "tsubu/filter/analytic_volumes.hpp"
+#include "tsubu/mapper/particle_density.hpp"
+
+namespace tsubu {
+namespace {
+
+using test::one_cell_volume;
+using test::view_of;
+
+constexpr ParticleSampler kSamplers[] = {ParticleSampler::Uniform, ParticleSampler::Metropolis,
+                                         ParticleSampler::Rejection};
+
+template <class T>
+bool same_bytes(const Array<T>& a, const Array<T>& b) {
+  return a.size() == b.size() &&
+         (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+}
+bool same_points(const PointObject& a, const PointObject& b) {
+  return same_bytes(a.positions, b.positions) && same_bytes(a.colors, b.colors) &&
+         same_bytes(a.packed_normals, b.packed_normals) && same_bytes(a.set_offsets, b.set_offsets);
+}
+
+TransferFunction ramp_tf() {
+  TransferFunction tf = TransferFunction::preset(ColorMapPreset::Viridis);
+  tf.set_opacities({{0.0f, 0.0f}, {0.4f, 0.0f}, {0.7f, 0.6f}, {1.0f, 0.1f}});
+  return tf;
+}
+
+TEST(CellByCellSampling, IdenticalBytesForOneTwoAndThreeThreads) {
+  const StructuredVolumeObject v = marschner_lobb(20);
+  const TransferFunction tf = ramp_tf();
+  for (ParticleSampler s : kSamplers) {
+    ParticleSamplingParams p;
+    p.repetitions = 3;
+    p.shading = true;
+    p.seed = 9;
+    p.threading.threads = 1;
+    const PointObject one = cell_by_cell_sampling(s, v, tf, view_of(v, 64), p);
+    ASSERT_GT(one.point_count(), 1000u);
+    ASSERT_FALSE(one.validate().has_value());
+    for (int t : {2, 3}) {
+      p.threading.threads = t;
+      EXPECT_TRUE(same_points(one, cell_by_cell_sampling(s, v, tf, view_of(v, 64), p)))
+          << int(s) << " threads " << t;
+    }
+    p.seed = 10;  // and a different seed gives different particles
+    EXPECT_FALSE(same_points(one, cell_by_cell_sampling(s, v, tf, view_of(v, 64), p)));
+  }
+}
+
+TEST(CellByCellSampling, CountMatchesTheExpectedMean) {
+  const StructuredVolumeObject v = marschner_lobb(24);
+  const TransferFunction tf = ramp_tf();
+  ParticleSamplingParams p;
+  p.repetitions = 8;
+  const Camera cam = view_of(v, 96);
+  const double mean = expected_particle_count(v, tf, cam, p);
+  ASSERT_GT(mean, 2000.0);
+  for (ParticleSampler s : kSamplers) {
+    const PointObject o = cell_by_cell_sampling(s, v, tf, cam, p);
+    ASSERT_EQ(o.set_count(), 8u);
+    // Each cell's count is floor(x) or floor(x) + 1: the total's variance is
+    // below N/4 per set; allow 5 sigma of the 8-set sum.
+    const double tol = 5.0 * std::sqrt(0.25 * mean * 8.0);
+    EXPECT_NEAR(double(o.point_count()), 8.0 * mean, tol) << int(s);
+    for (std::uint32_t k = 0; k < 8; ++k)
+      EXPECT_NEAR(double(o.set_offsets[k + 1] - o.set_offsets[k]), mean, 5.0 * std::sqrt(mean));
+  }
+}
+
+TEST(CellByCellSampling, ConstantOpacityCellGivesTheExpectedCount) {
+  const StructuredVolumeObject v = one_cell_volume(0.5f, 0.5f, glm::vec3(0.3f));
+  TransferFunction tf;
+  tf.set_constant_opacity(0.3f);
+  ParticleSamplingParams p;
+  p.repetitions = 4000;
+  const Camera cam = view_of(v, 200);
+  const float l = particle_length(v.bounds(), v.xform, cam);
+  const double x = double(particle_density(0.3f, l, p.step)) * 0.3 * 0.3 * 0.3;
+  ASSERT_GT(x, 1.0);
+  const PointObject o = cell_by_cell_sampling(ParticleSampler::Uniform, v, tf, cam, p);
+  const double f = std::floor(x);
+  for (std::uint32_t k = 0; k < p.repetitions; ++k) {
+    const double n = double(o.set_offsets[k + 1] - o.set_offsets[k]);
+    ASSERT_TRUE(n == f || n == f + 1.0) << n << " for x = " << x;
+  }
+  const double sigma = std::sqrt((x - f) * (1.0 - (x - f)) / p.repetitions);
+  EXPECT_NEAR(double(o.point_count()) / p.repetitions, x, 5.0 * sigma + 1e-9);
+  EXPECT_NEAR(o.size, l, 1e-6f);
+  for (const glm::vec3& q : o.positions) {
+    EXPECT_GE(q.x, 0.0f);
+    EXPECT_LE(q.x, 0.3f);
+  }
+}
+
+TEST(CellByCellSampling, OpacityOneGivesTheCapNotInfinity) {
+  const StructuredVolumeObject v = one_cell_volume(0.5f, 0.5f, glm::vec3(0.2f));
+  TransferFunction tf;
+  tf.set_constant_opacity(1.0f);
+  ParticleSamplingParams p;
+  const Camera cam = view_of(v, 64);
+  const float l = particle_length(v.bounds(), v.xform, cam);
+  const double cap_count = 0.008 / (double(l) * l * l);
+  const PointObject o = cell_by_cell_sampling(ParticleSampler::Rejection, v, tf, cam, p);
+  EXPECT_NEAR(double(o.point_count()), cap_count, 1.0);
+  for (const glm::vec3& q : o.positions) ASSERT_TRUE(std::isfinite(q.x + q.y + q.z));
+}
+
+TEST(CellByCellSampling, TransparentTransferFunctionGivesNoParticles) {
+  const StructuredVolumeObject v = marschner_lobb(16);
+  TransferFunction tf;
+  tf.set_constant_opacity(0.0f);
+  ParticleSamplingParams p;
+  p.repetitions = 3;
+  for (ParticleSampler s : kSamplers) {
+    const PointObject o = cell_by_cell_sampling(s, v, tf, view_of(v, 64), p);
+    EXPECT_EQ(o.point_count(), 0u);
+    EXPECT_EQ(o.set_count(), 3u);
+    EXPECT_FALSE(o.validate().has_value());
+  }
+}
+
+TEST(CellByCellSampling, RejectionFollowsTheDensityUniformDoesNot) {
+  // Values 0 at x = 0 and 1 at x = 1 with opacity rising with the value: the
+  // density grows along x, so density-following particles lean to x = 1.
+  const StructuredVolumeObject v = one_cell_volume(0.0f, 1.0f, glm::vec3(1.0f));
+  TransferFunction tf;
+  tf.set_opacities({{0.0f, 0.0f}, {1.0f, 0.5f}});
+  ParticleSamplingParams p;
+  p.repetitions = 50;
+  auto mean_x = [&](ParticleSampler s) {
+    const PointObject o = cell_by_cell_sampling(s, v, tf, view_of(v, 64), p);
+    double m = 0.0;
+    for (const glm::vec3& q : o.positions) m += q.x;
+    return m / double(o.point_count());
+  };
+  EXPECT_NEAR(mean_x(ParticleSampler::Uniform), 0.5, 0.01);
+  // rho = -ln(1 - x/2) / c: E[x] = int x rho / int rho = 0.6853.
+  EXPECT_NEAR(mean_x(ParticleSampler::Rejection), 0.6853, 0.01);
+  EXPECT_GT(mean_x(ParticleSampler::Metropolis), 0.53);
+}
+
+TEST(CellByCellSampling, NormalsOnlyWhenShadingIsAsked) {
+  const StructuredVolumeObject v = marschner_lobb(12);
+  ParticleSamplingParams p;
+  const PointObject plain =
+      cell_by_cell_sampling(ParticleSampler::Uniform, v, ramp_tf(), view_of(v, 64), p);
+  EXPECT_TRUE(plain.packed_normals.empty());
+  EXPECT_TRUE(plain.normals.empty());
+  p.shading = true;
+  const PointObject shaded =
+      cell_by_cell_sampling(ParticleSampler::Uniform, v, ramp_tf(), view_of(v, 64), p);
+  EXPECT_EQ(shaded.packed_normals.size(), shaded.point_count());
+}
+
+TEST(CellByCellSampling, RectilinearAndCurvilinearMatchTheUniformGrid) {
+  const StructuredVolumeObject u = marschner_lobb(14);
+  StructuredVolumeObject r = u, c = u;
+  r.grid = GridType::Rectilinear;
+  c.grid = GridType::Curvilinear;
+  c.points = Array<glm::vec3>(u.node_count());
+  for (int a = 0; a < 3; ++a) {
+    r.coords[a] = Array<float>(u.dims[a]);
+    for (unsigned i = 0; i < u.dims[a]; ++i) r.coords[a][i] = u.origin[a] + u.spacing[a] * float(i);
+  }
+  for (unsigned k = 0; k < u.dims.z; ++k)
+    for (unsigned j = 0; j < u.dims.y; ++j)
+      for (unsigned i = 0; i < u.dims.x; ++i)
+        c.points[u.index(i, j, k)] = u.origin + u.spacing * glm::vec3(float(i), float(j), float(k));
+  const TransferFunction tf = ramp_tf();
+  ParticleSamplingParams p;
+  const Camera cam = view_of(u, 64);
+  const double e = expected_particle_count(u, tf, cam, p);
+  EXPECT_NEAR(expected_particle_count(r, tf, cam, p), e, 1e-4 * e);
+  EXPECT_NEAR(expected_particle_count(c, tf, cam, p), e, 1e-3 * e);
+  const PointObject pu = cell_by_cell_sampling(ParticleSampler::Uniform, u, tf, cam, p);
+  const PointObject pr = cell_by_cell_sampling(ParticleSampler::Uniform, r, tf, cam, p);
+  EXPECT_EQ(pu.point_count(), pr.point_count());
+  const PointObject pc = cell_by_cell_sampling(ParticleSampler::Metropolis, c, tf, cam, p);
+  EXPECT_NEAR(double(pc.point_count()), e, 5.0 * std::sqrt(e));
+}
+
+TEST(CellByCellSampling, LayeredIsRejectedForStructuredVolumes) {
+  const StructuredVolumeObject v = marschner_lobb(8);
+  EXPECT_THROW(cell_by_cell_sampling(ParticleSampler::Layered, v, ramp_tf(), view_of(v, 32), {}),
+               Error);
+}
+
+TEST(CellByCellSampling, BadParametersThrow) {
+  const StructuredVolumeObject v = marschner_lobb(8);
+  ParticleSamplingParams p;
+  p.step = 0.0f;
+  EXPECT_THROW(cell_by_cell_sampling(ParticleSampler::Uniform, v, ramp_tf(), view_of(v, 32), p),
+               Error);
+  p.step = 0.5f;
+  p.repetitions = 0;
+  EXPECT_THROW(cell_by_cell_sampling(ParticleSampler::Uniform, v, ramp_tf(), view_of(v, 32), p),
+               Error);
+  p.repetitions = 1;
+  p.max_particles = 10;
+  EXPECT_THROW(cell_by_cell_sampling(ParticleSampler::Uniform, v, ramp_tf(), view_of(v, 256), p),
+               Error);
+}
+
+}  // namespace
+}  // namespace tsubu
