@@ -1,0 +1,59 @@
+// Draws particles (a PointObject from a particle mapper) as opaque,
+// depth-tested discs: particle-based volume rendering's renderer (KVS's
+// ParticleBasedRenderer), on the CPU.
+//
+// Which particles a pass draws: pass k draws set k mod S when the object has S
+// > 1 particle sets (set_offsets). An object with one set is taken as one big
+// set made at `pass_count` times the density of one image (KVS's repetition
+// level on a single object): particle i goes to pass
+// hash(seed, object, i) mod pass_count, so each pass draws a disjoint random
+// share. One pass draws everything.
+//
+// Size: a particle's `sizes[i]` (or `size`) is its object-space diameter, as
+// the mappers write it (the particle length l). It is projected at the
+// particle's own depth (perspective: nearer particles are larger) and drawn at
+// least one pixel (one sub-pixel) wide.
+//
+// Subpixel level L > 1: each pass splats into an L x L finer grid inside the
+// tile and averages it into each pixel: colour = sum of covered sub-pixels /
+// L^2 (premultiplied), alpha = covered fraction, depth = the nearest covered
+// sub-pixel. Use it with particles made at the same subpixel level (the mapper
+// makes L^2 times more of them, each one sub-pixel wide): one pass then shows
+// what L^2 passes at level 1 would. Other drawables in the same scene meet
+// this pixel by its nearest depth only, so exact fusion with surfaces and
+// other volumes needs L = 1.
+//
+// Shading: Lambert (or the model asked for) when the object has normals
+// (`normals` or `packed_normals`), shading is enabled and the scene has a
+// light; otherwise the particle's own colour.
+//
+// Multithreaded without a lock or atomic per pixel: particles are projected
+// and binned to tiles once per frame (render/point_splat.hpp), then each tile
+// splats its bin on one thread, in particle order, with a strict depth test:
+// the image is the same for any thread count and tile order.
+#pragma once
+
+#include "tsubu/render/renderer.hpp"
+
+namespace tsubu {
+
+class ParticleBasedRenderer : public Renderer {
+ public:
+  struct Params {
+    int subpixel_level = 1;   // L: L x L sub-pixels per pixel, averaged in each pass
+    float size_scale = 1.0f;  // multiplies every particle's object-space size
+    Shading shading;          // ShadingModel::Lambert to light particles with normals
+  };
+
+  ParticleBasedRenderer() = default;
+  explicit ParticleBasedRenderer(Params p) : params_(p) {}
+
+  const Params& params() const { return params_; }
+  std::string name() const override { return "ParticleBasedRenderer"; }
+  std::unique_ptr<Drawable> prepare(const Object& object, const FrameContext& frame) const override;
+
+ private:
+  Params params_;
+};
+
+}  // namespace tsubu
