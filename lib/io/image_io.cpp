@@ -11,10 +11,13 @@ namespace tsubu {
 
 namespace {
 Error io_error(const std::string& path, const std::string& what) {
-  return Error(ErrorKind::Io, what, ErrorLocation{.file = path, .line = {}, .byte_offset = {}, .key = {}});
+  return Error(ErrorKind::Io, what,
+               ErrorLocation{.file = path, .line = {}, .byte_offset = {}, .key = {}});
 }
 
-bool is_float_format(const std::string& ext) { return ext == ".exr" || ext == ".hdr"; }
+bool is_float_format(const std::string& ext) {
+  return ext == ".exr" || ext == ".hdr";
+}
 }  // namespace
 
 void write_image(const std::string& path, const Image& image) {
@@ -26,7 +29,8 @@ void write_image(const std::string& path, const Image& image) {
   // A temporary name with the same extension, so OpenImageIO picks the same format.
   const fs::path tmp = target.parent_path() / (target.stem().string() + ".partial" + ext);
   auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw io_error(path, "no image format for extension '" + ext + "': " + OIIO::geterror());
+  if (!out)
+    throw io_error(path, "no image format for extension '" + ext + "': " + OIIO::geterror());
 
   const bool with_float = is_float_format(ext);
   const bool with_depth = ext == ".exr";
@@ -75,6 +79,7 @@ Image read_image(const std::string& path) {
   if (!in->read_image(0, 0, 0, nc, OIIO::TypeDesc::FLOAT, px.data()))
     throw io_error(path, "cannot decode image: " + in->geterror());
   Image img(spec.width, spec.height);
+  const int z = spec.z_channel >= 0 ? spec.z_channel : spec.channelindex("Z");
   for (std::size_t i = 0; i < img.color.size(); ++i) {
     const float* p = &px[i * nc];
     glm::vec4 c(0.0f, 0.0f, 0.0f, 1.0f);
@@ -84,8 +89,9 @@ Image read_image(const std::string& path) {
       c = {p[0], p[0], p[0], nc == 2 ? p[1] : 1.0f};
     }
     img.color[i] = c;
+    if (z >= 0) img.depth[i] = p[z];
   }
-  img.depth.clear();
+  if (z < 0) img.depth.clear();
   in->close();
   return img;
 }

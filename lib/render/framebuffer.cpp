@@ -1,5 +1,6 @@
 #include "tsubu/render/framebuffer.hpp"
 
+#include <algorithm>
 #include <limits>
 
 namespace tsubu {
@@ -9,7 +10,10 @@ constexpr float kFar = std::numeric_limits<float>::infinity();
 }
 
 Image::Image(int w, int h)
-    : width(w), height(h), color(std::size_t(w) * h, glm::vec4(0.0f)), depth(std::size_t(w) * h, kFar) {}
+    : width(w),
+      height(h),
+      color(std::size_t(w) * h, glm::vec4(0.0f)),
+      depth(std::size_t(w) * h, kFar) {}
 
 std::vector<std::uint8_t> Image::to_rgba8() const {
   std::vector<std::uint8_t> out(color.size() * 4);
@@ -19,7 +23,10 @@ std::vector<std::uint8_t> Image::to_rgba8() const {
 }
 
 PassBuffer::PassBuffer(int w, int h)
-    : width(w), height(h), color(std::size_t(w) * h, glm::vec4(0.0f)), depth(std::size_t(w) * h, kFar) {}
+    : width(w),
+      height(h),
+      color(std::size_t(w) * h, glm::vec4(0.0f)),
+      depth(std::size_t(w) * h, kFar) {}
 
 void PassBuffer::clear_rect(int x0, int y0, int x1, int y1) {
   for (int y = y0; y < y1; ++y) {
@@ -62,6 +69,21 @@ Image AccumulationBuffer::average(const glm::vec4& background) const {
     img.depth[i] = nearest[i];
   }
   return img;
+}
+
+double AccumulationBuffer::estimated_mse() const {
+  if (passes < 2 || sum.empty()) return 0.0;
+  const double n = double(passes);
+  double total = 0.0;
+  for (std::size_t i = 0; i < sum.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double mean = sum[i][c] / n;
+      // Sample variance with Bessel's correction; clamp the rounding below 0.
+      const double var = std::max(0.0, (sum_sq[i][c] - n * mean * mean) / (n - 1.0));
+      total += var / n;
+    }
+  }
+  return total / double(sum.size() * 3);
 }
 
 }  // namespace tsubu
