@@ -76,7 +76,8 @@ const Image& reference() {
     const int batches = 16;
     for (int b = 0; b < batches; ++b) {
       Image img = run(ParticleSampler::Rejection, 32, 100000 + b).image;
-      if (b == 0) sum = img;
+      if (b == 0)
+        sum = img;
       else
         for (std::size_t i = 0; i < img.color.size(); ++i) sum.color[i] += img.color[i];
     }

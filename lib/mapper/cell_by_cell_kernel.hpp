@@ -185,6 +185,10 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
 
   // 1. Count: counts[chunk * sets + set].
   std::vector<std::uint64_t> counts(chunks * sets, 0);
+  // The cells that hold particles, per chunk (offsets in the chunk): the fill
+  // pass visits only those.
+  std::vector<std::vector<std::uint16_t>> live(chunks);
+  static_assert(kGrain <= 65536);
   auto cell_count = [&](const CellInfo& info) { return double(info.mean_density) * info.volume; };
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
     std::uint64_t* cnt = counts.data() + (b / kGrain) * sets;
@@ -198,8 +202,13 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
         throw invalid_argument(
             "a cell would hold more than 1e9 particles: the step or the "
             "particle length is far too small for this volume");
-      for (std::uint32_t s = 0; s < sets; ++s)
-        cnt[s] += stochastic_round(x, CellRandom(prefix[s], c).count_uniform());
+      std::uint64_t any = 0;
+      for (std::uint32_t s = 0; s < sets; ++s) {
+        const std::uint64_t n = stochastic_round(x, CellRandom(prefix[s], c).count_uniform());
+        cnt[s] += n;
+        any += n;
+      }
+      if (any) live[b / kGrain].push_back(std::uint16_t(c - b));
     }
   });
 
@@ -230,14 +239,14 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   std::uint32_t* nrm = k.params.shading ? out.packed_normals.data() : nullptr;
 
   // 3. Fill: the same cells, the same counts, each at its own cursor.
-  parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
+  parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t) {
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
     typename Source::Cell cell;
     CellInfo info;
-    for (std::size_t c = b; c < e; ++c) {
-      if (!src.load(c, cell, info)) continue;
+    for (const std::uint16_t o : live[b / kGrain]) {
+      const std::size_t c = b + o;
+      src.load(c, cell, info);
       const double x = cell_count(info);
-      if (!(x > 0.0)) continue;
       for (std::uint32_t s = 0; s < sets; ++s) {
         CellRandom rng(prefix[s], c);
         const std::uint64_t n = stochastic_round(x, rng.count_uniform());

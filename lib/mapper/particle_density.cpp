@@ -62,12 +62,7 @@ ParticleDensityTable::ParticleDensityTable(const TransferFunction& tf, float l, 
 float ParticleDensityTable::max_over(float u0, float u1) const {
   if (std::isnan(u0) || std::isnan(u1)) return 0.0f;
   if (u0 > u1) std::swap(u0, u1);
-  const int n = int(table_.size());
-  const int i0 = std::clamp(int(std::floor(std::clamp(u0, 0.0f, 1.0f) * last_)), 0, n - 1);
-  const int i1 = std::clamp(int(std::ceil(std::clamp(u1, 0.0f, 1.0f) * last_)), 0, n - 1);
-  const unsigned len = unsigned(i1 - i0 + 1);
-  const int k = int(std::bit_width(len)) - 1;
-  return std::max(sparse_[k][i0], sparse_[k][i1 - (1 << k) + 1]);
+  return max_over_entries(first_entry(u0), last_entry(u1));
 }
 
 }  // namespace tsubu

@@ -3,6 +3,10 @@
 // and the hexahedra of curvilinear grids (isoparametric). Internal.
 #pragma once
 
+#include <limits>
+#include <type_traits>
+#include <vector>
+
 #include "mapper/iso_cells.hpp"
 #include "tsubu/object/structured_volume_object.hpp"
 
@@ -12,6 +16,29 @@ namespace tsubu::detail {
 struct ValueMap {
   float scale = 1.0f, offset = 0.0f;
   float operator()(float v) const { return v * scale + offset; }
+};
+
+// n / d by a multiply (Lemire, Kaser & Kurz, "Faster remainder by direct
+// computation", 2019): exact for n, d < 2^32; a plain division otherwise. A
+// division per cell index would cost more than the empty-cell test.
+class FastDivider {
+ public:
+  explicit FastDivider(std::size_t d) : d_(std::max<std::size_t>(d, 1)) {
+    small_ = d_ < (std::size_t(1) << 32);
+    m_ = small_ ? ~std::uint64_t(0) / d_ + 1 : 0;
+  }
+  std::size_t operator()(std::size_t n) const {
+    if (small_ && n < (std::size_t(1) << 32)) {
+      __extension__ using U128 = unsigned __int128;
+      return std::size_t((U128(m_) * n) >> 64);
+    }
+    return n / d_;
+  }
+
+ private:
+  std::size_t d_;
+  std::uint64_t m_ = 0;
+  bool small_ = true;
 };
 
 template <class T>
@@ -32,28 +59,68 @@ class AxisAlignedCells {
         ny_(v.dims.y),
         cx_(v.dims.x - 1),
         cy_(v.dims.y - 1),
-        cz_(v.dims.z - 1) {}
+        cz_(v.dims.z - 1),
+        div_x_(cx_),
+        div_xy_(cx_ * cy_) {
+    if constexpr (kTabulated) {
+      const std::size_t n = std::size_t(1) << (8 * sizeof(T));
+      u_tab_.resize(n);
+      rho_tab_.resize(n);
+      first_tab_.resize(n);
+      last_tab_.resize(n);
+      for (std::size_t r = 0; r < n; ++r) {
+        const T raw = T(std::int64_t(r) + std::int64_t(std::numeric_limits<T>::min()));
+        u_tab_[r] = map_(float(raw));
+        rho_tab_[r] = rho_.at(u_tab_[r]);
+        first_tab_[r] = rho_.first_entry(u_tab_[r]);
+        last_tab_[r] = rho_.last_entry(u_tab_[r]);
+      }
+    }
+  }
 
   std::size_t cell_count() const {
     return v_.dims.x < 2 || v_.dims.y < 2 || v_.dims.z < 2 ? 0 : cx_ * cy_ * cz_;
   }
 
   bool load(std::size_t c, Cell& cell, CellInfo& info) const {
-    const std::size_t i = c % cx_, j = (c / cx_) % cy_, k = c / (cx_ * cy_);
+    const std::size_t k = div_xy_(c), r = c - k * cx_ * cy_;
+    const std::size_t j = div_x_(r), i = r - j * cx_;
     const std::size_t base = (k * ny_ + j) * nx_ + i, sx = 1, sy = nx_, sz = nx_ * ny_;
     const std::size_t off[8] = {0, sx, sy, sx + sy, sz, sz + sx, sz + sy, sz + sx + sy};
-    float lo = 2.0f, hi = -2.0f;
-    for (int n = 0; n < 8; ++n) {
-      const float u = map_(float(values_[base + off[n]]));
-      cell.u[n] = u;
-      lo = std::min(lo, u);
-      hi = std::max(hi, u);
+    if constexpr (kTabulated) {
+      // Small integer types: table lookups by raw value instead of
+      // conversions. A cell whose node densities are all 0 gets no particle
+      // (its count is their mean): that test comes first and is all most
+      // cells of a real volume need.
+      T raw[8];
+      float sum = 0.0f;
+      for (int n = 0; n < 8; ++n) {
+        raw[n] = values_[base + off[n]];
+        sum += rho_tab_[slot(raw[n])];
+      }
+      if (!(sum > 0.0f)) return false;
+      info.mean_density = 0.125f * sum;
+      T lo = raw[0], hi = raw[0];
+      for (int n = 0; n < 8; ++n) {
+        lo = std::min(lo, raw[n]);
+        hi = std::max(hi, raw[n]);
+        cell.u[n] = u_tab_[slot(raw[n])];
+      }
+      info.max_density = rho_.max_over_entries(first_tab_[slot(lo)], last_tab_[slot(hi)]);
+    } else {
+      float lo = 2.0f, hi = -2.0f;
+      for (int n = 0; n < 8; ++n) {
+        const float u = map_(float(values_[base + off[n]]));
+        cell.u[n] = u;
+        lo = std::min(lo, u);
+        hi = std::max(hi, u);
+      }
+      float sum = 0.0f;
+      for (int n = 0; n < 8; ++n) sum += rho_.at(cell.u[n]);
+      if (!(sum > 0.0f)) return false;
+      info.mean_density = 0.125f * sum;
+      info.max_density = rho_.max_over(lo, hi);
     }
-    info.max_density = rho_.max_over(lo, hi);
-    if (!(info.max_density > 0.0f)) return false;
-    float sum = 0.0f;
-    for (int n = 0; n < 8; ++n) sum += rho_.at(cell.u[n]);
-    info.mean_density = 0.125f * sum;
     if (v_.grid == GridType::Uniform) {
       cell.p0 = v_.origin + v_.spacing * glm::vec3(float(i), float(j), float(k));
       cell.size = v_.spacing;
@@ -91,7 +158,14 @@ class AxisAlignedCells {
   const T* values_;
   ValueMap map_;
   const ParticleDensityTable& rho_;
+  static constexpr bool kTabulated = std::is_integral_v<T> && sizeof(T) <= 2;
+  static std::size_t slot(T raw) {
+    return std::size_t(std::int64_t(raw) - std::int64_t(std::numeric_limits<T>::min()));
+  }
   std::size_t nx_, ny_, cx_, cy_, cz_;
+  std::vector<float> u_tab_, rho_tab_;  // by raw value, for kTabulated types
+  std::vector<int> first_tab_, last_tab_;
+  FastDivider div_x_, div_xy_;
 };
 
 template <class T>

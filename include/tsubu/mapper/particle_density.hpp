@@ -17,6 +17,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <vector>
 
@@ -65,6 +66,18 @@ class ParticleDensityTable {
   // An upper bound of rho over [u0, u1] (the largest table entry the interval
   // touches), in O(1) from a sparse table. 0 means rho is 0 on all of it.
   float max_over(float u0, float u1) const;
+  // The same over table entries [i0, i1] (0 <= i0 <= i1 < size()).
+  float max_over_entries(int i0, int i1) const {
+    const int k = 31 - std::countl_zero(unsigned(i1 - i0 + 1));
+    return std::max(sparse_[k][i0], sparse_[k][i1 - (1 << k) + 1]);
+  }
+  // The entries max_over(u0, u1) looks at: [first_entry(u0), last_entry(u1)].
+  int first_entry(float u) const {
+    return std::clamp(int(std::floor(std::clamp(u, 0.0f, 1.0f) * last_)), 0, size() - 1);
+  }
+  int last_entry(float u) const {
+    return std::clamp(int(std::ceil(std::clamp(u, 0.0f, 1.0f) * last_)), 0, size() - 1);
+  }
   // True when every table entry is 0: no particle anywhere.
   bool all_zero() const { return all_zero_; }
 

@@ -1,0 +1,213 @@
+// Particle generation and particle splatting: particles/s, bytes per particle,
+// 1 and 2 threads (docs/particles.md has the figures and the KVS peer's).
+//
+// BM_GenerateMRI   the 301x370x316 u8 MRI volume (unit spacing), step 0.5,
+//                  512^2 camera, KVS's default linear opacity ramp; the three
+//                  samplers. Skipped when /work/data/mri is absent.
+// BM_GenerateML    a 256^3 float Marschner-Lobb grid, uniform sampling.
+// BM_GenerateTets  1.3 M tetrahedra (60^3 cubes x 6) with Marschner-Lobb
+//                  values, Metropolis.
+// BM_SplatMRI      ParticleBasedRenderer drawing the MRI particles at 512^2,
+//                  one pass: projection, binning and splatting, per frame.
+#include <cstdio>
+#include <fstream>
+
+#include "support/bench_util.hpp"
+#include "tsubu/filter/analytic_volumes.hpp"
+#include "tsubu/mapper/cell_by_cell_sampling.hpp"
+#include "tsubu/render/particle_based_renderer.hpp"
+#include "tsubu/scene/stochastic_rendering_compositor.hpp"
+
+namespace {
+
+using namespace tsubu;
+
+constexpr const char* kMri = "/work/data/mri/ch2better_301x370x316_u8.raw";
+
+const StructuredVolumeObject* mri() {
+  static const StructuredVolumeObject* v = []() -> const StructuredVolumeObject* {
+    std::ifstream in(kMri, std::ios::binary);
+    if (!in) return nullptr;
+    auto* out = new StructuredVolumeObject;
+    out->dims = {301, 370, 316};
+    Array<std::uint8_t> values(out->node_count());
+    in.read(reinterpret_cast<char*>(values.data()), std::streamsize(values.size()));
+    if (!in) return nullptr;
+    out->values = values;
+    return out;
+  }();
+  return v;
+}
+
+TransferFunction ramp() {
+  // KVS's default: rainbow colours, opacity rising linearly over the range.
+  return TransferFunction::preset(ColorMapPreset::Rainbow);
+}
+
+double bytes_per_particle(const PointObject& p) {
+  const double n = double(std::max<std::size_t>(p.point_count(), 1));
+  return (double(p.positions.size()) * sizeof(glm::vec3) + double(p.colors.size()) * 3.0 +
+          double(p.packed_normals.size()) * 4.0 + double(p.normals.size()) * 12.0 +
+          double(p.set_offsets.size()) * 8.0) /
+         n;
+}
+
+void report(benchmark::State& state, const PointObject& p) {
+  state.counters["particles"] = double(p.point_count());
+  state.counters["particles/s"] = benchmark::Counter(
+      double(p.point_count()) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["B/particle"] = bytes_per_particle(p);
+  state.counters["peak_MiB"] = tsubu::bench::peak_rss_mib();
+}
+
+void BM_GenerateMRI(benchmark::State& state) {
+  const StructuredVolumeObject* v = mri();
+  if (!v) {
+    state.SkipWithError("MRI volume not found");
+    return;
+  }
+  ParticleSamplingParams p;
+  p.step = 0.5f;
+  p.shading = state.range(1) != 0;
+  p.threading.threads = int(state.range(2));
+  const Camera cam = Camera::look_at_bounds(v->bounds(), {0, 0, 1}, 512, 512);
+  PointObject out;
+  for (auto _ : state)
+    out = cell_by_cell_sampling(ParticleSampler(state.range(0)), *v, ramp(), cam, p);
+  report(state, out);
+}
+BENCHMARK(BM_GenerateMRI)
+    ->ArgsProduct({{int(ParticleSampler::Uniform), int(ParticleSampler::Metropolis),
+                    int(ParticleSampler::Rejection)},
+                   {0, 1},
+                   {1, 2}})
+    ->ArgNames({"sampler", "shading", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_GenerateML(benchmark::State& state) {
+  static const StructuredVolumeObject v = marschner_lobb(256);
+  TransferFunction tf;
+  tf.set_opacities({{0.0f, 0.0f}, {0.45f, 0.0f}, {0.6f, 0.4f}, {0.8f, 0.0f}, {1.0f, 0.0f}});
+  ParticleSamplingParams p;
+  p.step = v.spacing.x;
+  p.threading.threads = int(state.range(0));
+  const Camera cam = Camera::look_at_bounds(v.bounds(), {0.4f, 0.5f, 1.0f}, 512, 512);
+  PointObject out;
+  for (auto _ : state) out = cell_by_cell_sampling(ParticleSampler::Uniform, v, tf, cam, p);
+  report(state, out);
+}
+BENCHMARK(BM_GenerateML)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+const UnstructuredVolumeObject& tet_mesh() {
+  static const UnstructuredVolumeObject m = [] {
+    const unsigned n = 60, nn = n + 1;
+    UnstructuredVolumeObject u;
+    u.cell_type = CellType::Tetrahedra;
+    u.positions = Array<glm::vec3>(std::size_t(nn) * nn * nn);
+    Array<float> values(u.positions.size());
+    for (unsigned k = 0; k < nn; ++k)
+      for (unsigned j = 0; j < nn; ++j)
+        for (unsigned i = 0; i < nn; ++i) {
+          const glm::vec3 p = glm::vec3(float(i), float(j), float(k)) * (2.0f / float(n)) - 1.0f;
+          u.positions[(k * nn + j) * nn + i] = p;
+          values[(k * nn + j) * nn + i] = marschner_lobb_value(p);
+        }
+    std::vector<std::uint32_t> c;
+    c.reserve(std::size_t(n) * n * n * 24);
+    // Six tetrahedra around the cube diagonal 0-6 (VTK hexahedron numbering).
+    const unsigned tets[6][4] = {{0, 1, 2, 6}, {0, 2, 3, 6}, {0, 3, 7, 6},
+                                 {0, 7, 4, 6}, {0, 4, 5, 6}, {0, 5, 1, 6}};
+    for (unsigned k = 0; k < n; ++k)
+      for (unsigned j = 0; j < n; ++j)
+        for (unsigned i = 0; i < n; ++i) {
+          auto id = [&](unsigned a, unsigned b, unsigned d) {
+            return ((k + d) * nn + j + b) * nn + i + a;
+          };
+          const std::uint32_t h[8] = {id(0, 0, 0), id(1, 0, 0), id(1, 1, 0), id(0, 1, 0),
+                                      id(0, 0, 1), id(1, 0, 1), id(1, 1, 1), id(0, 1, 1)};
+          for (const auto& t : tets)
+            for (unsigned q : t) c.push_back(h[q]);
+        }
+    u.connectivity = Array<std::uint32_t>(std::move(c));
+    u.values = values;
+    u.value_range = ValueRange{0.0, 1.0};
+    return u;
+  }();
+  return m;
+}
+
+void BM_GenerateTets(benchmark::State& state) {
+  const UnstructuredVolumeObject& m = tet_mesh();
+  TransferFunction tf;
+  tf.set_opacities({{0.0f, 0.0f}, {0.45f, 0.0f}, {0.6f, 0.4f}, {0.8f, 0.0f}, {1.0f, 0.0f}});
+  ParticleSamplingParams p;
+  p.step = 2.0f / 60.0f;
+  p.threading.threads = int(state.range(1));
+  const Camera cam = Camera::look_at_bounds(m.bounds(), {0.4f, 0.5f, 1.0f}, 512, 512);
+  PointObject out;
+  for (auto _ : state) out = cell_by_cell_sampling(ParticleSampler(state.range(0)), m, tf, cam, p);
+  state.counters["tets"] = double(m.cell_count());
+  report(state, out);
+}
+BENCHMARK(BM_GenerateTets)
+    ->ArgsProduct({{int(ParticleSampler::Metropolis), int(ParticleSampler::Layered)}, {1, 2}})
+    ->ArgNames({"sampler", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_SplatMRI(benchmark::State& state) {
+  const StructuredVolumeObject* v = mri();
+  if (!v) {
+    state.SkipWithError("MRI volume not found");
+    return;
+  }
+  const Camera cam = Camera::look_at_bounds(v->bounds(), {0, 0, 1}, 512, 512);
+  static std::shared_ptr<const Object> particles;
+  static std::size_t count = 0;
+  if (!particles) {
+    ParticleSamplingParams p;
+    p.step = 0.5f;
+    p.shading = true;
+    PointObject o = cell_by_cell_sampling(ParticleSampler::Metropolis, *v, ramp(), cam, p);
+    count = o.point_count();
+    particles = make_object(std::move(o));
+  }
+  ParticleBasedRenderer::Params rp;
+  if (state.range(0)) rp.shading.model = ShadingModel::Lambert;
+  Scene scene;
+  scene.add(particles, std::make_shared<ParticleBasedRenderer>(rp));
+  scene.camera = cam;
+  scene.lights.push_back(Light{});
+  RenderOptions o;
+  o.passes = 1;
+  o.threading.threads = int(state.range(1));
+  for (auto _ : state) {
+    RenderResult r = render(scene, o);
+    benchmark::DoNotOptimize(r.image.color.data());
+  }
+  state.counters["particles"] = double(count);
+  state.counters["splats/s"] =
+      benchmark::Counter(double(count) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["peak_MiB"] = tsubu::bench::peak_rss_mib();
+}
+BENCHMARK(BM_SplatMRI)
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"shading", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  tsubu::bench::add_context();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
