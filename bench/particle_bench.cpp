@@ -187,6 +187,7 @@ void BM_SplatMRI(benchmark::State& state) {
   RenderOptions o;
   o.passes = 1;
   o.threading.threads = int(state.range(1));
+  o.tile_size = int(state.range(2));
   for (auto _ : state) {
     RenderResult r = render(scene, o);
     benchmark::DoNotOptimize(r.image.color.data());
@@ -197,8 +198,8 @@ void BM_SplatMRI(benchmark::State& state) {
   state.counters["peak_MiB"] = tsubu::bench::peak_rss_mib();
 }
 BENCHMARK(BM_SplatMRI)
-    ->ArgsProduct({{0, 1}, {1, 2}})
-    ->ArgNames({"shading", "threads"})
+    ->ArgsProduct({{0, 1}, {1, 2}, {16, 64}})
+    ->ArgNames({"shading", "threads", "tile"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -51,6 +51,7 @@ class ParticleDrawable final : public Drawable {
           // At least one (sub-)pixel; NaN (size 0 at z 0) becomes one too.
           return px > 1.0f ? std::min(px, 4096.0f) : 1.0f;
         });
+    colour_bins();
   }
 
   DrawableTraits traits() const override {
@@ -143,12 +144,36 @@ class ParticleDrawable final : public Drawable {
         // Ids in a bin are sorted: a pass's ids are a contiguous sub-range.
         first = std::lower_bound(first, last, lo);
         last = std::lower_bound(first, last, hi);
-        for (const std::uint32_t* it = first; it != last; ++it) {
-          const detail::ProjectedPoint& p = bins_.projected[*it];
-          const glm::vec3 c = color_of(order_.empty() ? *it : order_[*it]);
+        const std::size_t k0 = std::size_t(first - bins_.ids.data()),
+                          k1 = std::size_t(last - bins_.ids.data());
+        // Bin-ordered copies: the tile streams through memory.
+        for (std::size_t k = k0; k < k1; ++k) {
+          const detail::ProjectedPoint& p = bins_.binned[k];
+          const glm::vec3 c = unpack_rgba8(colors_[k]);
           detail::for_each_covered_pixel(p, tile, [&](int x, int y) { write(x, y, c, p.z); });
         }
       }
+  }
+
+  static std::uint32_t pack_rgba8(const glm::vec3& c) {
+    return std::uint32_t(to_unorm8(c.r)) | std::uint32_t(to_unorm8(c.g)) << 8 |
+           std::uint32_t(to_unorm8(c.b)) << 16;
+  }
+  static glm::vec3 unpack_rgba8(std::uint32_t v) {
+    return glm::vec3(float(v & 0xffu), float((v >> 8) & 0xffu), float((v >> 16) & 0xffu)) *
+           (1.0f / 255.0f);
+  }
+
+  // Each bin entry's colour, shaded once per frame (8 bits per channel: the
+  // particle's own colour exactly, a shaded one to within 1/510).
+  void colour_bins() {
+    colors_.resize(bins_.ids.size());
+    parallel_for(colors_.size(), 1 << 15, frame_.threading, [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        const std::uint32_t j = bins_.ids[k];
+        colors_[k] = pack_rgba8(color_of(order_.empty() ? j : order_[j]));
+      }
+    });
   }
 
   glm::vec3 color_of(std::uint32_t id) const {
@@ -180,6 +205,7 @@ class ParticleDrawable final : public Drawable {
   CameraFrame sub_;
   std::vector<std::uint64_t> pass_ranges_;
   std::vector<std::uint32_t> order_;  // binning order -> particle, for one big set
+  std::vector<std::uint32_t> colors_;  // RGB8 per bin entry
   detail::TileBins bins_;
 };
 
