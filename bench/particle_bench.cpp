@@ -5,6 +5,8 @@
 //                  512^2 camera, KVS's default linear opacity ramp; the three
 //                  samplers. Skipped when /work/data/mri is absent.
 // BM_GenerateML    a 256^3 float Marschner-Lobb grid, uniform sampling.
+// BM_GenerateDense a 64^3 Marschner-Lobb grid at subpixel level 4: tens of
+//                  particles per cell, so the per-particle cost shows.
 // BM_GenerateTets  1.3 M tetrahedra (60^3 cubes x 6) with Marschner-Lobb
 //                  values, Metropolis.
 // BM_SplatMRI      ParticleBasedRenderer drawing the MRI particles at 512^2,
@@ -101,6 +103,29 @@ BENCHMARK(BM_GenerateML)
     ->Arg(1)
     ->Arg(2)
     ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Particle-bound rather than cell-bound: a 64^3 grid whose cells hold tens of
+// particles each (subpixel level 4: 16 times the density of one pixel).
+void BM_GenerateDense(benchmark::State& state) {
+  static const StructuredVolumeObject v = marschner_lobb(64);
+  TransferFunction tf;
+  tf.set_opacities({{0.0f, 0.0f}, {0.45f, 0.0f}, {0.6f, 0.4f}, {0.8f, 0.0f}, {1.0f, 0.0f}});
+  ParticleSamplingParams p;
+  p.step = v.spacing.x;
+  p.subpixel_level = 4.0f;
+  p.threading.threads = int(state.range(1));
+  const Camera cam = Camera::look_at_bounds(v.bounds(), {0.4f, 0.5f, 1.0f}, 512, 512);
+  PointObject out;
+  for (auto _ : state) out = cell_by_cell_sampling(ParticleSampler(state.range(0)), v, tf, cam, p);
+  report(state, out);
+}
+BENCHMARK(BM_GenerateDense)
+    ->ArgsProduct({{int(ParticleSampler::Uniform), int(ParticleSampler::Metropolis),
+                    int(ParticleSampler::Rejection)},
+                   {1, 2}})
+    ->ArgNames({"sampler", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
