@@ -72,10 +72,12 @@ TEST(ParticleAccuracy, ErrorFallsWithRepetitions) {
   auto image = [&](std::uint32_t sets, std::uint64_t seed) {
     p.repetitions = sets;
     p.seed = seed;
-    return render_particles(cell_by_cell_sampling(ParticleSampler::Rejection, v, tf, cam, p), cam, sets);
+    return render_particles(cell_by_cell_sampling(ParticleSampler::Rejection, v, tf, cam, p), cam,
+                            sets);
   };
   const Image ref = image(256, 1000);
-  const double e1 = rmse(image(1, 1), ref), e4 = rmse(image(4, 2), ref), e16 = rmse(image(16, 3), ref);
+  const double e1 = rmse(image(1, 1), ref), e4 = rmse(image(4, 2), ref),
+               e16 = rmse(image(16, 3), ref);
   EXPECT_GT(e1, 0.0);
   // Monte Carlo error falls as 1/sqrt(n): a factor 2 per 4x passes (and the
   // reference's own noise); allow down to 1.5.

@@ -180,6 +180,39 @@ TEST(UnstructuredSampling, LayeredNeedsLinearTetrahedra) {
       Error);
 }
 
+TEST(UnstructuredSampling, MixedMeshSamplesEveryCellByItsType) {
+  // A unit hexahedron and a tetrahedron on top of it, in one Mixed mesh.
+  UnstructuredVolumeObject v;
+  v.cell_type = CellType::Mixed;
+  v.positions = Array<glm::vec3>({{0, 0, 0},
+                                  {1, 0, 0},
+                                  {1, 1, 0},
+                                  {0, 1, 0},
+                                  {0, 0, 1},
+                                  {1, 0, 1},
+                                  {1, 1, 1},
+                                  {0, 1, 1},
+                                  {0, 0, 2}});
+  v.connectivity = Array<std::uint32_t>({0, 1, 2, 3, 4, 5, 6, 7, 4, 5, 7, 8});
+  v.cell_types = Array<CellType>({CellType::Hexahedra, CellType::Tetrahedra});
+  v.cell_offsets = Array<std::uint64_t>({0, 8, 12});
+  v.values = Array<float>(9, 0.5f);
+  v.value_range = ValueRange{0.0, 1.0};
+  ASSERT_FALSE(v.validate().has_value());
+  const double x = constant_count(v, 0.3f, 1.0 + 1.0 / 6.0, 48);
+  EXPECT_NEAR(
+      expected_particle_count(ParticleSampler::Rejection, v, constant_tf(0.3f), view_of(v, 48), {}),
+      x, 1e-3 * x);
+  ParticleSamplingParams p;
+  p.repetitions = 32;
+  const PointObject o =
+      cell_by_cell_sampling(ParticleSampler::Metropolis, v, constant_tf(0.3f), view_of(v, 48), p);
+  std::size_t above = 0;
+  for (const glm::vec3& q : o.positions) above += q.z > 1.0f;
+  // The tetrahedron holds 1/7 of the volume.
+  EXPECT_NEAR(double(above) / double(o.point_count()), 1.0 / 7.0, 0.01);
+}
+
 TEST(UnstructuredSampling, CellValuesOnlyAreConstantPerCell) {
   UnstructuredVolumeObject v = cube_tetrahedra();
   v.values = ValueArray();
