@@ -6,6 +6,7 @@
 #include "support/mapper_volumes.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
+#include "tsubu/mapper/surface_particle_sampling.hpp"
 #include "tsubu/render/particle_based_renderer.hpp"
 #include "tsubu/scene/stochastic_rendering_compositor.hpp"
 
@@ -60,6 +61,52 @@ TEST(ParticleAccuracy, ConstantSlabMatchesTheVolumeIntegral) {
     const double exact = 1.0 - std::pow(1.0 - alpha, 0.4 / 0.1);
     EXPECT_NEAR(sum / n, exact, 0.03) << alpha;
   }
+}
+
+// Fusion: a semi-transparent surface in front of a semi-transparent volume,
+// both as particles in one scene, composite as 1 - (1 - a_s)(1 - a_v)
+// without any sorting.
+TEST(ParticleAccuracy, SurfaceAndVolumeParticlesFuse) {
+  StructuredVolumeObject v;
+  v.dims = {9, 9, 3};
+  v.origin = {-1, -1, -0.2f};
+  v.spacing = {0.25f, 0.25f, 0.2f};
+  v.values = Array<float>(v.node_count(), 0.5f);
+  v.value_range = ValueRange{0.0, 1.0};
+  PolygonObject sq;
+  sq.positions = Array<glm::vec3>({{-1, -1, 0.5f}, {1, -1, 0.5f}, {1, 1, 0.5f}, {-1, 1, 0.5f}});
+  sq.triangles = Array<glm::uvec3>({{0, 1, 2}, {0, 2, 3}});
+  sq.opacity = 0.4f;
+  Camera cam;
+  cam.eye = {0, 0, 8};
+  cam.width = cam.height = 64;
+  TransferFunction tf;
+  tf.set_constant_opacity(0.1f);
+  tf.set_colors({{0.0f, {1, 1, 1}}, {1.0f, {1, 1, 1}}});
+  const std::uint32_t passes = 48;
+  ParticleSamplingParams vp;
+  vp.step = 0.1f;
+  vp.repetitions = passes;
+  SurfaceParticleParams sp;
+  sp.repetitions = passes;
+  sp.object = 1;
+  Scene s;
+  s.add(make_object(cell_by_cell_sampling(ParticleSampler::Rejection, v, tf, cam, vp)),
+        std::make_shared<ParticleBasedRenderer>());
+  s.add(make_object(SurfaceParticleSampling(sp).exec(sq, cam)),
+        std::make_shared<ParticleBasedRenderer>());
+  s.camera = cam;
+  RenderOptions o;
+  o.passes = passes;
+  const Image img = render(s, o).image;
+  const CameraFrame f(cam);
+  const glm::vec3 c0 = f.project({-0.7f, 0.7f, 0}), c1 = f.project({0.7f, -0.7f, 0});
+  double sum = 0.0;
+  int n = 0;
+  for (int y = int(c0.y); y < int(c1.y); ++y)
+    for (int x = int(c0.x); x < int(c1.x); ++x, ++n) sum += img.color[y * 64 + x].r;
+  const double a_v = 1.0 - std::pow(0.9, 4.0);
+  EXPECT_NEAR(sum / n, 1.0 - (1.0 - 0.4) * (1.0 - a_v), 0.03);
 }
 
 TEST(ParticleAccuracy, ErrorFallsWithRepetitions) {
