@@ -57,6 +57,9 @@ class Array {
   bool shares_with(const Array& other) const { return data_ && data_ == other.data_; }
   // Identity of the storage, for caches keyed on the data a renderer prepared.
   const void* identity() const { return data_.get(); }
+  // A weak handle on the storage: a cache keyed on identity() keeps one to
+  // learn when the storage is gone (and its address may be reused).
+  std::weak_ptr<const void> watch() const { return data_; }
 
  private:
   std::shared_ptr<std::vector<T>> data_;
