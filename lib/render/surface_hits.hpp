@@ -13,6 +13,8 @@
 // in [t0, t1)", with colour and opacity per layer.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 
@@ -192,6 +194,9 @@ void for_each_surface_layer(RTCScene scene, SurfaceQuery& q, const SurfaceShader
   // primitives already composited on this ray (few, since layers terminate).
   std::uint32_t seen[64];
   int seen_count = 0;
+  // A ray through an edge or vertex shared by several triangles hits each of
+  // them at (nearly) the same t, on their borders: count that surface once.
+  float edge_t = -std::numeric_limits<float>::infinity();
   for (;;) {
     q.count = 0;
     q.overflow = false;
@@ -210,6 +215,12 @@ void for_each_surface_layer(RTCScene scene, SurfaceQuery& q, const SurfaceShader
         for (int s = 0; s < seen_count; ++s) dup = dup || seen[s] == h.prim;
         if (dup) continue;
         if (seen_count < 64) seen[seen_count++] = h.prim;
+      }
+      if (!m.curves) {
+        constexpr float kEdge = 1e-6f;
+        const bool on_edge = h.u <= kEdge || h.v <= kEdge || 1.0f - h.u - h.v <= kEdge;
+        if (on_edge && std::abs(h.t - edge_t) <= 1e-6f * std::max(1.0f, std::abs(h.t))) continue;
+        if (on_edge) edge_t = h.t;
       }
       SurfaceLayer layer;
       layer.t = h.t;
