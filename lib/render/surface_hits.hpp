@@ -109,9 +109,12 @@ inline void surface_filter(const RTCFilterFunctionNArguments* args) {
       const glm::vec3 ng{RTCHitN_Ng_x(args->hit, n, i), RTCHitN_Ng_y(args->hit, n, i),
                          RTCHitN_Ng_z(args->hit, n, i)};
       // One number per (seed, pass, pixel, object, primitive): a primitive met
-      // twice on one ray (a tube's front and back) gets the same answer.
+      // twice on one ray (a tube's front and back) gets the same answer; a
+      // shared edge or vertex is keyed by its vertex ids (random_key()).
       const float alpha = q->material->alpha(prim, u, v, ng, q->world_dir);
-      if (!(q->rng.uniform(prim) < alpha)) {
+      std::uint32_t dim = 0;
+      const std::uint64_t key = q->material->random_key(prim, u, v, dim);
+      if (!(q->rng.uniform(key, dim) < alpha)) {
         args->valid[i] = 0;
         continue;
       }

@@ -117,6 +117,36 @@ struct SurfaceMaterial {
     return enhance_edge(a, c, edge_factor);
   }
 
+  // What a stochastic hit's random number is keyed by. A hit inside a
+  // triangle or segment: its primitive id (dimension 0). A hit on a triangle's
+  // edge or vertex: that edge's sorted vertex pair (dimension 1) or that
+  // vertex (dimension 2), so that the two or more triangles a ray meets there
+  // draw the same number and the surface is accepted once with probability α,
+  // not once per triangle (the exact path counts it once too).
+  std::uint64_t random_key(std::uint32_t prim, float u, float v, std::uint32_t& dimension) const {
+    dimension = 0;
+    if (curves) return prim;
+    constexpr float kEdge = 1e-6f;
+    const glm::uvec3 t = triangles[prim];
+    const bool z0 = 1.0f - u - v <= kEdge, z1 = u <= kEdge, z2 = v <= kEdge;
+    if (int(z0) + int(z1) + int(z2) >= 2) {
+      dimension = 2;
+      return !z0 ? t.x : !z1 ? t.y : t.z;
+    }
+    std::uint32_t a, b;
+    if (z0) {
+      a = t.y, b = t.z;
+    } else if (z1) {
+      a = t.x, b = t.z;
+    } else if (z2) {
+      a = t.x, b = t.y;
+    } else {
+      return prim;
+    }
+    dimension = 1;
+    return (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+  }
+
   glm::vec3 base_color(std::uint32_t prim, float u, float v) const {
     switch (color_binding) {
       case ColorBinding::Object:
