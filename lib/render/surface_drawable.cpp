@@ -57,31 +57,66 @@ class SurfaceDrawable final : public Drawable {
                : stochastic ? QueryMode::Stochastic
                             : QueryMode::Nearest);
     const glm::mat3 inv3(inverse_);
+    // Nearest and stochastic hits go 16 rays at a time: rtcIntersect16 over
+    // 4x4 blocks measured 8-15% less CPU than rtcIntersect1 on the dragon
+    // (docs/surfaces.md). Layered compositing stays one ray at a time.
+    if (!layered) {
+      render_blocks(scene, q, stochastic, ctx, out);
+      return;
+    }
     for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y) {
       for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
         const Ray wr = camera_.ray(float(x) + 0.5f, float(y) + 0.5f);
         Ray orr;
         orr.origin = glm::vec3(inverse_ * glm::vec4(wr.origin, 1.0f));
         orr.direction = inv3 * wr.direction;
-        q.world_dir = wr.direction;
-        if (layered) {
-          composite(scene, q, wr, orr, x, y, out);
-          continue;
-        }
-        if (stochastic)
-          q.rng = RandomStream(seed_, ctx.pass,
-                               std::uint32_t(y) * std::uint32_t(camera_.width) + std::uint32_t(x),
-                               object_id_);
-        SurfaceHit h;
-        if (!nearest_hit(scene, q, orr, wr.t_min, wr.t_max, h)) continue;
-        const glm::vec3 p = wr.origin + h.t * wr.direction;
-        const glm::vec3 c = shader_.color(material_, h.prim, h.u, h.v, h.ng, p, wr.direction);
-        out.write(x, y, glm::vec4(c, 1.0f), camera_.depth_along(wr, h.t) + options_.depth_offset);
+        q.lanes[0].world_dir = wr.direction;
+        composite(scene, q, wr, orr, x, y, out);
       }
     }
   }
 
  private:
+  // Nearest (accepted) hits, 16 rays at a time over 4x4 pixel blocks of the
+  // tile (partial blocks at the tile's border mask their missing lanes).
+  void render_blocks(RTCScene scene, SurfaceQuery& q, bool stochastic, const TileContext& ctx,
+                     PassBuffer& out) const {
+    const glm::mat3 inv3(inverse_);
+    alignas(64) int valid[16];
+    Ray wr[16], orr[16];
+    float t0[16], t1[16];
+    SurfaceHit hits[16];
+    bool ok[16];
+    for (int by = ctx.tile.y0; by < ctx.tile.y1; by += 4) {
+      for (int bx = ctx.tile.x0; bx < ctx.tile.x1; bx += 4) {
+        for (int i = 0; i < 16; ++i) {
+          const int x = bx + (i & 3), y = by + (i >> 2);
+          valid[i] = (x < ctx.tile.x1 && y < ctx.tile.y1) ? -1 : 0;
+          wr[i] = camera_.ray(float(std::min(x, ctx.tile.x1 - 1)) + 0.5f,
+                              float(std::min(y, ctx.tile.y1 - 1)) + 0.5f);
+          orr[i].origin = glm::vec3(inverse_ * glm::vec4(wr[i].origin, 1.0f));
+          orr[i].direction = inv3 * wr[i].direction;
+          t0[i] = wr[i].t_min;
+          t1[i] = wr[i].t_max;
+          q.lanes[i].world_dir = wr[i].direction;
+          if (stochastic && valid[i])
+            q.lanes[i].rng = RandomStream(
+                seed_, ctx.pass, std::uint32_t(y) * std::uint32_t(camera_.width) + std::uint32_t(x),
+                object_id_);
+        }
+        nearest_hits16(scene, q, valid, orr, t0, t1, hits, ok);
+        for (int i = 0; i < 16; ++i) {
+          if (!ok[i]) continue;
+          const SurfaceHit& h = hits[i];
+          const glm::vec3 p = wr[i].origin + h.t * wr[i].direction;
+          const glm::vec3 c = shader_.color(material_, h.prim, h.u, h.v, h.ng, p, wr[i].direction);
+          out.write(bx + (i & 3), by + (i >> 2), glm::vec4(c, 1.0f),
+                    camera_.depth_along(wr[i], h.t) + options_.depth_offset);
+        }
+      }
+    }
+  }
+
   // Front-to-back "over" of every layer: C += T α c, T *= 1 − α, stopping
   // once T falls to the termination threshold. Written premultiplied, alpha
   // 1 − T, at the depth of the nearest layer.

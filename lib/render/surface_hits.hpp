@@ -51,11 +51,17 @@ struct SurfaceQuery {
   RTCIntersectContext base;
   const SurfaceMaterial* material = nullptr;
   QueryMode mode = QueryMode::Nearest;
-  glm::vec3 world_dir{0.0f};  // for edge enhancement
-  // Nearest / Stochastic: the key of the hit accepted so far.
-  float best_t = 0.0f;
-  std::uint32_t best_prim = 0;
-  RandomStream rng{0, 0, 0, 0};
+  // Nearest / Stochastic, per ray of a packet (lane = the ray's id; a single
+  // ray is lane 0): the key of the hit accepted so far, the pixel's random
+  // stream and the world direction (for edge enhancement).
+  struct Lane {
+    float best_t = 0.0f;
+    std::uint32_t best_prim = 0;
+    RandomStream rng{0, 0, 0, 0};
+    glm::vec3 world_dir{0.0f};
+  };
+  static constexpr int kLanes = 16;
+  Lane lanes[kLanes];
   // Collect: keys in (lo, hi) — or [lo, hi) when lo_inclusive — kept sorted,
   // the kCollectBatch nearest.
   float lo_t = 0.0f, hi_t = 0.0f;
@@ -100,7 +106,8 @@ inline void surface_filter(const RTCFilterFunctionNArguments* args) {
               RTCHitN_Ng_z(args->hit, n, i)};
       continue;
     }
-    if (!key_less(t, prim, q->best_t, q->best_prim)) {
+    SurfaceQuery::Lane& lane = q->lanes[RTCRayN_id(args->ray, n, i) % SurfaceQuery::kLanes];
+    if (!key_less(t, prim, lane.best_t, lane.best_prim)) {
       args->valid[i] = 0;
       continue;
     }
@@ -111,16 +118,16 @@ inline void surface_filter(const RTCFilterFunctionNArguments* args) {
       // One number per (seed, pass, pixel, object, primitive): a primitive met
       // twice on one ray (a tube's front and back) gets the same answer; a
       // shared edge or vertex is keyed by its vertex ids (random_key()).
-      const float alpha = q->material->alpha(prim, u, v, ng, q->world_dir);
+      const float alpha = q->material->alpha(prim, u, v, ng, lane.world_dir);
       std::uint32_t dim = 0;
       const std::uint64_t key = q->material->random_key(prim, u, v, dim);
-      if (!(q->rng.uniform(key, dim) < alpha)) {
+      if (!(lane.rng.uniform(key, dim) < alpha)) {
         args->valid[i] = 0;
         continue;
       }
     }
-    q->best_t = t;
-    q->best_prim = prim;
+    lane.best_t = t;
+    lane.best_prim = prim;
   }
 }
 
@@ -152,12 +159,12 @@ inline RTCRayHit make_rayhit(const Ray& r, float t0, float t1) {
 }
 
 // The nearest hit in [t0, t1] of `obj_ray` (object space); in Stochastic mode
-// the nearest hit accepted with probability α (q.rng must be set for the
-// pixel and pass). Returns false when there is none.
+// the nearest hit accepted with probability α (q.lanes[0].rng must be set
+// for the pixel and pass). Returns false when there is none.
 inline bool nearest_hit(RTCScene scene, SurfaceQuery& q, const Ray& obj_ray, float t0, float t1,
                         SurfaceHit& out) {
-  q.best_t = t1;
-  q.best_prim = std::numeric_limits<std::uint32_t>::max();
+  q.lanes[0].best_t = t1;
+  q.lanes[0].best_prim = std::numeric_limits<std::uint32_t>::max();
   RTCRayHit rh = make_rayhit(obj_ray, t0, t1);
   rtcIntersect1(scene, &q.base, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
@@ -167,6 +174,44 @@ inline bool nearest_hit(RTCScene scene, SurfaceQuery& q, const Ray& obj_ray, flo
   out.v = rh.hit.v;
   out.ng = {rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
   return true;
+}
+
+// Up to 16 rays at once (a 4x4 pixel block): the nearest (accepted) hit of
+// each lane with valid[lane] = -1. Each lane's q.lanes[lane] must be set (rng
+// for Stochastic). hit_ok[lane] tells whether out[lane] holds a hit.
+inline void nearest_hits16(RTCScene scene, SurfaceQuery& q, const int* valid, const Ray* obj_rays,
+                           const float* t0, const float* t1, SurfaceHit* out, bool* hit_ok) {
+  RTCRayHit16 rh;
+  for (int i = 0; i < 16; ++i) {
+    const Ray& r = obj_rays[i];
+    rh.ray.org_x[i] = r.origin.x;
+    rh.ray.org_y[i] = r.origin.y;
+    rh.ray.org_z[i] = r.origin.z;
+    rh.ray.dir_x[i] = r.direction.x;
+    rh.ray.dir_y[i] = r.direction.y;
+    rh.ray.dir_z[i] = r.direction.z;
+    rh.ray.tnear[i] = t0[i];
+    rh.ray.tfar[i] = t1[i];
+    rh.ray.time[i] = 0.0f;
+    rh.ray.mask[i] = 0xFFFFFFFFu;
+    rh.ray.id[i] = unsigned(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    q.lanes[i].best_t = t1[i];
+    q.lanes[i].best_prim = std::numeric_limits<std::uint32_t>::max();
+  }
+  rtcIntersect16(valid, scene, &q.base, &rh);
+  for (int i = 0; i < 16; ++i) {
+    hit_ok[i] = valid[i] != 0 && rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+    if (!hit_ok[i]) continue;
+    out[i].t = rh.ray.tfar[i];
+    out[i].prim = rh.hit.primID[i];
+    out[i].u = rh.hit.u[i];
+    out[i].v = rh.hit.v[i];
+    out[i].ng = {rh.hit.Ng_x[i], rh.hit.Ng_y[i], rh.hit.Ng_z[i]};
+  }
 }
 
 // One layer of surface along a ray, for compositing.

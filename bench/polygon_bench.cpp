@@ -1,0 +1,233 @@
+// Surface rendering on the Stanford dragon (871,414 triangles) at 512x512,
+// rotating camera (bench/peers/vtk_common.py's oblique view, +z up, 10 frames
+// of 36° azimuth): opaque, exact transparent at opacity 0.4, and stochastic at
+// opacity 0.5 with 1 and 16 passes; 1 and 2 threads; BVH build time.
+//
+// Run:  build/bench/tsubu_polygon_bench [--benchmark_filter=...]
+//       (TSUBU_DRAGON=/path/to/dragon_vrip.ply overrides the default path)
+//
+// The bound: a primary ray through a ~1M-triangle BVH visits ~20-40 nodes and
+// a few leaves; at ~5-10 ns per node step a core traces on the order of
+// 3-10 Mrays/s, so 512² (262k rays) costs ~30-80 ms per core per layer.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "support/bench_util.hpp"
+#include "tsubu/render/polygon_renderer.hpp"
+#include "tsubu/render/stochastic_polygon_renderer.hpp"
+#include "tsubu/scene/stochastic_rendering_compositor.hpp"
+
+namespace {
+
+using namespace tsubu;
+
+// ---------------------------------------------------------------------------
+// TEMPORARY: a minimal ascii-PLY reader for this benchmark only (x y z first
+// in each vertex, polygons fan-triangulated). To be replaced by tsubu's PLY
+// importer (tsubu/io) once it lands; do not reuse elsewhere.
+PolygonObject load_ascii_ply_for_bench(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(ErrorKind::Io, "cannot open " + path);
+  std::string line;
+  std::size_t nv = 0, nf = 0;
+  int vertex_props = 0;
+  bool in_vertex = false;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word == "element") {
+      std::string what;
+      std::size_t n;
+      ls >> what >> n;
+      in_vertex = what == "vertex";
+      (in_vertex ? nv : nf) = n;
+    } else if (word == "property" && in_vertex) {
+      ++vertex_props;
+    } else if (word == "end_header") {
+      break;
+    }
+  }
+  std::string body((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const char* p = body.c_str();
+  char* end = nullptr;
+  PolygonObject o;
+  auto& pos = o.positions.vector();
+  pos.resize(nv);
+  for (std::size_t i = 0; i < nv; ++i) {
+    for (int c = 0; c < vertex_props; ++c) {
+      const float v = std::strtof(p, &end);
+      if (end == p) throw Error(ErrorKind::Parse, "bad vertex in " + path);
+      if (c < 3) pos[i][c] = v;
+      p = end;
+    }
+  }
+  auto& tris = o.triangles.vector();
+  tris.reserve(nf);
+  for (std::size_t f = 0; f < nf; ++f) {
+    const long k = std::strtol(p, &end, 10);
+    p = end;
+    std::uint32_t idx[64];
+    for (long j = 0; j < k && j < 64; ++j) {
+      idx[j] = std::uint32_t(std::strtoul(p, &end, 10));
+      p = end;
+    }
+    for (long j = 2; j < k && j < 64; ++j) tris.push_back({idx[0], idx[j - 1], idx[j]});
+  }
+  return o;
+}
+// ---------------------------------------------------------------------------
+
+// Area-weighted vertex normals, as vtkPolyDataNormals (splitting off) gives VTK.
+void add_vertex_normals(PolygonObject& o) {
+  auto& n = o.normals.vector();
+  n.assign(o.positions.size(), glm::vec3(0.0f));
+  for (const glm::uvec3& t : o.triangles) {
+    const glm::vec3 fn =
+        glm::cross(o.positions[t.y] - o.positions[t.x], o.positions[t.z] - o.positions[t.x]);
+    n[t.x] += fn;
+    n[t.y] += fn;
+    n[t.z] += fn;
+  }
+  for (glm::vec3& v : n) {
+    const float l = glm::length(v);
+    v = l > 0.0f ? v / l : glm::vec3(0, 0, 1);
+  }
+  o.normal_binding = NormalBinding::Vertex;
+}
+
+const PolygonObject& dragon() {
+  static const PolygonObject d = [] {
+    const char* env = std::getenv("TSUBU_DRAGON");
+    PolygonObject o = load_ascii_ply_for_bench(env ? env : "/work/data/dragon/dragon_vrip.ply");
+    add_vertex_normals(o);
+    o.color = {230, 191, 77};  // VTK peer's (0.9, 0.75, 0.3)
+    return o;
+  }();
+  return d;
+}
+
+std::shared_ptr<const Object> dragon_with_opacity(float opacity) {
+  PolygonObject o = dragon();  // shallow: shares the arrays, and so the BVH cache key
+  o.opacity = opacity;
+  return make_object(std::move(o));
+}
+
+Scene dragon_scene(std::shared_ptr<const Object> obj, std::shared_ptr<const Renderer> r) {
+  Scene s;
+  s.add(std::move(obj), std::move(r));
+  s.camera = Camera::look_at_bounds(s.bounds(), {1.0f, -1.6f, 0.9f}, 512, 512);
+  s.camera.up = {0, 0, 1};
+  s.background = {0.1f, 0.1f, 0.15f, 1};
+  Light l;  // a headlight, as VTK's default light
+  l.direction = glm::normalize(s.camera.center - s.camera.eye);
+  s.lights = {l};
+  return s;
+}
+
+// VTK's Azimuth: the eye turns about the view-up axis through the focal point.
+void turn(Scene& s, float degrees) {
+  const glm::mat4 r = glm::rotate(glm::mat4(1.0f), glm::radians(degrees), glm::vec3(0, 0, 1));
+  s.camera.eye = s.camera.center + glm::vec3(r * glm::vec4(s.camera.eye - s.camera.center, 0.0f));
+  s.lights[0].direction = glm::normalize(s.camera.center - s.camera.eye);
+}
+
+void run_frames(benchmark::State& state, Scene s, std::uint32_t passes) {
+  const int threads = int(state.range(0));
+  RenderOptions opt;
+  opt.passes = passes;
+  opt.threading.threads = threads;
+  render(s, opt);  // untimed: builds the BVH, as VTK's first frame uploads buffers
+  constexpr int kFrames = 10;
+  double pass_ms = 0, prepare_ms = 0;
+  std::uint32_t pass_count = 0;
+  for (auto _ : state) {
+    for (int f = 0; f < kFrames; ++f) {
+      turn(s, 36.0f);
+      const RenderResult r = render(s, opt);
+      for (double ms : r.stats.pass_ms) pass_ms += ms;
+      pass_count += r.stats.passes;
+      prepare_ms += r.stats.prepare_ms;
+      benchmark::DoNotOptimize(r.image.color.data());
+    }
+  }
+  const double frames = double(state.iterations()) * kFrames;
+  state.counters["frames"] =
+      benchmark::Counter(frames, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["ms_per_pass"] = pass_ms / double(pass_count);
+  state.counters["prepare_ms"] = prepare_ms / frames;  // per frame: the cache's content check
+  const double rays = 512.0 * 512.0 * double(pass_count) / frames;
+  state.counters["Mrays_per_s_per_core"] =
+      benchmark::Counter(rays * frames / 1e6 / threads, benchmark::Counter::kIsRate);
+  state.counters["peak_MiB"] = tsubu::bench::peak_rss_mib();
+}
+
+void BM_DragonBvhBuild(benchmark::State& state) {
+  RenderOptions opt;
+  opt.passes = 1;
+  opt.threading.threads = int(state.range(0));
+  auto obj = dragon_with_opacity(1.0f);
+  for (auto _ : state) {
+    // A fresh renderer has an empty cache: prepare builds the BVH.
+    const Scene s = dragon_scene(obj, std::make_shared<PolygonRenderer>());
+    const RenderResult r = render(s, opt);
+    state.SetIterationTime(r.stats.prepare_ms / 1000.0);
+  }
+}
+BENCHMARK(BM_DragonBvhBuild)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseManualTime()
+    ->Unit(benchmark::kMillisecond);
+
+void BM_DragonOpaque(benchmark::State& state) {
+  run_frames(state, dragon_scene(dragon_with_opacity(1.0f), std::make_shared<PolygonRenderer>()),
+             1);
+}
+BENCHMARK(BM_DragonOpaque)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Exact transparent at opacity 0.4: every layer (termination 0), and with the
+// default early termination (remaining light < 1/1024).
+void BM_DragonExact(benchmark::State& state) {
+  PolygonRenderer::Params p;
+  p.termination = state.range(1) ? 1.0f / 1024.0f : 0.0f;
+  run_frames(state, dragon_scene(dragon_with_opacity(0.4f), std::make_shared<PolygonRenderer>(p)),
+             1);
+}
+BENCHMARK(BM_DragonExact)
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "early_stop"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_DragonStochastic(benchmark::State& state) {
+  run_frames(state,
+             dragon_scene(dragon_with_opacity(0.5f), std::make_shared<StochasticPolygonRenderer>()),
+             std::uint32_t(state.range(1)));
+}
+BENCHMARK(BM_DragonStochastic)
+    ->ArgsProduct({{1, 2}, {1, 16}})
+    ->ArgNames({"threads", "passes"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  tsubu::bench::add_context();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
