@@ -18,6 +18,7 @@
 #include <string>
 
 #include "support/bench_util.hpp"
+#include "tsubu/io/image_io.hpp"
 #include "tsubu/render/polygon_renderer.hpp"
 #include "tsubu/render/stochastic_polygon_renderer.hpp"
 #include "tsubu/scene/stochastic_rendering_compositor.hpp"
@@ -137,7 +138,7 @@ void turn(Scene& s, float degrees) {
   s.lights[0].direction = glm::normalize(s.camera.center - s.camera.eye);
 }
 
-void run_frames(benchmark::State& state, Scene s, std::uint32_t passes) {
+void run_frames(benchmark::State& state, const char* label, Scene s, std::uint32_t passes) {
   const int threads = int(state.range(0));
   RenderOptions opt;
   opt.passes = passes;
@@ -146,6 +147,7 @@ void run_frames(benchmark::State& state, Scene s, std::uint32_t passes) {
   constexpr int kFrames = 10;
   double pass_ms = 0, prepare_ms = 0;
   std::uint32_t pass_count = 0;
+  bool saved = false;
   for (auto _ : state) {
     for (int f = 0; f < kFrames; ++f) {
       turn(s, 36.0f);
@@ -154,6 +156,13 @@ void run_frames(benchmark::State& state, Scene s, std::uint32_t passes) {
       pass_count += r.stats.passes;
       prepare_ms += r.stats.prepare_ms;
       benchmark::DoNotOptimize(r.image.color.data());
+      // TSUBU_BENCH_OUT=dir saves the first frame of each run, to compare
+      // with the peer's picture.
+      if (const char* dir = std::getenv("TSUBU_BENCH_OUT"); dir && !saved) {
+        write_image(std::string(dir) + "/" + label + "_t" + std::to_string(threads) + ".png",
+                    r.image);
+        saved = true;
+      }
     }
   }
   const double frames = double(state.iterations()) * kFrames;
@@ -187,8 +196,8 @@ BENCHMARK(BM_DragonBvhBuild)
     ->Unit(benchmark::kMillisecond);
 
 void BM_DragonOpaque(benchmark::State& state) {
-  run_frames(state, dragon_scene(dragon_with_opacity(1.0f), std::make_shared<PolygonRenderer>()),
-             1);
+  run_frames(state, "opaque",
+             dragon_scene(dragon_with_opacity(1.0f), std::make_shared<PolygonRenderer>()), 1);
 }
 BENCHMARK(BM_DragonOpaque)
     ->Arg(1)
@@ -202,8 +211,8 @@ BENCHMARK(BM_DragonOpaque)
 void BM_DragonExact(benchmark::State& state) {
   PolygonRenderer::Params p;
   p.termination = state.range(1) ? 1.0f / 1024.0f : 0.0f;
-  run_frames(state, dragon_scene(dragon_with_opacity(0.4f), std::make_shared<PolygonRenderer>(p)),
-             1);
+  run_frames(state, state.range(1) ? "exact_early_stop" : "exact_all_layers",
+             dragon_scene(dragon_with_opacity(0.4f), std::make_shared<PolygonRenderer>(p)), 1);
 }
 BENCHMARK(BM_DragonExact)
     ->ArgsProduct({{1, 2}, {0, 1}})
@@ -212,7 +221,7 @@ BENCHMARK(BM_DragonExact)
     ->UseRealTime();
 
 void BM_DragonStochastic(benchmark::State& state) {
-  run_frames(state,
+  run_frames(state, state.range(1) == 1 ? "stochastic_1pass" : "stochastic_16pass",
              dragon_scene(dragon_with_opacity(0.5f), std::make_shared<StochasticPolygonRenderer>()),
              std::uint32_t(state.range(1)));
 }
