@@ -220,14 +220,22 @@ BENCHMARK(BM_DragonExact)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// reuse 1: each pixel's layers gathered once per frame, one acceptance test
+// per layer per pass; reuse 0: Embree's filter in every pass.
 void BM_DragonStochastic(benchmark::State& state) {
-  run_frames(state, state.range(1) == 1 ? "stochastic_1pass" : "stochastic_16pass",
-             dragon_scene(dragon_with_opacity(0.5f), std::make_shared<StochasticPolygonRenderer>()),
-             std::uint32_t(state.range(1)));
+  StochasticPolygonRenderer::Params p;
+  p.reuse_layers = state.range(2) != 0;
+  const std::string label =
+      std::string(state.range(1) == 1 ? "stochastic_1pass" : "stochastic_16pass") +
+      (p.reuse_layers ? "_reuse" : "_filter");
+  run_frames(
+      state, label.c_str(),
+      dragon_scene(dragon_with_opacity(0.5f), std::make_shared<StochasticPolygonRenderer>(p)),
+      std::uint32_t(state.range(1)));
 }
 BENCHMARK(BM_DragonStochastic)
-    ->ArgsProduct({{1, 2}, {1, 16}})
-    ->ArgNames({"threads", "passes"})
+    ->ArgsProduct({{1, 2}, {1, 16}, {0, 1}})
+    ->ArgNames({"threads", "passes", "reuse"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -57,6 +57,7 @@ std::unique_ptr<Drawable> StochasticLineRenderer::prepare(const Object& object,
   opt.opaque = o.opacity >= 1.0f;
   opt.shading = params_.shading;
   opt.depth_offset = params_.depth_offset;
+  opt.reuse_layers = params_.reuse_layers;
   return detail::make_surface_drawable(std::move(g), m, opt, frame);
 }
 

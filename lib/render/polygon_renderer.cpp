@@ -65,6 +65,7 @@ std::unique_ptr<Drawable> StochasticPolygonRenderer::prepare(const Object& objec
   opt.opaque = o.is_opaque();
   opt.shading = params_.shading;
   opt.depth_offset = params_.depth_offset;
+  opt.reuse_layers = params_.reuse_layers;
   return detail::make_surface_drawable(std::move(g), m, opt, frame);
 }
 

@@ -34,6 +34,12 @@ class SurfaceDrawable final : public Drawable {
     shader_.shading = o.shading;
     shader_.lights = lights_.data();
     shader_.light_count = lights_.size();
+    // Bounded memory: at most kMaxPixelLayers layers per pixel, for images up
+    // to 4096² (larger ones trace every pass).
+    if (geometry_->scene && o.mode == SurfaceMode::Stochastic && !o.opaque && o.reuse_layers &&
+        frame.pass_count > 1 &&
+        std::size_t(camera_.width) * std::size_t(camera_.height) <= 4096u * 4096u)
+      gather_layers(frame.threading);
   }
 
   DrawableTraits traits() const override {
@@ -48,6 +54,10 @@ class SurfaceDrawable final : public Drawable {
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
     if (!geometry_->scene) return;
     const RTCScene scene = geometry_->scene->handle();
+    if (!layer_offsets_.empty()) {
+      render_from_layers(scene, ctx, out);
+      return;
+    }
     const bool layered = options_.mode == SurfaceMode::Exact && !options_.opaque;
     const bool stochastic = options_.mode == SurfaceMode::Stochastic && !options_.opaque;
     // The query holds a batch of hits: one per tile, reused for every pixel.
@@ -77,6 +87,108 @@ class SurfaceDrawable final : public Drawable {
   }
 
  private:
+  // One surface layer of one pixel, ready for every pass: what the filter
+  // would decide on meeting it (α and the random number's key) and what it
+  // would write (colour, depth).
+  struct PassLayer {
+    std::uint64_t key = 0;
+    std::uint32_t dim = 0;
+    float alpha = 0.0f;
+    float depth = 0.0f;
+    glm::vec3 color{0.0f};
+  };
+  static constexpr std::uint32_t kMaxPixelLayers = 64;
+  static constexpr std::uint32_t kOverflow = 0xFFFFFFFFu;
+
+  // Stochastic passes re-traverse the same rays: gather each pixel's ordered
+  // layers once per frame (the collect filter, as the exact path), then let
+  // every pass make only the acceptance test, with the same keys (seed, pass,
+  // pixel, object, primitive or shared edge) as the filter. A pixel with more
+  // than kMaxPixelLayers layers before an opaque one is marked and traced by
+  // the filter in each pass instead. Rows are gathered in fixed chunks and
+  // joined in order: the same lists for any thread count.
+  void gather_layers(const Threading& threading) {
+    const int w = camera_.width, h = camera_.height;
+    const RTCScene scene = geometry_->scene->handle();
+    constexpr std::size_t kRows = 8;
+    const std::size_t chunks = (std::size_t(h) + kRows - 1) / kRows;
+    std::vector<std::vector<PassLayer>> chunk_layers(chunks);
+    std::vector<std::uint32_t> counts(std::size_t(w) * h, 0);
+    const glm::mat3 inv3(inverse_);
+    parallel_for(std::size_t(h), kRows, threading, [&](std::size_t y0, std::size_t y1) {
+      std::vector<PassLayer>& mine = chunk_layers[y0 / kRows];
+      SurfaceQuery q;
+      init_query(q, material_, QueryMode::Collect);
+      for (std::size_t y = y0; y < y1; ++y)
+        for (int x = 0; x < w; ++x) {
+          const Ray wr = camera_.ray(float(x) + 0.5f, float(y) + 0.5f);
+          Ray orr;
+          orr.origin = glm::vec3(inverse_ * glm::vec4(wr.origin, 1.0f));
+          orr.direction = inv3 * wr.direction;
+          const std::size_t first = mine.size();
+          std::uint32_t n = 0;
+          bool overflow = false;
+          for_each_surface_layer(
+              scene, q, shader_, wr, orr, wr.t_min, wr.t_max, [&](const SurfaceLayer& l) {
+                if (n == kMaxPixelLayers) {
+                  overflow = true;
+                  return false;
+                }
+                PassLayer p;
+                p.key = material_.random_key(l.prim, l.u, l.v, p.dim);
+                p.alpha = l.alpha;
+                p.depth = camera_.depth_along(wr, l.t) + options_.depth_offset;
+                p.color = l.color;
+                mine.push_back(p);
+                ++n;
+                return l.alpha < 1.0f;  // nothing behind an opaque layer is ever drawn
+              });
+          if (overflow) mine.resize(first);
+          counts[y * std::size_t(w) + std::size_t(x)] = overflow ? kOverflow : n;
+        }
+    });
+    layer_offsets_.assign(counts.size() + 1, 0);
+    for (std::size_t i = 0; i < counts.size(); ++i)
+      layer_offsets_[i + 1] = layer_offsets_[i] + (counts[i] == kOverflow ? 0 : counts[i]);
+    overflow_.assign(counts.size(), 0);
+    for (std::size_t i = 0; i < counts.size(); ++i) overflow_[i] = counts[i] == kOverflow;
+    layers_.reserve(layer_offsets_.back());
+    for (const auto& c : chunk_layers) layers_.insert(layers_.end(), c.begin(), c.end());
+  }
+
+  void render_from_layers(RTCScene scene, const TileContext& ctx, PassBuffer& out) const {
+    SurfaceQuery q;
+    init_query(q, material_, QueryMode::Stochastic);
+    const glm::mat3 inv3(inverse_);
+    const auto w = std::uint32_t(camera_.width);
+    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
+      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
+        const std::uint32_t pixel = std::uint32_t(y) * w + std::uint32_t(x);
+        const RandomStream rng(seed_, ctx.pass, pixel, object_id_);
+        if (overflow_[pixel]) {
+          const Ray wr = camera_.ray(float(x) + 0.5f, float(y) + 0.5f);
+          Ray orr;
+          orr.origin = glm::vec3(inverse_ * glm::vec4(wr.origin, 1.0f));
+          orr.direction = inv3 * wr.direction;
+          q.lanes[0].rng = rng;
+          q.lanes[0].world_dir = wr.direction;
+          SurfaceHit h;
+          if (!nearest_hit(scene, q, orr, wr.t_min, wr.t_max, h)) continue;
+          const glm::vec3 p = wr.origin + h.t * wr.direction;
+          const glm::vec3 c = shader_.color(material_, h.prim, h.u, h.v, h.ng, p, wr.direction);
+          out.write(x, y, glm::vec4(c, 1.0f), camera_.depth_along(wr, h.t) + options_.depth_offset);
+          continue;
+        }
+        for (std::size_t k = layer_offsets_[pixel]; k < layer_offsets_[pixel + 1]; ++k) {
+          const PassLayer& l = layers_[k];
+          if (rng.uniform(l.key, l.dim) < l.alpha) {
+            out.write(x, y, glm::vec4(l.color, 1.0f), l.depth);
+            break;
+          }
+        }
+      }
+  }
+
   // Nearest (accepted) hits, 16 rays at a time over 4x4 pixel blocks of the
   // tile (partial blocks at the tile's border mask their missing lanes).
   void render_blocks(RTCScene scene, SurfaceQuery& q, bool stochastic, const TileContext& ctx,
@@ -147,6 +259,11 @@ class SurfaceDrawable final : public Drawable {
   std::uint64_t seed_;
   std::uint32_t object_id_;
   glm::mat4 inverse_;
+  // Stochastic with reused layers: per pixel (y * width + x) its layers in
+  // [layer_offsets_[i], layer_offsets_[i + 1]), or overflow_[i].
+  std::vector<std::size_t> layer_offsets_;
+  std::vector<std::uint8_t> overflow_;
+  std::vector<PassLayer> layers_;
 };
 
 }  // namespace

@@ -30,6 +30,9 @@ struct SurfaceOptions {
   Shading shading;
   float termination = 1.0f / 1024.0f;
   float depth_offset = 0.0f;
+  // Stochastic with several passes: gather each pixel's layers once per frame
+  // and run only the acceptance test per pass (the same keys as the filter).
+  bool reuse_layers = true;
 };
 
 std::unique_ptr<Drawable> make_surface_drawable(std::shared_ptr<const SurfaceGeometry> geometry,

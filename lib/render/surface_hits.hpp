@@ -218,7 +218,8 @@ inline void nearest_hits16(RTCScene scene, SurfaceQuery& q, const int* valid, co
 struct SurfaceLayer {
   float t = 0.0f;
   std::uint32_t prim = 0;
-  glm::vec3 color{0.0f};  // shaded, not premultiplied
+  float u = 0.0f, v = 0.0f;  // Embree's barycentrics (for random_key())
+  glm::vec3 color{0.0f};     // shaded, not premultiplied
   float alpha = 0.0f;
 };
 
@@ -273,6 +274,8 @@ void for_each_surface_layer(RTCScene scene, SurfaceQuery& q, const SurfaceShader
       SurfaceLayer layer;
       layer.t = h.t;
       layer.prim = h.prim;
+      layer.u = h.u;
+      layer.v = h.v;
       layer.alpha = m.alpha(h.prim, h.u, h.v, h.ng, world_ray.direction);
       if (!(layer.alpha > 0.0f)) continue;
       const glm::vec3 p = world_ray.origin + h.t * world_ray.direction;

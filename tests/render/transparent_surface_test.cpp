@@ -19,6 +19,14 @@ namespace {
 using test::add_quad;
 using test::pixel;
 
+// The stochastic path both ways: layers gathered once per frame, or the
+// filter in every pass.
+class StochasticPaths : public ::testing::TestWithParam<bool> {};
+INSTANTIATE_TEST_SUITE_P(StochasticPolygonRenderer, StochasticPaths, ::testing::Values(true, false),
+                         [](const auto& info) {
+                           return info.param ? "ReusedLayers" : "FilterEveryPass";
+                         });
+
 struct Layer {
   float z;
   glm::u8vec3 color;
@@ -137,13 +145,15 @@ TEST(StochasticPolygonRenderer, OpaqueObjectNeedsOnePass) {
   EXPECT_EQ(render(s, opt).stats.passes, 1u);
 }
 
-TEST(StochasticPolygonRenderer, SameBytesForAnyThreadCountAndTileSize) {
+TEST_P(StochasticPaths, SameBytesForAnyThreadCountAndTileSize) {
   PolygonObject sphere = test::uv_sphere(12, 24, 0.9f);
   sphere.opacity = 0.4f;
   Scene s;
   s.camera = test::ortho_down(40);
   s.lights = {test::headlight()};
-  s.add(make_object(sphere), std::make_shared<StochasticPolygonRenderer>());
+  StochasticPolygonRenderer::Params sp;
+  sp.reuse_layers = GetParam();
+  s.add(make_object(sphere), std::make_shared<StochasticPolygonRenderer>(sp));
   RenderOptions o;
   o.passes = 6;
   o.threading.threads = 1;
@@ -224,11 +234,12 @@ TEST(StochasticPolygonRenderer, EdgeEnhancementRaisesOpacityAtTheSilhouette) {
 
 // The stochastic mean converges to the exact composite with error ∝ 1/√n:
 // fit the log-log slope of RMS error against passes.
-TEST(StochasticPolygonRenderer, ConvergesToTheExactPathAsOneOverSqrtN) {
+TEST_P(StochasticPaths, ConvergesToTheExactPathAsOneOverSqrtN) {
   const Image exact =
       render(layer_scene(kThree, std::make_shared<PolygonRenderer>(unshaded_exact()), 16)).image;
   StochasticPolygonRenderer::Params sp;
   sp.shading.model = ShadingModel::None;
+  sp.reuse_layers = GetParam();
   const Scene s = layer_scene(kThree, std::make_shared<StochasticPolygonRenderer>(sp), 16);
   std::vector<double> lx, ly;
   for (std::uint32_t n : {16u, 64u, 256u, 1024u, 4096u}) {
@@ -253,6 +264,38 @@ TEST(StochasticPolygonRenderer, ConvergesToTheExactPathAsOneOverSqrtN) {
   std::cout << "stochastic vs exact: RMS log-log slope " << slope << "\n";
   EXPECT_NEAR(slope, -0.5, 0.1) << "RMS at 16 passes " << std::exp(ly[0]) << ", at 4096 "
                                 << std::exp(ly[4]);
+}
+
+TEST(StochasticPolygonRenderer, ReusedLayersDrawWhatTheFilterDraws) {
+  // Same keys, same acceptance: pass for pass the same fragments.
+  StochasticPolygonRenderer::Params reuse, filter;
+  reuse.shading.model = filter.shading.model = ShadingModel::None;
+  filter.reuse_layers = false;
+  RenderOptions o;
+  o.passes = 16;
+  const Image a =
+      render(layer_scene(kThree, std::make_shared<StochasticPolygonRenderer>(reuse), 24), o).image;
+  const Image b =
+      render(layer_scene(kThree, std::make_shared<StochasticPolygonRenderer>(filter), 24), o).image;
+  EXPECT_EQ(a.to_rgba8(), b.to_rgba8());
+}
+
+TEST(StochasticPolygonRenderer, PixelsWithTooManyLayersFallBackToTheFilter) {
+  // 70 faint layers: more than a pixel's layer list holds.
+  std::vector<Layer> many;
+  for (int i = 0; i < 70; ++i)
+    many.push_back(
+        {-0.01f * float(i), glm::u8vec3(255 * (i % 2), 128, 255 * ((i + 1) % 2)), 0.03f});
+  const Image exact =
+      render(layer_scene(many, std::make_shared<PolygonRenderer>(unshaded_exact()), 4)).image;
+  StochasticPolygonRenderer::Params sp;
+  sp.shading.model = ShadingModel::None;
+  RenderOptions o;
+  o.passes = 3000;
+  const Image mean =
+      render(layer_scene(many, std::make_shared<StochasticPolygonRenderer>(sp), 4), o).image;
+  for (std::size_t i = 0; i < exact.color.size(); ++i)
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(mean.color[i][c], exact.color[i][c], 0.04f);
 }
 
 // Overlapping half-transparent quads, drawn exactly: every overlap shows the

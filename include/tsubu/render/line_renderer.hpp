@@ -47,6 +47,7 @@ class StochasticLineRenderer : public Renderer {
     LineStyle style = LineStyle::Flat;
     Shading shading;
     float depth_offset = 0.0f;  // as StochasticPolygonRenderer::Params
+    bool reuse_layers = true;   // as StochasticPolygonRenderer::Params
   };
 
   StochasticLineRenderer();

@@ -26,6 +26,12 @@ class StochasticPolygonRenderer : public Renderer {
     // Edge enhancement, in [0, 16]: opacity α seen at angle θ to the normal
     // becomes 1 − (1 − α)^(1/|cos θ|^k) (lib/render/surface_material.hpp).
     float edge_factor = 0.0f;
+    // With several passes, gather each pixel's ordered layers once per frame
+    // (through Embree's filter, as PolygonRenderer's exact path) and make only
+    // the acceptance test per pass, keyed exactly as the filter keys it. Same
+    // distribution, a fraction of the time; false traces every pass through
+    // the filter.
+    bool reuse_layers = true;
   };
 
   StochasticPolygonRenderer();
