@@ -53,9 +53,8 @@ CameraFrame::CameraFrame(const Camera& c)
   right = glm::normalize(glm::cross(forward, c.up));
   up = glm::cross(right, forward);
   const float aspect = float(c.width) / float(c.height);
-  half_h = c.projection == Projection::Perspective
-               ? std::tan(0.5f * c.fov_y_degrees * kPi / 180.0f)
-               : 0.5f * c.ortho_height;
+  half_h = c.projection == Projection::Perspective ? std::tan(0.5f * c.fov_y_degrees * kPi / 180.0f)
+                                                   : 0.5f * c.ortho_height;
   half_w = half_h * aspect;
 }
 

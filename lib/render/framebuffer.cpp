@@ -9,7 +9,10 @@ constexpr float kFar = std::numeric_limits<float>::infinity();
 }
 
 Image::Image(int w, int h)
-    : width(w), height(h), color(std::size_t(w) * h, glm::vec4(0.0f)), depth(std::size_t(w) * h, kFar) {}
+    : width(w),
+      height(h),
+      color(std::size_t(w) * h, glm::vec4(0.0f)),
+      depth(std::size_t(w) * h, kFar) {}
 
 std::vector<std::uint8_t> Image::to_rgba8() const {
   std::vector<std::uint8_t> out(color.size() * 4);
@@ -19,7 +22,10 @@ std::vector<std::uint8_t> Image::to_rgba8() const {
 }
 
 PassBuffer::PassBuffer(int w, int h)
-    : width(w), height(h), color(std::size_t(w) * h, glm::vec4(0.0f)), depth(std::size_t(w) * h, kFar) {}
+    : width(w),
+      height(h),
+      color(std::size_t(w) * h, glm::vec4(0.0f)),
+      depth(std::size_t(w) * h, kFar) {}
 
 void PassBuffer::clear_rect(int x0, int y0, int x1, int y1) {
   for (int y = y0; y < y1; ++y) {

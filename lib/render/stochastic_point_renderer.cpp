@@ -13,7 +13,10 @@ class PointDrawable final : public Drawable {
  public:
   PointDrawable(const PointObject& points, const StochasticPointRenderer::Params& params,
                 const FrameContext& frame)
-      : points_(points), params_(params), frame_(frame), lights_(frame.lights.begin(), frame.lights.end()) {
+      : points_(points),
+        params_(params),
+        frame_(frame),
+        lights_(frame.lights.begin(), frame.lights.end()) {
     const CameraFrame& cam = *frame.camera;
     const glm::mat4 m = frame.model;
     normal_matrix_ = glm::transpose(glm::inverse(glm::mat3(m)));
@@ -65,7 +68,8 @@ class PointDrawable final : public Drawable {
           if (thin && !(rng.uniform(id) < params_.opacity)) continue;
           const detail::ProjectedPoint& p = bins_.projected[id];
           const glm::vec4 rgba(color_of(id, cam), 1.0f);
-          detail::for_each_covered_pixel(p, ctx.tile, [&](int x, int y) { out.write(x, y, rgba, p.z); });
+          detail::for_each_covered_pixel(p, ctx.tile,
+                                         [&](int x, int y) { out.write(x, y, rgba, p.z); });
         }
       }
     }
@@ -81,8 +85,8 @@ class PointDrawable final : public Drawable {
     const float nl = glm::length(n);
     if (!(nl > 0.0f)) return c;
     n /= nl;
-    const glm::vec3 v = cam.projection == Projection::Perspective ? glm::normalize(p - cam.eye)
-                                                                   : cam.forward;
+    const glm::vec3 v =
+        cam.projection == Projection::Perspective ? glm::normalize(p - cam.eye) : cam.forward;
     return shade(params_.shading, c, n, p, v, lights_.data(), lights_.size());
   }
 
@@ -101,8 +105,8 @@ std::unique_ptr<Drawable> StochasticPointRenderer::prepare(const Object& object,
                                                            const FrameContext& frame) const {
   const auto* points = std::get_if<PointObject>(&object);
   if (!points)
-    throw Error(ErrorKind::InvalidArgument,
-                "StochasticPointRenderer draws a PointObject, not a " + std::string(type_name(object)));
+    throw Error(ErrorKind::InvalidArgument, "StochasticPointRenderer draws a PointObject, not a " +
+                                                std::string(type_name(object)));
   if (!(params_.opacity >= 0.0f && params_.opacity <= 1.0f))
     throw invalid_argument("StochasticPointRenderer opacity must be in [0, 1]");
   if (!(params_.point_size_px > 0.0f) || params_.point_size_px > 256.0f)

@@ -145,6 +145,22 @@ void build_boundary(TetMesh& m) {
       m.boundary_codes.push_back(std::uint32_t(4 * t + std::size_t(f)));
       m.boundary_normals.push_back(nrm);
     }
+  m.boundary_star_offsets.assign(m.nodes.size() + 1, 0);
+  for (std::uint32_t code : m.boundary_codes)
+    for (int k = 0; k < 3; ++k)
+      ++m.boundary_star_offsets[m.tets[code >> 2][kFaceVerts[code & 3][k]] + 1];
+  std::partial_sum(m.boundary_star_offsets.begin(), m.boundary_star_offsets.end(),
+                   m.boundary_star_offsets.begin());
+  m.boundary_star.resize(m.boundary_star_offsets.back());
+  {
+    std::vector<std::uint32_t> fill(m.boundary_star_offsets.begin(),
+                                    m.boundary_star_offsets.end() - 1);
+    for (std::size_t b = 0; b < m.boundary_codes.size(); ++b)
+      for (int k = 0; k < 3; ++k)
+        m.boundary_star
+            [fill[m.tets[m.boundary_codes[b] >> 2][kFaceVerts[m.boundary_codes[b] & 3][k]]]++] =
+            std::uint32_t(b);
+  }
   m.bvh = std::make_unique<BoundaryBvh>();
   m.bvh->device = rtcNewDevice(nullptr);
   if (!m.bvh->device) throw Error(ErrorKind::Unsupported, "Embree could not create a device");
@@ -180,8 +196,8 @@ std::size_t TetMesh::memory_bytes() const {
   // 12 B per triangle) and about 32 B of tree per triangle.
   return nodes.size() * sizeof(glm::vec4) + tets.size() * (sizeof(glm::uvec4) * 2) +
          cell_values.size() * sizeof(float) +
-         boundary_codes.size() * (sizeof(std::uint32_t) + sizeof(glm::vec3) + 12 + 32) +
-         nodes.size() * 12;
+         boundary_codes.size() * (sizeof(std::uint32_t) + sizeof(glm::vec3) + 12 + 32 + 12) +
+         boundary_star_offsets.size() * sizeof(std::uint32_t) + nodes.size() * 12;
 }
 
 bool TetMesh::next_entry(const glm::vec3& o, const glm::vec3& d, float t_from, float t_max,
@@ -200,21 +216,22 @@ bool TetMesh::next_entry(const glm::vec3& o, const glm::vec3& d, float t_from, f
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(bvh->scene, &ctx.base, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  code = boundary_codes[rh.hit.primID];
+  code = rh.hit.primID;
   t = rh.ray.tfar;
   return true;
 }
 
-std::uint32_t TetMesh::locate(const glm::vec3& p) const {
-  std::uint32_t best = kNoCell;
-  double best_depth = -1e-6;
+std::vector<std::uint32_t> TetMesh::locate_all(const glm::vec3& p) const {
+  std::vector<std::pair<double, std::uint32_t>> found;
   const glm::dvec3 q(p);
+  const double tol = 1e-6;
   for (std::size_t t = 0; t < tets.size(); ++t) {
     const glm::uvec4& v = tets[t];
     const glm::vec3 a(nodes[v[0]]), b(nodes[v[1]]), c(nodes[v[2]]), d(nodes[v[3]]);
     const glm::vec3 lo = glm::min(glm::min(a, b), glm::min(c, d)),
                     hi = glm::max(glm::max(a, b), glm::max(c, d));
-    if (p.x < lo.x || p.y < lo.y || p.z < lo.z || p.x > hi.x || p.y > hi.y || p.z > hi.z) continue;
+    const glm::vec3 pad = 1e-6f * (hi - lo);
+    if (glm::any(glm::lessThan(p, lo - pad)) || glm::any(glm::greaterThan(p, hi + pad))) continue;
     const glm::dvec3 A(a), B(b), C(c), D(d);
     auto vol4 = [](const glm::dvec3& w, const glm::dvec3& x, const glm::dvec3& y,
                    const glm::dvec3& z) { return glm::dot(glm::cross(x - w, y - w), z - w); };
@@ -224,9 +241,17 @@ std::uint32_t TetMesh::locate(const glm::vec3& p) const {
     const double l0 = vol4(q, B, C, D) / vol, l1 = vol4(A, q, C, D) / vol,
                  l2 = vol4(A, B, q, D) / vol, l3 = vol4(A, B, C, q) / vol;
     const double depth = std::min(std::min(l0, l1), std::min(l2, l3));
-    if (depth > best_depth) best_depth = depth, best = std::uint32_t(t);
+    if (depth >= -tol) found.push_back({-depth, std::uint32_t(t)});
   }
-  return best;
+  std::sort(found.begin(), found.end());
+  std::vector<std::uint32_t> out;
+  for (const auto& f : found) out.push_back(f.second);
+  return out;
+}
+
+std::uint32_t TetMesh::locate(const glm::vec3& p) const {
+  const std::vector<std::uint32_t> all = locate_all(p);
+  return all.empty() ? kNoCell : all.front();
 }
 
 std::shared_ptr<const TetMesh> prepare_tet_mesh(const UnstructuredVolumeObject& volume,

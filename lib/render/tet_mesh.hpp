@@ -52,6 +52,10 @@ struct TetMesh {
   // Boundary faces: the cell and face (cell * 4 + face) and the outward normal.
   std::vector<std::uint32_t> boundary_codes;
   std::vector<glm::vec3> boundary_normals;
+  // For each node, the boundary faces (indices into boundary_codes) that use
+  // it: node n's are boundary_star[boundary_star_offsets[n] .. [n + 1]).
+  std::vector<std::uint32_t> boundary_star_offsets;
+  std::vector<std::uint32_t> boundary_star;
   std::unique_ptr<BoundaryBvh> bvh;
 
   std::size_t source_cells = 0;
@@ -69,13 +73,16 @@ struct TetMesh {
 
   // The first boundary face, front-facing for the ray (its outward normal
   // against the direction), hit at t in [t_from, t_max], other than
-  // `exclude_code`. Writes the face's code and t. Mesh-space ray.
+  // `exclude_code`. Writes the face's index in boundary_codes and t. Mesh-space ray.
   bool next_entry(const glm::vec3& origin, const glm::vec3& direction, float t_from, float t_max,
-                  std::uint32_t exclude_code, std::uint32_t& code, float& t) const;
+                  std::uint32_t exclude_code, std::uint32_t& boundary, float& t) const;
 
   // The tetrahedron containing mesh-space point p (within a small tolerance),
   // preferring the one where p lies deepest; kNoCell if none does.
   std::uint32_t locate(const glm::vec3& p) const;
+  // Every tetrahedron containing p within the tolerance, deepest first (ties
+  // by index): a point on a face, an edge or a node lies in several.
+  std::vector<std::uint32_t> locate_all(const glm::vec3& p) const;
 };
 
 std::shared_ptr<const TetMesh> prepare_tet_mesh(const UnstructuredVolumeObject& volume,

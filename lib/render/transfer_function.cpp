@@ -5,8 +5,7 @@
 
 namespace tsubu {
 
-TransferFunction::TransferFunction()
-    : TransferFunction(preset(ColorMapPreset::Rainbow)) {}
+TransferFunction::TransferFunction() : TransferFunction(preset(ColorMapPreset::Rainbow)) {}
 
 TransferFunction::TransferFunction(std::vector<ColorPoint> colors,
                                    std::vector<OpacityPoint> opacities, int resolution) {
@@ -21,11 +20,15 @@ TransferFunction TransferFunction::preset(ColorMapPreset preset, int resolution)
   std::vector<ColorPoint> c;
   switch (preset) {
     case ColorMapPreset::Rainbow:  // KVS's default: blue, cyan, green, yellow, red
-      c = {{0.0f, {0, 0, 1}}, {0.25f, {0, 1, 1}}, {0.5f, {0, 1, 0}}, {0.75f, {1, 1, 0}},
+      c = {{0.0f, {0, 0, 1}},
+           {0.25f, {0, 1, 1}},
+           {0.5f, {0, 1, 0}},
+           {0.75f, {1, 1, 0}},
            {1.0f, {1, 0, 0}}};
       break;
     case ColorMapPreset::CoolWarm:  // Moreland's diverging map, end points and middle
-      c = {{0.0f, {0.230f, 0.299f, 0.754f}}, {0.5f, {0.865f, 0.865f, 0.865f}},
+      c = {{0.0f, {0.230f, 0.299f, 0.754f}},
+           {0.5f, {0.865f, 0.865f, 0.865f}},
            {1.0f, {0.706f, 0.016f, 0.150f}}};
       break;
     case ColorMapPreset::Viridis:  // matplotlib's viridis at nine stops
@@ -98,9 +101,10 @@ void TransferFunction::rebuild() {
     const float u = float(i) / float(n - 1);
     color_table_[i] = interpolate(
         color_points_, u, [](const ColorPoint& p) { return p.color; }, glm::vec3(1.0f));
-    opacity_table_[i] = std::clamp(
-        interpolate(opacity_points_, u, [](const OpacityPoint& p) { return p.opacity; }, 1.0f),
-        0.0f, 1.0f);
+    opacity_table_[i] =
+        std::clamp(interpolate(
+                       opacity_points_, u, [](const OpacityPoint& p) { return p.opacity; }, 1.0f),
+                   0.0f, 1.0f);
   }
 }
 
@@ -115,7 +119,9 @@ glm::vec4 TransferFunction::sample_normalized(float u) const {
   return {c, a};
 }
 
-glm::vec4 TransferFunction::sample(float value) const { return sample_normalized(normalize(value)); }
+glm::vec4 TransferFunction::sample(float value) const {
+  return sample_normalized(normalize(value));
+}
 
 float TransferFunction::max_opacity_normalized(float u0, float u1) const {
   if (u0 > u1) std::swap(u0, u1);

@@ -48,7 +48,7 @@ struct WalkResult {
 };
 
 inline WalkResult walk_ray(const detail::TetMesh& mesh, glm::vec3 origin, glm::vec3 dir,
-                           std::uint32_t start = detail::kNoCell, float t_min = 0.0f) {
+                           const std::vector<std::uint32_t>& start = {}, float t_min = 0.0f) {
   WalkResult r;
   const glm::vec3 o(glm::dvec3(origin) - mesh.origin);
   detail::TetWalker(mesh, o, dir)

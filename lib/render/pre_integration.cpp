@@ -1,0 +1,127 @@
+#include "render/pre_integration.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace tsubu::detail {
+
+PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
+                               float reference_length, int color_resolution)
+    : unit_distance_(unit_distance), reference_length_(reference_length) {
+  if (!(unit_distance > 0.0f) || !std::isfinite(unit_distance))
+    throw invalid_argument("opacity unit distance must be positive and finite");
+  if (!(reference_length > 0.0f) || !std::isfinite(reference_length))
+    reference_length_ = unit_distance;
+  const std::vector<float>& a = tf.opacity_table();
+  n_ = int(a.size());
+  h_ = 1.0 / double(n_ - 1);
+  tau_.resize(a.size());
+  for (std::size_t i = 0; i < a.size(); ++i)
+    tau_[i] = float(-std::log(1.0 - std::min(double(a[i]), 1.0 - 1e-6)) / double(unit_distance));
+  // C at the nodes: trapezoids are exact for a piecewise-linear tau.
+  cum_.resize(a.size());
+  cum_[0] = 0.0;
+  for (std::size_t i = 1; i < a.size(); ++i)
+    cum_[i] = cum_[i - 1] + 0.5 * h_ * (double(tau_[i - 1]) + tau_[i]);
+
+  nc_ = std::max(color_resolution, 2);
+  color_.resize(std::size_t(nc_) * std::size_t(nc_));
+  constexpr int kSteps = 32;
+  const double step = double(reference_length_) / kSteps;
+  for (int j = 0; j < nc_; ++j)
+    for (int i = 0; i < nc_; ++i) {
+      const double u0 = double(i) / (nc_ - 1), u1 = double(j) / (nc_ - 1);
+      // Attenuated emission along the reference segment, step-wise exact for
+      // piecewise-constant tau and colour at the step midpoints.
+      glm::dvec3 sum(0.0), weighted(0.0);
+      double transmittance = 1.0, tau_sum = 0.0;
+      for (int m = 0; m < kSteps; ++m) {
+        const double u = u0 + (u1 - u0) * (m + 0.5) / kSteps;
+        const double tau = extinction(float(u));
+        const glm::dvec3 c(glm::vec3(tf.sample_normalized(float(u))));
+        const double alpha = 1.0 - std::exp(-tau * step);
+        sum += transmittance * alpha * c;
+        transmittance *= 1.0 - alpha;
+        weighted += tau * c;
+        tau_sum += tau;
+      }
+      const double alpha = 1.0 - transmittance;
+      glm::dvec3 mean;
+      if (alpha > 1e-7)
+        mean = sum / alpha;
+      else if (tau_sum > 0.0)
+        mean = weighted / tau_sum;  // the thin limit
+      else
+        mean = glm::dvec3(glm::vec3(tf.sample_normalized(float(0.5 * (u0 + u1)))));
+      color_[std::size_t(j) * std::size_t(nc_) + std::size_t(i)] = glm::vec3(mean);
+    }
+}
+
+float PreIntegration::extinction(float u) const {
+  if (!(u > 0.0f)) return tau_.front();  // also NaN
+  if (u >= 1.0f) return tau_.back();
+  const float f = u * float(n_ - 1);
+  const int i = std::min(int(f), n_ - 2);
+  const float x = f - float(i);
+  return tau_[std::size_t(i)] + x * (tau_[std::size_t(i) + 1] - tau_[std::size_t(i)]);
+}
+
+double PreIntegration::cumulative(double u) const {
+  if (!(u > 0.0)) return u * tau_.front();  // linear below 0 (u <= 0; NaN gives NaN, never used)
+  if (u >= 1.0) return cum_.back() + (u - 1.0) * tau_.back();
+  const double f = u * (n_ - 1);
+  const int i = std::min(int(f), n_ - 2);
+  const double x = f - i;
+  const double t0 = tau_[std::size_t(i)], t1 = tau_[std::size_t(i) + 1];
+  return cum_[std::size_t(i)] + h_ * x * (t0 + 0.5 * x * (t1 - t0));
+}
+
+float PreIntegration::mean_extinction(float u0, float u1) const {
+  if (!std::isfinite(u0) || !std::isfinite(u1)) return 0.0f;
+  const double du = double(u1) - double(u0);
+  // Below one table step the difference of C loses digits: Simpson's rule is
+  // exact for tau linear over the segment, and close when a node lies inside.
+  if (std::abs(du) < h_)
+    return (extinction(u0) + 4.0f * extinction(0.5f * (u0 + u1)) + extinction(u1)) * (1.0f / 6.0f);
+  return float(std::max((cumulative(u1) - cumulative(u0)) / du, 0.0));
+}
+
+glm::vec3 PreIntegration::mean_color(float u0, float u1) const {
+  const float f0 = std::clamp(u0, 0.0f, 1.0f) * float(nc_ - 1),
+              f1 = std::clamp(u1, 0.0f, 1.0f) * float(nc_ - 1);
+  const int i = std::min(int(f0), nc_ - 2), j = std::min(int(f1), nc_ - 2);
+  const float x = f0 - float(i), y = f1 - float(j);
+  const glm::vec3* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
+  const glm::vec3* row1 = row0 + nc_;
+  return (1.0f - y) * ((1.0f - x) * row0[i] + x * row0[i + 1]) +
+         y * ((1.0f - x) * row1[i] + x * row1[i + 1]);
+}
+
+glm::vec4 PreIntegration::segment(float u0, float u1, float length) const {
+  const float tau = mean_extinction(u0, u1);
+  if (!(tau > 0.0f) || !(length > 0.0f)) return glm::vec4(0.0f);
+  // tau * length >= 0 and finite: exp of it is in (0, 1].
+  const float alpha = -std::expm1(-tau * length);
+  return glm::vec4(alpha * mean_color(u0, u1), alpha);
+}
+
+float PreIntegration::fraction_at_depth(float u0, float u1, float length, float depth) const {
+  const double du = double(u1) - double(u0);
+  const double total = double(mean_extinction(u0, u1)) * length;
+  if (!(total > 0.0)) return 0.0f;
+  if (std::abs(du) < h_) return float(std::clamp(depth / total, 0.0, 1.0));
+  // The optical depth L (C(u0 + x du) - C(u0)) / du grows with x: bisect.
+  const double c0 = cumulative(u0), target = double(depth) * du / length;
+  double lo = 0.0, hi = 1.0;
+  for (int it = 0; it < 40; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    const double dc = cumulative(u0 + mid * du) - c0;  // same sign as du
+    if ((du > 0.0) ? (dc < target) : (dc > target))
+      lo = mid;
+    else
+      hi = mid;
+  }
+  return float(0.5 * (lo + hi));
+}
+
+}  // namespace tsubu::detail

@@ -1,0 +1,347 @@
+// The per-ray walk through a prepared tetrahedral mesh (internal), shared by
+// the exact and the stochastic tetrahedra renderers and meant for a later
+// multi-object exact compositor: it reports the ordered segments
+// [t0, t1] x (value at t0, value at t1) of one ray between t_min and t_max.
+//
+// Exit faces are chosen from Plücker side products on edges (Platis &
+// Theoharis, "Fast ray-tetrahedron intersection using Plücker coordinates",
+// J. Graphics Tools 8(4), 2003). For the ray (o, d) and the edge from node i
+// to node j, side(i, j) = d . ((p_i - o) x (p_j - o)): its sign tells on
+// which side of the edge the ray passes. It is always computed in one
+// canonical direction, from the lower global node index to the higher, and
+// negated for the other direction, so every cell around an edge sees the same
+// value. A cell's exit face is then a function of the signs on the edges it
+// shares with its neighbours, the next cell's entry face is exactly this exit
+// face, and the ray cannot slip through a crack between two cells.
+//
+// Ties: a side product that is exactly 0 (the ray meets the edge line: a ray
+// through a vertex, along a face or an edge) takes the sign the ray would have
+// if its origin moved by e*u + e^2*w, with u, w perpendicular to d and e -> 0
+// (simulation of simplicity, Edelsbrunner & Mücke 1990): the sign of
+// u . ((p_i - p_j) x d), else of w . ((p_i - p_j) x d). That is one consistent
+// perturbed ray for the whole mesh. Only an edge parallel to the ray keeps
+// sign 0; it never opens a face. If a degenerate (flat) cell still leaves no
+// face consistent, the face with the largest smallest margin is taken.
+//
+// The crossing point of a face and the value there come from the same
+// products: the barycentric weight of a face vertex is the side product of the
+// opposite edge (clamped at 0), so the point and the value are interpolated
+// linearly on the face; t never decreases along the walk. On a boundary face
+// the walk asks Embree for the next front-facing boundary face (non-convex
+// meshes, holes). Cost per step: one cell, one node and one neighbour load,
+// three cross and dot products.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+
+#include "render/tet_mesh.hpp"
+
+namespace tsubu::detail {
+
+struct TetSegment {
+  std::uint32_t cell;
+  float t0, t1;  // ray parameters (the ray's own units)
+  float v0, v1;  // values at t0 and t1 (node values linear along the segment, or the cell value)
+};
+
+struct WalkCounters {
+  std::uint64_t steps = 0;    // cells visited
+  std::uint64_t entries = 0;  // times the ray entered the mesh
+  bool truncated = false;     // stopped by the step limit (a degenerate cycle)
+};
+
+class TetWalker {
+ public:
+  // A mesh-space ray; d need not be unit length, t is in units of d.
+  TetWalker(const TetMesh& mesh, const glm::vec3& o, const glm::vec3& d) : m_(mesh), o_(o), d_(d) {
+    const float dd = glm::dot(d, d);
+    inv_dd_ = dd > 0.0f ? 1.0f / dd : 0.0f;
+    const glm::vec3 a = glm::abs(d);
+    const glm::vec3 axis = a.x <= a.y && a.x <= a.z ? glm::vec3(1, 0, 0)
+                           : a.y <= a.z             ? glm::vec3(0, 1, 0)
+                                                    : glm::vec3(0, 0, 1);
+    u_ = glm::cross(d, axis);
+    w_ = glm::cross(d, u_);
+  }
+
+  // Calls on_segment(const TetSegment&) for each segment of positive length
+  // in [t_min, t_max], front to back; on_segment returns false to stop.
+  // start_cells: the cells holding o + t_min d (camera inside the mesh; from
+  // TetMesh::locate_all), tried in order until the (perturbed) ray crosses
+  // one; when empty or none is crossed, the walk starts at the first
+  // boundary entry.
+  template <class OnSegment>
+  void walk(float t_min, float t_max, std::span<const std::uint32_t> start_cells,
+            OnSegment&& on_segment, WalkCounters* counters = nullptr) const;
+
+ private:
+  struct Face {
+    std::uint32_t g[3];
+    glm::vec3 p[3];  // positions relative to the ray origin
+    float v[3];
+    float s[3];  // side(g0, g1), side(g1, g2), side(g2, g0): the ray passes with all >= 0
+  };
+
+  glm::vec3 rel(std::uint32_t node) const { return glm::vec3(m_.nodes[node]) - o_; }
+  float side(std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj, const glm::vec3& pj) const {
+    return gi < gj ? glm::dot(d_, glm::cross(pi, pj)) : -glm::dot(d_, glm::cross(pj, pi));
+  }
+  // The sign of side(i, j) for the perturbed ray.
+  int sign(float s, std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj,
+           const glm::vec3& pj) const {
+    if (s > 0.0f) return 1;
+    if (s < 0.0f) return -1;
+    const bool flip = gi > gj;
+    const glm::vec3 e = flip ? glm::cross(pj - pi, d_) : glm::cross(pi - pj, d_);
+    float q = glm::dot(u_, e);
+    if (q == 0.0f) q = glm::dot(w_, e);
+    const int sg = q > 0.0f ? 1 : (q < 0.0f ? -1 : 0);
+    return flip ? -sg : sg;
+  }
+  // The point where the ray crosses a face, as t and value; false if the
+  // weights vanish (a face seen edge-on).
+  bool cross_face(const Face& f, float& t, float& v) const {
+    const float w0 = std::max(f.s[1], 0.0f), w1 = std::max(f.s[2], 0.0f),
+                w2 = std::max(f.s[0], 0.0f);
+    const float sum = w0 + w1 + w2;
+    if (!(sum > 0.0f)) return false;
+    const float inv = 1.0f / sum;
+    const glm::vec3 p = (w0 * f.p[0] + w1 * f.p[1] + w2 * f.p[2]) * inv;
+    t = glm::dot(p, d_) * inv_dd_;
+    v = (w0 * f.v[0] + w1 * f.v[1] + w2 * f.v[2]) * inv;
+    return true;
+  }
+  // Loads face `local` of `cell` and orients it so the ray passes positively.
+  Face load_face(std::uint32_t cell, int local) const;
+  // The perturbed ray passes through the (oriented) face.
+  bool passes(const Face& f) const {
+    for (int k = 0; k < 3; ++k) {
+      const int j = (k + 1) % 3;
+      if (sign(f.s[k], f.g[k], f.p[k], f.g[j], f.p[j]) <= 0) return false;
+    }
+    return true;
+  }
+  // ... and goes into the mesh through boundary face b: a positively
+  // oriented face's normal (p1 - p0) x (p2 - p0) points along d.
+  bool enters(const Face& f, std::uint32_t b) const {
+    return passes(f) &&
+           glm::dot(m_.boundary_normals[b], glm::cross(f.p[1] - f.p[0], f.p[2] - f.p[0])) < 0.0f;
+  }
+
+  const TetMesh& m_;
+  glm::vec3 o_, d_, u_, w_;
+  float inv_dd_;
+};
+
+inline constexpr int kTetFaceVerts[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+
+inline TetWalker::Face TetWalker::load_face(std::uint32_t cell, int local) const {
+  Face f;
+  const glm::uvec4& v = m_.tets[cell];
+  for (int k = 0; k < 3; ++k) {
+    f.g[k] = v[kTetFaceVerts[local][k]];
+    const glm::vec4 n = m_.nodes[f.g[k]];
+    f.p[k] = glm::vec3(n) - o_;
+    f.v[k] = n.w;
+  }
+  int votes = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int j = (k + 1) % 3;
+    f.s[k] = side(f.g[k], f.p[k], f.g[j], f.p[j]);
+    votes += sign(f.s[k], f.g[k], f.p[k], f.g[j], f.p[j]);
+  }
+  if (votes < 0 || (votes == 0 && f.s[0] + f.s[1] + f.s[2] < 0.0f)) {
+    // Reverse (g0, g1, g2) to (g0, g2, g1): the sides become -s2, -s1, -s0.
+    std::swap(f.g[1], f.g[2]);
+    std::swap(f.p[1], f.p[2]);
+    std::swap(f.v[1], f.v[2]);
+    const float s0 = f.s[0], s1 = f.s[1], s2 = f.s[2];
+    f.s[0] = -s2, f.s[1] = -s1, f.s[2] = -s0;
+  }
+  return f;
+}
+
+template <class OnSegment>
+void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> start_cells,
+                     OnSegment&& on_segment, WalkCounters* counters) const {
+  if (!(t_min < t_max) || m_.tets.empty()) return;
+  const bool cell_data = !m_.cell_values.empty();
+  std::uint64_t steps_left = 2 * std::uint64_t(m_.tets.size()) + 64;
+  std::uint64_t steps = 0, entries = 0;
+  // Emits [t0, t1] clipped to [t_min, t_max]; false when the walk should stop.
+  auto emit = [&](std::uint32_t cell, float t0, float t1, float v0, float v1) -> bool {
+    if (cell_data) v0 = v1 = m_.cell_values[cell];
+    if (t1 <= t_min) return true;
+    if (t0 >= t_max) return false;
+    if (t1 > t0) {
+      const float slope = (v1 - v0) / (t1 - t0);
+      if (t0 < t_min) v0 += slope * (t_min - t0), t0 = t_min;
+      const bool last = t1 > t_max;
+      if (last) v1 = v0 + slope * (t_max - t0), t1 = t_max;
+      if (t1 > t0 && !on_segment(TetSegment{cell, t0, t1, v0, v1})) return false;
+      return !last;
+    }
+    return true;
+  };
+
+  std::uint32_t cell = kNoCell;
+  int apex_local = 0;
+  Face face{};
+  float t_in = t_min, v_in = 0.0f;
+  // Enters through boundary face b found by Embree at t_hit. Embree's
+  // choice among faces meeting at an edge or a node need not be the one the
+  // perturbed ray crosses; then the faces around the hit face's nodes are
+  // searched for the one it does cross.
+  auto enter = [&](std::uint32_t b, float t_hit, float t_floor) {
+    std::uint32_t code = m_.boundary_codes[b];
+    face = load_face(code >> 2, int(code & 3));
+    if (!enters(face, b)) {
+      bool found = false;
+      for (int k = 0; k < 3 && !found; ++k) {
+        const std::uint32_t n = face.g[k];
+        for (std::uint32_t i = m_.boundary_star_offsets[n];
+             i < m_.boundary_star_offsets[n + 1] && !found; ++i) {
+          const std::uint32_t b2 = m_.boundary_star[i];
+          if (b2 == b) continue;
+          const std::uint32_t c2 = m_.boundary_codes[b2];
+          const Face f2 = load_face(c2 >> 2, int(c2 & 3));
+          if (enters(f2, b2)) face = f2, code = c2, found = true;
+        }
+      }
+      if (!found) face = load_face(code >> 2, int(code & 3));
+    }
+    cell = code >> 2;
+    apex_local = int(code & 3);
+    float v = 0.0f;
+    if (!cross_face(face, t_in, v)) t_in = t_hit, v = (face.v[0] + face.v[1] + face.v[2]) / 3.0f;
+    t_in = std::max(t_in, t_floor);
+    v_in = v;
+    ++entries;
+  };
+  // Leaves `cell` through its local face `exit_local`, at t_out; false when
+  // the ray has left the mesh for good.
+  auto leave = [&](int exit_local, float t_out) -> bool {
+    const std::uint32_t nb = m_.neighbors[cell][exit_local];
+    if (nb != kNoNeighbor) {
+      cell = nb >> 2;
+      apex_local = int(nb & 3);
+      return true;
+    }
+    std::uint32_t code;
+    float t_hit;
+    if (!m_.next_entry(o_, d_, t_out, t_max, cell * 4 + std::uint32_t(exit_local), code, t_hit))
+      return false;
+    enter(code, t_hit, t_out);
+    return true;
+  };
+
+  // A ray starting inside the mesh (camera inside): the start cell's exit
+  // face is the crossed face whose positive orientation (its normal along d)
+  // points out of the cell, away from the opposite vertex; the other crossed
+  // face is the entry. Deciding by orientation, not by the two t (which are
+  // equal, up to rounding, when the ray grazes the cell at the eye), keeps the
+  // walk going forward.
+  bool started = false;
+  for (const std::uint32_t start_cell : start_cells) {
+    int exit_local = -1;
+    float t_exit = 0.0f, v_exit = 0.0f, t_back = 0.0f, v_back = 0.0f;
+    bool has_back = false;
+    float exit_score = 0.0f;
+    Face exit_face{};
+    for (int f = 0; f < 4; ++f) {
+      const Face F = load_face(start_cell, f);
+      float t, v;
+      if (!passes(F) || !cross_face(F, t, v)) continue;
+      const glm::vec3 apex = rel(m_.tets[start_cell][f]);
+      // < 0: the face's positive normal points away from the cell.
+      const float out = glm::dot(glm::cross(F.p[1] - F.p[0], F.p[2] - F.p[0]), apex - F.p[0]);
+      const bool better = exit_local < 0 || out < exit_score || (out == exit_score && t > t_exit);
+      if (better) {
+        if (exit_local >= 0) has_back = true, t_back = t_exit, v_back = v_exit;
+        exit_local = f, t_exit = t, v_exit = v, exit_face = F, exit_score = out;
+      } else {
+        has_back = true, t_back = t, v_back = v;
+      }
+    }
+    if (exit_local >= 0 && !(exit_score < 0.0f) && has_back)
+      continue;  // degenerate: try the next cell
+    if (exit_local >= 0) {
+      started = true;
+      cell = start_cell;
+      ++entries;
+      const float t_out = std::max(t_exit, t_min);
+      float v_start = v_exit;
+      if (has_back && t_exit > t_back)
+        v_start = v_back + (v_exit - v_back) * ((t_min - t_back) / (t_exit - t_back));
+      face = exit_face;
+      t_in = t_out;
+      v_in = v_exit;
+      if (!emit(cell, t_min, t_out, v_start, v_exit) || !leave(exit_local, t_out)) {
+        if (counters) counters->entries += entries;
+        return;
+      }
+      break;
+    }
+  }
+  if (!started) {
+    std::uint32_t code;
+    float t_hit;
+    if (!m_.next_entry(o_, d_, t_min, t_max, kNoNeighbor, code, t_hit)) return;
+    enter(code, t_hit, t_min);
+  }
+
+  for (;;) {
+    if (steps_left-- == 0) {
+      if (counters) counters->truncated = true;
+      break;
+    }
+    ++steps;
+    const glm::uvec4 tv = m_.tets[cell];
+    const std::uint32_t ga = tv[apex_local];
+    const glm::vec4 an = m_.nodes[ga];
+    const glm::vec3 pa = glm::vec3(an) - o_;
+    float ts[3];
+    int sg[3];
+    for (int k = 0; k < 3; ++k) {
+      ts[k] = side(face.g[k], face.p[k], ga, pa);
+      sg[k] = sign(ts[k], face.g[k], face.p[k], ga, pa);
+    }
+    // Exit through face (g_k, g_k+1, apex) when the ray passes left of
+    // g_k+1 -> apex and of apex -> g_k, i.e. side(g_k+1, apex) > 0 and
+    // side(g_k, apex) < 0. At most one k can hold.
+    int k = -1;
+    for (int j = 0; j < 3; ++j)
+      if (sg[(j + 1) % 3] > 0 && sg[j] < 0) k = j;
+    if (k < 0) {
+      float best = -INFINITY;
+      for (int j = 0; j < 3; ++j) {
+        const float score = std::min(ts[(j + 1) % 3], -ts[j]);
+        if (score > best) best = score, k = j;
+      }
+      if (k < 0) k = 0;  // NaN scores: cannot happen for finite input, but never index -1
+    }
+    const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+    const std::uint32_t gx = face.g[k2];  // the vertex the exit face leaves out
+    Face next;
+    next.g[0] = face.g[k], next.g[1] = face.g[k1], next.g[2] = ga;
+    next.p[0] = face.p[k], next.p[1] = face.p[k1], next.p[2] = pa;
+    next.v[0] = face.v[k], next.v[1] = face.v[k1], next.v[2] = an.w;
+    next.s[0] = face.s[k], next.s[1] = ts[k1], next.s[2] = -ts[k];
+    float t_out, v_out;
+    if (!cross_face(next, t_out, v_out)) t_out = t_in, v_out = v_in;
+    t_out = std::max(t_out, t_in);
+    if (!emit(cell, t_in, t_out, v_in, v_out)) break;
+    int exit_local = 0;
+    for (int j = 0; j < 4; ++j)
+      if (tv[j] == gx) exit_local = j;
+    face = next;
+    t_in = t_out;
+    v_in = v_out;
+    if (!leave(exit_local, t_out)) break;
+  }
+  if (counters) counters->steps += steps, counters->entries += entries;
+}
+
+}  // namespace tsubu::detail

@@ -1,0 +1,65 @@
+#include "tsubu/render/tetrahedra_renderer.hpp"
+
+#include "render/tet_volume_frame.hpp"
+
+namespace tsubu {
+
+namespace {
+
+class TetrahedraDrawable final : public Drawable {
+ public:
+  TetrahedraDrawable(detail::TetVolumeFrame f, float early_termination)
+      : f_(std::move(f)), early_(early_termination) {}
+
+  DrawableTraits traits() const override {
+    DrawableTraits t;
+    t.translucent = true;
+    t.empty = f_.empty;
+    return t;
+  }
+
+  void render_tile(const TileContext& ctx, PassBuffer& out) const override {
+    const detail::PreIntegration& table = *f_.table;
+    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
+      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
+        Ray world;
+        glm::vec3 o, d;
+        f_.pixel_ray(x, y, world, o, d);
+        const detail::TetWalker walker(*f_.mesh, o, d);
+        glm::vec3 color(0.0f);
+        float alpha = 0.0f, t_first = 0.0f;
+        // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i.
+        walker.walk(0.0f, INFINITY, f_.start_cells(), [&](const detail::TetSegment& s) {
+          const glm::vec4 c = table.segment(f_.normalize(s.v0), f_.normalize(s.v1), s.t1 - s.t0);
+          if (!(c.a > 0.0f)) return true;
+          if (alpha == 0.0f) t_first = s.t0;
+          const float tr = 1.0f - alpha;
+          color += tr * glm::vec3(c);
+          alpha += tr * c.a;
+          return alpha < early_;
+        });
+        if (alpha > 0.0f) out.write(x, y, glm::vec4(color, alpha), f_.depth(world, t_first));
+      }
+  }
+
+ private:
+  detail::TetVolumeFrame f_;
+  float early_;
+};
+
+}  // namespace
+
+TetrahedraRenderer::TetrahedraRenderer() : TetrahedraRenderer(Params{}) {}
+TetrahedraRenderer::TetrahedraRenderer(Params p)
+    : params_(std::move(p)), cache_(std::make_shared<detail::TetVolumeCache>()) {}
+
+std::unique_ptr<Drawable> TetrahedraRenderer::prepare(const Object& object,
+                                                      const FrameContext& frame) const {
+  if (!(params_.early_termination > 0.0f && params_.early_termination <= 1.0f))
+    throw invalid_argument("TetrahedraRenderer early termination must be in (0, 1]");
+  return std::make_unique<TetrahedraDrawable>(
+      detail::make_tet_volume_frame(object, frame, params_, *cache_, "TetrahedraRenderer"),
+      params_.early_termination);
+}
+
+}  // namespace tsubu

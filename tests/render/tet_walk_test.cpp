@@ -1,0 +1,345 @@
+// The per-ray walk through tetrahedra: the hard cases of the issue, each a
+// named test, and the no-lost-ray test. The oracle is geometry: the summed
+// segment lengths must equal the chord through the mesh.
+#include <gtest/gtest.h>
+
+#include "render/tet_walk.hpp"
+#include "tet_test_meshes.hpp"
+
+namespace tsubu {
+namespace {
+
+using detail::prepare_tet_mesh;
+const Bounds kUnit{glm::vec3(0.0f), glm::vec3(1.0f)};
+
+// A ray from far outside through point p along d.
+void expect_chord(const detail::TetMesh& m, glm::vec3 p, glm::vec3 d, double tol = 2e-5,
+                  bool node_values = true) {
+  d = glm::normalize(d);
+  const glm::vec3 o = p - 3.0f * d;
+  const auto r = test::walk_ray(m, o, d);
+  EXPECT_TRUE(r.ordered());
+  EXPECT_FALSE(r.counters.truncated);
+  EXPECT_NEAR(r.length(), test::chord(o, d, kUnit), tol)
+      << "through " << p.x << "," << p.y << "," << p.z;
+  // Contiguous: each segment starts where the previous ended, and node
+  // values are continuous across faces (a linear field: v = a.p + b).
+  for (std::size_t i = 1; i < r.segments.size(); ++i) {
+    EXPECT_EQ(r.segments[i].t0, r.segments[i - 1].t1);
+    if (node_values) {
+      EXPECT_NEAR(r.segments[i].v0, r.segments[i - 1].v1, 1e-4);
+    }
+  }
+}
+
+TEST(TetWalk, RayThroughVertex) {
+  const auto m = prepare_tet_mesh(test::cube_of_tets(5));
+  // Interior nodes are shared by many tetrahedra; try several directions.
+  for (std::uint64_t i = 0; i < 50; ++i)
+    expect_chord(*m, glm::vec3(0.5f, 0.25f, 0.75f), test::random_direction(i));
+  expect_chord(*m, glm::vec3(0.5f), glm::vec3(1, 1, 1));  // through a node along the cube diagonal
+}
+
+TEST(TetWalk, RayAlongEdge) {
+  const auto m = prepare_tet_mesh(test::cube_of_tets(5));
+  // Grid lines are tetrahedron edges (both splits); so are the 5-split's face diagonals.
+  expect_chord(*m, glm::vec3(0.5f, 0.5f, 0.5f), glm::vec3(0, 0, 1));
+  expect_chord(*m, glm::vec3(0.25f, 0.5f, 0.5f), glm::vec3(1, 0, 0));
+  expect_chord(*m, glm::vec3(0.25f, 0.25f, 0.5f), glm::vec3(0, 1, 0));
+  expect_chord(*m, glm::vec3(0.0f, 0.0f, 0.5f),
+               glm::vec3(1, 1, 0));  // a face diagonal, on the boundary plane
+  const auto six = prepare_tet_mesh(test::cube_of_tets(5, TetrahedraSplit::Six));
+  expect_chord(*six, glm::vec3(0.5f), glm::vec3(1, 1, 1));
+  expect_chord(*six, glm::vec3(0.5f), glm::vec3(0, 1, 1));
+}
+
+TEST(TetWalk, RayInFacePlane) {
+  const auto m = prepare_tet_mesh(test::cube_of_tets(5));
+  // The planes z = 0.5 and x = 0.25 hold faces of many cells.
+  expect_chord(*m, glm::vec3(0.5f, 0.5f, 0.5f), glm::vec3(1, 0.3f, 0));
+  expect_chord(*m, glm::vec3(0.25f, 0.4f, 0.6f), glm::vec3(0, 0.7f, -0.2f));
+  // In a boundary plane the chord is ambiguous (0 or the full length); the
+  // walk must not loop, lose order or produce NaN.
+  const glm::vec3 d = glm::normalize(glm::vec3(1, 0.3f, 0));
+  const auto r = test::walk_ray(*m, glm::vec3(0.5f, 0.5f, 0.0f) - 3.0f * d, d);
+  EXPECT_TRUE(r.ordered());
+  EXPECT_FALSE(r.counters.truncated);
+  EXPECT_LE(r.length(), 2.0);
+}
+
+// An octahedron whose equator square is cut along one diagonal above and the
+// other below, joined by a flat tetrahedron of the four equator nodes; its
+// height is `h` (0: zero volume).
+UnstructuredVolumeObject octahedron_with_flat_tet(float h) {
+  UnstructuredVolumeObject v;
+  v.positions = Array<glm::vec3>(
+      {{0, 0, 0}, {1, 0, 0}, {1, 1, h}, {0, 1, 0}, {0.5f, 0.5f, 1}, {0.5f, 0.5f, -1}});
+  // Upper pair on diagonal 0-2, lower pair on 1-3, the flat tet in between.
+  v.connectivity =
+      Array<std::uint32_t>({4, 0, 1, 2, 4, 0, 2, 3, 5, 0, 1, 3, 5, 1, 2, 3, 0, 1, 2, 3});
+  Array<float> vals(6);
+  for (std::size_t i = 0; i < 6; ++i) vals[i] = v.positions[i].z;
+  v.values = vals;
+  return v;
+}
+
+void expect_octahedron_chords(const detail::TetMesh& m) {
+  EXPECT_TRUE(m.boundary_codes.size() == 8u);
+  for (std::uint64_t i = 0; i < 200; ++i) {
+    // Vertical rays through the square: two square pyramids of height 1.
+    const float x = 0.2f + 0.6f * to_unit_float(mix64(3 * i)),
+                y = 0.2f + 0.6f * to_unit_float(mix64(3 * i + 1));
+    const double l1 = std::max(std::abs(x - 0.5),
+                               std::abs(y - 0.5));  // the pyramids' height falls with the max norm
+    const auto r = test::walk_ray(m, glm::vec3(x, y, 3.0f), glm::vec3(0, 0, -1));
+    EXPECT_TRUE(r.ordered());
+    EXPECT_FALSE(r.counters.truncated);
+    EXPECT_NEAR(r.length(), 2.0 * (1.0 - 2.0 * l1), 1e-5) << x << "," << y;
+  }
+}
+
+TEST(TetWalk, ZeroVolumeTetrahedron) {
+  expect_octahedron_chords(*prepare_tet_mesh(octahedron_with_flat_tet(0.0f)));
+}
+
+TEST(TetWalk, SliverTetrahedron) {
+  // A sliver: the fourth equator node lifted by 1e-6 (a tetrahedron of volume ~1e-7).
+  const auto m = prepare_tet_mesh(octahedron_with_flat_tet(1e-6f));
+  for (std::uint64_t i = 0; i < 200; ++i) {
+    const float x = 0.3f + 0.4f * to_unit_float(mix64(5 * i)),
+                y = 0.3f + 0.4f * to_unit_float(mix64(5 * i + 1));
+    const auto r = test::walk_ray(*m, glm::vec3(x, y, 3.0f), glm::vec3(0, 0, -1));
+    EXPECT_TRUE(r.ordered());
+    EXPECT_FALSE(r.counters.truncated);
+    const double l1 = std::max(std::abs(x - 0.5), std::abs(y - 0.5));
+    EXPECT_NEAR(r.length(), 2.0 * (1.0 - 2.0 * l1), 2e-5);
+  }
+}
+
+TEST(TetWalk, DuplicatedVertices) {
+  // Nodes duplicated per cell: welded in preparation, so rays cross every face.
+  const auto shared = test::cube_of_tets(4);
+  UnstructuredVolumeObject dup = shared;
+  std::vector<glm::vec3> p;
+  std::vector<std::uint32_t> c;
+  for (std::uint32_t n : shared.connectivity)
+    c.push_back(std::uint32_t(p.size())), p.push_back(shared.positions[n]);
+  dup.positions = Array<glm::vec3>(p);
+  dup.connectivity = Array<std::uint32_t>(c);
+  dup.values = ValueArray();
+  dup.cell_values = Array<float>(shared.cell_count(), 1.0f);
+  const auto m = prepare_tet_mesh(dup);
+  for (std::uint64_t i = 0; i < 100; ++i)
+    expect_chord(*m, glm::vec3(0.5f), test::random_direction(i + 1000), 2e-5, false);
+}
+
+TEST(TetWalk, InvertedCells) {
+  // Every other tetrahedron negatively oriented: same segments.
+  auto v = test::cube_of_tets(4);
+  const auto ref = prepare_tet_mesh(v);
+  UnstructuredVolumeObject inv = v.clone();
+  for (std::size_t t = 0; t < inv.cell_count(); t += 2)
+    std::swap(inv.connectivity[4 * t], inv.connectivity[4 * t + 1]);
+  const auto m = prepare_tet_mesh(inv);
+  for (std::uint64_t i = 0; i < 100; ++i) {
+    const glm::vec3 d = test::random_direction(i + 77);
+    const glm::vec3 o = glm::vec3(0.5f) - 3.0f * d;
+    const auto a = test::walk_ray(*ref, o, d), b = test::walk_ray(*m, o, d);
+    EXPECT_NEAR(a.length(), b.length(), 1e-5);
+    EXPECT_EQ(a.segments.size(), b.segments.size());
+    expect_chord(*m, glm::vec3(0.5f), d);
+  }
+}
+
+TEST(TetWalk, SmallMeshFarFromOrigin) {
+  // Cells of 1e-3 at 1e6: object-space floats cannot hold 1e-3 steps at 1e6
+  // (the spacing of floats there is 0.0625), so such a mesh is given near its
+  // own origin with an xform; in mesh space the walk is as accurate as at the
+  // origin. Here the positions are at 1e3 + k * 1e-3 (float spacing 6e-5):
+  // preparation recentres them, and chords stay accurate to 1e-8.
+  const float s = 4e-3f;
+  const glm::vec3 lo(1000.0f);
+  const auto m =
+      prepare_tet_mesh(test::cube_of_tets(5, TetrahedraSplit::Five, {1, 1, 1}, 0.0f, lo, s));
+  const Bounds box{glm::vec3(m->bounds.min) + glm::vec3(m->origin),
+                   glm::vec3(m->bounds.max) + glm::vec3(m->origin)};
+  for (std::uint64_t i = 0; i < 200; ++i) {
+    const glm::vec3 d = test::random_direction(i + 5);
+    const glm::vec3 o = lo + glm::vec3(0.5f * s) - 0.01f * d;
+    const auto r = test::walk_ray(*m, o, d);
+    EXPECT_TRUE(r.ordered());
+    // Both sides are computed from the same float nodes; the chord through
+    // the (rounded) box is the reference.
+    EXPECT_NEAR(r.length(), test::chord(o, d, box), 1e-6 * s + 2e-7);
+  }
+}
+
+TEST(TetWalk, CameraInsideMesh) {
+  const auto m = prepare_tet_mesh(test::cube_of_tets(5));
+  const glm::vec3 eye(0.3f, 0.6f, 0.45f);
+  const glm::vec3 e(glm::dvec3(eye) - m->origin);
+  const std::vector<std::uint32_t> cell = m->locate_all(e);
+  ASSERT_FALSE(cell.empty());
+  for (std::uint64_t i = 0; i < 200; ++i) {
+    const glm::vec3 d = test::random_direction(i + 9);
+    const auto r = test::walk_ray(*m, eye, d, cell);
+    EXPECT_TRUE(r.ordered());
+    // From the eye to the box exit.
+    Ray ray{eye, d, 0.0f, INFINITY};
+    float t0, t1;
+    ASSERT_TRUE(clip_ray_to_box(ray, kUnit, t0, t1));
+    EXPECT_NEAR(r.length(), double(t1), 2e-5);
+    ASSERT_FALSE(r.segments.empty());
+    EXPECT_EQ(r.segments.front().t0, 0.0f);
+    // The value at the eye is the linear field there.
+    EXPECT_NEAR(r.segments.front().v0, glm::dot(glm::vec3(1, 2, 3), eye) + 0.5f, 1e-4);
+  }
+}
+
+TEST(TetWalk, CameraOnFace) {
+  const auto m = prepare_tet_mesh(test::cube_of_tets(5));
+  // On an interior face (the plane x = 0.5 holds faces), on an interior edge
+  // and node, and on the boundary face x = 0.
+  for (const glm::vec3 eye : {glm::vec3(0.5f, 0.6f, 0.4f), glm::vec3(0.5f, 0.5f, 0.4f),
+                              glm::vec3(0.5f), glm::vec3(0.0f, 0.4f, 0.6f)}) {
+    const std::vector<std::uint32_t> cell = m->locate_all(glm::vec3(glm::dvec3(eye) - m->origin));
+    ASSERT_GT(cell.size(), 1u);
+    for (std::uint64_t i = 0; i < 100; ++i) {
+      glm::vec3 d = test::random_direction(i + 31);
+      if (eye.x == 0.0f) d.x = std::abs(d.x);  // into the mesh
+      const auto r = test::walk_ray(*m, eye, d, cell);
+      EXPECT_TRUE(r.ordered());
+      Ray ray{eye, d, 0.0f, INFINITY};
+      float t0, t1;
+      ASSERT_TRUE(clip_ray_to_box(ray, kUnit, t0, t1));
+      EXPECT_NEAR(r.length(), double(t1), 2e-5)
+          << eye.x << " " << eye.y << " " << eye.z << " dir " << i;
+    }
+  }
+}
+
+// A 4x4x4-cell cube [0,1]^3 with cells removed: a tunnel along z through the
+// middle (a hole) and a notch in one corner (non-convex). The oracle is the
+// sum of the chords through the kept cells.
+struct HoledCube {
+  UnstructuredVolumeObject volume;
+  std::vector<Bounds> kept;
+};
+HoledCube holed_cube() {
+  HoledCube h;
+  const unsigned n = 5;
+  const auto full = test::cube_of_tets(n, TetrahedraSplit::Six);
+  h.volume = full;
+  std::vector<std::uint32_t> conn;
+  const float s = 0.25f;
+  std::size_t t = 0;
+  for (unsigned k = 0; k < 4; ++k)
+    for (unsigned j = 0; j < 4; ++j)
+      for (unsigned i = 0; i < 4; ++i, t += 6) {
+        const bool tunnel = (i == 1 || i == 2) && (j == 1 || j == 2);
+        const bool notch = i == 3 && j == 3 && k >= 2;
+        if (tunnel || notch) continue;
+        for (std::size_t c = 0; c < 24; ++c) conn.push_back(full.connectivity[4 * t + c]);
+        h.kept.push_back({glm::vec3(i, j, k) * s, glm::vec3(i + 1, j + 1, k + 1) * s});
+      }
+  h.volume.connectivity = Array<std::uint32_t>(conn);
+  return h;
+}
+
+TEST(TetWalk, NonConvexMeshWithHoles) {
+  const HoledCube h = holed_cube();
+  const auto m = prepare_tet_mesh(h.volume);
+  int multi_entry = 0;
+  for (std::uint64_t i = 0; i < 2000; ++i) {
+    const glm::vec3 d = test::random_direction(i + 400);
+    const glm::vec3 p(to_unit_float(mix64(7 * i)), to_unit_float(mix64(7 * i + 1)),
+                      to_unit_float(mix64(7 * i + 2)));
+    const glm::vec3 o = p - 3.0f * d;
+    double expected = 0.0;
+    for (const Bounds& b : h.kept) expected += test::chord(o, d, b);
+    const auto r = test::walk_ray(*m, o, d);
+    EXPECT_TRUE(r.ordered());
+    EXPECT_NEAR(r.length(), expected, 3e-5);
+    multi_entry += r.counters.entries > 1;
+  }
+  EXPECT_GT(multi_entry, 200);  // many rays cross the tunnel or the notch
+}
+
+TEST(TetWalk, MixedCellTypes) {
+  // Hexahedra, prisms and pyramids filling [0,1]^3: the lower half as two
+  // prisms, the upper half as a hexahedron... simplest closed split: a
+  // unit-cube hexahedron on top of two prisms, and pyramids are checked in
+  // tet_mesh_test. Chords must add up through the cell-type boundaries.
+  UnstructuredVolumeObject v;
+  v.cell_type = CellType::Mixed;
+  v.positions = Array<glm::vec3>({{0, 0, 0},
+                                  {1, 0, 0},
+                                  {1, 1, 0},
+                                  {0, 1, 0},
+                                  {0, 0, 0.5f},
+                                  {1, 0, 0.5f},
+                                  {1, 1, 0.5f},
+                                  {0, 1, 0.5f},
+                                  {0, 0, 1},
+                                  {1, 0, 1},
+                                  {1, 1, 1},
+                                  {0, 1, 1},
+                                  {0.5f, 0.5f, 0.5f}});
+  // Bottom half: two prisms (triangles 0-1-2 and 0-2-3 extruded to z = .5);
+  // top half: four pyramids around the cube [0,1]x[0,1]x[.5,1]? Use one
+  // hexahedron split by a centre node into 6 pyramids would need face nodes;
+  // here the top half is one hexahedron.
+  v.connectivity =
+      Array<std::uint32_t>({0, 1, 2, 4, 5, 6, 0, 2, 3, 4, 6, 7, 4, 5, 6, 7, 8, 9, 10, 11});
+  v.cell_types = Array<CellType>({CellType::Prism, CellType::Prism, CellType::Hexahedra});
+  v.cell_offsets = Array<std::uint64_t>({0, 6, 12, 20});
+  v.cell_values = Array<float>({1.0f, 2.0f, 3.0f});
+  ASSERT_FALSE(v.validate());
+  const auto m = prepare_tet_mesh(v);
+  // Top and sides of the hexahedron, sides and bottoms of the prisms, 2 triangles each quad.
+  EXPECT_EQ(m->boundary_codes.size(), 2u + 8u + 8u + 2u);
+  for (std::uint64_t i = 0; i < 300; ++i)
+    expect_chord(*m, glm::vec3(0.5f, 0.4f, 0.45f), test::random_direction(i + 3), 2e-5, false);
+}
+
+TEST(TetWalk, NoLostRay) {
+  // 10^6 random rays through a closed mesh of 5 x 4^3 tetrahedra: every ray
+  // that enters leaves through the boundary (the walk ends with no step limit
+  // hit), and the summed segment lengths equal the chord through the cube to
+  // 2e-5 (float positions and t; the cube has side 1).
+  const auto m = prepare_tet_mesh(test::cube_of_tets(5));
+  std::size_t entered = 0, lost = 0, off = 0;
+  double worst = 0.0;
+  for (std::uint64_t i = 0; i < 1000000; ++i) {
+    const glm::vec3 d = test::random_direction(i);
+    const glm::vec3 p(to_unit_float(mix64(3 * i + 100)), to_unit_float(mix64(3 * i + 101)),
+                      to_unit_float(mix64(3 * i + 102)));
+    const glm::vec3 o = 1.2f * p - 0.1f - 2.0f * d;
+    const double expected = test::chord(o, d, kUnit);
+    double length = 0.0;
+    float last = -1.0f;
+    bool ok = true;
+    detail::WalkCounters c;
+    detail::TetWalker(*m, glm::vec3(glm::dvec3(o) - m->origin), d)
+        .walk(
+            0.0f, INFINITY, {},
+            [&](const detail::TetSegment& s) {
+              ok = ok && s.t0 >= last;
+              last = s.t1;
+              length += double(s.t1) - double(s.t0);
+              return true;
+            },
+            &c);
+    entered += c.entries > 0;
+    lost += c.truncated || !ok;
+    const double err = std::abs(length - expected);
+    worst = std::max(worst, err);
+    off += err > 2e-5;
+  }
+  EXPECT_GT(entered, 300000u);
+  EXPECT_EQ(lost, 0u);
+  EXPECT_EQ(off, 0u) << "worst error " << worst;
+}
+
+}  // namespace
+}  // namespace tsubu
