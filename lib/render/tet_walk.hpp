@@ -32,6 +32,7 @@
 // three cross and dot products.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -86,18 +87,23 @@ class TetWalker {
 
   glm::vec3 rel(std::uint32_t node) const { return glm::vec3(m_.nodes[node]) - o_; }
   float side(std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj, const glm::vec3& pj) const {
-    return gi < gj ? glm::dot(d_, glm::cross(pi, pj)) : -glm::dot(d_, glm::cross(pj, pi));
+    // Canonical direction (lower id first), selected without a branch: the
+    // order of the two ids is random along a walk, a branch would mispredict.
+    const bool flip = gi > gj;
+    const glm::vec3 a = flip ? pj : pi, b = flip ? pi : pj;
+    const float v = glm::dot(d_, glm::cross(a, b));
+    return flip ? -v : v;
   }
   // The sign of side(i, j) for the perturbed ray.
-  int sign(float s, std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj,
-           const glm::vec3& pj) const {
-    if (s > 0.0f) return 1;
-    if (s < 0.0f) return -1;
+  int sign(float s, std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj, const glm::vec3& pj) const {
+    const int r = int(s > 0.0f) - int(s < 0.0f);
+    if (r != 0) [[likely]]
+      return r;
     const bool flip = gi > gj;
     const glm::vec3 e = flip ? glm::cross(pj - pi, d_) : glm::cross(pi - pj, d_);
     float q = glm::dot(u_, e);
     if (q == 0.0f) q = glm::dot(w_, e);
-    const int sg = q > 0.0f ? 1 : (q < 0.0f ? -1 : 0);
+    const int sg = int(q > 0.0f) - int(q < 0.0f);
     return flip ? -sg : sg;
   }
   // The point where the ray crosses a face, as t and value; false if the
@@ -136,6 +142,19 @@ class TetWalker {
 };
 
 inline constexpr int kTetFaceVerts[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+
+// For each pattern of the signs (s0, s1, s2) in {-1, 0, 1}^3, the k with
+// s_{k+1} > 0 and s_k < 0 (at most one exists), or -1.
+inline constexpr auto kExitByPattern = [] {
+  std::array<int, 27> t{};
+  for (int i = 0; i < 27; ++i) {
+    const int s[3] = {i / 9 - 1, (i / 3) % 3 - 1, i % 3 - 1};
+    t[std::size_t(i)] = -1;
+    for (int k = 0; k < 3; ++k)
+      if (s[(k + 1) % 3] > 0 && s[k] < 0) t[std::size_t(i)] = k;
+  }
+  return t;
+}();
 
 inline TetWalker::Face TetWalker::load_face(std::uint32_t cell, int local) const {
   Face f;
@@ -176,10 +195,12 @@ void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> st
     if (t1 <= t_min) return true;
     if (t0 >= t_max) return false;
     if (t1 > t0) {
-      const float slope = (v1 - v0) / (t1 - t0);
-      if (t0 < t_min) v0 += slope * (t_min - t0), t0 = t_min;
       const bool last = t1 > t_max;
-      if (last) v1 = v0 + slope * (t_max - t0), t1 = t_max;
+      if (t0 < t_min || last) {  // clip, interpolating the value (t1 > t0: no division by 0)
+        const float slope = (v1 - v0) / (t1 - t0);
+        if (t0 < t_min) v0 += slope * (t_min - t0), t0 = t_min;
+        if (last) v1 = v0 + slope * (t_max - t0), t1 = t_max;
+      }
       if (t1 > t0 && !on_segment(TetSegment{cell, t0, t1, v0, v1})) return false;
       return !last;
     }
@@ -311,9 +332,9 @@ void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> st
     // Exit through face (g_k, g_k+1, apex) when the ray passes left of
     // g_k+1 -> apex and of apex -> g_k, i.e. side(g_k+1, apex) > 0 and
     // side(g_k, apex) < 0. At most one k can hold.
-    int k = -1;
-    for (int j = 0; j < 3; ++j)
-      if (sg[(j + 1) % 3] > 0 && sg[j] < 0) k = j;
+    // The exit face from the three signs, by table (no data-dependent branch
+    // in the common case): index = 9 (sg0 + 1) + 3 (sg1 + 1) + (sg2 + 1).
+    int k = kExitByPattern[9 * (sg[0] + 1) + 3 * (sg[1] + 1) + (sg[2] + 1)];
     if (k < 0) {
       float best = -INFINITY;
       for (int j = 0; j < 3; ++j) {
@@ -333,9 +354,7 @@ void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> st
     if (!cross_face(next, t_out, v_out)) t_out = t_in, v_out = v_in;
     t_out = std::max(t_out, t_in);
     if (!emit(cell, t_in, t_out, v_in, v_out)) break;
-    int exit_local = 0;
-    for (int j = 0; j < 4; ++j)
-      if (tv[j] == gx) exit_local = j;
+    const int exit_local = (tv[1] == gx) | ((tv[2] == gx) << 1) | ((tv[3] == gx) * 3);
     face = next;
     t_in = t_out;
     v_in = v_out;
