@@ -29,13 +29,15 @@ namespace {
 using namespace tsubu;
 
 const UnstructuredVolumeObject& mesh60() {
-  static const UnstructuredVolumeObject v = structured_to_tetrahedra(marschner_lobb(60), TetrahedraSplit::Five);
+  static const UnstructuredVolumeObject v =
+      structured_to_tetrahedra(marschner_lobb(60), TetrahedraSplit::Five);
   return v;
 }
 
 TransferFunction peer_tf() {
-  return TransferFunction({{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
-                          {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
+  return TransferFunction(
+      {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
 }
 
 // Frame i of the rotating camera: the oblique start view, turned i x 36 degrees about +z.
@@ -46,6 +48,13 @@ Camera frame_camera(int i) {
   Camera c = Camera::look_at_bounds(Bounds{glm::vec3(-1.0f), glm::vec3(1.0f)}, d, 512, 512);
   c.up = {0, 0, 1};
   return c;
+}
+
+double process_cpu_ms() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return 1e3 * double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) +
+         1e-3 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 std::shared_ptr<const Object> object60() {
@@ -64,11 +73,15 @@ void render_frames(benchmark::State& state, std::shared_ptr<const Renderer> r) {
   scene.camera = frame_camera(0);
   render(scene, opt);  // prepares and caches the mesh: untimed, as the peers' first frame
   int frame = 1;
+  const double cpu0 = process_cpu_ms();
   for (auto _ : state) {
     scene.camera = frame_camera(frame++);
     RenderResult res = render(scene, opt);
     benchmark::DoNotOptimize(res.image.color.data());
   }
+  // CPU time of every thread of the process: the per-core cost on a shared,
+  // loaded machine, where wall time depends on the other jobs.
+  state.counters["process_cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
   state.counters["tets"] = double(mesh60().cell_count());
   state.counters["peak_MiB"] = tsubu::bench::peak_rss_mib();
 }
@@ -90,7 +103,8 @@ void BM_TetrahedraStochasticPass(benchmark::State& state) {
   StochasticTetrahedraRenderer::Params p;
   p.transfer_function = peer_tf();
   p.morton_order = state.range(1) != 0;
-  render_frames<StochasticTetrahedraRenderer>(state, std::make_shared<StochasticTetrahedraRenderer>(p));
+  render_frames<StochasticTetrahedraRenderer>(state,
+                                              std::make_shared<StochasticTetrahedraRenderer>(p));
 }
 BENCHMARK(BM_TetrahedraStochasticPass)
     ->ArgsProduct({{1, 2}, {0, 1}})
@@ -115,7 +129,13 @@ void BM_TetrahedraPrepare(benchmark::State& state) {
   state.counters["order_ms"] = m->timings.order_ms;
   state.counters["decompose_ms"] = m->timings.decompose_ms;
 }
-BENCHMARK(BM_TetrahedraPrepare)->Arg(0)->Arg(1)->ArgName("morton")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_TetrahedraPrepare)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("morton")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 // The walk alone on one core: cell steps per second (every pixel of frame 0).
 void BM_TetrahedraWalkSteps(benchmark::State& state) {
@@ -129,10 +149,14 @@ void BM_TetrahedraWalkSteps(benchmark::State& state) {
         const Ray r = cam.ray(float(x) + 0.5f, float(y) + 0.5f);
         detail::WalkCounters c;
         float sum = 0.0f;
-        detail::TetWalker(*m, o, r.direction).walk(0.0f, INFINITY, {}, [&](const detail::TetSegment& s) {
-          sum += s.v1;
-          return true;
-        }, &c);
+        detail::TetWalker(*m, o, r.direction)
+            .walk(
+                0.0f, INFINITY, {},
+                [&](const detail::TetSegment& s) {
+                  sum += s.v1;
+                  return true;
+                },
+                &c);
         benchmark::DoNotOptimize(sum);
         steps += c.steps;
         hits += c.entries > 0;
@@ -144,7 +168,13 @@ void BM_TetrahedraWalkSteps(benchmark::State& state) {
   state.counters["hit_fraction"] = double(hits) / double(rays);
   state.counters["steps_per_frame"] = double(steps) / double(state.iterations());
 }
-BENCHMARK(BM_TetrahedraWalkSteps)->Arg(0)->Arg(1)->ArgName("morton")->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+BENCHMARK(BM_TetrahedraWalkSteps)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("morton")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 }  // namespace
 

@@ -95,7 +95,8 @@ class TetWalker {
     return flip ? -v : v;
   }
   // The sign of side(i, j) for the perturbed ray.
-  int sign(float s, std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj, const glm::vec3& pj) const {
+  int sign(float s, std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj,
+           const glm::vec3& pj) const {
     const int r = int(s > 0.0f) - int(s < 0.0f);
     if (r != 0) [[likely]]
       return r;
@@ -353,8 +354,12 @@ void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> st
     float t_out, v_out;
     if (!cross_face(next, t_out, v_out)) t_out = t_in, v_out = v_in;
     t_out = std::max(t_out, t_in);
-    if (!emit(cell, t_in, t_out, v_in, v_out)) break;
     const int exit_local = (tv[1] == gx) | ((tv[2] == gx) << 1) | ((tv[3] == gx) * 3);
+    // Fetch the next cell while the caller integrates this segment: the walk
+    // is bound by the latency of the cell -> node chain, not by arithmetic.
+    const std::uint32_t nb = m_.neighbors[cell][exit_local];
+    if (nb != kNoNeighbor) __builtin_prefetch(&m_.tets[nb >> 2]);
+    if (!emit(cell, t_in, t_out, v_in, v_out)) break;
     face = next;
     t_in = t_out;
     v_in = v_out;

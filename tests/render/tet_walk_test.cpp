@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "render/tet_walk.hpp"
+#ifdef TSUBU_WITH_TETGEN
+#include "tsubu/filter/tetrahedralize.hpp"
+#endif
 #include "tet_test_meshes.hpp"
 
 namespace tsubu {
@@ -340,6 +343,33 @@ TEST(TetWalk, NoLostRay) {
   EXPECT_EQ(lost, 0u);
   EXPECT_EQ(off, 0u) << "worst error " << worst;
 }
+
+#ifdef TSUBU_WITH_TETGEN
+
+TEST(TetWalk, TetGenMeshOfAClosedSurface) {
+  // An unstructured (Delaunay, quality) mesh of the unit cube by TetGen:
+  // irregular cells, every ray's segments add up to the chord.
+  PolygonObject cube;
+  cube.positions = Array<glm::vec3>{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                    {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  cube.triangles =
+      Array<glm::uvec3>{{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                        {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  TetrahedralizeOptions o;
+  o.max_volume = 0.002;
+  UnstructuredVolumeObject v = tetrahedralize(cube, o);
+  Array<float> vals(v.node_count());
+  for (std::size_t i = 0; i < vals.size(); ++i) vals[i] = v.positions[i].x;
+  v.values = vals;
+  const auto m = prepare_tet_mesh(v);
+  EXPECT_GT(m->tets.size(), 500u);
+  for (std::uint64_t i = 0; i < 20000; ++i) {
+    const glm::vec3 p(to_unit_float(mix64(3 * i + 7)), to_unit_float(mix64(3 * i + 8)),
+                      to_unit_float(mix64(3 * i + 9)));
+    expect_chord(*m, p, test::random_direction(i + 50000), 3e-5);
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace tsubu

@@ -9,8 +9,8 @@ namespace tsubu {
 namespace {
 
 TEST(TransferFunction, InterpolatesControlPoints) {
-  TransferFunction tf({{0.0f, {0, 0, 0}}, {1.0f, {1, 0.5f, 0}}}, {{0.0f, 0.0f}, {0.5f, 1.0f}, {1.0f, 0.0f}},
-                      257);
+  TransferFunction tf({{0.0f, {0, 0, 0}}, {1.0f, {1, 0.5f, 0}}},
+                      {{0.0f, 0.0f}, {0.5f, 1.0f}, {1.0f, 0.0f}}, 257);
   tf.set_range(10.0f, 20.0f);
   EXPECT_NEAR(tf.sample(15.0f).r, 0.5f, 1e-5f);
   EXPECT_NEAR(tf.sample(15.0f).a, 1.0f, 1e-5f);
@@ -27,7 +27,8 @@ TEST(TransferFunction, NaNIsTransparentBlack) {
 }
 
 TEST(TransferFunction, MaxOpacityOverInterval) {
-  TransferFunction tf({{0.0f, {1, 1, 1}}}, {{0.0f, 0.0f}, {0.6f, 0.0f}, {0.8f, 1.0f}, {1.0f, 0.0f}});
+  TransferFunction tf({{0.0f, {1, 1, 1}}},
+                      {{0.0f, 0.0f}, {0.6f, 0.0f}, {0.8f, 1.0f}, {1.0f, 0.0f}});
   EXPECT_EQ(tf.max_opacity_normalized(0.0f, 0.5f), 0.0f);
   EXPECT_GT(tf.max_opacity_normalized(0.5f, 0.7f), 0.0f);
   EXPECT_NEAR(tf.max_opacity_normalized(0.0f, 1.0f), 1.0f, 1e-2f);
@@ -46,7 +47,8 @@ TEST(TransferFunction, PresetsAndValidation) {
 }
 
 TEST(TransferFunction, CoincidentControlPointsMakeAStep) {
-  TransferFunction tf({{0.0f, {0, 0, 0}}}, {{0.0f, 0.0f}, {0.5f, 0.0f}, {0.5f, 1.0f}, {1.0f, 1.0f}}, 1001);
+  TransferFunction tf({{0.0f, {0, 0, 0}}}, {{0.0f, 0.0f}, {0.5f, 0.0f}, {0.5f, 1.0f}, {1.0f, 1.0f}},
+                      1001);
   EXPECT_NEAR(tf.sample_normalized(0.49f).a, 0.0f, 1e-6f);
   EXPECT_NEAR(tf.sample_normalized(0.51f).a, 1.0f, 1e-6f);
 }
