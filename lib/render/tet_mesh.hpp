@@ -29,7 +29,8 @@ inline constexpr std::uint32_t kNoNeighbor = 0xffffffffu;
 inline constexpr std::uint32_t kNoCell = 0xffffffffu;
 
 struct TetMeshOptions {
-  bool morton_order = true;  // reorder nodes and cells along a Morton curve
+  bool morton_order = false;  // reorder nodes and cells along a Morton curve (measured: no gain on
+                              // grid-ordered meshes)
 };
 
 struct TetMeshTimings {

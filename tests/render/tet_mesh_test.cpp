@@ -92,7 +92,7 @@ TEST(TetMesh, StructuredGridSplitsIntoFiveOrSixWithMatchingFaces) {
 
 TEST(TetMesh, PreparationIsDeterministicAndMortonOrderKeepsTheMesh) {
   const auto v = test::cube_of_tets(6);
-  const auto a = prepare_tet_mesh(v), b = prepare_tet_mesh(v);
+  const auto a = prepare_tet_mesh(v, {true}), b = prepare_tet_mesh(v, {true});
   EXPECT_EQ(a->tets, b->tets);
   EXPECT_EQ(a->neighbors, b->neighbors);
   const auto plain = prepare_tet_mesh(v, {false});

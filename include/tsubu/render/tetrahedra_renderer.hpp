@@ -26,8 +26,10 @@ struct TetrahedraParams {
   // ScalarOpacityUnitDistance), in world units; 0 picks the longest side of
   // the object's world bounds / 255.
   float opacity_unit_distance = 0.0f;
-  // Reorder nodes and cells along a Morton curve when preparing the mesh.
-  bool morton_order = true;
+  // Reorder nodes and cells along a Morton curve when preparing the mesh. Off
+  // by default: on a mesh already in grid order it measured slightly slower
+  // (docs/unstructured_volumes.md); it may help meshes stored in random order.
+  bool morton_order = false;
 };
 
 class TetrahedraRenderer : public Renderer {
