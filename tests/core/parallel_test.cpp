@@ -47,3 +47,30 @@ TEST(Parallel, ThreadCountHonoured) {
 
 }  // namespace
 }  // namespace tsubu
+
+#include <mutex>
+#include <set>
+#include <thread>
+
+namespace tsubu {
+namespace {
+
+TEST(Parallel, PrivateArenaReallyUsesItsThreads) {
+  // With 8 threads and tiles that each wait until several threads have
+  // arrived, more than 2 distinct threads must have run tiles.
+  std::mutex m;
+  std::set<std::thread::id> seen;
+  std::atomic<int> arrived{0};
+  parallel_for_tiles(TileGrid{64, 64, 8}, Threading{8}, [&](const Tile&) {
+    {
+      std::lock_guard<std::mutex> l(m);
+      seen.insert(std::this_thread::get_id());
+    }
+    arrived++;
+    for (int spin = 0; spin < 2000 && arrived.load() < 8; ++spin) std::this_thread::yield();
+  });
+  EXPECT_GT(seen.size(), 2u);
+}
+
+}  // namespace
+}  // namespace tsubu
