@@ -1,0 +1,36 @@
+// Parameters shared by the structured-volume renderers (RayCastingRenderer and
+// StochasticUniformGridRenderer): both march the same samples along a ray, so
+// their images agree (the stochastic mean converges to the exact image).
+//
+// Units. A "voxel" is the smallest node spacing of the grid in object space
+// (uniform: min(spacing); rectilinear: the smallest mean cell width
+// (last - first) / (n - 1) over the axes). The transfer function's opacity is
+// the opacity of one voxel of matter (the unit distance Δt₀ = 1 voxel), so a
+// step of Δt voxels uses α' = 1 - (1 - α)^(Δt/Δt₀) = 1 - (1 - α)^step_voxels.
+// See docs/structured_volumes.md.
+#pragma once
+
+#include "tsubu/render/light.hpp"
+#include "tsubu/render/transfer_function.hpp"
+
+namespace tsubu {
+
+struct VolumeRenderParams {
+  // Distance between samples along a ray, in voxels (see above); in [1e-3, 1e4].
+  float step_voxels = 0.5f;
+  // The colour and opacity map. Its range (set_range) is honoured when set;
+  // otherwise the volume's range() (its value_range, else the data's range).
+  TransferFunction transfer_function;
+  // Exact renderer: a ray stops once its accumulated opacity reaches this
+  // (1 disables early termination except for fully opaque samples).
+  float termination_alpha = 0.99f;
+  // Shading happens only when a model is set here AND the scene has a light;
+  // otherwise no gradient is computed.
+  Shading shading;
+  // Skip macro-cells (bricks of macro_cell_voxels³ cells) whose value range
+  // maps to zero opacity. Never changes the image, only the time.
+  bool empty_space_skipping = true;
+  int macro_cell_voxels = 8;
+};
+
+}  // namespace tsubu

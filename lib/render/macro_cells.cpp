@@ -1,0 +1,148 @@
+#include "render/macro_cells.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <variant>
+
+namespace tsubu::detail {
+
+namespace {
+
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+// Node range [first, last] that brick b reads along an axis of n nodes,
+// widened by one node each side (see the header).
+inline void brick_span(int b, int size, int n, int& first, int& last) {
+  first = std::max(b * size - 1, 0);
+  last = std::min((b + 1) * size + 1, n - 1);
+}
+
+template <class T>
+void build_typed(const T* v, glm::ivec3 n, MacroCells& mc, const Threading& threading) {
+  const glm::ivec3 nb = mc.bricks;
+  const int B = mc.size;
+  // Separable min/max: along x per row, then along y, then along z. Each pass
+  // reads its input about once, so the build costs about one sweep of the data.
+  const std::size_t rows = std::size_t(n.y) * n.z;
+  std::vector<float> xmin(rows * nb.x), xmax(rows * nb.x);
+  parallel_for(rows, 256, threading, [&](std::size_t r0, std::size_t r1) {
+    for (std::size_t r = r0; r < r1; ++r) {
+      const T* row = v + r * std::size_t(n.x);
+      for (int bx = 0; bx < nb.x; ++bx) {
+        int first, last;
+        brick_span(bx, B, n.x, first, last);
+        float lo = kInf, hi = -kInf;
+        for (int i = first; i <= last; ++i) {
+          const float x = float(row[i]);
+          if (x != x) continue;  // NaN: its samples are dropped, not classified
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+        xmin[r * nb.x + bx] = lo;
+        xmax[r * nb.x + bx] = hi;
+      }
+    }
+  });
+  // Along y: ymin[(k * nb.y + by) * nb.x + bx].
+  std::vector<float> ymin(std::size_t(n.z) * nb.y * nb.x), ymax(ymin.size());
+  parallel_for(std::size_t(n.z), 8, threading, [&](std::size_t k0, std::size_t k1) {
+    for (std::size_t k = k0; k < k1; ++k)
+      for (int by = 0; by < nb.y; ++by) {
+        int first, last;
+        brick_span(by, B, n.y, first, last);
+        for (int bx = 0; bx < nb.x; ++bx) {
+          float lo = kInf, hi = -kInf;
+          for (int j = first; j <= last; ++j) {
+            const std::size_t at = (k * n.y + std::size_t(j)) * nb.x + bx;
+            lo = std::min(lo, xmin[at]);
+            hi = std::max(hi, xmax[at]);
+          }
+          ymin[(k * nb.y + by) * nb.x + bx] = lo;
+          ymax[(k * nb.y + by) * nb.x + bx] = hi;
+        }
+      }
+  });
+  mc.min.assign(std::size_t(nb.x) * nb.y * nb.z, kInf);
+  mc.max.assign(mc.min.size(), -kInf);
+  for (int bz = 0; bz < nb.z; ++bz) {
+    int first, last;
+    brick_span(bz, B, n.z, first, last);
+    for (int k = first; k <= last; ++k)
+      for (int by = 0; by < nb.y; ++by)
+        for (int bx = 0; bx < nb.x; ++bx) {
+          const std::size_t src = (std::size_t(k) * nb.y + by) * nb.x + bx;
+          const std::size_t dst = mc.index({bx, by, bz});
+          mc.min[dst] = std::min(mc.min[dst], ymin[src]);
+          mc.max[dst] = std::max(mc.max[dst], ymax[src]);
+        }
+  }
+}
+
+}  // namespace
+
+MacroCells build_macro_cells(const StructuredVolumeObject& volume, int brick_size,
+                             const Threading& threading) {
+  if (brick_size < 2 || brick_size > 64 || (brick_size & (brick_size - 1)) != 0)
+    throw invalid_argument("macro_cell_voxels must be a power of two in [2, 64], got " +
+                           std::to_string(brick_size));
+  MacroCells mc;
+  mc.size = brick_size;
+  mc.shift = 0;
+  while ((1 << mc.shift) < brick_size) ++mc.shift;
+  const glm::ivec3 n(volume.dims);
+  for (int a = 0; a < 3; ++a) mc.bricks[a] = std::max((n[a] - 1 + brick_size - 1) / brick_size, 1);
+  std::visit([&](const auto& arr) { build_typed(arr.data(), n, mc, threading); },
+             volume.values.variant());
+  return mc;
+}
+
+std::vector<std::uint8_t> empty_bricks(const MacroCells& cells, const VolumeClassifier& cls) {
+  std::vector<std::uint8_t> e(cells.min.size());
+  for (std::size_t i = 0; i < e.size(); ++i) e[i] = cls.transparent(cells.min[i], cells.max[i]);
+  return e;
+}
+
+MacroCellCache::Result MacroCellCache::get(const StructuredVolumeObject& volume, int brick_size,
+                                           const VolumeClassifier& cls,
+                                           const Threading& threading) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = std::find_if(entries_.begin(), entries_.end(), [&](const std::unique_ptr<Entry>& e) {
+    return e->pin.identity() == volume.values.identity() && e->dims == volume.dims &&
+           e->brick_size == brick_size && e->pin.type() == volume.values.type();
+  });
+  if (it == entries_.end()) {
+    auto e = std::make_unique<Entry>();
+    e->pin = volume.values;
+    e->dims = volume.dims;
+    e->brick_size = brick_size;
+    e->cells = std::make_shared<const MacroCells>(build_macro_cells(volume, brick_size, threading));
+    ++cell_builds_;
+    // A few volumes per renderer at most: drop the least recently used.
+    if (entries_.size() >= 4) entries_.erase(entries_.begin());
+    entries_.push_back(std::move(e));
+  } else {
+    std::rotate(it, it + 1, entries_.end());
+  }
+  Entry& e = *entries_.back();
+  if (!e.empty || e.flags_alpha != cls.alpha_table() || e.flags_lo != cls.lo() ||
+      e.flags_hi != cls.hi()) {
+    e.empty = std::make_shared<const std::vector<std::uint8_t>>(empty_bricks(*e.cells, cls));
+    e.flags_alpha = cls.alpha_table();
+    e.flags_lo = cls.lo();
+    e.flags_hi = cls.hi();
+    ++flag_builds_;
+  }
+  return {e.cells, e.empty};
+}
+
+std::size_t MacroCellCache::cell_builds() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return cell_builds_;
+}
+std::size_t MacroCellCache::flag_builds() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return flag_builds_;
+}
+
+}  // namespace tsubu::detail

@@ -1,0 +1,82 @@
+// Macro-cells for empty-space skipping: the grid's cells grouped into bricks of
+// B^3, each holding the min and max of the node values its samples can read.
+// A brick whose [min, max] maps to zero opacity is skipped by the integrator.
+//
+// A brick covers cells [bB, (b+1)B) per axis, so its samples read nodes
+// [bB, (b+1)B]; the range is taken over one more node on every side, so that a
+// sample whose position rounds across the brick's face still reads only nodes
+// inside the range, and skipping can never change a sample's opacity. NaN
+// nodes are left out (a NaN sample is transparent); infinities are kept.
+//
+// Min/max depend on the data only and are cached across frames, keyed on the
+// values' storage identity (the cache keeps a reference, so the identity stays
+// unique); the empty flags depend on the transfer function too and are cached
+// with its opacity table and range. Internal to the library.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "render/volume_classifier.hpp"
+#include "tsubu/core/parallel.hpp"
+#include "tsubu/object/structured_volume_object.hpp"
+
+namespace tsubu::detail {
+
+struct MacroCells {
+  int size = 8;                 // B: cells per brick edge
+  int shift = 3;                // log2(B)
+  glm::ivec3 bricks{0};         // bricks per axis
+  std::vector<float> min, max;  // per brick, x fastest
+
+  std::size_t index(const glm::ivec3& b) const {
+    return (std::size_t(b.z) * bricks.y + b.y) * bricks.x + b.x;
+  }
+  // The node range of brick b (inclusive), without the one-node margin.
+  void node_range(const glm::ivec3& b, const glm::ivec3& dims, glm::ivec3& lo,
+                  glm::ivec3& hi) const {
+    lo = b * size;
+    hi = glm::min(lo + size, glm::max(dims - 1, glm::ivec3(0)));
+  }
+};
+
+// Builds the min/max of every brick (B must be a power of two in [2, 64]).
+MacroCells build_macro_cells(const StructuredVolumeObject& volume, int brick_size,
+                             const Threading& threading);
+
+// One flag per brick: 1 when the brick is transparent under `cls`.
+std::vector<std::uint8_t> empty_bricks(const MacroCells& cells, const VolumeClassifier& cls);
+
+// Thread-safe cache of macro-cells and their empty flags across frames.
+class MacroCellCache {
+ public:
+  struct Result {
+    std::shared_ptr<const MacroCells> cells;
+    std::shared_ptr<const std::vector<std::uint8_t>> empty;
+  };
+  Result get(const StructuredVolumeObject& volume, int brick_size, const VolumeClassifier& cls,
+             const Threading& threading);
+  // How many times min/max and flags were built (for tests of the cache).
+  std::size_t cell_builds() const;
+  std::size_t flag_builds() const;
+
+ private:
+  struct Entry {
+    ValueArray pin;  // keeps the storage alive, so its identity is not reused
+    glm::uvec3 dims{0};
+    int brick_size = 0;
+    std::shared_ptr<const MacroCells> cells;
+    std::vector<float> flags_alpha;  // the opacity table the flags were made for
+    float flags_lo = 0.0f, flags_hi = 0.0f;
+    std::shared_ptr<const std::vector<std::uint8_t>> empty;
+  };
+  mutable std::mutex mutex_;
+  // Most recently used last; a few at most. Held by pointer so that reordering
+  // never moves an Entry.
+  std::vector<std::unique_ptr<Entry>> entries_;
+  std::size_t cell_builds_ = 0, flag_builds_ = 0;
+};
+
+}  // namespace tsubu::detail

@@ -1,0 +1,89 @@
+// The transfer function as the ray integrator reads it: per table entry the
+// colour and the opacity already corrected for the step,
+//   α' = 1 - (1 - α)^(Δt/Δt₀)
+// (Max, "Optical models for direct volume rendering", IEEE TVCG 1(2), 1995:
+// the transmittance of a homogeneous segment is exp(-σΔt), so an opacity given
+// for the unit length Δt₀ becomes 1 - (1 - α)^(Δt/Δt₀) over Δt). Colour and
+// opacity are in separate arrays so that the opacity, needed for every sample,
+// is one small array. Internal to the library.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "tsubu/render/transfer_function.hpp"
+
+namespace tsubu::detail {
+
+class VolumeClassifier {
+ public:
+  struct Lookup {
+    int i;    // table entry below the value
+    float t;  // fraction towards entry i + 1
+  };
+
+  VolumeClassifier() = default;
+  // `lo`, `hi`: the value range the table spans; `step_ratio` = Δt/Δt₀ > 0.
+  VolumeClassifier(const TransferFunction& tf, double lo, double hi, float step_ratio) {
+    const std::vector<float>& a = tf.opacity_table();
+    const std::size_t n = a.size();
+    alpha_.resize(n);
+    color_ = tf.color_table();
+    nonzero_before_.resize(n + 1, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      // pow of a base in [0, 1] with a positive exponent: finite, and α = 1
+      // stays exactly 1 (0^x = 0).
+      const float base = std::clamp(1.0f - a[i], 0.0f, 1.0f);
+      alpha_[i] = a[i] > 0.0f ? std::clamp(1.0f - std::pow(base, step_ratio), 0.0f, 1.0f) : 0.0f;
+      nonzero_before_[i + 1] = nonzero_before_[i] + (alpha_[i] > 0.0f ? 1u : 0u);
+    }
+    lo_ = float(lo);
+    hi_ = float(std::max(lo, hi));
+    last_ = int(n) - 1;
+    // A range of zero width maps every value to the first entry (as
+    // TransferFunction::normalize does): no division by zero.
+    scale_ = hi_ > lo_ ? float(last_) / (hi_ - lo_) : 0.0f;
+  }
+
+  // `v` must not be NaN (the integrator drops NaN samples first). Values out
+  // of the range, infinities included, clamp to its ends.
+  Lookup locate(float v) const {
+    v = std::min(std::max(v, lo_), hi_);
+    const float f = (v - lo_) * scale_;
+    const int i = std::min(int(f), last_ - 1);
+    return {i, f - float(i)};
+  }
+  float opacity(const Lookup& l) const {
+    return alpha_[l.i] + l.t * (alpha_[l.i + 1] - alpha_[l.i]);
+  }
+  glm::vec3 color(const Lookup& l) const {
+    return color_[l.i] + l.t * (color_[l.i + 1] - color_[l.i]);
+  }
+
+  // True when every value in [vmin, vmax] gets opacity exactly 0. Conservative
+  // by one table entry either side (a value interpolated in float may stray by
+  // an ulp past the range of the nodes it came from). An empty range
+  // (vmin > vmax: a brick of NaN only) is transparent.
+  bool transparent(float vmin, float vmax) const {
+    if (vmin > vmax) return true;
+    const int i0 = std::max(locate(vmin).i - 1, 0);
+    const int i1 = std::min(locate(vmax).i + 2, last_);
+    return nonzero_before_[std::size_t(i1) + 1] == nonzero_before_[std::size_t(i0)];
+  }
+  bool all_transparent() const { return nonzero_before_.back() == 0; }
+
+  const std::vector<float>& alpha_table() const { return alpha_; }
+  float lo() const { return lo_; }
+  float hi() const { return hi_; }
+
+ private:
+  std::vector<float> alpha_;
+  std::vector<glm::vec3> color_;
+  std::vector<std::uint32_t> nonzero_before_;  // entries with α' > 0 before index i
+  float lo_ = 0.0f, hi_ = 1.0f, scale_ = 0.0f;
+  int last_ = 1;
+};
+
+}  // namespace tsubu::detail

@@ -1,0 +1,179 @@
+// The per-ray kernel of the structured-volume renderers: march one ray interval
+// through a grid, and either composite it exactly (emission-absorption, front
+// to back) or pick the first stochastically accepted sample. Internal to the
+// library; kept out of the renderers so that an exact multi-object compositor
+// can integrate a volume over any [s0, s1] of a ray it walks.
+//
+// Sampling. The interval [s0, s1] (object-space distances along the ray) is cut
+// into steps of Δs; sample k sits at the middle of step k, s0 + (k + ½)Δs
+// (midpoint rule), and the last, partial step of length rΔs (0 < r < 1) gets a
+// sample at its middle with opacity 1 - (1 - α')^r, so a homogeneous interval
+// has the exact transmittance for any step. A sample's index k is its random key.
+//
+// Empty space: when the sample falls in a transparent macro-cell, the march
+// jumps to the first sample past the brick's far face. Samples are computed
+// from k alone (never by accumulating positions), so skipping visits exactly the
+// samples it would otherwise have visited with non-zero opacity.
+//
+// NaN: a sample whose interpolated value is NaN (it reads a NaN node) is
+// transparent. Values beyond the range (±inf included) clamp to its ends.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+
+#include "render/macro_cells.hpp"
+#include "render/volume_classifier.hpp"
+#include "render/volume_sampler.hpp"
+#include "tsubu/core/random.hpp"
+#include "tsubu/render/light.hpp"
+
+namespace tsubu::detail {
+
+// A grid ready to be marched: everything here is read-only during rendering.
+template <class T, class Map>
+struct VolumeView {
+  GridSampler<T> grid;
+  Map map;
+  const VolumeClassifier* cls = nullptr;
+  const MacroCells* cells = nullptr;    // null: no empty-space skipping
+  const std::uint8_t* empty = nullptr;  // per brick, with `cells`
+  float ds = 1.0f;                      // step in object units
+  // Shading (read only by the Shaded instantiations).
+  const Shading* shading = nullptr;
+  const Light* lights = nullptr;
+  std::size_t light_count = 0;
+  glm::mat4 model{1.0f};          // object to world
+  glm::mat3 normal_matrix{1.0f};  // inverse transpose of the model's linear part
+};
+
+// One ray interval in object space.
+struct VolumeRay {
+  glm::vec3 origin{0.0f}, direction{0.0f, 0.0f, 1.0f};  // direction: unit length
+  float s0 = 0.0f, s1 = 0.0f;                           // the interval, object distances
+  glm::vec3 view_dir{0.0f, 0.0f, -1.0f};                // world, unit: for shading
+};
+
+struct VolumeSample {
+  std::int64_t index;  // k: the sample's number along the interval
+  float s;             // object distance
+  float alpha;         // corrected opacity, > 0
+  glm::vec3 p;         // index-space position
+  GridCell cell;
+  VolumeClassifier::Lookup look;
+};
+
+// Calls visit(sample) for every sample with non-zero opacity, in order, until
+// visit returns true.
+template <class T, class Map, class Visit>
+inline void march(const VolumeView<T, Map>& vol, const VolumeRay& ray, Visit&& visit) {
+  const float len = ray.s1 - ray.s0;
+  if (!(len > 0.0f)) return;
+  const double steps = double(len) / double(vol.ds);
+  const std::int64_t n_full = std::int64_t(steps);
+  // The partial step's share; below 1e-6 of a step it is rounding, not length.
+  const float rem = float(steps - double(n_full));
+  const std::int64_t n = n_full + (rem > 1e-6f ? 1 : 0);
+  auto r = vol.map.start(ray.origin, ray.direction);
+  const float ds = vol.ds;
+  for (std::int64_t k = 0; k < n;) {
+    const bool tail = k == n_full;
+    const float s = ray.s0 + (tail ? float(n_full) + 0.5f * rem : float(k) + 0.5f) * ds;
+    const glm::vec3 p = r.index_at(s);
+    const GridCell c = vol.grid.locate(p);
+    if (vol.empty) {
+      const int sh = vol.cells->shift;
+      const glm::ivec3 b(c.i.x >> sh, c.i.y >> sh, c.i.z >> sh);
+      if (vol.empty[vol.cells->index(b)]) {
+        glm::ivec3 lo, hi;
+        vol.cells->node_range(b, vol.grid.dims, lo, hi);
+        const float exit = r.exit(lo, hi);
+        // The first sample past the far face (no NaN: exit is finite or +inf).
+        const double next = std::floor(double(exit - ray.s0) / double(ds) - 0.5) + 1.0;
+        const std::int64_t kn = next < double(n_full) ? std::int64_t(next) : n_full;
+        k = std::max(k + 1, kn);
+        continue;
+      }
+    }
+    const float v = vol.grid.value(c);
+    if constexpr (std::is_floating_point_v<T>) {
+      if (v != v) {
+        ++k;
+        continue;
+      }
+    }
+    const VolumeClassifier::Lookup look = vol.cls->locate(v);
+    float a = vol.cls->opacity(look);
+    if (a > 0.0f) {
+      // 1 - (1 - α')^r over the partial step: a base in [0, 1], exponent in (0, 1).
+      if (tail) a = 1.0f - std::pow(std::max(1.0f - a, 0.0f), rem);
+      if (visit(VolumeSample{k, s, a, p, c, look})) return;
+    }
+    ++k;
+  }
+}
+
+// The sample's colour (not premultiplied), shaded when Shaded: the normal is
+// the negated gradient; where the gradient is zero there is no normal and the
+// colour stays unshaded.
+template <bool Shaded, class T, class Map>
+inline glm::vec3 sample_color(const VolumeView<T, Map>& vol, const VolumeRay& ray,
+                              const VolumeSample& smp) {
+  const glm::vec3 c = vol.cls->color(smp.look);
+  if constexpr (!Shaded) {
+    return c;
+  } else {
+    const glm::vec3 g = vol.grid.gradient(smp.p) * vol.map.inv_width(smp.cell.i);
+    const glm::vec3 n = vol.normal_matrix * -g;
+    const float nl = glm::length(n);
+    if (!(nl > 0.0f) || !std::isfinite(nl)) return c;
+    const glm::vec3 pw = glm::vec3(vol.model * glm::vec4(ray.origin + smp.s * ray.direction, 1.0f));
+    return shade(*vol.shading, c, n / nl, pw, ray.view_dir, vol.lights, vol.light_count);
+  }
+}
+
+// Emission-absorption, front to back: C += (1 - A) α' c, A += (1 - A) α'
+// (Levoy, "Display of surfaces from volume data", IEEE CG&A 8(3), 1988; the
+// "over" operator of Porter & Duff 1984). Stops once A >= termination_alpha.
+struct Composite {
+  glm::vec4 rgba{0.0f};   // premultiplied
+  float first_s = -1.0f;  // object distance of the first sample with α' > 0; < 0: none
+};
+
+template <bool Shaded, class T, class Map>
+inline Composite integrate_exact(const VolumeView<T, Map>& vol, const VolumeRay& ray,
+                                 float termination_alpha) {
+  Composite out;
+  march(vol, ray, [&](const VolumeSample& smp) {
+    if (out.first_s < 0.0f) out.first_s = smp.s;
+    const glm::vec3 c = sample_color<Shaded>(vol, ray, smp);
+    const float w = (1.0f - out.rgba.a) * smp.alpha;
+    out.rgba += glm::vec4(w * c, w);
+    return out.rgba.a >= termination_alpha;
+  });
+  return out;
+}
+
+// The stochastic path: sample k is accepted with probability α'_k, drawing
+// rng.uniform(k); the first accepted sample is the fragment. Its expectation is
+// the exact composite: P(first = k) = α'_k Π_{j<k} (1 - α'_j).
+struct Fragment {
+  glm::vec3 color{0.0f};
+  float s = 0.0f;
+  bool hit = false;
+};
+
+template <bool Shaded, class T, class Map>
+inline Fragment first_accepted(const VolumeView<T, Map>& vol, const VolumeRay& ray,
+                               const RandomStream& rng) {
+  Fragment f;
+  march(vol, ray, [&](const VolumeSample& smp) {
+    if (!(rng.uniform(std::uint64_t(smp.index)) < smp.alpha)) return false;
+    f = {sample_color<Shaded>(vol, ray, smp), smp.s, true};
+    return true;
+  });
+  return f;
+}
+
+}  // namespace tsubu::detail
