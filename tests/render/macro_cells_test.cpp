@@ -1,0 +1,137 @@
+// Empty-space skipping: macro-cell min/max, the transparency test, the cache,
+// and that skipping never changes an image.
+#include "render/macro_cells.hpp"
+
+#include <cmath>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "render/volume_test_util.hpp"
+#include "tsubu/core/random.hpp"
+#include "tsubu/filter/analytic_volumes.hpp"
+
+namespace tsubu {
+namespace {
+
+TEST(MacroCells, MinMaxCoverEveryNodeABricksSamplesRead) {
+  // Odd sizes, a NaN node: compare with brute force over the widened ranges.
+  auto v = test::make_volume({19, 10, 7}, [](int i, int j, int k) {
+    return double(to_unit_float(mix64(std::uint64_t(i + 100 * j + 10000 * k))));
+  });
+  v.values.get_if<float>()->data()[v.index(5, 5, 3)] = std::nanf("");
+  const detail::MacroCells mc = detail::build_macro_cells(v, 4, Threading{2});
+  ASSERT_EQ(mc.bricks, glm::ivec3(5, 3, 2));
+  for (int bz = 0; bz < 2; ++bz)
+    for (int by = 0; by < 3; ++by)
+      for (int bx = 0; bx < 5; ++bx) {
+        float lo = INFINITY, hi = -INFINITY;
+        for (int k = std::max(bz * 4 - 1, 0); k <= std::min(bz * 4 + 5, 6); ++k)
+          for (int j = std::max(by * 4 - 1, 0); j <= std::min(by * 4 + 5, 9); ++j)
+            for (int i = std::max(bx * 4 - 1, 0); i <= std::min(bx * 4 + 5, 18); ++i) {
+              const float x = float(v.values.at(v.index(i, j, k)));
+              if (std::isnan(x)) continue;
+              lo = std::min(lo, x);
+              hi = std::max(hi, x);
+            }
+        const std::size_t b = mc.index({bx, by, bz});
+        EXPECT_EQ(mc.min[b], lo);
+        EXPECT_EQ(mc.max[b], hi);
+      }
+}
+
+TEST(MacroCells, TransparentImpliesTransferFunctionMaxOpacityZero) {
+  TransferFunction tf = TransferFunction::preset(ColorMapPreset::Rainbow);
+  tf.set_opacities(
+      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
+  const detail::VolumeClassifier cls(tf, 0.0, 1.0, 1.0f);
+  int transparent = 0;
+  for (int i = 0; i < 200; ++i)
+    for (int w = 0; w < 40; w += 3) {
+      const float u0 = float(i) / 200.0f, u1 = std::min(u0 + float(w) / 200.0f, 1.0f);
+      if (cls.transparent(u0, u1)) {
+        ++transparent;
+        EXPECT_EQ(tf.max_opacity_normalized(u0, u1), 0.0f) << u0 << ".." << u1;
+      }
+    }
+  EXPECT_GT(transparent, 100);
+  EXPECT_TRUE(cls.transparent(0.1f, 0.35f));
+  EXPECT_FALSE(cls.transparent(0.1f, 0.45f));
+  EXPECT_TRUE(cls.transparent(1.0f, 0.0f));  // empty range: a brick of NaN only
+}
+
+VolumeRenderParams skip_params(bool skip) {
+  VolumeRenderParams p;
+  p.step_voxels = 0.7f;
+  p.transfer_function = TransferFunction::preset(ColorMapPreset::Rainbow);
+  p.transfer_function.set_opacities(
+      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.3f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
+  p.empty_space_skipping = skip;
+  p.macro_cell_voxels = 4;
+  return p;
+}
+
+TEST(EmptySpaceSkipping, DoesNotChangeTheImage) {
+  const auto v = marschner_lobb(41);
+  // Some bricks really are skipped under this transfer function.
+  const detail::MacroCells mc = detail::build_macro_cells(v, 4, Threading{1});
+  const detail::VolumeClassifier cls(skip_params(true).transfer_function, 0.0, 1.0, 0.7f);
+  const auto empty = detail::empty_bricks(mc, cls);
+  const auto skipped = std::count(empty.begin(), empty.end(), 1);
+  EXPECT_GT(skipped, long(empty.size() / 10));
+  EXPECT_LT(skipped, long(empty.size()));
+  Camera oblique = Camera::look_at_bounds(v.bounds(), {1.0f, -1.6f, 0.9f}, 40, 40);
+  oblique.up = {0, 0, 1};
+  for (const Camera& cam : {oblique, test::ortho_down_z({0, 0, 0}, 2.0f, 48)})
+    for (bool stochastic : {false, true}) {
+      const auto make = [&](bool skip) -> std::shared_ptr<const Renderer> {
+        if (stochastic) return std::make_shared<StochasticUniformGridRenderer>(skip_params(skip));
+        return std::make_shared<RayCastingRenderer>(skip_params(skip));
+      };
+      const Image on = test::render_once(test::volume_scene(v, make(true), cam), 4).image;
+      const Image off = test::render_once(test::volume_scene(v, make(false), cam), 4).image;
+      EXPECT_EQ(on.color, off.color) << (stochastic ? "stochastic" : "exact");
+      EXPECT_EQ(on.depth, off.depth);
+    }
+}
+
+TEST(EmptySpaceSkipping, CacheRebuildsOnlyWhenDataChanges) {
+  auto v = marschner_lobb(17);
+  auto r = std::make_shared<RayCastingRenderer>(skip_params(true));
+  const Camera cam = Camera::look_at_bounds(v.bounds(), {0, 0, 1}, 8, 8);
+  test::render_once(test::volume_scene(v, r, cam));
+  test::render_once(test::volume_scene(v, r, cam));
+  StructuredVolumeObject shallow = v;  // shares the values: same data
+  test::render_once(test::volume_scene(shallow, r, cam));
+  EXPECT_EQ(r->macro_cell_builds(), 1u);
+  v.values = v.values.clone();  // new storage: rebuilt
+  test::render_once(test::volume_scene(v, r, cam));
+  EXPECT_EQ(r->macro_cell_builds(), 2u);
+
+  // The flags follow the transfer function; min/max do not.
+  detail::MacroCellCache cache;
+  const detail::VolumeClassifier a(skip_params(true).transfer_function, 0.0, 1.0, 1.0f);
+  detail::VolumeClassifier b(TransferFunction::preset(ColorMapPreset::Grayscale), 0.0, 1.0, 1.0f);
+  cache.get(v, 4, a, {});
+  cache.get(v, 4, a, {});
+  EXPECT_EQ(cache.flag_builds(), 1u);
+  cache.get(v, 4, b, {});
+  EXPECT_EQ(cache.cell_builds(), 1u);
+  EXPECT_EQ(cache.flag_builds(), 2u);
+}
+
+TEST(EmptySpaceSkipping, CacheIsSafeUnderConcurrentFrames) {
+  const auto v = marschner_lobb(25);
+  auto r = std::make_shared<RayCastingRenderer>(skip_params(true));
+  const Scene s = test::volume_scene(v, r, Camera::look_at_bounds(v.bounds(), {1, 1, 1}, 16, 16));
+  std::vector<std::uint8_t> out[4];
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] { out[t] = test::render_once(s, 1, 1).image.to_rgba8(); });
+  for (auto& t : threads) t.join();
+  for (int t = 1; t < 4; ++t) EXPECT_EQ(out[t], out[0]);
+  EXPECT_EQ(r->macro_cell_builds(), 1u);
+}
+
+}  // namespace
+}  // namespace tsubu
