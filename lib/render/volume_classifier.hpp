@@ -32,12 +32,12 @@ class VolumeClassifier {
     alpha_.resize(n);
     color_ = tf.color_table();
     nonzero_before_.resize(n + 1, 0);
+    raw_ = a;
+    step_ratio_ = step_ratio;
     for (std::size_t i = 0; i < n; ++i) {
-      // pow of a base in [0, 1] with a positive exponent: finite, and α = 1
-      // stays exactly 1 (0^x = 0).
-      const float base = std::clamp(1.0f - a[i], 0.0f, 1.0f);
-      alpha_[i] = a[i] > 0.0f ? std::clamp(1.0f - std::pow(base, step_ratio), 0.0f, 1.0f) : 0.0f;
-      nonzero_before_[i + 1] = nonzero_before_[i] + (alpha_[i] > 0.0f ? 1u : 0u);
+      alpha_[i] = corrected(a[i], double(step_ratio));
+      // Counted on the uncorrected α, which partial steps use too.
+      nonzero_before_[i + 1] = nonzero_before_[i] + (a[i] > 0.0f ? 1u : 0u);
     }
     lo_ = float(lo);
     hi_ = float(std::max(lo, hi));
@@ -58,6 +58,13 @@ class VolumeClassifier {
   float opacity(const Lookup& l) const {
     return alpha_[l.i] + l.t * (alpha_[l.i + 1] - alpha_[l.i]);
   }
+  // The opacity of a partial step of `fraction` (in (0, 1)) of a full step,
+  // corrected from the uncorrected α: a full step's α' may have rounded to 1
+  // (a very large step) and would lose what the partial step needs.
+  float partial_opacity(const Lookup& l, float fraction) const {
+    const float a = raw_[l.i] + l.t * (raw_[l.i + 1] - raw_[l.i]);
+    return corrected(a, double(fraction) * double(step_ratio_));
+  }
   glm::vec3 color(const Lookup& l) const {
     return color_[l.i] + l.t * (color_[l.i + 1] - color_[l.i]);
   }
@@ -74,12 +81,23 @@ class VolumeClassifier {
   }
   bool all_transparent() const { return nonzero_before_.back() == 0; }
 
+  // 1 - (1 - α)^x as -expm1(x log1p(-α)), in double: exact for small α and
+  // small x, where 1 - pow(1 - α, x) in float would cancel. α >= 1 is opaque
+  // for any x > 0 (guarded: log1p(-1) is -inf).
+  static float corrected(float alpha, double x) {
+    if (!(alpha > 0.0f)) return 0.0f;
+    if (alpha >= 1.0f) return 1.0f;
+    return float(std::clamp(-std::expm1(x * std::log1p(-double(alpha))), 0.0, 1.0));
+  }
+
   const std::vector<float>& alpha_table() const { return alpha_; }
   float lo() const { return lo_; }
   float hi() const { return hi_; }
 
  private:
-  std::vector<float> alpha_;
+  std::vector<float> alpha_;  // corrected for a full step
+  std::vector<float> raw_;    // the transfer function's α (per voxel)
+  float step_ratio_ = 1.0f;
   std::vector<glm::vec3> color_;
   std::vector<std::uint32_t> nonzero_before_;  // entries with α' > 0 before index i
   float lo_ = 0.0f, hi_ = 1.0f, scale_ = 0.0f;

@@ -7,7 +7,7 @@
 // Sampling. The interval [s0, s1] (object-space distances along the ray) is cut
 // into steps of Δs; sample k sits at the middle of step k, s0 + (k + ½)Δs
 // (midpoint rule), and the last, partial step of length rΔs (0 < r < 1) gets a
-// sample at its middle with opacity 1 - (1 - α')^r, so a homogeneous interval
+// sample at its middle with opacity 1 - (1 - α)^(rΔs/Δt₀), so a homogeneous interval
 // has the exact transmittance for any step. A sample's index k is its random key.
 //
 // Empty space: when the sample falls in a transparent macro-cell, the march
@@ -106,8 +106,7 @@ inline void march(const VolumeView<T, Map>& vol, const VolumeRay& ray, Visit&& v
     const VolumeClassifier::Lookup look = vol.cls->locate(v);
     float a = vol.cls->opacity(look);
     if (a > 0.0f) {
-      // 1 - (1 - α')^r over the partial step: a base in [0, 1], exponent in (0, 1).
-      if (tail) a = 1.0f - std::pow(std::max(1.0f - a, 0.0f), rem);
+      if (tail) a = vol.cls->partial_opacity(look, rem);
       if (visit(VolumeSample{k, s, a, p, c, look})) return;
     }
     ++k;
