@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "render/volume_sampler.hpp"
 #include "tsubu/render/transfer_function.hpp"
 
 namespace tsubu::detail {
@@ -49,13 +50,13 @@ class VolumeClassifier {
 
   // `v` must not be NaN (the integrator drops NaN samples first). Values out
   // of the range, infinities included, clamp to its ends.
-  Lookup locate(float v) const {
+  TSUBU_HOT_INLINE Lookup locate(float v) const {
     v = std::min(std::max(v, lo_), hi_);
     const float f = (v - lo_) * scale_;
     const int i = std::min(int(f), last_ - 1);
     return {i, f - float(i)};
   }
-  float opacity(const Lookup& l) const {
+  TSUBU_HOT_INLINE float opacity(const Lookup& l) const {
     return alpha_[l.i] + l.t * (alpha_[l.i + 1] - alpha_[l.i]);
   }
   // The opacity of a partial step of `fraction` (in (0, 1)) of a full step,
@@ -65,7 +66,7 @@ class VolumeClassifier {
     const float a = raw_[l.i] + l.t * (raw_[l.i + 1] - raw_[l.i]);
     return corrected(a, double(fraction) * double(step_ratio_));
   }
-  glm::vec3 color(const Lookup& l) const {
+  TSUBU_HOT_INLINE glm::vec3 color(const Lookup& l) const {
     return color_[l.i] + l.t * (color_[l.i + 1] - color_[l.i]);
   }
 

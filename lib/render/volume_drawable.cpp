@@ -60,39 +60,99 @@ class VolumeDrawable final : public Drawable {
   }
 
  private:
+  // Rays run in packets of kPacket x kPacket neighbouring pixels, advanced
+  // one sample each in turn: neighbours read the same voxels at about the
+  // same time, so the cache lines they share are loaded once (a ray alone
+  // touches ~100 KB of a 256³ float volume, and a row-major order would bring
+  // its neighbour below back only a tile row later, out of L2). Each ray's
+  // result is the same as marching it alone.
+  static constexpr int kPacket = 4;
+
+  struct RayState {
+    RayMarch<T, Map> march;
+    VolumeRay ray;
+    Ray world;
+    float scale = 1.0f;  // object distance per world distance
+    Composite sum;
+    RandomStream rng{0, 0, 0, 0};
+    int x = 0, y = 0;
+  };
+
   template <bool Shaded>
   void render(const TileContext& ctx, PassBuffer& out) const {
     const CameraFrame& cam = *f_.frame.camera;
     const glm::mat3 inv_lin(f_.inv_model);
-    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y) {
-      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
-        const Ray wr = cam.ray(float(x) + 0.5f, float(y) + 0.5f);
-        VolumeRay vr;
-        vr.origin = glm::vec3(f_.inv_model * glm::vec4(wr.origin, 1.0f));
-        glm::vec3 d = inv_lin * wr.direction;
-        // Object distance per world distance along this ray.
-        const float scale = glm::length(d);
-        if (!(scale > 0.0f) || !std::isfinite(scale)) continue;
-        vr.direction = d / scale;
-        vr.view_dir = wr.direction;
-        Ray orr;
-        orr.origin = vr.origin;
-        orr.direction = vr.direction;
-        if (!clip_ray_to_box(orr, f_.box, vr.s0, vr.s1)) continue;
-        // View-axis depth of an object distance s: world t = s / scale.
-        const auto depth = [&](float s) { return cam.depth_along(wr, s / scale); };
-        if (f_.mode == VolumeMode::Exact) {
-          const Composite c = integrate_exact<Shaded>(view_, vr, f_.params.termination_alpha);
-          if (c.rgba.a > 0.0f) out.write(x, y, c.rgba, depth(c.first_s));
-        } else {
-          const RandomStream rng(f_.frame.seed, ctx.pass,
-                                 std::uint32_t(y) * std::uint32_t(cam.width) + std::uint32_t(x),
-                                 f_.frame.object_id);
-          const Fragment fr = first_accepted<Shaded>(view_, vr, rng);
-          if (fr.hit) out.write(x, y, glm::vec4(fr.color, 1.0f), depth(fr.s));
+    const bool exact = f_.mode == VolumeMode::Exact;
+    RayState st[kPacket * kPacket];
+    int live[kPacket * kPacket];
+    for (int by = ctx.tile.y0; by < ctx.tile.y1; by += kPacket) {
+      for (int bx = ctx.tile.x0; bx < ctx.tile.x1; bx += kPacket) {
+        int n = 0;
+        for (int y = by; y < std::min(by + kPacket, ctx.tile.y1); ++y)
+          for (int x = bx; x < std::min(bx + kPacket, ctx.tile.x1); ++x) {
+            RayState& r = st[n];
+            if (!start_ray(cam, inv_lin, x, y, r)) continue;
+            if (!exact)
+              r.rng = RandomStream(f_.frame.seed, ctx.pass,
+                                   std::uint32_t(y) * std::uint32_t(cam.width) + std::uint32_t(x),
+                                   f_.frame.object_id);
+            live[n] = n;
+            ++n;
+          }
+        // Step every live ray once per round; drop rays as they finish.
+        VolumeSample smp;
+        while (n > 0) {
+          for (int i = 0; i < n;) {
+            RayState& r = st[live[i]];
+            const auto step = r.march.step(view_, smp);
+            bool done = step == RayMarch<T, Map>::End;
+            if (step == RayMarch<T, Map>::Hit) {
+              if (exact) {
+                if (r.sum.first_s < 0.0f) r.sum.first_s = smp.s;
+                const glm::vec3 c = sample_color<Shaded>(view_, r.ray, smp);
+                const float w = (1.0f - r.sum.rgba.a) * smp.alpha;
+                r.sum.rgba += glm::vec4(w * c, w);
+                done = r.sum.rgba.a >= f_.params.termination_alpha;
+              } else if (r.rng.uniform(std::uint64_t(smp.index)) < smp.alpha) {
+                out.write(r.x, r.y, glm::vec4(sample_color<Shaded>(view_, r.ray, smp), 1.0f),
+                          cam.depth_along(r.world, smp.s / r.scale));
+                live[i] = live[--n];
+                continue;
+              }
+            }
+            if (done) {
+              if (exact && r.sum.rgba.a > 0.0f)
+                out.write(r.x, r.y, r.sum.rgba, cam.depth_along(r.world, r.sum.first_s / r.scale));
+              live[i] = live[--n];
+              continue;
+            }
+            ++i;
+          }
         }
       }
     }
+  }
+
+  // The ray through pixel (x, y) in object space, clipped to the box; false
+  // when it misses.
+  bool start_ray(const CameraFrame& cam, const glm::mat3& inv_lin, int x, int y,
+                 RayState& r) const {
+    r.world = cam.ray(float(x) + 0.5f, float(y) + 0.5f);
+    r.ray.origin = glm::vec3(f_.inv_model * glm::vec4(r.world.origin, 1.0f));
+    const glm::vec3 d = inv_lin * r.world.direction;
+    r.scale = glm::length(d);
+    if (!(r.scale > 0.0f) || !std::isfinite(r.scale)) return false;
+    r.ray.direction = d / r.scale;
+    r.ray.view_dir = r.world.direction;
+    Ray orr;
+    orr.origin = r.ray.origin;
+    orr.direction = r.ray.direction;
+    if (!clip_ray_to_box(orr, f_.box, r.ray.s0, r.ray.s1)) return false;
+    r.march.begin(view_, r.ray);
+    r.sum = Composite{};
+    r.x = x;
+    r.y = y;
+    return true;
   }
 
   VolumeFrame f_;

@@ -64,23 +64,38 @@ struct VolumeSample {
   VolumeClassifier::Lookup look;
 };
 
-// Calls visit(sample) for every sample with non-zero opacity, in order, until
-// visit returns true.
-template <class T, class Map, class Visit>
-inline void march(const VolumeView<T, Map>& vol, const VolumeRay& ray, Visit&& visit) {
-  const float len = ray.s1 - ray.s0;
-  if (!(len > 0.0f)) return;
-  const double steps = double(len) / double(vol.ds);
-  const std::int64_t n_full = std::int64_t(steps);
-  // The partial step's share; below 1e-6 of a step it is rounding, not length.
-  const float rem = float(steps - double(n_full));
-  const std::int64_t n = n_full + (rem > 1e-6f ? 1 : 0);
-  auto r = vol.map.start(ray.origin, ray.direction);
-  const float ds = vol.ds;
-  for (std::int64_t k = 0; k < n;) {
-    const bool tail = k == n_full;
-    const float s = ray.s0 + (tail ? float(n_full) + 0.5f * rem : float(k) + 0.5f) * ds;
-    const glm::vec3 p = r.index_at(s);
+// One ray's march as a resumable state: each step() visits one sample (or
+// skips one empty macro-cell), so a renderer can advance a packet of
+// neighbouring rays in lockstep and have them read the same cache lines at
+// about the same time. The samples and their order do not depend on how the
+// steps of different rays interleave.
+template <class T, class Map>
+class RayMarch {
+ public:
+  enum Step : int { End = -1, Empty = 0, Hit = 1 };
+
+  void begin(const VolumeView<T, Map>& vol, const VolumeRay& ray) {
+    s0_ = ray.s0;
+    ds_ = vol.ds;
+    k_ = 0;
+    n_ = 0;
+    const float len = ray.s1 - ray.s0;
+    if (!(len > 0.0f)) return;
+    const double steps = double(len) / double(vol.ds);
+    n_full_ = std::int64_t(steps);
+    // The partial step's share; below 1e-6 of a step it is rounding, not length.
+    rem_ = float(steps - double(n_full_));
+    n_ = n_full_ + (rem_ > 1e-6f ? 1 : 0);
+    r_ = vol.map.start(ray.origin, ray.direction);
+  }
+
+  // Hit: `out` holds a sample with non-zero opacity. Empty: a sample with
+  // zero opacity (or a skipped macro-cell). End: the interval is done.
+  TSUBU_HOT_INLINE Step step(const VolumeView<T, Map>& vol, VolumeSample& out) {
+    if (k_ >= n_) return End;
+    const bool tail = k_ == n_full_;
+    const float s = s0_ + (tail ? float(n_full_) + 0.5f * rem_ : float(k_) + 0.5f) * ds_;
+    const glm::vec3 p = r_.index_at(s);
     const GridCell c = vol.grid.locate(p);
     if (vol.empty) {
       const int sh = vol.cells->shift;
@@ -88,28 +103,44 @@ inline void march(const VolumeView<T, Map>& vol, const VolumeRay& ray, Visit&& v
       if (vol.empty[vol.cells->index(b)]) {
         glm::ivec3 lo, hi;
         vol.cells->node_range(b, vol.grid.dims, lo, hi);
-        const float exit = r.exit(lo, hi);
+        const float exit = r_.exit(lo, hi);
         // The first sample past the far face (no NaN: exit is finite or +inf).
-        const double next = std::floor(double(exit - ray.s0) / double(ds) - 0.5) + 1.0;
-        const std::int64_t kn = next < double(n_full) ? std::int64_t(next) : n_full;
-        k = std::max(k + 1, kn);
-        continue;
+        const double next = std::floor(double(exit - s0_) / double(ds_) - 0.5) + 1.0;
+        const std::int64_t kn = next < double(n_full_) ? std::int64_t(next) : n_full_;
+        k_ = std::max(k_ + 1, kn);
+        return Empty;
       }
     }
+    const std::int64_t k = k_++;
     const float v = vol.grid.value(c);
     if constexpr (std::is_floating_point_v<T>) {
-      if (v != v) {
-        ++k;
-        continue;
-      }
+      if (v != v) return Empty;
     }
     const VolumeClassifier::Lookup look = vol.cls->locate(v);
     float a = vol.cls->opacity(look);
-    if (a > 0.0f) {
-      if (tail) a = vol.cls->partial_opacity(look, rem);
-      if (visit(VolumeSample{k, s, a, p, c, look})) return;
-    }
-    ++k;
+    if (!(a > 0.0f)) return Empty;
+    if (tail) a = vol.cls->partial_opacity(look, rem_);
+    out = VolumeSample{k, s, a, p, c, look};
+    return Hit;
+  }
+
+ private:
+  typename Map::Ray r_{};
+  float s0_ = 0.0f, ds_ = 1.0f, rem_ = 0.0f;
+  std::int64_t k_ = 0, n_ = 0, n_full_ = 0;
+};
+
+// Calls visit(sample) for every sample with non-zero opacity, in order, until
+// visit returns true.
+template <class T, class Map, class Visit>
+inline void march(const VolumeView<T, Map>& vol, const VolumeRay& ray, Visit&& visit) {
+  RayMarch<T, Map> m;
+  m.begin(vol, ray);
+  VolumeSample smp;
+  for (;;) {
+    const auto st = m.step(vol, smp);
+    if (st == RayMarch<T, Map>::End) return;
+    if (st == RayMarch<T, Map>::Hit && visit(smp)) return;
   }
 }
 

@@ -16,6 +16,10 @@
 
 #include "tsubu/core/math.hpp"
 
+// The per-sample helpers must inline into the march loop; GCC's heuristics
+// left some out of line (VolumeClassifier::color, slab_exit), a call per sample.
+#define TSUBU_HOT_INLINE [[gnu::always_inline]] inline
+
 namespace tsubu::detail {
 
 // Where a point falls in the grid: the cell's first node and the fractions.
@@ -48,7 +52,7 @@ struct GridSampler {
 
   // Positions outside the box (rounding at its faces, the half-voxel shell of
   // a single-node axis) clamp to it: the box's value extends to its surface.
-  GridCell locate(glm::vec3 p) const {
+  TSUBU_HOT_INLINE GridCell locate(glm::vec3 p) const {
     p = glm::min(glm::max(p, glm::vec3(0.0f)), hi);
     const glm::ivec3 i = glm::min(glm::ivec3(p), cell_max);
     return {i, p - glm::vec3(i)};
@@ -56,7 +60,7 @@ struct GridSampler {
 
   float node(std::ptrdiff_t at) const { return static_cast<float>(values[at]); }
 
-  float value(const GridCell& c) const {
+  TSUBU_HOT_INLINE float value(const GridCell& c) const {
     const T* v = values + (c.i.x + c.i.y * stride_y + c.i.z * stride_z);
     const float v000 = float(v[0]), v100 = float(v[ox]);
     const float v010 = float(v[oy]), v110 = float(v[ox + oy]);
@@ -100,8 +104,8 @@ inline Bounds index_box(glm::ivec3 dims) {
 
 // The distance along a ray (origin o, direction d, both in the space of the
 // box) at which it leaves the box [lo, hi]; axes flagged in `free` do not bound.
-inline float slab_exit(const glm::vec3& o, const glm::vec3& inv_d, const glm::vec3& lo,
-                       const glm::vec3& hi, const glm::bvec3& free) {
+TSUBU_HOT_INLINE float slab_exit(const glm::vec3& o, const glm::vec3& inv_d, const glm::vec3& lo,
+                                 const glm::vec3& hi, const glm::bvec3& free) {
   float t = std::numeric_limits<float>::infinity();
   for (int a = 0; a < 3; ++a) {
     if (free[a] || !std::isfinite(inv_d[a])) continue;
@@ -120,7 +124,7 @@ struct UniformMap {
   struct Ray {
     glm::vec3 o, d, inv_d;  // index space; d per unit object distance
     glm::ivec3 dims;
-    glm::vec3 index_at(float s) const { return o + s * d; }
+    TSUBU_HOT_INLINE glm::vec3 index_at(float s) const { return o + s * d; }
     // Where the ray leaves the index box [lo, hi] (node indices).
     float exit(const glm::ivec3& lo, const glm::ivec3& hi) const {
       return slab_exit(o, inv_d, glm::vec3(lo), glm::vec3(hi),

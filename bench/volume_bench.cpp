@@ -1,0 +1,278 @@
+// Structured-volume ray casting: the VTK peer's scene (bench/peers/vtk_volume.py)
+// and the KVS peer's MRI volume, with a roofline of bare trilinear fetches.
+//
+// Scene: Marschner-Lobb 256³ float, 512x512, step 1 voxel, the peer's transfer
+// function, the oblique view (1, -1.6, 0.9) with +z up at VTK's 30° view angle
+// framing the bounding sphere, 10 frames each turned 36° about +z through the
+// centre (one untimed frame first, as the peer). Unshaded and shaded
+// (Blinn-Phong 0.3/0.7/0.2, one light at the eye), 1 and 2 threads; a
+// stochastic pass against an exact frame; the MRI volume (301x370x316 u8 at
+// unit spacing, step 0.5, KVS's default transfer function) at 16 stochastic
+// passes. See docs/structured_volumes.md for the figures and the commands.
+//
+// Counters: the Time column is wall ms per frame (per 16 passes for
+// BM_MriStochastic16), CPU the main thread's; "samples" is the nominal
+// sample count of the frame (every step of every ray inside the box, before
+// skipping and termination), so samples/s/core compares kernels doing the
+// same job in different ways.
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "render/volume_sampler.hpp"
+#include "support/bench_util.hpp"
+#include "tsubu/core/parallel.hpp"
+#include "tsubu/filter/analytic_volumes.hpp"
+#include "tsubu/render/ray_casting_renderer.hpp"
+#include "tsubu/render/stochastic_uniform_grid_renderer.hpp"
+#include "tsubu/scene/stochastic_rendering_compositor.hpp"
+
+namespace {
+
+using namespace tsubu;
+
+constexpr int kSize = 512;
+constexpr int kFrames = 10;
+constexpr float kAzimuthDeg = 36.0f;
+
+const StructuredVolumeObject& ml256() {
+  static const StructuredVolumeObject v = marschner_lobb(256);
+  return v;
+}
+std::shared_ptr<const Object> ml256_object() {
+  static const auto o = make_object(ml256());
+  return o;
+}
+
+// The MRI volume, or null when the file is absent.
+std::shared_ptr<const Object> mri_object() {
+  static std::shared_ptr<const Object> o = [] {
+    std::ifstream in("/work/data/mri/ch2better_301x370x316_u8.raw", std::ios::binary);
+    if (!in) return std::shared_ptr<const Object>();
+    StructuredVolumeObject v;
+    v.dims = {301, 370, 316};
+    Array<std::uint8_t> a(v.node_count());
+    in.read(reinterpret_cast<char*>(a.data()), std::streamsize(a.size()));
+    if (!in) return std::shared_ptr<const Object>();
+    v.values = a;
+    return make_object(std::move(v));
+  }();
+  return o;
+}
+
+TransferFunction peer_tf() {
+  return TransferFunction(
+      {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
+}
+
+// The camera of frame f: the oblique start view turned f * 36° about +z.
+Camera frame_camera(const Bounds& box, int f) {
+  Camera c = Camera::look_at_bounds(box, {1.0f, -1.6f, 0.9f}, kSize, kSize, 30.0f);
+  c.up = {0, 0, 1};
+  const glm::mat4 rot =
+      glm::rotate(glm::mat4(1.0f), glm::radians(kAzimuthDeg * float(f)), glm::vec3(0, 0, 1));
+  c.eye = c.center + glm::vec3(rot * glm::vec4(c.eye - c.center, 0.0f));
+  return c;
+}
+
+Scene make_scene(std::shared_ptr<const Object> obj, std::shared_ptr<const Renderer> r) {
+  Scene s;
+  s.add(std::move(obj), std::move(r));
+  s.background = {0.1f, 0.1f, 0.15f, 1.0f};
+  s.lights.push_back(Light{});  // a headlight, set per frame
+  return s;
+}
+
+void set_frame(Scene& s, int f) {
+  s.camera = frame_camera(s.bounds(), f);
+  s.lights[0].direction = glm::normalize(s.camera.center - s.camera.eye);
+}
+
+// Nominal samples of a frame: ceil(path length / step) for every pixel's ray.
+double nominal_samples(const Bounds& box, const Camera& cam, float step_world) {
+  const CameraFrame cf(cam);
+  double n = 0.0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      float t0, t1;
+      if (clip_ray_to_box(cf.ray(x + 0.5f, y + 0.5f), box, t0, t1))
+        n += std::ceil((t1 - t0) / step_world);
+    }
+  return n;
+}
+
+VolumeRenderParams ml_params(bool shaded, float step) {
+  VolumeRenderParams p;
+  p.transfer_function = peer_tf();
+  p.step_voxels = step;
+  if (shaded) {
+    p.shading.model = ShadingModel::BlinnPhong;
+    p.shading.ambient = 0.3f;
+    p.shading.diffuse = 0.7f;
+    p.shading.specular = 0.2f;
+  }
+  return p;
+}
+
+void report(benchmark::State& state, double samples_per_frame, int threads) {
+  const double frames = double(state.iterations());
+  state.counters["Msamples/s/core"] =
+      benchmark::Counter(samples_per_frame * frames * 1e-6 / threads, benchmark::Counter::kIsRate);
+  state.counters["Msamples/frame"] = samples_per_frame * 1e-6;
+  state.counters["peak_MiB"] = tsubu::bench::peak_rss_mib();
+}
+
+// Renders frames 1..10 (frame 0 untimed, as the peer), `passes` passes each.
+void run_frames(benchmark::State& state, Scene scene, std::uint32_t passes, int threads,
+                float step_world) {
+  RenderOptions opt;
+  opt.passes = passes;
+  opt.threading.threads = threads;
+  set_frame(scene, 0);
+  render(scene, opt);  // warm-up: macro-cells built, pages touched
+  double samples = 0.0;
+  int f = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    set_frame(scene, 1 + f % kFrames);
+    state.ResumeTiming();
+    RenderResult r = render(scene, opt);
+    benchmark::DoNotOptimize(r.image.color.data());
+    state.PauseTiming();
+    samples += nominal_samples(scene.bounds(), scene.camera, step_world);
+    ++f;
+    state.ResumeTiming();
+  }
+  report(state, samples / double(f) * double(passes), threads);
+}
+
+void BM_VolumeExact(benchmark::State& state) {
+  const bool shaded = state.range(0) != 0;
+  const int threads = int(state.range(1));
+  const float step = 1.0f;
+  run_frames(
+      state,
+      make_scene(ml256_object(), std::make_shared<RayCastingRenderer>(ml_params(shaded, step))), 1,
+      threads, step * ml256().spacing.x);
+}
+BENCHMARK(BM_VolumeExact)
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"shaded", "threads"})
+    ->Iterations(kFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_VolumeStochasticPass(benchmark::State& state) {
+  const bool shaded = state.range(0) != 0;
+  const int threads = int(state.range(1));
+  run_frames(state,
+             make_scene(ml256_object(),
+                        std::make_shared<StochasticUniformGridRenderer>(ml_params(shaded, 1.0f))),
+             1, threads, ml256().spacing.x);
+}
+BENCHMARK(BM_VolumeStochasticPass)
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"shaded", "threads"})
+    ->Iterations(kFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// KVS's MRI case: 16 stochastic passes of the 301x370x316 u8 volume at 512²,
+// step 0.5, KVS's default transfer function (rainbow, linear opacity ramp over
+// the data's range).
+void BM_MriStochastic16(benchmark::State& state) {
+  const int threads = int(state.range(0));
+  auto obj = mri_object();
+  if (!obj) {
+    state.SkipWithError("MRI volume not found under /work/data/mri");
+    return;
+  }
+  VolumeRenderParams p;
+  p.step_voxels = 0.5f;
+  run_frames(state, make_scene(obj, std::make_shared<StochasticUniformGridRenderer>(p)), 16,
+             threads, 0.5f);
+}
+BENCHMARK(BM_MriStochastic16)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgNames({"threads"})
+    ->Iterations(4)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void BM_MriExact(benchmark::State& state) {
+  const int threads = int(state.range(0));
+  auto obj = mri_object();
+  if (!obj) {
+    state.SkipWithError("MRI volume not found under /work/data/mri");
+    return;
+  }
+  VolumeRenderParams p;
+  p.step_voxels = 0.5f;
+  run_frames(state, make_scene(obj, std::make_shared<RayCastingRenderer>(p)), 1, threads, 0.5f);
+}
+BENCHMARK(BM_MriExact)
+    ->Arg(2)
+    ->ArgNames({"threads"})
+    ->Iterations(kFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The roofline: the same rays and steps as BM_VolumeExact, but every sample is
+// a bare trilinear fetch summed into the pixel (no transfer function, no
+// compositing, no skipping, no termination). samples/s/core here bounds what
+// the full kernel can reach when it visits every sample.
+void BM_TrilinearFetch(benchmark::State& state) {
+  const int threads = int(state.range(0));
+  const StructuredVolumeObject& v = ml256();
+  const glm::ivec3 dims(v.dims);
+  const detail::GridSampler<float> grid(v.values.get_if<float>()->data(), dims);
+  const Bounds box = v.bounds();
+  const float ds = v.spacing.x;
+  std::vector<float> image(std::size_t(kSize) * kSize);
+  double samples = 0.0;
+  int f = 0;
+  for (auto _ : state) {
+    const Camera cam = frame_camera(box, 1 + f % kFrames);
+    const CameraFrame cf(cam);
+    const TileGrid tiles{kSize, kSize, 16};
+    parallel_for_tiles(tiles, Threading{threads}, [&](const Tile& t) {
+      for (int y = t.y0; y < t.y1; ++y)
+        for (int x = t.x0; x < t.x1; ++x) {
+          const Ray r = cf.ray(x + 0.5f, y + 0.5f);
+          float t0, t1;
+          float sum = 0.0f;
+          if (clip_ray_to_box(r, box, t0, t1)) {
+            const glm::vec3 o = (r.origin - v.origin) / v.spacing, d = r.direction / v.spacing;
+            const int n = int(std::ceil((t1 - t0) / ds));
+            for (int k = 0; k < n; ++k) sum += grid.sample(o + (t0 + (float(k) + 0.5f) * ds) * d);
+          }
+          image[std::size_t(y) * kSize + x] = sum;
+        }
+    });
+    benchmark::DoNotOptimize(image.data());
+    state.PauseTiming();
+    samples += nominal_samples(box, cam, ds);
+    ++f;
+    state.ResumeTiming();
+  }
+  report(state, samples / double(f), threads);
+}
+BENCHMARK(BM_TrilinearFetch)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgNames({"threads"})
+    ->Iterations(kFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  tsubu::bench::add_context();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
