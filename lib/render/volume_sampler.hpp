@@ -52,10 +52,17 @@ struct GridSampler {
 
   // Positions outside the box (rounding at its faces, the half-voxel shell of
   // a single-node axis) clamp to it: the box's value extends to its surface.
+  // Scalar per axis on purpose: glm's component-wise min/max on ivec3 were left
+  // as out-of-line calls in the big packet loop.
   TSUBU_HOT_INLINE GridCell locate(glm::vec3 p) const {
-    p = glm::min(glm::max(p, glm::vec3(0.0f)), hi);
-    const glm::ivec3 i = glm::min(glm::ivec3(p), cell_max);
-    return {i, p - glm::vec3(i)};
+    GridCell c;
+    for (int a = 0; a < 3; ++a) {
+      const float x = std::min(std::max(p[a], 0.0f), hi[a]);
+      const int i = std::min(int(x), cell_max[a]);
+      c.i[a] = i;
+      c.f[a] = x - float(i);
+    }
+    return c;
   }
 
   float node(std::ptrdiff_t at) const { return static_cast<float>(values[at]); }
@@ -72,13 +79,13 @@ struct GridSampler {
     return y0 + c.f.z * (y1 - y0);
   }
 
-  float sample(glm::vec3 p) const { return value(locate(p)); }
+  TSUBU_HOT_INLINE float sample(glm::vec3 p) const { return value(locate(p)); }
 
   // The gradient in index units by central differences of the interpolated
   // field one voxel either side; where a side leaves the box the difference is
   // one-sided (taken over the part inside), never against a zero outside.
-  glm::vec3 gradient(glm::vec3 p) const {
-    p = glm::min(glm::max(p, glm::vec3(0.0f)), hi);
+  TSUBU_HOT_INLINE glm::vec3 gradient(glm::vec3 p) const {
+    for (int a = 0; a < 3; ++a) p[a] = std::min(std::max(p[a], 0.0f), hi[a]);
     glm::vec3 g(0.0f);
     for (int a = 0; a < 3; ++a) {
       glm::vec3 lo = p, up = p;
