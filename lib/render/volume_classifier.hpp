@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "render/volume_sampler.hpp"
@@ -70,14 +71,25 @@ class VolumeClassifier {
     return color_[l.i] + l.t * (color_[l.i + 1] - color_[l.i]);
   }
 
-  // True when every value in [vmin, vmax] gets opacity exactly 0. Conservative
-  // by one table entry either side (a value interpolated in float may stray by
-  // an ulp past the range of the nodes it came from). An empty range
-  // (vmin > vmax: a brick of NaN only) is transparent.
+  // True when every value a sample can interpolate from nodes in [vmin, vmax]
+  // gets opacity exactly 0. A value interpolated in float may stray a few ulps
+  // past the nodes' range, so the range is widened by a relative 1e-5 (far
+  // more than three nested lerps can round) before it is looked up; an entry
+  // counts only if a value can give it non-zero weight (the upper end's entry
+  // i + 1 has weight t). An empty range (vmin > vmax: a brick of NaN only) is
+  // transparent.
   bool transparent(float vmin, float vmax) const {
     if (vmin > vmax) return true;
-    const int i0 = std::max(locate(vmin).i - 1, 0);
-    const int i1 = std::min(locate(vmax).i + 2, last_);
+    // Equal nodes interpolate exactly (a + f(a - a) = a): no widening then.
+    const float m = vmin == vmax ? 0.0f
+                                 : 1e-5f * std::max(std::abs(vmin), std::abs(vmax)) +
+                                       std::numeric_limits<float>::denorm_min() * 8.0f;
+    int i0 = 0, i1 = last_;
+    if (std::isfinite(m)) {  // else: infinities, the whole table
+      const Lookup a = locate(vmin - m), b = locate(vmax + m);
+      i0 = a.i;
+      i1 = b.i + (b.t > 0.0f ? 1 : 0);
+    }
     return nonzero_before_[std::size_t(i1) + 1] == nonzero_before_[std::size_t(i0)];
   }
   bool all_transparent() const { return nonzero_before_.back() == 0; }

@@ -95,6 +95,40 @@ TEST(EmptySpaceSkipping, DoesNotChangeTheImage) {
     }
 }
 
+// KVS's default transfer function (a linear ramp from 0) over data whose
+// background sits at the bottom of the range, as in an MRI: background bricks
+// are transparent (entry 0 has opacity 0 and a value exactly at an entry does
+// not weigh the next), and skipping them changes nothing.
+TEST(EmptySpaceSkipping, BackgroundAtTheRangeFloorIsSkipped) {
+  const detail::VolumeClassifier ramp(TransferFunction(), 0.0, 130.0, 0.5f);
+  EXPECT_TRUE(ramp.transparent(0.0f, 0.0f));
+  EXPECT_FALSE(ramp.transparent(0.0f, 0.01f));
+  EXPECT_FALSE(ramp.transparent(3.0f, 3.0f));
+  const auto v = test::make_volume<std::uint8_t>({33, 30, 27}, [](int i, int j, int k) {
+    const double r =
+        std::sqrt((i - 16.0) * (i - 16.0) + (j - 15.0) * (j - 15.0) + (k - 13.0) * (k - 13.0));
+    return r < 9.0 ? 130.0 * (1.0 - r / 9.0) : 0.0;
+  });
+  const detail::MacroCells mc = detail::build_macro_cells(v, 4, Threading{1});
+  const detail::VolumeClassifier cls(TransferFunction(), 0.0, 130.0, 0.5f);
+  const auto empty = detail::empty_bricks(mc, cls);
+  EXPECT_GT(std::count(empty.begin(), empty.end(), 1), long(empty.size() / 2));
+  const Camera cam = Camera::look_at_bounds(v.bounds(), {0.3f, -0.8f, 0.5f}, 32, 32);
+  for (bool stochastic : {false, true}) {
+    const auto make = [&](bool skip) -> std::shared_ptr<const Renderer> {
+      VolumeRenderParams p;
+      p.empty_space_skipping = skip;
+      p.macro_cell_voxels = 4;
+      if (stochastic) return std::make_shared<StochasticUniformGridRenderer>(p);
+      return std::make_shared<RayCastingRenderer>(p);
+    };
+    const Image on = test::render_once(test::volume_scene(v, make(true), cam), 4).image;
+    const Image off = test::render_once(test::volume_scene(v, make(false), cam), 4).image;
+    EXPECT_EQ(on.color, off.color);
+    EXPECT_EQ(on.depth, off.depth);
+  }
+}
+
 TEST(EmptySpaceSkipping, CacheRebuildsOnlyWhenDataChanges) {
   auto v = marschner_lobb(17);
   auto r = std::make_shared<RayCastingRenderer>(skip_params(true));
