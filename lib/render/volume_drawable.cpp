@@ -1,0 +1,258 @@
+#include "render/volume_drawable.hpp"
+
+#include <cmath>
+#include <variant>
+#include <vector>
+
+#include "render/volume_ray_integrator.hpp"
+
+namespace tsubu::detail {
+
+namespace {
+
+// Frame state that does not depend on the value type.
+struct VolumeFrame {
+  VolumeRenderParams params;
+  VolumeMode mode = VolumeMode::Exact;
+  FrameContext frame;
+  std::vector<Light> lights;
+  VolumeClassifier cls;
+  MacroCellCache::Result cells;
+  glm::mat4 inv_model{1.0f};
+  Bounds box;  // object space, single-node axes one voxel thick
+  bool shaded = false;
+};
+
+template <class T, class Map>
+class VolumeDrawable final : public Drawable {
+ public:
+  VolumeDrawable(VolumeFrame f, const T* values, glm::ivec3 dims, Map map, float ds)
+      : f_(std::move(f)) {
+    view_.grid = GridSampler<T>(values, dims);
+    view_.map = map;
+    view_.cls = &f_.cls;
+    if (f_.cells.cells) {
+      view_.cells = f_.cells.cells.get();
+      view_.empty = f_.cells.empty->data();
+    }
+    view_.ds = ds;
+    view_.shading = &f_.params.shading;
+    view_.lights = f_.lights.data();
+    view_.light_count = f_.lights.size();
+    view_.model = f_.frame.model;
+    view_.normal_matrix = glm::transpose(glm::inverse(glm::mat3(f_.frame.model)));
+  }
+
+  DrawableTraits traits() const override {
+    DrawableTraits t;
+    t.stochastic = f_.mode == VolumeMode::Stochastic;
+    t.translucent = f_.mode == VolumeMode::Exact;
+    t.shaded = f_.shaded;
+    t.empty = f_.cls.all_transparent();
+    return t;
+  }
+
+  void render_tile(const TileContext& ctx, PassBuffer& out) const override {
+    if (f_.shaded)
+      render<true>(ctx, out);
+    else
+      render<false>(ctx, out);
+  }
+
+ private:
+  // Rays run in packets of kPacket x kPacket neighbouring pixels, advanced
+  // one sample each in turn: neighbours read the same voxels at about the
+  // same time, so the cache lines they share are loaded once (a ray alone
+  // touches ~100 KB of a 256³ float volume, and a row-major order would bring
+  // its neighbour below back only a tile row later, out of L2). Each ray's
+  // result is the same as marching it alone.
+  static constexpr int kPacket = 4;
+
+  struct RayState {
+    RayMarch<T, Map> march;
+    VolumeRay ray;
+    Ray world;
+    float scale = 1.0f;  // object distance per world distance
+    Composite sum;
+    RandomStream rng{0, 0, 0, 0};
+    int x = 0, y = 0;
+  };
+
+  template <bool Shaded>
+  void render(const TileContext& ctx, PassBuffer& out) const {
+    const CameraFrame& cam = *f_.frame.camera;
+    const glm::mat3 inv_lin(f_.inv_model);
+    const bool exact = f_.mode == VolumeMode::Exact;
+    RayState st[kPacket * kPacket];
+    int live[kPacket * kPacket];
+    for (int by = ctx.tile.y0; by < ctx.tile.y1; by += kPacket) {
+      for (int bx = ctx.tile.x0; bx < ctx.tile.x1; bx += kPacket) {
+        int n = 0;
+        for (int y = by; y < std::min(by + kPacket, ctx.tile.y1); ++y)
+          for (int x = bx; x < std::min(bx + kPacket, ctx.tile.x1); ++x) {
+            RayState& r = st[n];
+            if (!start_ray(cam, inv_lin, x, y, r)) continue;
+            if (!exact)
+              r.rng = RandomStream(f_.frame.seed, ctx.pass,
+                                   std::uint32_t(y) * std::uint32_t(cam.width) + std::uint32_t(x),
+                                   f_.frame.object_id);
+            live[n] = n;
+            ++n;
+          }
+        // Step every live ray once per round; drop rays as they finish.
+        VolumeSample smp;
+        while (n > 0) {
+          for (int i = 0; i < n;) {
+            RayState& r = st[live[i]];
+            const auto step = r.march.step(view_, smp);
+            bool done = step == RayMarch<T, Map>::End;
+            if (step == RayMarch<T, Map>::Hit) {
+              if (exact) {
+                if (r.sum.first_s < 0.0f) r.sum.first_s = smp.s;
+                const glm::vec3 c = sample_color<Shaded>(view_, r.ray, smp);
+                const float w = (1.0f - r.sum.rgba.a) * smp.alpha;
+                r.sum.rgba += glm::vec4(w * c, w);
+                done = r.sum.rgba.a >= f_.params.termination_alpha;
+              } else if (r.rng.uniform(std::uint64_t(smp.index)) < smp.alpha) {
+                out.write(r.x, r.y, glm::vec4(sample_color<Shaded>(view_, r.ray, smp), 1.0f),
+                          cam.depth_along(r.world, smp.s / r.scale));
+                live[i] = live[--n];
+                continue;
+              }
+            }
+            if (done) {
+              if (exact && r.sum.rgba.a > 0.0f)
+                out.write(r.x, r.y, r.sum.rgba, cam.depth_along(r.world, r.sum.first_s / r.scale));
+              live[i] = live[--n];
+              continue;
+            }
+            ++i;
+          }
+        }
+      }
+    }
+  }
+
+  // The ray through pixel (x, y) in object space, clipped to the box; false
+  // when it misses.
+  bool start_ray(const CameraFrame& cam, const glm::mat3& inv_lin, int x, int y,
+                 RayState& r) const {
+    r.world = cam.ray(float(x) + 0.5f, float(y) + 0.5f);
+    r.ray.origin = glm::vec3(f_.inv_model * glm::vec4(r.world.origin, 1.0f));
+    const glm::vec3 d = inv_lin * r.world.direction;
+    r.scale = glm::length(d);
+    if (!(r.scale > 0.0f) || !std::isfinite(r.scale)) return false;
+    r.ray.direction = d / r.scale;
+    r.ray.view_dir = r.world.direction;
+    Ray orr;
+    orr.origin = r.ray.origin;
+    orr.direction = r.ray.direction;
+    if (!clip_ray_to_box(orr, f_.box, r.ray.s0, r.ray.s1)) return false;
+    r.march.begin(view_, r.ray);
+    r.sum = Composite{};
+    r.x = x;
+    r.y = y;
+    return true;
+  }
+
+  VolumeFrame f_;
+  VolumeView<T, Map> view_;
+};
+
+void check_params(const VolumeRenderParams& p, const std::string& name) {
+  if (!(p.step_voxels >= 1e-3f && p.step_voxels <= 1e4f))
+    throw invalid_argument(name + ": step_voxels must be in [1e-3, 1e4], got " +
+                           std::to_string(p.step_voxels));
+  if (!(p.termination_alpha > 0.0f && p.termination_alpha <= 1.0f))
+    throw invalid_argument(name + ": termination_alpha must be in (0, 1]");
+  if (auto e = p.transfer_function.validate()) throw *e;
+}
+
+}  // namespace
+
+std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
+                                               const VolumeRenderParams& params, VolumeMode mode,
+                                               const FrameContext& frame, MacroCellCache& cache,
+                                               const std::string& name) {
+  const auto* vol = std::get_if<StructuredVolumeObject>(&object);
+  if (!vol)
+    throw invalid_argument(name + " draws a StructuredVolumeObject, not a " +
+                           std::string(type_name(object)));
+  if (vol->grid == GridType::Curvilinear)
+    throw Error(ErrorKind::Unsupported,
+                name +
+                    ": curvilinear grids are drawn through the unstructured path (hexahedra), "
+                    "not by this renderer");
+  if (vol->veclen != 1)
+    throw Error(ErrorKind::Unsupported, name + ": draws scalar volumes (veclen 1) only");
+  if (auto e = vol->validate()) throw *e;
+  check_params(params, name);
+
+  VolumeFrame f;
+  f.params = params;
+  f.mode = mode;
+  f.frame = frame;
+  f.lights.assign(frame.lights.begin(), frame.lights.end());
+  f.shaded = params.shading.enabled() && !f.lights.empty();
+  f.inv_model = glm::inverse(frame.model);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r)
+      if (!std::isfinite(f.inv_model[c][r]))
+        throw invalid_argument(name + ": the node's transform is not invertible");
+
+  const TransferFunction& tf = params.transfer_function;
+  const ValueRange range =
+      tf.has_range() ? ValueRange{tf.min_value(), tf.max_value()} : vol->range();
+  f.cls = VolumeClassifier(tf, range.min, range.max, params.step_voxels);
+
+  const glm::ivec3 dims(vol->dims);
+  // One voxel: the smallest node spacing in object space (Δt₀, the unit the
+  // transfer function's opacity refers to).
+  float voxel = 0.0f;
+  if (vol->grid == GridType::Uniform) {
+    voxel = std::min({vol->spacing.x, vol->spacing.y, vol->spacing.z});
+    const Bounds ib = index_box(dims);
+    f.box.min = vol->origin + vol->spacing * ib.min;
+    f.box.max = vol->origin + vol->spacing * ib.max;
+  } else {
+    voxel = std::numeric_limits<float>::infinity();
+    for (int a = 0; a < 3; ++a)
+      if (dims[a] > 1)
+        voxel =
+            std::min(voxel, (vol->coords[a][dims[a] - 1] - vol->coords[a][0]) / float(dims[a] - 1));
+    if (!std::isfinite(voxel)) voxel = 1.0f;  // every axis a single node
+    for (int a = 0; a < 3; ++a) {
+      const float c0 = vol->coords[a][0], c1 = vol->coords[a][dims[a] - 1];
+      f.box.min[a] = dims[a] > 1 ? c0 : c0 - 0.5f * voxel;
+      f.box.max[a] = dims[a] > 1 ? c1 : c0 + 0.5f * voxel;
+    }
+  }
+  if (!(voxel > 0.0f) || !std::isfinite(voxel))
+    throw invalid_argument(name + ": the grid's voxel size must be finite and positive");
+  const float ds = params.step_voxels * voxel;
+
+  if (params.empty_space_skipping)
+    f.cells = cache.get(*vol, params.macro_cell_voxels, f.cls, frame.threading);
+
+  return std::visit(
+      [&](const auto& arr) -> std::unique_ptr<Drawable> {
+        using T = typename std::decay_t<decltype(arr)>::value_type;
+        if (vol->grid == GridType::Uniform) {
+          UniformMap m;
+          m.origin = vol->origin;
+          m.inv_spacing = 1.0f / vol->spacing;
+          m.dims = dims;
+          return std::make_unique<VolumeDrawable<T, UniformMap>>(std::move(f), arr.data(), dims, m,
+                                                                 ds);
+        }
+        RectilinearMap m;
+        for (int a = 0; a < 3; ++a) m.coords[a] = vol->coords[a].data();
+        m.dims = dims;
+        m.half_voxel = 0.5f * voxel;
+        return std::make_unique<VolumeDrawable<T, RectilinearMap>>(std::move(f), arr.data(), dims,
+                                                                   m, ds);
+      },
+      vol->values.variant());
+}
+
+}  // namespace tsubu::detail
