@@ -28,6 +28,13 @@ if(TSUBU_BUILD_TOOLS)
   set_tests_properties(cli.bad_size PROPERTIES WILL_FAIL TRUE)
   add_test(NAME cli.unknown_flag COMMAND tsubu_cli render --no-such-flag)
   set_tests_properties(cli.unknown_flag PROPERTIES WILL_FAIL TRUE)
+  add_test(NAME cli.info_reads_vtk COMMAND tsubu_cli info ${CMAKE_CURRENT_SOURCE_DIR}/data/io/hybrid.vtk)
+  set_tests_properties(cli.info_reads_vtk PROPERTIES PASS_REGULAR_EXPRESSION "UnstructuredVolumeObject")
+  add_test(NAME cli.info_help COMMAND tsubu_cli info --help)
+  add_test(NAME cli.info_bad_input COMMAND ${CMAKE_COMMAND} -DCMD=$<TARGET_FILE:tsubu_cli>
+    "-DARGS=info;${CMAKE_CURRENT_SOURCE_DIR}/data/io/hybrid_o2.vtk"
+    "-DEXPECT=hybrid_o2.vtk:2522: byte [0-9]+: cell 0 is a VTK_TRIQUADRATIC"
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/io/expect_cli_error.cmake)
 endif()
 
 # Server code embeds tsubu through the installed package: install into a

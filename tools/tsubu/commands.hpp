@@ -7,6 +7,7 @@
 namespace tsubu::cli {
 
 void add_render_command(CLI::App& app);
+void add_info_command(CLI::App& app);
 int exit_code();
 void set_exit_code(int code);
 

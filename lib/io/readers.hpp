@@ -1,0 +1,20 @@
+// The importers behind import_file(), one per format (one file each under lib/io/).
+#pragma once
+
+#include "io/input_stream.hpp"
+#include "tsubu/io/importer.hpp"
+
+namespace tsubu::io {
+
+ImportResult read_vtk_legacy(InputStream& in, const ImportOptions& options);
+ImportResult read_ply(InputStream& in, const ImportOptions& options);
+ImportResult read_stl(InputStream& in, const ImportOptions& options);
+ImportResult read_obj(InputStream& in, const ImportOptions& options);
+ImportResult read_nrrd(InputStream& in, const ImportOptions& options);
+ImportResult read_raw(InputStream& in, const ImportOptions& options);
+
+// Byte-count arithmetic that cannot overflow: a Parse error at `in` instead.
+std::uint64_t checked_mul(const InputStream& in, std::uint64_t a, std::uint64_t b,
+                          std::string_view what);
+
+}  // namespace tsubu::io

@@ -1,0 +1,12 @@
+# Runs a command that must fail cleanly: a non-zero exit code (not a crash)
+# and an error message matching EXPECT.
+execute_process(COMMAND ${CMD} ${ARGS} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "expected a non-zero exit code, got 0\n${out}${err}")
+endif()
+if(NOT rc MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "the command did not exit cleanly: ${rc}\n${err}")
+endif()
+if(NOT err MATCHES "${EXPECT}")
+  message(FATAL_ERROR "the error message does not match '${EXPECT}':\n${err}")
+endif()
