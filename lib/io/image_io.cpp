@@ -11,10 +11,13 @@ namespace tsubu {
 
 namespace {
 Error io_error(const std::string& path, const std::string& what) {
-  return Error(ErrorKind::Io, what, ErrorLocation{.file = path, .line = {}, .byte_offset = {}, .key = {}});
+  return Error(ErrorKind::Io, what,
+               ErrorLocation{.file = path, .line = {}, .byte_offset = {}, .key = {}});
 }
 
-bool is_float_format(const std::string& ext) { return ext == ".exr" || ext == ".hdr"; }
+bool is_float_format(const std::string& ext) {
+  return ext == ".exr" || ext == ".hdr";
+}
 }  // namespace
 
 void write_image(const std::string& path, const Image& image) {
@@ -26,7 +29,8 @@ void write_image(const std::string& path, const Image& image) {
   // A temporary name with the same extension, so OpenImageIO picks the same format.
   const fs::path tmp = target.parent_path() / (target.stem().string() + ".partial" + ext);
   auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw io_error(path, "no image format for extension '" + ext + "': " + OIIO::geterror());
+  if (!out)
+    throw io_error(path, "no image format for extension '" + ext + "': " + OIIO::geterror());
 
   const bool with_float = is_float_format(ext);
   const bool with_depth = ext == ".exr";

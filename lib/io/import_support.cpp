@@ -1,5 +1,6 @@
 #include "io/import_support.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -186,7 +187,10 @@ void attach_arrays(Object& object, std::vector<DataArray>& arrays, const ImportO
     }
   }
   if (!chosen) {
-    if (!arrays.empty())
+    const bool only_normals = std::all_of(arrays.begin(), arrays.end(), [](const DataArray& a) {
+      return a.role == ArrayRole::Normals;
+    });
+    if (!only_normals)
       report.notes.push_back(volume ? "no array of 1 or 3 components to attach"
                                     : "scalar arrays are reported only: a " +
                                           std::string(type_name(object)) +

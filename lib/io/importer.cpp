@@ -84,6 +84,12 @@ ImportResult dispatch(FileFormat f, io::InputStream& in, const ImportOptions& o)
   switch (f) {
     case FileFormat::VtkLegacy:
       return io::read_vtk_legacy(in, o);
+    case FileFormat::Ply:
+      return io::read_ply(in, o);
+    case FileFormat::Stl:
+      return io::read_stl(in, o);
+    case FileFormat::Obj:
+      return io::read_obj(in, o);
     default:
       break;
   }

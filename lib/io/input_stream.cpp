@@ -228,6 +228,25 @@ void InputStream::read_bytes(void* dst, std::size_t n, std::string_view what) {
   }
 }
 
+const unsigned char* InputStream::ensure_slow(std::size_t n) {
+  if (fd_ < 0 || n > buffer_size_) return nullptr;
+  // Move the unread tail to the front of the buffer and fill up behind it.
+  const std::size_t have = std::size_t(end_ - cur_);
+  window_offset_ += std::uint64_t(cur_ - begin_);
+  std::memmove(buffer_.get(), cur_, have);
+  begin_ = cur_ = buffer_.get();
+  end_ = begin_ + have;
+  while (std::size_t(end_ - cur_) < n) {
+    const ssize_t got =
+        ::read(fd_, buffer_.get() + (end_ - begin_), buffer_size_ - std::size_t(end_ - begin_));
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) fail(std::string("read failed: ") + std::strerror(errno), ErrorKind::Io);
+    if (got == 0) return nullptr;
+    end_ += got;
+  }
+  return cur_;
+}
+
 void InputStream::skip(std::uint64_t n, std::string_view what) {
   if (n > remaining()) {
     std::ostringstream m;

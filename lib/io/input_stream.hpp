@@ -84,6 +84,15 @@ class InputStream {
   // Up to n bytes; returns how many (0 at the end).
   std::size_t read_some(void* dst, std::size_t n);
   void skip(std::uint64_t n, std::string_view what);
+  // Makes the next n bytes (n <= 64 KiB) readable in one piece without copying
+  // them out: a pointer to them, or nullptr when fewer than n remain. advance()
+  // consumes them. Fixed-size binary records are decoded in place this way.
+  const unsigned char* ensure(std::size_t n) {
+    lines_known_ = false;
+    if (std::size_t(end_ - cur_) >= n) return cur_;
+    return ensure_slow(n);
+  }
+  void advance(std::size_t n) { cur_ += n; }
   void seek(std::uint64_t offset);
   // Back to the start, with line numbers known again.
   void rewind() {
@@ -101,6 +110,7 @@ class InputStream {
  private:
   InputStream() = default;
   bool refill();
+  const unsigned char* ensure_slow(std::size_t n);
 
   std::string name_;
   int fd_ = -1;
