@@ -226,6 +226,11 @@ ImportResult finish_import(Object object, ImportReport report, const ErrorLocati
         } else if constexpr (std::is_same_v<T, StructuredVolumeObject>) {
           report.points = o.node_count();
           report.dims = o.dims;
+          report.grid = o.grid == GridType::Uniform       ? "uniform"
+                        : o.grid == GridType::Rectilinear ? "rectilinear"
+                                                          : "curvilinear";
+          report.origin = o.origin;
+          report.spacing = o.spacing;
         } else {
           report.points = o.node_count();
           report.cells = o.cell_count();

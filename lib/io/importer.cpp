@@ -90,6 +90,10 @@ ImportResult dispatch(FileFormat f, io::InputStream& in, const ImportOptions& o)
       return io::read_stl(in, o);
     case FileFormat::Obj:
       return io::read_obj(in, o);
+    case FileFormat::Nrrd:
+      return io::read_nrrd(in, o);
+    case FileFormat::Raw:
+      return io::read_raw(in, o);
     default:
       break;
   }
@@ -154,8 +158,13 @@ std::string to_string(const ImportReport& r) {
   s << "format    " << to_string(r.format) << "\n";
   s << "object    " << r.object_type << "\n";
   s << "points    " << r.points << "\n";
-  if (r.dims != glm::uvec3(0))
-    s << "dims      " << r.dims.x << " x " << r.dims.y << " x " << r.dims.z << "\n";
+  if (r.dims != glm::uvec3(0)) {
+    s << "dims      " << r.dims.x << " x " << r.dims.y << " x " << r.dims.z << " (" << r.grid
+      << ")\n";
+    if (r.grid == "uniform")
+      s << "spacing   " << r.spacing.x << " " << r.spacing.y << " " << r.spacing.z << ", origin "
+        << r.origin.x << " " << r.origin.y << " " << r.origin.z << "\n";
+  }
   if (r.cells)
     s << "cells     " << r.cells << (r.cell_type.empty() ? "" : " (" + r.cell_type + ")") << "\n";
   if (r.triangles) s << "triangles " << r.triangles << "\n";

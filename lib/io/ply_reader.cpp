@@ -335,8 +335,32 @@ void PlyReader::read_faces(const Element& e) {
       }
     }
   }
+  int rgb[3] = {-1, -1, -1};
+  static const char* const kRgb[3] = {"red", "green", "blue"};
+  for (std::size_t i = 0; i < e.props.size(); ++i)
+    for (int c = 0; c < 3; ++c)
+      if (!e.props[i].list && e.props[i].name == kRgb[c]) rgb[c] = int(i);
+  if (rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0) {
+    // Face colours: one RGB per face, repeated for each of its triangles.
+    DataArray a;
+    a.name = "red,green,blue";
+    a.association = Association::Cell;
+    a.role = ArrayRole::Colors;
+    a.components = 3;
+    a.file_type = std::string(to_string(e.props[std::size_t(rgb[0])].type));
+    const bool unit = !is_integer(e.props[std::size_t(rgb[0])].type);
+    Array<std::uint8_t> c(tri_face_.size() * 3);
+    for (std::size_t t = 0; t < tri_face_.size(); ++t)
+      for (int k = 0; k < 3; ++k) {
+        double v = extra[std::size_t(rgb[k])][tri_face_[t]] * (unit ? 255.0 : 1.0);
+        v = std::isfinite(v) ? std::clamp(v, 0.0, 255.0) : 0.0;
+        c[t * 3 + std::size_t(k)] = std::uint8_t(std::lround(v));
+      }
+    a.values = c;
+    arrays_.push_back(std::move(a));
+  }
   for (std::size_t i = 0; i < e.props.size(); ++i) {
-    if (e.props[i].list) continue;
+    if (e.props[i].list || int(i) == rgb[0] || int(i) == rgb[1] || int(i) == rgb[2]) continue;
     DataArray a;
     a.name = e.props[i].name;
     a.association = Association::Cell;

@@ -88,12 +88,14 @@ struct ImportReport {
   FileFormat format = FileFormat::Auto;
   std::string object_type;  // type_name() of the object
   std::uint64_t file_bytes = 0;
-  std::size_t points = 0;     // vertices or nodes
-  std::size_t cells = 0;      // volume cells, or polygons/lines as the file lists them
-  std::size_t triangles = 0;  // after triangulation (PolygonObject)
-  std::size_t lines = 0;      // segments (LineObject)
-  glm::uvec3 dims{0};         // structured volumes
-  std::string cell_type;      // unstructured volumes
+  std::size_t points = 0;                 // vertices or nodes
+  std::size_t cells = 0;                  // volume cells, or polygons/lines as the file lists them
+  std::size_t triangles = 0;              // after triangulation (PolygonObject)
+  std::size_t lines = 0;                  // segments (LineObject)
+  glm::uvec3 dims{0};                     // structured volumes
+  std::string grid;                       // structured volumes: uniform, rectilinear, curvilinear
+  glm::vec3 origin{0.0f}, spacing{1.0f};  // uniform grids
+  std::string cell_type;                  // unstructured volumes
   std::vector<ArrayReport> arrays;
   std::string selected_array;  // empty: none attached
   std::vector<std::string> notes;
