@@ -118,9 +118,10 @@ void read_scalars(InputStream& in, Encoding enc, ScalarKind kind, T* out, std::s
                   std::string_view what) {
   if (enc == Encoding::Ascii) {
     in.require_tokens(n, what);
-    std::string expected =
-        std::string(is_integer(kind) || std::is_integral_v<T> ? "an integer" : "a number") + " (" +
-        std::string(what) + ")";
+    const char* what_kind = std::is_unsigned_v<T>                       ? "a non-negative integer"
+                            : is_integer(kind) || std::is_integral_v<T> ? "an integer"
+                                                                        : "a number";
+    const std::string expected = std::string(what_kind) + " (" + std::string(what) + ")";
     for (std::size_t i = 0; i < n; ++i) {
       const std::string_view t = in.expect_token(expected);
       if (!parse_number(t, out[i]))

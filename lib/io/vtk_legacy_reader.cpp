@@ -77,6 +77,7 @@ class VtkLegacyReader {
   Array<float> coords_[3];
   std::vector<DataArray> arrays_;
   std::uint64_t point_tuples_ = 0, cell_tuples_ = 0;
+  ErrorLocation point_data_where_, cell_data_where_;
 };
 
 bool VtkLegacyReader::next_keyword() {
@@ -357,6 +358,7 @@ ImportResult VtkLegacyReader::read() {
       assoc = k == "POINT_DATA" ? Association::Point : Association::Cell;
       (assoc == Association::Point ? point_tuples_ : cell_tuples_) =
           count_arg(1, "the tuple count");
+      (assoc == Association::Point ? point_data_where_ : cell_data_where_) = where_;
       in_data = true;
     } else if (k == "SCALARS" || k == "COLOR_SCALARS" || k == "VECTORS" || k == "NORMALS" ||
                k == "TEXTURE_COORDINATES" || k == "TENSORS" || k == "TENSORS6") {
@@ -441,6 +443,9 @@ Object VtkLegacyReader::assemble(std::vector<std::uint32_t>& keep) {
   auto need = [&](bool ok, const std::string& m) {
     if (!ok) throw Error(ErrorKind::Parse, m, end);
   };
+  auto need_at = [&](const ErrorLocation& w, bool ok, const std::string& m) {
+    if (!ok) throw Error(ErrorKind::Parse, m, w);
+  };
   std::uint64_t nodes = 0;
   Object obj;
   if (dataset_ == Dataset::StructuredPoints || dataset_ == Dataset::RectilinearGrid ||
@@ -472,15 +477,15 @@ Object VtkLegacyReader::assemble(std::vector<std::uint32_t>& keep) {
                                           " points, DIMENSIONS needs " + std::to_string(nodes));
       s.points = g_.points;
     }
-    need(point_tuples_ == nodes || point_tuples_ == 0,
-         "POINT_DATA has " + std::to_string(point_tuples_) + " tuples, DIMENSIONS needs " +
-             std::to_string(nodes));
+    need_at(point_data_where_, point_tuples_ == nodes || point_tuples_ == 0,
+            "POINT_DATA has " + std::to_string(point_tuples_) + " tuples, DIMENSIONS needs " +
+                std::to_string(nodes));
     report_.cells = std::size_t(std::max(dims_.x - 1, 1)) * std::size_t(std::max(dims_.y - 1, 1)) *
                     std::size_t(std::max(dims_.z - 1, 1));
     if (cell_tuples_ != 0)
-      need(cell_tuples_ == report_.cells, "CELL_DATA has " + std::to_string(cell_tuples_) +
-                                              " tuples, the grid has " +
-                                              std::to_string(report_.cells) + " cells");
+      need_at(cell_data_where_, cell_tuples_ == report_.cells,
+              "CELL_DATA has " + std::to_string(cell_tuples_) + " tuples, the grid has " +
+                  std::to_string(report_.cells) + " cells");
     bool any_point = false;
     for (const auto& a : arrays_)
       any_point |= a.association == Association::Point && (a.components == 1 || a.components == 3);
@@ -491,18 +496,18 @@ Object VtkLegacyReader::assemble(std::vector<std::uint32_t>& keep) {
   }
   need(g_.have_points, "expected POINTS");
   nodes = g_.points.size();
-  need(point_tuples_ == nodes || point_tuples_ == 0,
-       "POINT_DATA has " + std::to_string(point_tuples_) + " tuples, POINTS has " +
-           std::to_string(nodes));
+  need_at(point_data_where_, point_tuples_ == nodes || point_tuples_ == 0,
+          "POINT_DATA has " + std::to_string(point_tuples_) + " tuples, POINTS has " +
+              std::to_string(nodes));
   if (dataset_ == Dataset::UnstructuredGrid)
     obj = vtk::assemble_unstructured(g_, report_, keep);
   else
     obj = vtk::assemble_polydata(g_, report_, keep);
   const std::size_t file_cells = report_.cells;
   if (cell_tuples_ != 0)
-    need(cell_tuples_ == file_cells, "CELL_DATA has " + std::to_string(cell_tuples_) +
-                                         " tuples, the file has " + std::to_string(file_cells) +
-                                         " cells");
+    need_at(cell_data_where_, cell_tuples_ == file_cells,
+            "CELL_DATA has " + std::to_string(cell_tuples_) + " tuples, the file has " +
+                std::to_string(file_cells) + " cells");
   // Cell arrays follow the primitives the object kept (volume cells, triangles, segments).
   for (auto& a : arrays_)
     if (a.association == Association::Cell) {

@@ -1,0 +1,85 @@
+#!/usr/bin/env python3
+"""Writes tsubu's corpus of malformed files, one per failure kind.
+tests/io/bad_input_test.cpp lists what each must report. Run from this folder."""
+import gzip
+import struct
+
+H = "# vtk DataFile Version 3.0\nbad\nASCII\n"
+HB = "# vtk DataFile Version 3.0\nbad\nBINARY\n"
+TET = "DATASET UNSTRUCTURED_GRID\nPOINTS 4 float\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n"
+
+files = {
+    "vtk_bad_magic.vtk": "# VTK file\nbad\nASCII\nDATASET POLYDATA\n",
+    "vtk_bad_encoding.vtk": "# vtk DataFile Version 3.0\nbad\nBINARYY\nDATASET POLYDATA\n",
+    "vtk_unknown_dataset.vtk": H + "DATASET HYPERCUBE\n",
+    "vtk_unknown_keyword.vtk": H + "DATASET POLYDATA\nPOINTS 1 float\n0 0 0\nBOGUS 3\n",
+    "vtk_unknown_type.vtk": H + "DATASET POLYDATA\nPOINTS 1 quaternion\n0 0 0\n",
+    "vtk_non_numeric.vtk": H + "DATASET POLYDATA\nPOINTS 2 float\n0 0 0\n1 abc 0\n",
+    "vtk_truncated_ascii.vtk": H + "DATASET POLYDATA\nPOINTS 3 float\n0 0 0\n1 0 0\n0 1" + " " * 12 + "\n",
+    "vtk_nan_point.vtk": H + "DATASET POLYDATA\nPOINTS 2 float\n0 0 0\n1 nan 0\n",
+    "vtk_nan_values.vtk": H + TET + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n"
+    "POINT_DATA 4\nSCALARS t float\nLOOKUP_TABLE default\n0 1 inf 3\n",
+    "vtk_zero_dims.vtk": H + "DATASET STRUCTURED_POINTS\nDIMENSIONS 0 2 2\n",
+    "vtk_negative_dims.vtk": H + "DATASET STRUCTURED_POINTS\nDIMENSIONS 4 -2 2\n",
+    "vtk_negative_count.vtk": H + "DATASET POLYDATA\nPOINTS -5 float\n",
+    "vtk_index_out_of_range.vtk": H + TET + "CELLS 1 5\n4 0 1 2 99\nCELL_TYPES 1\n10\n",
+    "vtk_negative_index.vtk": H + TET + "CELLS 1 5\n4 0 1 -2 3\nCELL_TYPES 1\n10\n",
+    "vtk_cell_overrun.vtk": H + TET + "CELLS 2 6\n4 0 1 2 3\n4\nCELL_TYPES 2\n10\n10\n",
+    "vtk_cell_types_mismatch.vtk": H + TET + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 2\n10\n10\n",
+    "vtk_wrong_node_count.vtk": H + TET + "CELLS 1 4\n3 0 1 2\nCELL_TYPES 1\n10\n",
+    "vtk_offsets_decreasing.vtk": H + TET + "CELLS 3 4\nOFFSETS vtktypeint64\n0 4 2\n"
+    "CONNECTIVITY vtktypeint64\n0 1 2 3\nCELL_TYPES 2\n10\n10\n",
+    "vtk_point_data_count.vtk": H + TET + "CELLS 1 5\n4 0 1 2 3\nCELL_TYPES 1\n10\n"
+    "POINT_DATA 5\nSCALARS t float\nLOOKUP_TABLE default\n0 1 2 3 4\n",
+    "vtk_missing_lookup_table.vtk": H + TET + "POINT_DATA 4\nSCALARS t float\n0 1 2 3\n",
+    "ply_missing_magic.ply": "plx\nformat ascii 1.0\nend_header\n",
+    "ply_wrong_endianness.ply": "ply\nformat binary_middle_endian 1.0\nelement vertex 1\n"
+    "property float x\nproperty float y\nproperty float z\nend_header\n" + "\0" * 12,
+    "ply_missing_end_header.ply": "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\n",
+    "ply_unknown_property_type.ply": "ply\nformat ascii 1.0\nelement vertex 1\n"
+    "property float128 x\nend_header\n0\n",
+    "ply_index_out_of_range.ply": "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+    "property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+    "end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n",
+}
+
+with open("ply_count_too_large.ply", "wb") as f:
+    f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\n"
+            b"property float y\nproperty float z\nend_header\n" + b"\0" * 24)
+with open("ply_truncated_faces.ply", "wb") as f:
+    f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+            b"property float y\nproperty float z\nelement face 2\n"
+            b"property list uchar int vertex_indices\nend_header\n")
+    f.write(struct.pack("<9f", 0, 0, 0, 1, 0, 0, 0, 1, 0))
+    f.write(struct.pack("<B3i", 3, 0, 1, 2) + struct.pack("<B", 3) + struct.pack("<i", 0))
+with open("vtk_count_too_large.vtk", "wb") as f:
+    f.write((HB + "DATASET POLYDATA\nPOINTS 100000000 float\n").encode() + b"\0" * 100)
+with open("vtk_truncated_binary.vtk", "wb") as f:
+    f.write((HB + "DATASET STRUCTURED_POINTS\nDIMENSIONS 4 4 4\nPOINT_DATA 64\n"
+             "SCALARS s float\nLOOKUP_TABLE default\n").encode() + struct.pack(">60f", *range(60)))
+with open("stl_count_too_large.stl", "wb") as f:
+    f.write(b"binary" + b" " * 74 + struct.pack("<I", 1000) + b"\0" * 50)
+
+files["stl_ascii_non_numeric.stl"] = ("solid s\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n"
+                                      "   vertex 1 O 0\n")
+files["stl_ascii_truncated.stl"] = "solid s\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n"
+files["obj_index_out_of_range.obj"] = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 -4\n"
+files["obj_unknown_statement.obj"] = "v 0 0 0\nvertex 1 0 0\n"
+files["obj_non_numeric.obj"] = "v 0 0 0\nv 1 zero 0\n"
+files["nrrd_bad_endian.nrrd"] = ("NRRD0004\ntype: short\ndimension: 3\nsizes: 1 1 1\nendian: middle\n"
+                                 "encoding: raw\n\nab")
+files["nrrd_negative_size.nrrd"] = ("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 2 -1 2\n"
+                                    "encoding: raw\n\nabcd")
+files["nrrd_missing_field.nrrd"] = "NRRD0004\ntype: uchar\nsizes: 2 1 1\nencoding: raw\n\nab"
+files["nrrd_count_too_large.nrrd"] = ("NRRD0004\ntype: float\ndimension: 3\nsizes: 1000 1000 1000\n"
+                                      "endian: little\nencoding: raw\n\n" + "\0" * 64)
+with open("nrrd_truncated_gzip.nrrd", "wb") as f:
+    z = gzip.compress(bytes(range(256)) * 16)
+    f.write(b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: gzip\n\n" + z[: len(z) // 2])
+with open("nrrd_corrupt_gzip.nrrd", "wb") as f:
+    f.write(b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: gzip\n\n"
+            b"\x1f\x8b\x08\x00\x00\x00\x00\x00\x00\x03" + b"\xff" * 40)
+
+for name, text in files.items():
+    with open(name, "wb") as f:
+        f.write(text.encode("latin-1"))
