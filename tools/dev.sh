@@ -3,7 +3,7 @@
 # missing), configures and builds, then runs the demo or the test suite.
 #
 #   bash tools/dev.sh demo [OUT.png]   render the built-in demo scene (default demo.png)
-#   bash tools/dev.sh test             build everything and run the whole test suite
+#   bash tools/dev.sh test             build everything, run the whole test suite and a 30 s fuzz run
 #   bash tools/dev.sh build            configure and build only
 #   bash tools/dev.sh deps             install the packages only
 set -euo pipefail
@@ -15,6 +15,7 @@ PACKAGES=(
   libopenimageio-dev openimageio-tools libopencv-core-dev python3-imath
   libtet1.5-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libpugixml-dev zlib1g-dev
+  clang libclang-rt-14-dev
 )
 BUILD_DIR=${TSUBU_BUILD_DIR:-build}
 JOBS=${TSUBU_JOBS:-$(nproc)}
@@ -52,6 +53,8 @@ case "${1:-}" in
   test)
     build -DTSUBU_BUILD_TESTS=ON -DTSUBU_BUILD_BENCH=ON
     ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+    # The importers' libFuzzer targets, 5 s each (skipped when clang's runtime is missing).
+    bash tools/fuzz.sh 5
     ;;
   *)
     sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'

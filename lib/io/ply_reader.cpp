@@ -251,7 +251,7 @@ void PlyReader::read_vertices(const Element& e) {
     a.components = 3;
     a.file_type = std::string(to_string(e.props[std::size_t(rgb[0])].type));
     Array<std::uint8_t> bytes(n * 3);
-    std::memcpy(bytes.data(), colours.data(), n * 3);
+    if (n > 0) std::memcpy(bytes.data(), colours.data(), n * 3);
     a.values = bytes;
     arrays_.push_back(std::move(a));
   }
