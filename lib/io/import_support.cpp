@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace tsubu::io {
@@ -55,9 +56,39 @@ std::size_t replace_non_finite(Array<T>& a, double r) {
   return n;
 }
 
-void apply_policy(DataArray& a, const ImportOptions& o, ImportReport& r,
+// Range and non-finite count in one pass (the data may be hundreds of MB).
+void scan(const ValueArray& values, ArrayReport& ar) {
+  std::visit(
+      [&](const auto& a) {
+        using T = typename std::decay_t<decltype(a)>::value_type;
+        const T* p = a.data();
+        const std::size_t n = a.size();
+        std::size_t bad = 0;
+        T lo = std::numeric_limits<T>::max(), hi = std::numeric_limits<T>::lowest();
+        for (std::size_t i = 0; i < n; ++i) {
+          const T v = p[i];
+          if constexpr (std::is_floating_point_v<T>) {
+            if (!std::isfinite(v)) {
+              ++bad;
+              continue;
+            }
+          }
+          lo = v < lo ? v : lo;
+          hi = v > hi ? v : hi;
+        }
+        ar.non_finite = bad;
+        if (n > bad) {
+          ar.min = double(lo);
+          ar.max = double(hi);
+        } else {
+          ar.min = ar.max = 0.0;
+        }
+      },
+      values.variant());
+}
+
+void apply_policy(DataArray& a, std::size_t bad, const ImportOptions& o, ImportReport& r,
                   const ErrorLocation& where) {
-  const std::size_t bad = a.values.non_finite_count();
   if (bad == 0) return;
   if (o.non_finite == NonFinitePolicy::Reject) {
     std::size_t first = 0;
@@ -137,8 +168,7 @@ void attach_arrays(Object& object, std::vector<DataArray>& arrays, const ImportO
     ar.file_type = a.file_type;
     ar.type = a.values.type();
     ar.tuples = a.tuples();
-    std::tie(ar.min, ar.max) = a.values.finite_range();
-    ar.non_finite = a.values.non_finite_count();
+    scan(a.values, ar);
     report.arrays.push_back(ar);
   }
   const bool volume = is_volume(object);
@@ -198,7 +228,9 @@ void attach_arrays(Object& object, std::vector<DataArray>& arrays, const ImportO
     return;
   }
   if (volume) {
-    apply_policy(*chosen, options, report, where);
+    const std::size_t index = std::size_t(chosen - arrays.data());
+    apply_policy(*chosen, report.arrays[report.arrays.size() - arrays.size() + index].non_finite,
+                 options, report, where);
     attach_volume(object, *chosen, where);
   } else {
     if (!colour_capable(*chosen))

@@ -29,6 +29,14 @@ struct Geometry {
   std::vector<std::uint8_t> cell_types;
   bool have_cell_types = false;
   CellBlock verts, lines, polys, strips;  // POLYDATA
+  // POLYGONS in the classic layout are triangulated while they are read (one
+  // copy of a big mesh, not two): the triangles, and each one's polygon when
+  // some polygon is not a triangle (else triangle t is polygon t).
+  bool polys_streamed = false;
+  std::size_t streamed_polys = 0;
+  std::vector<glm::uvec3> poly_tris;
+  std::vector<std::uint32_t> poly_tri_cell;
+  ErrorLocation polys_where;
 };
 
 // Builds an UnstructuredVolumeObject (or, for a grid of surface, line or point
@@ -37,6 +45,8 @@ struct Geometry {
 // arrays can follow.
 Object assemble_unstructured(Geometry& g, ImportReport& report, std::vector<std::uint32_t>& keep);
 // POLYDATA: polygons and strips triangulated; else lines as segments; else points.
-Object assemble_polydata(Geometry& g, ImportReport& report, std::vector<std::uint32_t>& keep);
+// `keep` is filled only when need_keep (the file has cell arrays).
+Object assemble_polydata(Geometry& g, ImportReport& report, std::vector<std::uint32_t>& keep,
+                         bool need_keep);
 
 }  // namespace tsubu::io::vtk

@@ -275,7 +275,8 @@ Object assemble_unstructured(Geometry& g, ImportReport& report, std::vector<std:
   return u;
 }
 
-Object assemble_polydata(Geometry& g, ImportReport& report, std::vector<std::uint32_t>& keep) {
+Object assemble_polydata(Geometry& g, ImportReport& report, std::vector<std::uint32_t>& keep,
+                         bool need_keep) {
   const std::size_t n = g.points.size();
   check_indices(g.verts, n, "VERTICES");
   check_indices(g.lines, n, "LINES");
@@ -284,18 +285,33 @@ Object assemble_polydata(Geometry& g, ImportReport& report, std::vector<std::uin
   // Cell ids run over vertices, then lines, polygons and strips (VTK's order).
   const std::size_t line0 = g.verts.count();
   const std::size_t poly0 = line0 + g.lines.count();
-  const std::size_t strip0 = poly0 + g.polys.count();
+  const std::size_t n_polys = g.polys_streamed ? g.streamed_polys : g.polys.count();
+  const std::size_t strip0 = poly0 + n_polys;
   report.cells = strip0 + g.strips.count();
-  if (g.polys.count() + g.strips.count() > 0) {
-    std::size_t tri_count = 0;
+  if (n_polys + g.strips.count() > 0) {
+    std::size_t tri_count = g.poly_tris.size();
     for (const CellBlock* b : {&g.polys, &g.strips})
       for (std::size_t c = 0; c < b->count(); ++c) {
         const std::size_t k = b->offsets[c + 1] - b->offsets[c];
         tri_count += k > 2 ? k - 2 : 0;
       }
-    std::vector<glm::uvec3> tris;
+    std::vector<glm::uvec3> tris = std::move(g.poly_tris);
+    for (std::size_t t = 0; t < tris.size(); ++t)
+      for (int c = 0; c < 3; ++c)
+        if (tris[t][c] >= n)
+          throw Error(ErrorKind::Parse,
+                      "POLYGONS: polygon " +
+                          std::to_string(g.poly_tri_cell.empty() ? t : g.poly_tri_cell[t]) +
+                          " refers to point " + std::to_string(tris[t][c]) + ", but there are " +
+                          std::to_string(n) + " points",
+                      g.polys_where);
     tris.reserve(tri_count);
-    keep.reserve(tri_count);
+    if (need_keep) {
+      keep.reserve(tri_count);
+      for (std::size_t t = 0; t < tris.size(); ++t)
+        keep.push_back(std::uint32_t(poly0 + (g.poly_tri_cell.empty() ? t : g.poly_tri_cell[t])));
+    }
+    g.poly_tri_cell = {};
     for (std::size_t c = 0; c < g.polys.count(); ++c)
       triangulate_fan(g.polys.conn.data() + g.polys.offsets[c],
                       g.polys.offsets[c + 1] - g.polys.offsets[c], std::uint32_t(poly0 + c), tris,

@@ -55,6 +55,7 @@ class VtkLegacyReader {
 
   void read_points();
   CellBlock read_cells(std::string_view what);
+  void stream_polygons();
   Array<float> read_coordinates(std::string_view what);
   void read_attribute(Association assoc, std::uint64_t tuples);
   void read_field(Association assoc, std::uint64_t tuples, bool keep);
@@ -78,6 +79,7 @@ class VtkLegacyReader {
   std::vector<DataArray> arrays_;
   std::uint64_t point_tuples_ = 0, cell_tuples_ = 0;
   ErrorLocation point_data_where_, cell_data_where_;
+  bool recording_ = false;  // stream_polygons records each triangle's polygon
 };
 
 bool VtkLegacyReader::next_keyword() {
@@ -208,6 +210,59 @@ CellBlock VtkLegacyReader::read_cells(std::string_view what) {
          std::to_string(r));
   b.conn.resize(out);
   return b;
+}
+
+void VtkLegacyReader::stream_polygons() {
+  arity(3, "POLYGONS n size");
+  const std::uint64_t n = count_arg(1, "the polygon count");
+  const std::uint64_t size = count_arg(2, "the list size");
+  if (size < n) fail("POLYGONS: the list size is smaller than the polygon count");
+  if (enc_ == Encoding::Ascii)
+    in_.require_tokens(size, "polygon list entries");
+  else
+    in_.require(size, 4, "polygon list entries");
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    fail("more than 2^32-1 polygons are not supported", ErrorKind::Unsupported);
+  g_.polys_streamed = true;
+  g_.streamed_polys = std::size_t(n);
+  g_.polys_where = where_;
+  // Triangles: the sum of (k - 2) = size - 3n when every polygon has 3 or more nodes.
+  g_.poly_tris.reserve(std::size_t(size >= 3 * n ? size - 3 * n : 0));
+  constexpr std::size_t kChunk = 1 << 14;
+  std::vector<std::uint32_t> buf(kChunk);
+  std::size_t have = 0, pos = 0;
+  std::uint64_t left = size;
+  auto next = [&]() -> std::uint32_t {
+    if (pos == have) {
+      if (left == 0) fail("POLYGONS: the list ends before the last polygon");
+      have = std::size_t(std::min<std::uint64_t>(kChunk, left));
+      read_scalars(in_, enc_, ScalarKind::I32, buf.data(), have, "POLYGONS");
+      left -= have;
+      pos = 0;
+    }
+    return buf[pos++];
+  };
+  std::vector<std::uint32_t> ids;
+  for (std::uint64_t c = 0; c < n; ++c) {
+    const std::uint32_t k = next();
+    if (k > size)
+      fail("POLYGONS: polygon " + std::to_string(c) + " claims " + std::to_string(k) + " nodes");
+    ids.resize(k);
+    for (std::uint32_t j = 0; j < k; ++j) ids[j] = next();
+    if (k != 3 && !recording_) {
+      // From the first non-triangle on, each triangle's polygon must be recorded.
+      g_.poly_tri_cell.resize(g_.poly_tris.size());
+      for (std::size_t t = 0; t < g_.poly_tris.size(); ++t) g_.poly_tri_cell[t] = std::uint32_t(t);
+      recording_ = true;
+    }
+    for (std::uint32_t j = 2; j < k; ++j) {
+      g_.poly_tris.emplace_back(ids[0], ids[j - 1], ids[j]);
+      if (recording_) g_.poly_tri_cell.push_back(std::uint32_t(c));
+    }
+  }
+  if (pos != have || left != 0)
+    fail("POLYGONS: the list size says " + std::to_string(size) +
+         " entries, the polygons use fewer");
 }
 
 Array<float> VtkLegacyReader::read_coordinates(std::string_view what) {
@@ -418,6 +473,11 @@ ImportResult VtkLegacyReader::read() {
       g_.have_cell_types = true;
     } else if (dataset_ == Dataset::PolyData &&
                (k == "VERTICES" || k == "LINES" || k == "POLYGONS" || k == "TRIANGLE_STRIPS")) {
+      const int next = in_.peek();
+      if (k == "POLYGONS" && next != 'O' && next != 'o' && !g_.polys_streamed) {
+        stream_polygons();
+        continue;
+      }
       CellBlock b = read_cells(k);
       (k == "VERTICES"   ? g_.verts
        : k == "LINES"    ? g_.lines
@@ -499,10 +559,13 @@ Object VtkLegacyReader::assemble(std::vector<std::uint32_t>& keep) {
   need_at(point_data_where_, point_tuples_ == nodes || point_tuples_ == 0,
           "POINT_DATA has " + std::to_string(point_tuples_) + " tuples, POINTS has " +
               std::to_string(nodes));
-  if (dataset_ == Dataset::UnstructuredGrid)
+  if (dataset_ == Dataset::UnstructuredGrid) {
     obj = vtk::assemble_unstructured(g_, report_, keep);
-  else
-    obj = vtk::assemble_polydata(g_, report_, keep);
+  } else {
+    bool cell_arrays = false;
+    for (const auto& a : arrays_) cell_arrays |= a.association == Association::Cell;
+    obj = vtk::assemble_polydata(g_, report_, keep, cell_arrays);
+  }
   const std::size_t file_cells = report_.cells;
   if (cell_tuples_ != 0)
     need_at(cell_data_where_, cell_tuples_ == file_cells,

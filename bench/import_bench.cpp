@@ -1,0 +1,197 @@
+// Import throughput (MB/s of file read) and peak memory during import for the
+// binary formats, on files of a few hundred MB that tsubu's own writers make in
+// a temporary folder first: raw and NRRD volumes, binary VTK (volume and mesh),
+// binary PLY and binary STL meshes.
+//
+//   build/bench/tsubu_import_bench --benchmark_repetitions=3
+//
+// peak_over_object = (peak RSS during the import - RSS before) / object size: the
+// goal for binary formats is <= 1.2 (one copy of the data, not two).
+#include <benchmark/benchmark.h>
+#include <malloc.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "support/bench_util.hpp"
+#include "tsubu/io/exporter.hpp"
+#include "tsubu/io/importer.hpp"
+
+namespace {
+
+using namespace tsubu;
+
+const std::filesystem::path& dir() {
+  static const std::filesystem::path d = [] {
+    auto p = std::filesystem::temp_directory_path() / "tsubu_import_bench";
+    std::filesystem::create_directories(p);
+    return p;
+  }();
+  return d;
+}
+
+// /proc/self/status fields in KiB; writing 5 to clear_refs resets VmHWM (Linux >= 4.0).
+double status_mib(const char* field) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind(field, 0) == 0) return std::stod(line.substr(std::strlen(field) + 1)) / 1024.0;
+  return 0.0;
+}
+void reset_peak() {
+  std::ofstream("/proc/self/clear_refs") << "5";
+}
+
+constexpr unsigned kVolumeSide = 416;  // 416^3 floats = 275 MiB
+constexpr unsigned kMeshSide = 2400;   // 5.8 M vertices, 11.5 M triangles
+
+StructuredVolumeObject make_volume() {
+  StructuredVolumeObject v;
+  v.dims = glm::uvec3(kVolumeSide);
+  Array<float> a(v.node_count());
+  for (std::size_t i = 0; i < a.size(); ++i) a[i] = float(i % 1000) * 0.001f;
+  v.values = a;
+  return v;
+}
+
+PolygonObject make_mesh() {
+  PolygonObject m;
+  const unsigned n = kMeshSide;
+  m.positions = Array<glm::vec3>(std::size_t(n) * n);
+  for (unsigned j = 0; j < n; ++j)
+    for (unsigned i = 0; i < n; ++i)
+      m.positions[std::size_t(j) * n + i] = {float(i), float(j), float((i * 7 + j * 3) % 11)};
+  m.triangles = Array<glm::uvec3>(std::size_t(n - 1) * (n - 1) * 2);
+  std::size_t t = 0;
+  for (unsigned j = 0; j + 1 < n; ++j)
+    for (unsigned i = 0; i + 1 < n; ++i) {
+      const unsigned a = j * n + i;
+      m.triangles[t++] = {a, a + 1, a + n};
+      m.triangles[t++] = {a + 1, a + n + 1, a + n};
+    }
+  return m;
+}
+
+std::string file(const std::string& name) {
+  const std::string path = (dir() / name).string();
+  if (std::filesystem::exists(path)) return path;
+  if (name == "volume.raw" || name == "volume.nrrd" || name == "volume.vtk") {
+    const auto v = make_volume();
+    if (name == "volume.raw") write_raw(path, v);
+    if (name == "volume.nrrd") write_nrrd(path, v);
+    if (name == "volume.vtk") write_vtk_legacy(path, v);
+  } else {
+    const auto m = make_mesh();
+    if (name == "mesh.ply") write_ply(path, m);
+    if (name == "mesh.stl") write_stl(path, m);
+    if (name == "mesh.vtk") write_vtk_legacy(path, m);
+  }
+  return path;
+}
+
+std::size_t object_bytes(const Object& o) {
+  return std::visit(
+      [](const auto& x) -> std::size_t {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, StructuredVolumeObject>)
+          return x.values.size() * size_of(x.values.type());
+        else if constexpr (std::is_same_v<T, PolygonObject>)
+          return x.positions.size() * sizeof(glm::vec3) + x.triangles.size() * sizeof(glm::uvec3);
+        else
+          return 0;
+      },
+      o);
+}
+
+void BM_Import(benchmark::State& state, const std::string& name) {
+  const bool external = name.front() == '/';
+  if (external && !std::filesystem::exists(name)) {
+    state.SkipWithError("file not present");
+    return;
+  }
+  const std::string path = external ? name : file(name);
+  const double bytes = double(std::filesystem::file_size(path));
+  ImportOptions o;
+  if (name == "volume.raw") {
+    o.raw.dims = glm::uvec3(kVolumeSide);
+    o.raw.type = DataType::F32;
+  }
+  // Warm the page cache: the figure is the importer's, not the disk's.
+  { ImportResult warm = import_file(path, o); }
+  const double rss_before = status_mib("VmRSS:");
+  reset_peak();
+  double object_mib = 0;
+  for (auto _ : state) {
+    ImportResult r = import_file(path, o);
+    object_mib = double(object_bytes(r.object)) / (1024.0 * 1024.0);
+    benchmark::DoNotOptimize(r);
+  }
+  const double peak = status_mib("VmHWM:") - rss_before;
+  state.SetBytesProcessed(std::int64_t(bytes) * state.iterations());
+  state.counters["file_MiB"] = bytes / (1024.0 * 1024.0);
+  state.counters["object_MiB"] = object_mib;
+  state.counters["peak_MiB"] = peak;
+  state.counters["peak_over_object"] = object_mib > 0 ? peak / object_mib : 0.0;
+}
+
+// The floor for any importer: a new zeroed buffer of the file's size, filled by
+// read() from the page cache (what std::vector-backed arrays cost at least).
+void BM_ReadBaseline(benchmark::State& state) {
+  const std::string path = file("volume.raw");
+  const std::size_t bytes = std::filesystem::file_size(path);
+  for (auto _ : state) {
+    std::vector<char> buf(bytes);
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    const std::size_t got = std::fread(buf.data(), 1, bytes, f);
+    std::fclose(f);
+    if (got != bytes) state.SkipWithError("short read");
+    benchmark::DoNotOptimize(buf.data());
+  }
+  state.SetBytesProcessed(std::int64_t(bytes) * state.iterations());
+}
+BENCHMARK(BM_ReadBaseline)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+BENCHMARK_CAPTURE(BM_Import, raw_f32_volume, std::string("volume.raw"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, nrrd_f32_volume, std::string("volume.nrrd"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, vtk_binary_f32_volume, std::string("volume.vtk"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, ply_binary_mesh, std::string("mesh.ply"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, vtk_binary_mesh, std::string("mesh.vtk"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, stl_binary_mesh, std::string("mesh.stl"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+// Real data: the Stanford dragon as VTK 5.1 PolyData (OFFSETS/CONNECTIVITY, int64).
+BENCHMARK_CAPTURE(BM_Import, vtk51_dragon, std::string("/work/data/dragon/dragon.vtk"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  // A fixed mmap threshold: freed big blocks go back to the system, so the
+  // peak measured for one import is not hidden by memory kept from the last.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 20);
+  benchmark::Initialize(&argc, argv);
+  tsubu::bench::add_context();
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}
