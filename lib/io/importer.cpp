@@ -94,6 +94,8 @@ ImportResult dispatch(FileFormat f, io::InputStream& in, const ImportOptions& o)
       return io::read_nrrd(in, o);
     case FileFormat::Raw:
       return io::read_raw(in, o);
+    case FileFormat::TetGen:
+      return io::read_tetgen(in, o);
     default:
       break;
   }

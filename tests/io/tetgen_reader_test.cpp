@@ -1,0 +1,60 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "io/io_test_util.hpp"
+
+namespace tsubu {
+namespace {
+
+using test::contains;
+using test::io_data;
+
+double signed_volume(const UnstructuredVolumeObject& u, std::size_t c) {
+  const auto n = u.cell(c);
+  const glm::dvec3 a(u.positions[n[0]]), b(u.positions[n[1]]), d(u.positions[n[2]]),
+      e(u.positions[n[3]]);
+  return glm::dot(glm::cross(b - a, d - a), e - a);
+}
+
+TEST(TetGenReader, OneBasedCubeFromAnyOfItsFiles) {
+  for (const char* f : {"cube.1.node", "cube.1.ele"}) {
+    const ImportResult r = import_file(io_data(f));
+    EXPECT_EQ(r.report.format, FileFormat::TetGen);
+    const auto& u = std::get<UnstructuredVolumeObject>(r.object);
+    EXPECT_EQ(u.positions.size(), 210u);
+    ASSERT_EQ(u.cell_count(), 562u);
+    // TetGen's node 1 is tsubu's node 0: the cube's corner (0, 0, 0).
+    EXPECT_EQ(u.positions[0], glm::vec3(0, 0, 0));
+    for (std::size_t c = 0; c < u.cell_count(); ++c) ASSERT_GT(signed_volume(u, c), 0.0) << c;
+  }
+  const auto faces = std::get<PolygonObject>(import_file(io_data("cube.1.face")).object);
+  EXPECT_EQ(faces.triangles.size(), 374u);
+}
+
+TEST(TetGenReader, ZeroBasedSphere) {
+  const auto u = std::get<UnstructuredVolumeObject>(import_file(io_data("sphere.1.node")).object);
+  EXPECT_EQ(u.positions.size(), 803u);
+  EXPECT_EQ(u.cell_count(), 2706u);
+  for (std::size_t c = 0; c < u.cell_count(); ++c) ASSERT_GT(signed_volume(u, c), 0.0) << c;
+}
+
+TEST(TetGenReader, IndexOutOfRangeNamesTheFileAndLine) {
+  const std::string dir = std::string(TSUBU_TEST_OUTPUT_DIR) + "/io";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/bad.node")
+      << "# four points\n4 3 0 0\n1 0 0 0\n2 1 0 0\n3 0 1 0\n4 0 0 1\n";
+  std::ofstream(dir + "/bad.ele") << "1 4 0\n1 1 2 3 5\n";
+  try {
+    import_file(dir + "/bad.ele");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_TRUE(contains(e.what(), "bad.ele:2:")) << e.what();
+    EXPECT_TRUE(contains(e.what(), "cell 0 refers to point 5, but the points are 1..4"))
+        << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace tsubu
