@@ -65,6 +65,7 @@ FileFormat from_content(std::string_view head, std::uint64_t size) {
   if (starts_with(head, "# vtk DataFile")) return FileFormat::VtkLegacy;
   if (starts_with(head, "ply\n") || starts_with(head, "ply\r\n")) return FileFormat::Ply;
   if (starts_with(head, "NRRD000")) return FileFormat::Nrrd;
+  if (starts_with(head, "# AVS UCD")) return FileFormat::AvsUcd;
   if (starts_with(head, "# AVS")) return FileFormat::AvsField;
   if (head.find("<VTKFile") != std::string_view::npos) return FileFormat::VtkXml;
   if (head.find("<KVSML") != std::string_view::npos) return FileFormat::Kvsml;
@@ -96,6 +97,8 @@ ImportResult dispatch(FileFormat f, io::InputStream& in, const ImportOptions& o)
       return io::read_raw(in, o);
     case FileFormat::TetGen:
       return io::read_tetgen(in, o);
+    case FileFormat::AvsUcd:
+      return io::read_avs_ucd(in, o);
     default:
       break;
   }
