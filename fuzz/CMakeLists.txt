@@ -15,7 +15,7 @@ find_package(ZLIB REQUIRED)
 set(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/..)
 # Only what the importers need: core arrays and errors, objects, lib/io readers
 # (not the writers or image I/O, which bring OpenImageIO).
-file(GLOB IO_SOURCES ${ROOT}/lib/io/*_reader.cpp)
+file(GLOB IO_SOURCES CONFIGURE_DEPENDS ${ROOT}/lib/io/*_reader.cpp)
 add_library(tsubu_io_fuzz STATIC ${IO_SOURCES}
   ${ROOT}/lib/io/input_stream.cpp ${ROOT}/lib/io/scalar_reader.cpp
   ${ROOT}/lib/io/import_support.cpp ${ROOT}/lib/io/importer.cpp ${ROOT}/lib/io/volume_data.cpp
@@ -30,7 +30,7 @@ set(FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover
   -fno-omit-frame-pointer -g -O1)
 target_compile_options(tsubu_io_fuzz PUBLIC ${FUZZ_FLAGS})
 
-foreach(format vtk ply stl obj nrrd raw)
+foreach(format vtk ply stl obj nrrd raw ucd)
   add_executable(fuzz_${format} fuzz_importer.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE TSUBU_FUZZ_FORMAT="${format}")
   target_link_libraries(fuzz_${format} PRIVATE tsubu_io_fuzz)

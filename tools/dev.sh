@@ -3,7 +3,7 @@
 # missing), configures and builds, then runs the demo or the test suite.
 #
 #   bash tools/dev.sh demo [OUT.png]   render the built-in demo scene (default demo.png)
-#   bash tools/dev.sh test             build everything, run the whole test suite and a 30 s fuzz run
+#   bash tools/dev.sh test             build everything, run the whole test suite and a 35 s fuzz run
 #   bash tools/dev.sh build            configure and build only
 #   bash tools/dev.sh deps             install the packages only
 set -euo pipefail

@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-5}
 shift || true
 FORMATS=("$@")
-[ ${#FORMATS[@]} -gt 0 ] || FORMATS=(vtk ply stl obj nrrd raw)
+[ ${#FORMATS[@]} -gt 0 ] || FORMATS=(vtk ply stl obj nrrd raw ucd)
 BUILD=${TSUBU_FUZZ_BUILD_DIR:-build-fuzz}
 
 CXX=$(command -v clang++ || command -v clang++-14 || true)
@@ -43,6 +43,7 @@ seeds() {  # the seed files of a format
     obj) ls tests/data/io/bad/*.obj tests/data/io/seeds/*.obj 2>/dev/null ;;
     nrrd) ls tests/data/io/bad/*.nrrd tests/data/io/seeds/*.nrrd 2>/dev/null ;;
     raw) ls tests/data/io/seeds/*.raw 2>/dev/null ;;
+    ucd) ls tests/data/io/*.inp 2>/dev/null ;;
   esac
 }
 
