@@ -3,7 +3,7 @@
 # missing), configures and builds, then runs the demo or the test suite.
 #
 #   bash tools/dev.sh demo [OUT.png]   render the built-in demo scene (default demo.png)
-#   bash tools/dev.sh test             build everything and run the whole test suite
+#   bash tools/dev.sh test             build everything, run the whole test suite and a 35 s fuzz run
 #   bash tools/dev.sh build            configure and build only
 #   bash tools/dev.sh deps             install the packages only
 set -euo pipefail
@@ -16,6 +16,7 @@ PACKAGES=(
   libtet1.5-dev libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libcli11-dev libpugixml-dev zlib1g-dev
   libglfw3-dev libgl-dev xvfb xauth libgl1-mesa-dri
+  clang libclang-rt-14-dev
 )
 BUILD_DIR=${TSUBU_BUILD_DIR:-build}
 JOBS=${TSUBU_JOBS:-$(nproc)}
@@ -53,6 +54,8 @@ case "${1:-}" in
   test)
     build -DTSUBU_BUILD_TESTS=ON -DTSUBU_BUILD_BENCH=ON
     ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+    # The importers' libFuzzer targets, 5 s each (skipped when clang's runtime is missing).
+    bash tools/fuzz.sh 5
     ;;
   -h|--help|help)
     sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'

@@ -12,6 +12,7 @@ void add_render_command(CLI::App& app);
 #ifdef TSUBU_WITH_VIEWER
 void add_view_command(CLI::App& app);
 #endif
+void add_info_command(CLI::App& app);
 int exit_code();
 void set_exit_code(int code);
 // Runs a command's body: an exception becomes a message on stderr and exit

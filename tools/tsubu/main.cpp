@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
 #ifdef TSUBU_WITH_VIEWER
   tsubu::cli::add_view_command(app);
 #endif
+  tsubu::cli::add_info_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
