@@ -205,7 +205,7 @@ class ParticleDrawable final : public Drawable {
   CameraFrame sub_;
   std::vector<std::uint64_t> pass_ranges_;
   std::vector<std::uint32_t> order_;   // binning order -> particle, for one big set
-  std::vector<std::uint32_t> colors_;  // RGB8 per bin entry
+  detail::RawBuffer<std::uint32_t> colors_;  // RGB8 per bin entry
   detail::TileBins bins_;
 };
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "core/raw_buffer.hpp"
 #include "tsubu/core/parallel.hpp"
 #include "tsubu/render/camera.hpp"
 
@@ -21,12 +22,12 @@ struct ProjectedPoint {
 // with a strict depth test makes ties deterministic.
 struct TileBins {
   TileGrid grid;
-  std::vector<ProjectedPoint> projected;  // by point id
+  RawBuffer<ProjectedPoint> projected;  // by point id
   std::vector<std::uint64_t> offsets;     // tile t's ids: ids[offsets[t] .. offsets[t+1])
-  std::vector<std::uint32_t> ids;
+  RawBuffer<std::uint32_t> ids;
   // projected[ids[k]] for every k: the same data in bin order, so that splatting
   // a tile streams through memory instead of gathering.
-  std::vector<ProjectedPoint> binned;
+  RawBuffer<ProjectedPoint> binned;
 };
 
 // Projects n points (world position from `position(i)`, disc diameter in pixels

@@ -108,7 +108,7 @@ class PointDrawable final : public Drawable {
   glm::mat3 normal_matrix_{1.0f};
   bool shaded_ = false;
   detail::TileBins bins_;
-  std::vector<glm::vec4> colors_;  // per point, shaded for this frame
+  detail::RawBuffer<glm::vec4> colors_;  // per point, shaded for this frame
 };
 
 }  // namespace
