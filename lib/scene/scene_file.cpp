@@ -113,6 +113,11 @@ SceneFile parse_scene(const std::string& text, const std::string& base_dir, cons
     Camera c = Camera::look_at_bounds(scene.bounds(), fit_direction, scene.camera.width,
                                       scene.camera.height, scene.camera.fov_y_degrees);
     c.projection = scene.camera.projection;
+    // A given up vector wins over the fitted default, unless it is parallel to
+    // the view (validate() would reject that).
+    if (root.has("camera") && root.at("camera").has("up") &&
+        glm::length(glm::cross(c.center - c.eye, scene.camera.up)) > 0.0f)
+      c.up = scene.camera.up;
     scene.camera = c;
   }
   if (auto e = scene.validate()) throw Error(ErrorKind::Parse, e->message(), ErrorLocation{.file = source, .line = {}, .byte_offset = {}, .key = e->where().key});

@@ -50,7 +50,9 @@ TEST(SceneFile, ErrorsNameTheKeyPath) {
   EXPECT_EQ(error_of(R"({"objects": {"p": {"points": [[0,0,0]]}}, "nodes": [{"object": "p",
       "renderer": {"type": "NoSuchRenderer"}}]})"),
             "test.json: nodes[0].renderer.type: unknown renderer 'NoSuchRenderer' (expected one of: "
-            "StochasticPointRenderer)");
+            "StochasticPointRenderer, ParticleBasedRenderer, RayCastingRenderer, "
+            "StochasticUniformGridRenderer, TetrahedraRenderer, StochasticTetrahedraRenderer, "
+            "PolygonRenderer, StochasticPolygonRenderer, LineRenderer, StochasticLineRenderer)");
   EXPECT_EQ(error_of(R"({"size": [0, 10], "nodes": []})"),
             "test.json: size[0]: expected an integer in [1, 32768], got 0");
   EXPECT_EQ(error_of(R"({"objects": {"p": {"points": [[0,0]]}}, "nodes": []})"),
@@ -78,6 +80,64 @@ TEST(SceneFile, ExampleScenesLoad) {
   const SceneFile f = load_scene_file(std::string(TSUBU_DOCS_DIR) + "/examples/points.json");
   EXPECT_EQ(f.scene.nodes.size(), 2u);
   EXPECT_FALSE(f.scene.validate().has_value());
+}
+
+}  // namespace
+}  // namespace tsubu
+
+namespace tsubu {
+namespace {
+
+// Every renderer type a scene file can name parses and renders on a small object.
+TEST(SceneFile, EveryRendererTypeRenders) {
+  const char* objects = R"("objects": {
+      "grid": {"generate": "marschner_lobb", "n": 8},
+      "tets": {"generate": "marschner_lobb_tetrahedra", "n": 4},
+      "pts": {"points": [[0, 0, 0], [0.5, 0.5, 0]]}})";
+  const std::pair<const char*, const char*> cases[] = {
+      {"grid", R"({"type": "RayCastingRenderer", "step": 0.5, "transfer_function": {"preset": "viridis"}})"},
+      {"grid", R"({"type": "StochasticUniformGridRenderer", "termination": 0.9})"},
+      {"tets", R"({"type": "TetrahedraRenderer", "early_termination": 0.9})"},
+      {"tets", R"({"type": "StochasticTetrahedraRenderer", "morton_order": true})"},
+      {"pts", R"({"type": "StochasticPointRenderer", "point_size": 3})"},
+      {"pts", R"({"type": "ParticleBasedRenderer", "subpixel_level": 2})"},
+  };
+  for (const auto& [object, renderer] : cases) {
+    const std::string text = std::string("{\"size\": [24, 24], ") + objects +
+                             ", \"nodes\": [{\"object\": \"" + object + "\", \"renderer\": " +
+                             renderer + "}]}";
+    SceneFile f = parse_scene(text, ".", "test.json");
+    f.options.passes = 2;
+    EXPECT_NO_THROW(render(f.scene, f.options)) << renderer;
+  }
+}
+
+TEST(SceneFile, SurfaceAndLineRenderersParse) {
+  for (const char* r : {R"({"type": "PolygonRenderer", "edge_factor": 2})",
+                        R"({"type": "StochasticPolygonRenderer", "depth_offset": 0.1})",
+                        R"({"type": "LineRenderer", "style": "round"})",
+                        R"({"type": "StochasticLineRenderer", "reuse_layers": false})"}) {
+    const std::string text = std::string(R"({"objects": {"p": {"points": [[0,0,0]]}},
+        "nodes": [{"object": "p", "renderer": )") + r + "}]}";
+    EXPECT_NO_THROW(parse_scene(text, ".", "test.json")) << r;
+  }
+  EXPECT_EQ(error_of(R"({"objects": {"p": {"points": [[0,0,0]]}}, "nodes": [{"object": "p",
+      "renderer": {"type": "LineRenderer", "style": "dotted"}}]})"),
+            "test.json: nodes[0].renderer.style: unknown value 'dotted' (expected one of: flat, round)");
+}
+
+TEST(SceneFile, DataFilesComeThroughTheImporters) {
+  const std::string dir = std::string(TSUBU_TEST_DATA_DIR) + "/io";
+  const SceneFile f = parse_scene(R"({"objects": {"m": {"file": "t5_coarse.vtk"}},
+      "nodes": [{"object": "m", "renderer": {"type": "TetrahedraRenderer"}}]})",
+                                  dir, "test.json");
+  EXPECT_EQ(type_name(*f.scene.nodes[0].object), "UnstructuredVolumeObject");
+  // The importer's error names the data file; the scene's key path is not lost.
+  const std::string e = error_of(R"({"objects": {"m": {"file": "/nonexistent/x.vtk"}}, "nodes": []})");
+  EXPECT_NE(e.find("/nonexistent/x.vtk"), std::string::npos) << e;
+  EXPECT_EQ(error_of(R"({"objects": {"m": {"file": "x.vtk", "format": "gif"}}, "nodes": []})")
+                .rfind("test.json: objects.m.format: unknown format 'gif'", 0),
+            0u);
 }
 
 }  // namespace
