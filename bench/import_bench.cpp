@@ -177,8 +177,9 @@ BENCHMARK_CAPTURE(BM_Import, stl_binary_mesh, std::string("mesh.stl"))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->UseRealTime();
-// Real data: the Stanford dragon as VTK 5.1 PolyData (OFFSETS/CONNECTIVITY, int64).
-BENCHMARK_CAPTURE(BM_Import, vtk51_dragon, std::string("/work/data/dragon/dragon.vtk"))
+// Real data: the Stanford dragon as VTK 5.1 PolyData (OFFSETS/CONNECTIVITY, int64),
+// written by VTK 9.1 from bench/data/dragon_vrip.ply (bench/fetch_data.sh); skipped if absent.
+BENCHMARK_CAPTURE(BM_Import, vtk51_dragon, std::string(TSUBU_BENCH_DATA_DIR "/dragon.vtk"))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->UseRealTime();

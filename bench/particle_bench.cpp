@@ -3,7 +3,7 @@
 //
 // BM_GenerateMRI   the 301x370x316 u8 MRI volume (unit spacing), step 0.5,
 //                  512^2 camera, KVS's default linear opacity ramp; the three
-//                  samplers. Skipped when /work/data/mri is absent.
+//                  samplers. Skipped when bench/data (bench/fetch_data.sh) has no MRI volume.
 // BM_GenerateML    a 256^3 float Marschner-Lobb grid, uniform sampling.
 // BM_GenerateDense a 64^3 Marschner-Lobb grid at subpixel level 4: tens of
 //                  particles per cell, so the per-particle cost shows.
@@ -24,7 +24,7 @@ namespace {
 
 using namespace tsubu;
 
-constexpr const char* kMri = "/work/data/mri/ch2better_301x370x316_u8.raw";
+constexpr const char* kMri = TSUBU_BENCH_DATA_DIR "/ch2better_301x370x316_u8.raw";
 
 const StructuredVolumeObject* mri() {
   static const StructuredVolumeObject* v = []() -> const StructuredVolumeObject* {

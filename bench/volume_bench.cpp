@@ -47,7 +47,7 @@ std::shared_ptr<const Object> ml256_object() {
 // The MRI volume, or null when the file is absent.
 std::shared_ptr<const Object> mri_object() {
   static std::shared_ptr<const Object> o = [] {
-    std::ifstream in("/work/data/mri/ch2better_301x370x316_u8.raw", std::ios::binary);
+    std::ifstream in(TSUBU_BENCH_DATA_DIR "/ch2better_301x370x316_u8.raw", std::ios::binary);
     if (!in) return std::shared_ptr<const Object>();
     StructuredVolumeObject v;
     v.dims = {301, 370, 316};
@@ -185,7 +185,7 @@ void BM_MriStochastic16(benchmark::State& state) {
   const int threads = int(state.range(0));
   auto obj = mri_object();
   if (!obj) {
-    state.SkipWithError("MRI volume not found under /work/data/mri");
+    state.SkipWithError("MRI volume not found: run bench/fetch_data.sh");
     return;
   }
   VolumeRenderParams p;
@@ -205,7 +205,7 @@ void BM_MriExact(benchmark::State& state) {
   const int threads = int(state.range(0));
   auto obj = mri_object();
   if (!obj) {
-    state.SkipWithError("MRI volume not found under /work/data/mri");
+    state.SkipWithError("MRI volume not found: run bench/fetch_data.sh");
     return;
   }
   VolumeRenderParams p;

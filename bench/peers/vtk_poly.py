@@ -3,7 +3,7 @@ translucent with depth peeling (8 peels) at opacity 0.4, 512x512, on Mesa's
 software OpenGL (llvmpipe), the same rotating camera as tsubu's benchmark.
 
     xvfb-run -a -s "-screen 0 1024x768x24" /usr/bin/python3 bench/peers/vtk_poly.py \
-        [/work/data/dragon/dragon.vtk] [--frames 10] [--opacity 0.4] [--peels 8]
+        [bench/data/dragon_vrip.ply] [--frames 10] [--opacity 0.4] [--peels 8]
 
 LP_NUM_THREADS sets llvmpipe's rasteriser threads (2 on this machine).
 Prints `PEER <name> ms_per_frame=...` lines (vtk_common.time_frames).
@@ -20,7 +20,8 @@ from vtk_common import oblique_view, save_png, time_frames, window  # noqa: E402
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("input", nargs="?", default="/work/data/dragon/dragon.vtk")
+    here = os.path.dirname(os.path.abspath(__file__))
+    ap.add_argument("input", nargs="?", default=os.path.join(here, "..", "data", "dragon_vrip.ply"))
     ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--opacity", type=float, default=0.4)
     ap.add_argument("--peels", type=int, default=8)
