@@ -28,6 +28,9 @@ PassBuffer::PassBuffer(int w, int h)
       color(std::size_t(w) * h, glm::vec4(0.0f)),
       depth(std::size_t(w) * h, kFar) {}
 
+PassBuffer::PassBuffer(int w, int h, Uninitialized)
+    : width(w), height(h), color(std::size_t(w) * h), depth(std::size_t(w) * h) {}
+
 void PassBuffer::clear_rect(int x0, int y0, int x1, int y1) {
   for (int y = y0; y < y1; ++y) {
     const std::size_t row = std::size_t(y) * width;
@@ -45,14 +48,29 @@ AccumulationBuffer::AccumulationBuffer(int w, int h)
       sum_sq(std::size_t(w) * h, glm::dvec4(0.0)),
       nearest(std::size_t(w) * h, kFar) {}
 
-void AccumulationBuffer::add_rect(const PassBuffer& pass, int x0, int y0, int x1, int y1) {
+AccumulationBuffer::AccumulationBuffer(int w, int h, bool with_variance, Uninitialized)
+    : width(w),
+      height(h),
+      sum(std::size_t(w) * h),
+      sum_sq(with_variance ? std::size_t(w) * h : 0),
+      nearest(std::size_t(w) * h) {}
+
+void AccumulationBuffer::add_rect(const PassBuffer& pass, int x0, int y0, int x1, int y1,
+                                  bool first) {
+  const bool variance = !sum_sq.empty();
   for (int y = y0; y < y1; ++y) {
     const std::size_t row = std::size_t(y) * width;
     for (int x = x0; x < x1; ++x) {
       const std::size_t i = row + x;
       const glm::dvec4 c(pass.color[i]);
+      if (first) {
+        sum[i] = c;
+        if (variance) sum_sq[i] = c * c;
+        nearest[i] = pass.depth[i];
+        continue;
+      }
       sum[i] += c;
-      sum_sq[i] += c * c;
+      if (variance) sum_sq[i] += c * c;
       if (pass.depth[i] < nearest[i]) nearest[i] = pass.depth[i];
     }
   }
@@ -72,7 +90,7 @@ Image AccumulationBuffer::average(const glm::vec4& background) const {
 }
 
 double AccumulationBuffer::estimated_mse() const {
-  if (passes < 2 || sum.empty()) return 0.0;
+  if (passes < 2 || sum.empty() || sum_sq.empty()) return 0.0;
   const double n = double(passes);
   double total = 0.0;
   for (std::size_t i = 0; i < sum.size(); ++i) {

@@ -104,8 +104,11 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   }
 
   const int w = scene.camera.width, h = scene.camera.height;
-  PassBuffer pass_buffer(w, h);
-  AccumulationBuffer accum(w, h);
+  // Uninitialised: every tile clears its pass pixels, and the first pass
+  // assigns the accumulation, all inside the parallel tile loop. A single pass
+  // needs no variance.
+  PassBuffer pass_buffer(w, h, Uninitialized{});
+  AccumulationBuffer accum(w, h, passes > 1, Uninitialized{});
   const TileGrid grid{w, h, options_.tile_size};
   for (std::uint32_t pass = 0; pass < passes; ++pass) {
     const auto t_pass = Clock::now();
@@ -113,7 +116,7 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
       pass_buffer.clear_rect(tile.x0, tile.y0, tile.x1, tile.y1);
       const TileContext ctx{tile, pass};
       for (const auto& d : drawables) d->render_tile(ctx, pass_buffer);
-      accum.add_rect(pass_buffer, tile.x0, tile.y0, tile.x1, tile.y1);
+      accum.add_rect(pass_buffer, tile.x0, tile.y0, tile.x1, tile.y1, pass == 0);
     });
     accum.passes = pass + 1;
     stats.pass_ms.push_back(ms_since(t_pass));

@@ -4,11 +4,42 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
+#include <utility>
 #include <vector>
 
 #include "tsubu/core/math.hpp"
 
 namespace tsubu {
+
+// An allocator that default-initialises: a std::vector of GLM vectors made with
+// it starts uninitialised instead of zero-filled. The compositor's per-frame
+// buffers (tens of megabytes) are then first touched by the parallel tile loop
+// that clears or writes them, not zeroed on one thread beforehand.
+template <class T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <class U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+template <class T>
+using FrameVector = std::vector<T, DefaultInitAllocator<T>>;
+
+// Asks a buffer's constructor to leave its pixels uninitialised: the caller
+// clears or overwrites every pixel before reading it.
+struct Uninitialized {};
 
 // A float image: RGBA in [0, 1], alpha-premultiplied (associated), and a view-axis depth per
 // pixel (infinity where nothing was drawn). Row 0 is the top of the image.
@@ -28,11 +59,12 @@ struct Image {
 // writes alpha 1.
 struct PassBuffer {
   int width = 0, height = 0;
-  std::vector<glm::vec4> color;
-  std::vector<float> depth;
+  FrameVector<glm::vec4> color;
+  FrameVector<float> depth;
 
   PassBuffer() = default;
-  PassBuffer(int w, int h);
+  PassBuffer(int w, int h);  // cleared: transparent, infinitely far
+  PassBuffer(int w, int h, Uninitialized);
   void clear_rect(int x0, int y0, int x1, int y1);
   // The depth test: keeps the fragment if it is nearer than what is there.
   void write(int x, int y, const glm::vec4& rgba, float z) {
@@ -48,14 +80,18 @@ struct PassBuffer {
 // far below 1/255 (a float sum would lose about 10 bits by then).
 struct AccumulationBuffer {
   int width = 0, height = 0;
-  std::vector<glm::dvec4> sum;
-  std::vector<glm::dvec4> sum_sq;  // per-channel sum of squares, for variance estimates
-  std::vector<float> nearest;      // nearest depth seen in any pass
+  FrameVector<glm::dvec4> sum;
+  FrameVector<glm::dvec4> sum_sq;  // per-channel sum of squares; empty without variance
+  FrameVector<float> nearest;      // nearest depth seen in any pass
   std::uint32_t passes = 0;
 
   AccumulationBuffer() = default;
-  AccumulationBuffer(int w, int h);
-  void add_rect(const PassBuffer& pass, int x0, int y0, int x1, int y1);
+  AccumulationBuffer(int w, int h);  // zeroed, with variance
+  // Uninitialised: the first add_rect of every pixel must pass first = true.
+  // Without variance, sum_sq stays empty and estimated_mse() returns 0.
+  AccumulationBuffer(int w, int h, bool with_variance, Uninitialized);
+  // Adds a pass's pixels in the rectangle; `first` assigns instead of adding.
+  void add_rect(const PassBuffer& pass, int x0, int y0, int x1, int y1, bool first = false);
   // Averages once and composites over the background: out = c + (1 - a) * bg.
   Image average(const glm::vec4& background) const;
   // The mean squared error of the running mean against its limit, estimated
