@@ -177,11 +177,3 @@ BENCHMARK(BM_TetrahedraWalkSteps)
     ->Iterations(3);
 
 }  // namespace
-
-int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  tsubu::bench::add_context();
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
-}
