@@ -261,9 +261,9 @@ class SurfaceDrawable final : public Drawable {
   glm::mat4 inverse_;
   // Stochastic with reused layers: per pixel (y * width + x) its layers in
   // [layer_offsets_[i], layer_offsets_[i + 1]), or overflow_[i].
-  std::vector<std::size_t> layer_offsets_;
+  FrameVector<std::size_t> layer_offsets_;
   std::vector<std::uint8_t> overflow_;
-  std::vector<PassLayer> layers_;
+  FrameVector<PassLayer> layers_;
 };
 
 }  // namespace

@@ -5,9 +5,11 @@
 
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <utility>
 #include <vector>
 
+#include "tsubu/core/large_allocation.hpp"
 #include "tsubu/core/math.hpp"
 
 namespace tsubu {
@@ -15,7 +17,8 @@ namespace tsubu {
 // An allocator that default-initialises: a std::vector of GLM vectors made with
 // it starts uninitialised instead of zero-filled. The compositor's per-frame
 // buffers (tens of megabytes) are then first touched by the parallel tile loop
-// that clears or writes them, not zeroed on one thread beforehand.
+// that clears or writes them, not zeroed on one thread beforehand. Large
+// blocks come from allocate_large (huge pages: far fewer page faults).
 template <class T>
 struct DefaultInitAllocator : std::allocator<T> {
   template <class U>
@@ -25,6 +28,11 @@ struct DefaultInitAllocator : std::allocator<T> {
   DefaultInitAllocator() = default;
   template <class U>
   DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    if (n > std::size_t(-1) / sizeof(T)) throw std::bad_array_new_length();
+    return static_cast<T*>(allocate_large(n * sizeof(T), alignof(T)));
+  }
+  void deallocate(T* p, std::size_t n) noexcept { deallocate_large(p, n * sizeof(T), alignof(T)); }
   template <class U>
   void construct(U* p) noexcept {
     ::new (static_cast<void*>(p)) U;
