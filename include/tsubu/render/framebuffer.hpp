@@ -53,8 +53,8 @@ struct Uninitialized {};
 // pixel (infinity where nothing was drawn). Row 0 is the top of the image.
 struct Image {
   int width = 0, height = 0;
-  std::vector<glm::vec4> color;
-  std::vector<float> depth;
+  FrameVector<glm::vec4> color;
+  FrameVector<float> depth;
 
   Image() = default;
   Image(int w, int h);
