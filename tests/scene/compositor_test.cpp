@@ -43,7 +43,8 @@ TEST(Compositor, StochasticSceneRunsAllPasses) {
   const RenderResult r = render(demo_scene({64, 64, 1}), opt);
   EXPECT_EQ(r.stats.passes, 5u);
   EXPECT_EQ(r.stats.pass_ms.size(), 5u);
-  EXPECT_TRUE(decided(r.stats, "'torus': stochastic"));
+  EXPECT_TRUE(decided(r.stats, "'surface': stochastic"));
+  EXPECT_TRUE(decided(r.stats, "'particles': stochastic"));
 }
 
 TEST(Compositor, ProgressCanStopEarly) {
