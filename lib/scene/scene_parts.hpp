@@ -7,6 +7,7 @@
 
 #include "scene/json_at.hpp"
 #include "tsubu/object/object.hpp"
+#include "tsubu/render/camera.hpp"
 #include "tsubu/render/light.hpp"
 #include "tsubu/render/renderer.hpp"
 #include "tsubu/render/transfer_function.hpp"
@@ -28,6 +29,17 @@ TransferFunction transfer_function_ref(const JsonAt& j, const SceneResources& r)
 
 // {"generate": ...} or {"file": ...}.
 std::shared_ptr<const Object> make_object(const JsonAt& j, const SceneResources& r);
+// {"from": name, "filter": "external_faces" | "tetrahedra", ...}: a filter's
+// output from an object already made.
+std::shared_ptr<const Object> make_filtered(const JsonAt& j, const Object& source,
+                                            const SceneResources& r);
+// {"from": name, "mapper": "uniform" | "metropolis" | "rejection" | "layered",
+// "transfer_function": ..., ...}: particles from a volume, for this camera;
+// `passes` particle sets unless "repetitions" says otherwise.
+std::shared_ptr<const Object> make_mapped(const JsonAt& j, const Object& source,
+                                          const SceneResources& r, const Camera& camera,
+                                          std::uint32_t passes, std::uint64_t seed,
+                                          std::uint32_t object);
 // {"type": "StochasticPointRenderer", ...}.
 std::shared_ptr<const Renderer> make_renderer(const JsonAt& j, const SceneResources& r);
 
