@@ -27,19 +27,21 @@ const UnstructuredVolumeObject& unstructured_source(const JsonAt& j, const Objec
   return *v;
 }
 
-// A default step for particle generation: half the finest grid spacing, or for
-// cells half of the bounds' longest side over 255 (the tetrahedra renderers'
-// default opacity unit).
+// The default step of particle generation is the distance the transfer
+// function's opacity refers to in the ray casters: one grid spacing (the
+// finest), or for cells the bounds' longest side over 255 (the tetrahedra
+// renderers' default opacity unit). Then particles and ray casting of the
+// same volume and transfer function converge to the same image.
 float default_step(const Object& source) {
   if (const auto* g = std::get_if<StructuredVolumeObject>(&source)) {
     const Bounds b = g->bounds();
     const glm::vec3 n = glm::max(glm::vec3(g->dims) - 1.0f, glm::vec3(1.0f));
     const glm::vec3 s = (b.max - b.min) / n;
-    return 0.5f * std::max(1e-6f, std::min({s.x, s.y, s.z}));
+    return std::max(1e-6f, std::min({s.x, s.y, s.z}));
   }
   const Bounds b = bounds_of(source);
   const glm::vec3 e = b.max - b.min;
-  return 0.5f * std::max(1e-6f, std::max({e.x, e.y, e.z}) / 255.0f);
+  return std::max(1e-6f, std::max({e.x, e.y, e.z}) / 255.0f);
 }
 
 }  // namespace
