@@ -1,5 +1,6 @@
 #include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
 
+#include "render/ray_segments.hpp"
 #include "render/tet_volume_frame.hpp"
 #include "tsubu/core/random.hpp"
 
@@ -7,10 +8,17 @@ namespace tsubu {
 
 namespace {
 
-class StochasticTetrahedraDrawable final : public Drawable {
+class StochasticTetrahedraDrawable final : public Drawable, public RayTraversable {
  public:
   StochasticTetrahedraDrawable(detail::TetVolumeFrame f, const FrameContext& frame)
-      : f_(std::move(f)), seed_(frame.seed), object_id_(frame.object_id) {}
+      : f_(std::move(f)), seed_(frame.seed), object_id_(frame.object_id),
+        medium_(f_.table, f_.tf, false) {}
+
+  // Fused compositing: the limit of the passes below (docs/fused.md).
+  const RayTraversable* ray_traversable() const override { return this; }
+  void trace(int x, int y, float t0, float t1, float stop_alpha, RayContent& out) const override {
+    detail::trace_tet_segments(f_, medium_, x, y, t0, t1, stop_alpha, out);
+  }
 
   DrawableTraits traits() const override {
     DrawableTraits t;
@@ -61,6 +69,7 @@ class StochasticTetrahedraDrawable final : public Drawable {
   detail::TetVolumeFrame f_;
   std::uint64_t seed_;
   std::uint32_t object_id_;
+  detail::TetMedium medium_;
 };
 
 }  // namespace

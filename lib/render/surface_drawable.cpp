@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "render/surface_hits.hpp"
+#include "tsubu/render/ray_traversable.hpp"
 
 namespace tsubu::detail {
 
@@ -19,7 +20,7 @@ void check_model_matrix(const glm::mat4& m, const char* renderer) {
 
 namespace {
 
-class SurfaceDrawable final : public Drawable {
+class SurfaceDrawable final : public Drawable, public RayTraversable {
  public:
   SurfaceDrawable(std::shared_ptr<const SurfaceGeometry> g, const SurfaceMaterial& m,
                   const SurfaceOptions& o, const FrameContext& frame)
@@ -49,6 +50,34 @@ class SurfaceDrawable final : public Drawable {
     t.shaded = shader_.active();
     t.empty = !geometry_->scene;
     return t;
+  }
+
+  const RayTraversable* ray_traversable() const override { return this; }
+  // Fused compositing (docs/fused.md): every layer, as composite() takes
+  // them, each with the opacity the stochastic filter accepts it with. The
+  // depth offset moves a layer by offset / cos along the ray (cos > 0 for
+  // any ray of the camera), so layers merge in the depth test's order.
+  void trace(int x, int y, float t0, float t1, float stop_alpha, RayContent& out) const override {
+    if (!geometry_->scene) return;
+    const Ray wr = camera_.ray(float(x) + 0.5f, float(y) + 0.5f);
+    const float cos = glm::dot(wr.direction, camera_.forward);
+    const float shift = cos > 0.0f ? options_.depth_offset / cos : 0.0f;
+    const float lo = std::max(t0 - shift, wr.t_min), hi = std::min(t1 - shift, wr.t_max);
+    if (!(lo < hi)) return;
+    Ray orr;
+    orr.origin = glm::vec3(inverse_ * glm::vec4(wr.origin, 1.0f));
+    orr.direction = glm::mat3(inverse_) * wr.direction;
+    SurfaceQuery q;
+    init_query(q, material_, QueryMode::Collect);
+    q.lanes[0].world_dir = wr.direction;
+    float transmittance = 1.0f;
+    for_each_surface_layer(geometry_->scene->handle(), q, shader_, wr, orr, lo, hi,
+                           [&](const SurfaceLayer& l) {
+                             out.layers.push_back(
+                                 RayLayer{l.t + shift, glm::vec4(l.alpha * l.color, l.alpha)});
+                             transmittance *= 1.0f - l.alpha;
+                             return 1.0f - transmittance < stop_alpha;
+                           });
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {

@@ -1,15 +1,21 @@
 #include "tsubu/render/tetrahedra_renderer.hpp"
 
+#include "render/ray_segments.hpp"
 #include "render/tet_volume_frame.hpp"
 
 namespace tsubu {
 
 namespace {
 
-class TetrahedraDrawable final : public Drawable {
+class TetrahedraDrawable final : public Drawable, public RayTraversable {
  public:
   TetrahedraDrawable(detail::TetVolumeFrame f, float early_termination)
-      : f_(std::move(f)), early_(early_termination) {}
+      : f_(std::move(f)), early_(early_termination), medium_(f_.table, f_.tf, true) {}
+
+  const RayTraversable* ray_traversable() const override { return this; }
+  void trace(int x, int y, float t0, float t1, float stop_alpha, RayContent& out) const override {
+    detail::trace_tet_segments(f_, medium_, x, y, t0, t1, stop_alpha, out);
+  }
 
   DrawableTraits traits() const override {
     DrawableTraits t;
@@ -45,6 +51,7 @@ class TetrahedraDrawable final : public Drawable {
  private:
   detail::TetVolumeFrame f_;
   float early_;
+  detail::TetMedium medium_;
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <variant>
 #include <vector>
 
+#include "render/ray_segments.hpp"
 #include "render/volume_ray_integrator.hpp"
 
 namespace tsubu::detail {
@@ -24,7 +25,7 @@ struct VolumeFrame {
 };
 
 template <class T, class Map>
-class VolumeDrawable final : public Drawable {
+class VolumeDrawable final : public Drawable, public RayTraversable {
  public:
   VolumeDrawable(VolumeFrame f, const T* values, glm::ivec3 dims, Map map, float ds)
       : f_(std::move(f)) {
@@ -49,7 +50,19 @@ class VolumeDrawable final : public Drawable {
     t.translucent = f_.mode == VolumeMode::Exact;
     t.shaded = f_.shaded;
     t.empty = f_.cls.all_transparent();
+    t.skips_empty_space = view_.empty != nullptr;
     return t;
+  }
+
+  const RayTraversable* ray_traversable() const override { return this; }
+  // Fused compositing (docs/fused.md): the samples as layers.
+  void trace(int x, int y, float t0, float t1, float stop_alpha, RayContent& out) const override {
+    RayState r;
+    if (!start_ray(*f_.frame.camera, glm::mat3(f_.inv_model), x, y, r)) return;
+    if (f_.shaded)
+      trace_volume_layers<true>(view_, r.ray, r.scale, t0, t1, stop_alpha, out.layers);
+    else
+      trace_volume_layers<false>(view_, r.ray, r.scale, t0, t1, stop_alpha, out.layers);
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {

@@ -67,7 +67,7 @@ SceneFile parse_scene(const std::string& text, const std::string& base_dir, cons
                 ErrorLocation{.file = source, .line = line, .byte_offset = byte, .key = {}});
   }
   const JsonAt root(doc, "", source);
-  root.allow_only({"size", "background", "seed", "passes", "tile_size", "camera", "lights",
+  root.allow_only({"size", "background", "seed", "passes", "mode", "tile_size", "camera", "lights",
                    "transfer_functions", "objects", "nodes"});
   SceneFile out;
   Scene& scene = out.scene;
@@ -86,6 +86,11 @@ SceneFile parse_scene(const std::string& text, const std::string& base_dir, cons
   }
   if (auto v = root.find("seed")) scene.seed = std::uint64_t(v->integer_in(0, (1LL << 53)));
   if (auto v = root.find("passes")) out.options.passes = std::uint32_t(v->integer_in(1, 1000000));
+  if (auto v = root.find("mode"))
+    out.options.mode = v->choice<RenderMode>({{"auto", RenderMode::Auto},
+                                              {"stochastic", RenderMode::Stochastic},
+                                              {"exact", RenderMode::Exact},
+                                              {"hybrid", RenderMode::Hybrid}});
   if (auto v = root.find("tile_size")) out.options.tile_size = int(v->integer_in(1, 4096));
   if (auto v = root.find("lights"))
     for (std::size_t i = 0; i < v->size(); ++i) scene.lights.push_back(detail::parse_light((*v)[i]));

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <limits>
 
+#include "scene/fused_compositing.hpp"
+#include "tsubu/render/ray_traversable.hpp"
+
 namespace tsubu {
 
 namespace {
@@ -15,7 +18,8 @@ double ms_since(Clock::time_point t0) {
 
 struct FlatNode {
   const Node* node;
-  glm::mat4 model;
+  glm::mat4 model;  // object space to world: the nodes' xforms, then the object's
+  glm::mat4 nodes;  // the nodes' xforms alone (Object::bounds() includes the object's)
   std::uint32_t id;
 };
 
@@ -24,7 +28,7 @@ void flatten(const Node& node, const glm::mat4& parent, std::vector<FlatNode>& o
              std::uint32_t& next_id) {
   const glm::mat4 m = parent * node.xform;
   const std::uint32_t id = next_id++;
-  if (node.object && node.renderer) out.push_back({&node, m * xform_of(*node.object), id});
+  if (node.object && node.renderer) out.push_back({&node, m * xform_of(*node.object), m, id});
   for (const Node& c : node.children) flatten(c, m, out, next_id);
 }
 
@@ -33,7 +37,57 @@ double mse_to_psnr(double mse) {
   return mse > 0.0 ? -10.0 * std::log10(mse) : std::numeric_limits<double>::infinity();
 }
 
+// True when the world box lies wholly outside the view (beyond one side of the
+// frustum, grown by a margin of `margin_px` pixels for splats that reach out of
+// their centres, or behind the eye). A box is outside a half-space exactly when
+// all its corners are, so this never culls anything visible.
+bool outside_view(const CameraFrame& cam, const Bounds& box, float margin_px) {
+  if (box.empty()) return true;
+  const float gx = 1.0f + 2.0f * margin_px / float(cam.width);
+  const float gy = 1.0f + 2.0f * margin_px / float(cam.height);
+  const bool persp = cam.projection == Projection::Perspective;
+  int behind = 0, left = 0, right = 0, below = 0, above = 0;
+  for (int k = 0; k < 8; ++k) {
+    const glm::vec3 p((k & 1) ? box.max.x : box.min.x, (k & 2) ? box.max.y : box.min.y,
+                      (k & 4) ? box.max.z : box.min.z);
+    const glm::vec3 d = p - cam.eye;
+    const float z = glm::dot(d, cam.forward), sx = glm::dot(d, cam.right),
+                sy = glm::dot(d, cam.up);
+    const float wx = cam.half_w * gx * (persp ? z : 1.0f), wy = cam.half_h * gy * (persp ? z : 1.0f);
+    behind += persp && !(z > 0.0f);
+    left += sx < -wx;
+    right += sx > wx;
+    below += sy < -wy;
+    above += sy > wy;
+  }
+  return behind == 8 || left == 8 || right == 8 || below == 8 || above == 8;
+}
+
+struct Prepared {
+  std::unique_ptr<Drawable> drawable;
+  DrawableTraits traits;
+  const RayTraversable* rt = nullptr;
+  std::string label;
+};
+
 }  // namespace
+
+std::string to_string(RenderMode mode) {
+  switch (mode) {
+    case RenderMode::Auto: return "auto";
+    case RenderMode::Stochastic: return "stochastic";
+    case RenderMode::Exact: return "exact";
+    case RenderMode::Hybrid: return "hybrid";
+  }
+  return "auto";
+}
+
+RenderMode parse_render_mode(const std::string& name) {
+  for (RenderMode m : {RenderMode::Auto, RenderMode::Stochastic, RenderMode::Exact, RenderMode::Hybrid})
+    if (name == to_string(m)) return m;
+  throw invalid_argument("unknown render mode '" + name +
+                         "': expected auto, stochastic, exact or hybrid");
+}
 
 double psnr_db(const Image& image, const Image& reference) {
   if (image.width != reference.width || image.height != reference.height)
@@ -53,6 +107,8 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   if (options_.passes == 0) throw invalid_argument("passes must be at least 1");
   if (options_.tile_size < 1 || options_.tile_size > 4096)
     throw invalid_argument("tile size must be in [1, 4096]");
+  if (!(options_.termination_alpha > 0.0f && options_.termination_alpha <= 1.0f))
+    throw invalid_argument("termination_alpha must be in (0, 1]");
 
   RenderResult result;
   RenderStats& stats = result.stats;
@@ -63,11 +119,18 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   std::uint32_t next_id = 0;
   for (const Node& n : scene.nodes) flatten(n, glm::mat4(1.0f), flat, next_id);
 
-  // Prepare every drawable once for the frame.
+  // Prepare every drawable once for the frame, and say per node what it
+  // computes: stochastic or not, shading and why, empty-space skipping.
   const auto t_prep = Clock::now();
-  std::vector<std::unique_ptr<Drawable>> drawables;
-  bool any_stochastic = false;
+  std::vector<Prepared> drawables;
   for (const FlatNode& f : flat) {
+    const std::string label =
+        f.node->renderer->name() + (f.node->name.empty() ? "" : " '" + f.node->name + "'");
+    if (options_.skip_out_of_view &&
+        outside_view(cam, bounds_of(*f.node->object).transformed(f.nodes), 32.0f)) {
+      stats.decisions.push_back(label + ": nothing in view, skipped (its bounds lie outside the view)");
+      continue;
+    }
     FrameContext frame;
     frame.camera = &cam;
     frame.lights = scene.lights;
@@ -77,30 +140,101 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
     frame.pass_count = options_.passes;
     frame.tile_size = options_.tile_size;
     frame.threading = options_.threading;
-    auto d = f.node->renderer->prepare(*f.node->object, frame);
-    const DrawableTraits t = d->traits();
-    const std::string label =
-        f.node->renderer->name() + (f.node->name.empty() ? "" : " '" + f.node->name + "'");
-    if (t.empty) {
+    Prepared p;
+    p.drawable = f.node->renderer->prepare(*f.node->object, frame);
+    p.traits = p.drawable->traits();
+    p.rt = p.drawable->ray_traversable();
+    p.label = label;
+    if (p.traits.empty) {
       stats.decisions.push_back(label + ": nothing in view, skipped");
       continue;
     }
-    if (t.stochastic) any_stochastic = true;
-    stats.decisions.push_back(label + (t.stochastic ? ": stochastic" : ": deterministic") +
-                              (t.shaded ? ", shaded" : ", unshaded"));
-    drawables.push_back(std::move(d));
+    stats.decisions.push_back(
+        label + (p.traits.stochastic ? ": stochastic" : ": deterministic") +
+        (p.traits.translucent ? ", translucent" : "") +
+        (p.rt ? ", ray-traversable" : ", not ray-traversable (drawn as fragments each pass)"));
+    // A drawable is shaded exactly when its renderer asks and a light exists.
+    stats.decisions.push_back(label + (p.traits.shaded ? ": shaded (the renderer asks and the scene has a light)"
+                                       : scene.lights.empty()
+                                           ? ": unshaded (no light in the scene)"
+                                           : ": unshaded (the renderer does not ask for shading)"));
+    if (p.traits.skips_empty_space)
+      stats.decisions.push_back(label + ": empty space skipped (transparent macro-cells)");
+    drawables.push_back(std::move(p));
   }
   stats.prepare_ms = ms_since(t_prep);
 
-  // Simulate only what the scene calls for: a scene with no stochastic drawable
-  // gives the same image in every pass, so one pass is the converged image.
+  // The mode (docs/fused.md).
+  bool any_stochastic = false, any_translucent = false, all_rt = true, rt_needs_fusion = false,
+       particles_stochastic = false;
+  const Prepared* not_rt = nullptr;
+  for (const Prepared& p : drawables) {
+    any_stochastic = any_stochastic || p.traits.stochastic;
+    any_translucent = any_translucent || p.traits.translucent;
+    if (p.rt) {
+      rt_needs_fusion = rt_needs_fusion || p.traits.stochastic || p.traits.translucent;
+    } else {
+      all_rt = false;
+      if (!not_rt) not_rt = &p;
+      particles_stochastic = particles_stochastic || p.traits.stochastic;
+    }
+  }
+  RenderMode mode = options_.mode;
+  if (mode == RenderMode::Auto) {
+    if (!any_stochastic && (!any_translucent || drawables.size() <= 1)) {
+      mode = RenderMode::Stochastic;
+      stats.decisions.push_back(
+          "mode stochastic (auto): every drawable is deterministic and none translucent is "
+          "fused with another, so one pass with the depth test is exact");
+    } else if (all_rt) {
+      mode = RenderMode::Exact;
+      stats.decisions.push_back(
+          "mode exact (auto): no particles and every drawable is ray-traversable");
+    } else if (rt_needs_fusion) {
+      mode = RenderMode::Hybrid;
+      stats.decisions.push_back("mode hybrid (auto): " + not_rt->label +
+                                " is drawn as fragments; the ray-traversable objects are "
+                                "composited exactly in front of them");
+    } else {
+      mode = RenderMode::Stochastic;
+      stats.decisions.push_back(
+          std::string("mode stochastic (auto): ") +
+          (drawables.empty() ? "nothing to draw"
+                             : "no ray-traversable object is translucent or stochastic"));
+    }
+  } else {
+    if (mode == RenderMode::Exact && !all_rt)
+      throw Error(ErrorKind::Unsupported,
+                  "mode exact: " + not_rt->label +
+                      " is not ray-traversable (particles or points); use hybrid or stochastic");
+    stats.decisions.push_back("mode " + to_string(mode) + " (asked for)");
+  }
+  stats.mode = mode;
+  const bool fused = mode == RenderMode::Exact || mode == RenderMode::Hybrid;
+
+  // Simulate only what the scene calls for: where every pass gives the same
+  // image, one pass is the converged image.
+  const bool varies = fused ? particles_stochastic : any_stochastic;
   std::uint32_t passes = options_.passes;
-  if (!any_stochastic && !options_.force_passes && passes > 1) {
+  if (!varies && !options_.force_passes && passes > 1) {
     passes = 1;
-    stats.decisions.push_back("no stochastic drawable: 1 pass instead of " +
-                              std::to_string(options_.passes));
+    stats.decisions.push_back(
+        std::string(fused ? "nothing stochastic outside the exact compositing"
+                          : "no stochastic drawable") +
+        ": 1 pass instead of " + std::to_string(options_.passes));
   } else {
     stats.decisions.push_back(std::to_string(passes) + " passes");
+  }
+
+  // In the fused modes the ray-traversable drawables are composited per
+  // pixel, the others render their tiles as in the stochastic mode.
+  std::vector<const Drawable*> raster;
+  std::vector<const RayTraversable*> traced;
+  for (const Prepared& p : drawables) {
+    if (fused && p.rt)
+      traced.push_back(p.rt);
+    else
+      raster.push_back(p.drawable.get());
   }
 
   const int w = scene.camera.width, h = scene.camera.height;
@@ -110,12 +244,34 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   PassBuffer pass_buffer(w, h, Uninitialized{});
   AccumulationBuffer accum(w, h, passes > 1, Uninitialized{});
   const TileGrid grid{w, h, options_.tile_size};
+  const float stop = options_.termination_alpha;
   for (std::uint32_t pass = 0; pass < passes; ++pass) {
     const auto t_pass = Clock::now();
     parallel_for_tiles(grid, options_.threading, [&](const Tile& tile) {
       pass_buffer.clear_rect(tile.x0, tile.y0, tile.x1, tile.y1);
       const TileContext ctx{tile, pass};
-      for (const auto& d : drawables) d->render_tile(ctx, pass_buffer);
+      for (const Drawable* d : raster) d->render_tile(ctx, pass_buffer);
+      if (!traced.empty()) {
+        // C = C_front + T_front * (fragment or nothing): the exact part in
+        // front of the pixel's fragment, the fragment (or the background,
+        // added by the average) behind it.
+        detail::RayMerger merger;
+        for (int y = tile.y0; y < tile.y1; ++y)
+          for (int x = tile.x0; x < tile.x1; ++x) {
+            const std::size_t i = std::size_t(y) * std::size_t(w) + std::size_t(x);
+            const Ray ray = cam.ray(float(x) + 0.5f, float(y) + 0.5f);
+            const float z0 = glm::dot(ray.origin - cam.eye, cam.forward);
+            const float cos = glm::dot(ray.direction, cam.forward);
+            const float z = pass_buffer.depth[i];
+            float t1 = std::numeric_limits<float>::infinity();
+            if (std::isfinite(z) && cos > 0.0f) t1 = std::max((z - z0) / cos, 0.0f);
+            const detail::FusedPixel f = merger.composite(traced, x, y, t1, stop);
+            if (!f.any) continue;
+            const glm::vec4 behind = pass_buffer.color[i];
+            pass_buffer.color[i] = glm::vec4(f.color, 1.0f - f.transmittance) + f.transmittance * behind;
+            pass_buffer.depth[i] = std::min(z, z0 + f.t_first * cos);
+          }
+      }
       accum.add_rect(pass_buffer, tile.x0, tile.y0, tile.x1, tile.y1, pass == 0);
     });
     accum.passes = pass + 1;

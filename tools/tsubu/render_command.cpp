@@ -19,6 +19,7 @@ struct RenderArgs {
   std::string output = "out.png";
   double target_psnr = 0.0;
   double time_budget_ms = 0.0;
+  std::string mode;  // empty: the scene file's
   bool quiet = false;
   bool stats = false;
 };
@@ -28,6 +29,7 @@ int run_render(const CLI::App& cmd, const RenderArgs& a) {
   RenderOptions& opt = f.options;
   opt.target_psnr_db = a.target_psnr;
   opt.time_budget_ms = a.time_budget_ms;
+  if (!a.mode.empty()) opt.mode = parse_render_mode(a.mode);
   // A progress bar on a terminal only; quiet otherwise.
   if (!a.quiet && isatty(STDERR_FILENO)) {
     opt.progress = [](std::uint32_t done, std::uint32_t total) {
@@ -43,7 +45,7 @@ int run_render(const CLI::App& cmd, const RenderArgs& a) {
   if (opt.progress && r.stats.passes < opt.passes) std::fprintf(stderr, "\n");
   write_image(a.output, r.image);
   if (a.stats) {
-    std::cerr << "passes " << r.stats.passes << ", estimated PSNR " << r.stats.estimated_psnr_db
+    std::cerr << "mode " << to_string(r.stats.mode) << ", passes " << r.stats.passes << ", estimated PSNR " << r.stats.estimated_psnr_db
               << " dB, threads " << r.stats.threads << ", prepare " << r.stats.prepare_ms
               << " ms, total " << r.stats.total_ms << " ms\n";
     for (const auto& d : r.stats.decisions) std::cerr << "  " << d << "\n";
@@ -81,6 +83,9 @@ void add_render_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 200.0));
   cmd->add_option("--time-budget", args->time_budget_ms, "Stop early after this many milliseconds")
       ->check(CLI::Range(0.0, 1e9));
+  cmd->add_option("--mode", args->mode,
+                  "Compositing: auto, stochastic, exact or hybrid (docs/fused.md); overrides the file")
+      ->check(CLI::IsMember({"auto", "stochastic", "exact", "hybrid"}));
   cmd->add_flag("-q,--quiet", args->quiet, "Print nothing but errors");
   cmd->add_flag("--stats", args->stats, "Print timings and the compositor's decisions");
   cmd->callback([args, cmd] { run_guarded("render", [&] { return run_render(*cmd, *args); }); });

@@ -26,6 +26,8 @@
 
 namespace tsubu {
 
+class RayTraversable;  // tsubu/render/ray_traversable.hpp
+
 // What the compositor needs to know about a node to decide how to render it.
 struct DrawableTraits {
   // Gives a different fragment in different passes (needs ensemble averaging).
@@ -36,6 +38,8 @@ struct DrawableTraits {
   bool shaded = false;
   // Nothing of the object is in view: the compositor may skip it.
   bool empty = false;
+  // Skips empty space (macro-cells whose transfer function is transparent).
+  bool skips_empty_space = false;
 };
 
 // Everything fixed for one frame.
@@ -63,6 +67,9 @@ class Drawable {
   // Writes the nearest accepted fragments of this pass inside ctx.tile, with a
   // depth test against what `out` already holds.
   virtual void render_tile(const TileContext& ctx, PassBuffer& out) const = 0;
+  // The ray query of exact and hybrid compositing (docs/fused.md); null for
+  // drawables that cannot answer it (particles, points).
+  virtual const RayTraversable* ray_traversable() const { return nullptr; }
 };
 
 class Renderer {

@@ -14,11 +14,27 @@
 
 namespace tsubu {
 
+// How the compositor fuses the objects of a scene (docs/fused.md).
+enum class RenderMode : std::uint8_t {
+  Auto,        // decided from the scene (see RenderStats::decisions)
+  Stochastic,  // every drawable writes its nearest accepted fragment; passes averaged
+  Exact,       // every ray composites all objects' layers and segments once (no particles)
+  Hybrid,      // particles per pass; the other objects composited exactly in front of them
+};
+std::string to_string(RenderMode mode);
+// "auto", "stochastic", "exact" or "hybrid"; throws Error otherwise.
+RenderMode parse_render_mode(const std::string& name);
+
 struct RenderOptions {
+  RenderMode mode = RenderMode::Auto;
   std::uint32_t passes = 16;  // repetitions; the compositor may use fewer (see stats)
   bool force_passes = false;  // run `passes` even where one pass gives the same image
   int tile_size = 16;
   Threading threading;
+  // Exact and hybrid: a ray stops once its opacity reaches this.
+  float termination_alpha = 0.999f;
+  // Skip (not even prepare) a node whose world bounds lie outside the view.
+  bool skip_out_of_view = true;
   // Called after every pass with (passes done, passes planned); return false to stop.
   std::function<bool(std::uint32_t, std::uint32_t)> progress;
 
@@ -39,6 +55,7 @@ struct RenderOptions {
 };
 
 struct RenderStats {
+  RenderMode mode = RenderMode::Auto;  // the mode used (never Auto)
   std::uint32_t passes = 0;
   std::vector<double> pass_ms;  // wall time of each pass
   double prepare_ms = 0.0;
