@@ -81,6 +81,7 @@ FusedPixel RayMerger::composite(std::span<const RayTraversable* const> objects, 
       const LayerRef& r = layers_[li++];
       const RayLayer& l = content_[r.object].layers[r.index];
       over(p, glm::vec3(l.rgba), l.rgba.a, std::max(l.t, 0.0f));
+      p.t_end = std::max(cur, l.t);
       if (1.0f - p.transmittance >= stop_alpha) return p;
     }
     // The next event, and the segments that cover [cur, next).
@@ -101,6 +102,7 @@ FusedPixel RayMerger::composite(std::span<const RayTraversable* const> objects, 
     }
     next = std::min(next, t1);
     if (!(next > cur)) return p;  // at t1: the layers here were taken above
+    if (!std::isfinite(next)) return p;  // no content left
     if (!active_.empty()) {
       if (active_.size() == 1) {
         const RaySegment& s = *active_[0];
@@ -109,10 +111,10 @@ FusedPixel RayMerger::composite(std::span<const RayTraversable* const> objects, 
       } else {
         overlapped(p, active_, cur, next);
       }
-      if (1.0f - p.transmittance >= stop_alpha) return p;
     }
-    if (!std::isfinite(next)) return p;
     cur = next;
+    p.t_end = cur;
+    if (1.0f - p.transmittance >= stop_alpha) return p;
   }
 }
 

@@ -42,7 +42,8 @@ double mse_to_psnr(double mse) {
 // their centres, or behind the eye). A box is outside a half-space exactly when
 // all its corners are, so this never culls anything visible.
 bool outside_view(const CameraFrame& cam, const Bounds& box, float margin_px) {
-  if (box.empty()) return true;
+  // An empty object is left to prepare(), which tells a bad one from an empty one.
+  if (box.empty()) return false;
   const float gx = 1.0f + 2.0f * margin_px / float(cam.width);
   const float gy = 1.0f + 2.0f * margin_px / float(cam.height);
   const bool persp = cam.projection == Projection::Perspective;
@@ -151,7 +152,7 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
     }
     stats.decisions.push_back(
         label + (p.traits.stochastic ? ": stochastic" : ": deterministic") +
-        (p.traits.translucent ? ", translucent" : "") +
+        (p.traits.shaded ? ", shaded" : ", unshaded") + (p.traits.translucent ? ", translucent" : "") +
         (p.rt ? ", ray-traversable" : ", not ray-traversable (drawn as fragments each pass)"));
     // A drawable is shaded exactly when its renderer asks and a light exists.
     stats.decisions.push_back(label + (p.traits.shaded ? ": shaded (the renderer asks and the scene has a light)"
@@ -245,6 +246,10 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   AccumulationBuffer accum(w, h, passes > 1, Uninitialized{});
   const TileGrid grid{w, h, options_.tile_size};
   const float stop = options_.termination_alpha;
+  constexpr float kInf = std::numeric_limits<float>::infinity();
+  std::vector<detail::FusedPixel> full(!traced.empty() && !raster.empty() && passes > 1
+                                           ? std::size_t(w) * std::size_t(h)
+                                           : 0);
   for (std::uint32_t pass = 0; pass < passes; ++pass) {
     const auto t_pass = Clock::now();
     parallel_for_tiles(grid, options_.threading, [&](const Tile& tile) {
@@ -265,7 +270,16 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
             const float z = pass_buffer.depth[i];
             float t1 = std::numeric_limits<float>::infinity();
             if (std::isfinite(z) && cos > 0.0f) t1 = std::max((z - z0) / cos, 0.0f);
-            const detail::FusedPixel f = merger.composite(traced, x, y, t1, stop);
+            // The composite over the whole ray, kept from pass 0, serves
+            // every pass whose fragment lies past where it ended (or that
+            // has none): the same operations, so the same bytes.
+            detail::FusedPixel f;
+            if (full.empty()) {
+              f = merger.composite(traced, x, y, t1, stop);
+            } else {
+              if (pass == 0) full[i] = merger.composite(traced, x, y, kInf, stop);
+              f = t1 > full[i].t_end ? full[i] : merger.composite(traced, x, y, t1, stop);
+            }
             if (!f.any) continue;
             const glm::vec4 behind = pass_buffer.color[i];
             pass_buffer.color[i] = glm::vec4(f.color, 1.0f - f.transmittance) + f.transmittance * behind;

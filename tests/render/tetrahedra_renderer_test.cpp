@@ -203,6 +203,7 @@ TEST(TetrahedraRenderer, StochasticMeanConvergesToExactAsInverseSqrtPasses) {
     for (std::uint64_t seed = 1; seed <= 3; ++seed) {
       s.seed = seed;
       RenderOptions o;
+      o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
       o.passes = n;
       const Image img = render(s, o).image;
       for (std::size_t i = 0; i < img.color.size(); ++i) {
@@ -235,6 +236,8 @@ TEST(TetrahedraRenderer, DeterministicAcrossThreadsAndTiles) {
                                             : std::make_shared<StochasticTetrahedraRenderer>(p);
     const Scene s = volume_scene(test::cube_of_tets(6), r, 40);
     RenderOptions a, b;
+    a.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
+    b.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
     a.passes = b.passes = 8;
     a.threading.threads = 1, a.tile_size = 16;
     b.threading.threads = 2, b.tile_size = 7;
@@ -349,6 +352,7 @@ TEST(GoldenTetrahedra, StochasticMarschnerLobb) {
   s.background = {0.1f, 0.1f, 0.15f, 1.0f};
   s.seed = 3;
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   o.passes = 64;
   EXPECT_TRUE(test::matches_golden(render(s, o).image, "tetrahedra_stochastic_ml24_128"));
 }

@@ -103,6 +103,7 @@ TEST(PolygonRenderer, CoplanarTranslucentLayersAreDeterministic) {
   const std::vector<Layer> same_plane = {{0.0f, {255, 0, 0}, 0.5f}, {0.0f, {0, 0, 255}, 0.5f}};
   const Scene s = layer_scene(same_plane, std::make_shared<PolygonRenderer>(unshaded_exact()), 24);
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   const auto first = test::render_bytes(s, o);
   for (int threads : {1, 2})
     for (int tile : {3, 16}) {
@@ -141,6 +142,7 @@ TEST(StochasticPolygonRenderer, OpaqueObjectNeedsOnePass) {
   s.camera = test::ortho_down(8);
   s.add(make_object(o), std::make_shared<StochasticPolygonRenderer>());
   RenderOptions opt;
+  opt.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   opt.passes = 8;
   EXPECT_EQ(render(s, opt).stats.passes, 1u);
 }
@@ -155,6 +157,7 @@ TEST_P(StochasticPaths, SameBytesForAnyThreadCountAndTileSize) {
   sp.reuse_layers = GetParam();
   s.add(make_object(sphere), std::make_shared<StochasticPolygonRenderer>(sp));
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   o.passes = 6;
   o.threading.threads = 1;
   const auto first = test::render_bytes(s, o);
@@ -180,6 +183,7 @@ TEST(StochasticPolygonRenderer, PerFaceAndPerVertexOpacity) {
   s.background = {0, 0, 0, 1};
   s.add(make_object(o), std::make_shared<StochasticPolygonRenderer>(p));
   RenderOptions opt;
+  opt.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   opt.passes = 4;
   const Image img = render(s, opt).image;
   EXPECT_EQ(pixel(img, 12, 12), glm::vec4(0, 0, 0, 1));  // triangle 0, α 0: never drawn
@@ -244,6 +248,7 @@ TEST_P(StochasticPaths, ConvergesToTheExactPathAsOneOverSqrtN) {
   std::vector<double> lx, ly;
   for (std::uint32_t n : {16u, 64u, 256u, 1024u, 4096u}) {
     RenderOptions o;
+    o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
     o.passes = n;
     const Image img = render(s, o).image;
     double se = 0;
@@ -272,6 +277,7 @@ TEST(StochasticPolygonRenderer, ReusedLayersDrawWhatTheFilterDraws) {
   reuse.shading.model = filter.shading.model = ShadingModel::None;
   filter.reuse_layers = false;
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   o.passes = 16;
   const Image a =
       render(layer_scene(kThree, std::make_shared<StochasticPolygonRenderer>(reuse), 24), o).image;
@@ -291,6 +297,7 @@ TEST(StochasticPolygonRenderer, PixelsWithTooManyLayersFallBackToTheFilter) {
   StochasticPolygonRenderer::Params sp;
   sp.shading.model = ShadingModel::None;
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   o.passes = 3000;
   const Image mean =
       render(layer_scene(many, std::make_shared<StochasticPolygonRenderer>(sp), 4), o).image;

@@ -62,6 +62,7 @@ TEST(VolumeDeterminism, SameBytesForAnyThreadCountAndTileSize) {
     for (int threads : {1, 2, 3})
       for (int tile : {7, 16, 64}) {
         RenderOptions o;
+        o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
         o.passes = 6;
         o.threading.threads = threads;
         o.tile_size = tile;

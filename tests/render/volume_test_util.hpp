@@ -59,6 +59,7 @@ inline Scene volume_scene(const StructuredVolumeObject& v, std::shared_ptr<const
 inline RenderResult render_once(const Scene& s, std::uint32_t passes = 1, int threads = 1,
                                 int tile = 16) {
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   o.passes = passes;
   o.threading.threads = threads;
   o.tile_size = tile;

@@ -76,8 +76,8 @@ TEST(FusedDecision, AutoWithParticlesIsHybrid) {
   EXPECT_EQ(r.stats.mode, RenderMode::Hybrid) << all_decisions(r.stats);
   EXPECT_EQ(r.stats.passes, 6u);
   EXPECT_TRUE(decided(r.stats, "mode hybrid (auto): StochasticPointRenderer 'particles'"));
-  EXPECT_TRUE(decided(r.stats, "'particles': stochastic, not ray-traversable"));
-  EXPECT_TRUE(decided(r.stats, "'tets': stochastic, ray-traversable"));
+  EXPECT_TRUE(decided(r.stats, "'particles': stochastic, unshaded, not ray-traversable"));
+  EXPECT_TRUE(decided(r.stats, "'tets': stochastic, unshaded, ray-traversable"));
 }
 
 TEST(FusedDecision, ForcedStochasticRunsEveryPass) {
