@@ -119,7 +119,7 @@ TEST(FusedConvergence, ExactModeOfOneObjectIsItsExactRenderer) {
     RenderOptions exact = with_mode(RenderMode::Exact);
     exact.termination_alpha = 0.99f;  // the grid's and mesh's own default
     const Image fused = render(s, exact).image;
-    EXPECT_LT(max_abs(own, fused), k == 2 ? 2e-3 : 1e-4) << full.nodes[k].name;
+    EXPECT_LT(max_abs(own, fused), 1e-4) << full.nodes[k].name;
   }
 }
 

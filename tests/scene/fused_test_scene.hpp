@@ -1,5 +1,6 @@
-// The small fused scene of the compositing tests: a uniform grid and a
-// tetrahedral mesh that overlap, a semi-transparent quad through both, and
+// The small fused scene of the compositing tests: a uniform grid and two
+// tetrahedral meshes that overlap (grid samples are layers, cells are media:
+// both kinds of overlap occur), a semi-transparent quad through them, and
 // optionally a particle set, all built in code (≤ 48², a few hundred cells).
 #pragma once
 
@@ -78,9 +79,16 @@ inline Scene fused_scene(const FusedSceneOptions& o = {}) {
   tp.opacity_unit_distance = 0.25f;
   const auto tets = make_object(cube_of_tets(4, TetrahedraSplit::Five, {1, 0, 0}, 0.0f,
                                              glm::vec3(-0.2f, -0.35f, -0.3f), 0.8f));
+  TetrahedraParams tp2;
+  tp2.transfer_function = TransferFunction::preset(ColorMapPreset::Viridis);
+  tp2.transfer_function.set_opacities({{0.0f, 0.4f}, {1.0f, 0.1f}});
+  tp2.opacity_unit_distance = 0.25f;
+  const auto tets2 = make_object(cube_of_tets(3, TetrahedraSplit::Five, {0, 1, 1}, 0.0f,
+                                              glm::vec3(-0.45f, -0.1f, -0.25f), 0.6f));
   if (o.stochastic) {
     s.add(make_object(fused_grid()), std::make_shared<StochasticUniformGridRenderer>(vp), "grid");
     s.add(tets, std::make_shared<StochasticTetrahedraRenderer>(tp), "tets");
+    s.add(tets2, std::make_shared<StochasticTetrahedraRenderer>(tp2), "tets2");
     StochasticPolygonRenderer::Params pp;
     pp.shading = Shading{ShadingModel::None};
     s.add(make_object(fused_quad(0.05f, 0.35f)), std::make_shared<StochasticPolygonRenderer>(pp),
@@ -88,6 +96,7 @@ inline Scene fused_scene(const FusedSceneOptions& o = {}) {
   } else {
     s.add(make_object(fused_grid()), std::make_shared<RayCastingRenderer>(vp), "grid");
     s.add(tets, std::make_shared<TetrahedraRenderer>(TetrahedraRenderer::Params{tp}), "tets");
+    s.add(tets2, std::make_shared<TetrahedraRenderer>(TetrahedraRenderer::Params{tp2}), "tets2");
     PolygonRenderer::Params pp;
     pp.shading = Shading{ShadingModel::None};
     s.add(make_object(fused_quad(0.05f, 0.35f)), std::make_shared<PolygonRenderer>(pp), "quad");
