@@ -19,8 +19,8 @@ namespace tsubu::detail {
 // α'_k c_k front to back. The march keeps its own sample positions (from the
 // box entry), whatever [t0, t1) is.
 template <bool Shaded, class T, class Map>
-void trace_volume_layers(const VolumeView<T, Map>& vol, const VolumeRay& ray, float scale,
-                         float t0, float t1, float stop_alpha, std::vector<RayLayer>& out) {
+void trace_volume_layers(const VolumeView<T, Map>& vol, const VolumeRay& ray, float scale, float t0,
+                         float t1, float stop_alpha, std::vector<RayLayer>& out) {
   float transmittance = 1.0f;
   march(vol, ray, [&](const VolumeSample& smp) {
     const float t = smp.s / scale;

@@ -34,7 +34,8 @@ void overlapped(FusedPixel& p, std::span<const RaySegment* const> active, float 
   float h = kInf;
   for (const RaySegment* s : active) h = std::min(h, s->medium->max_step());
   const float len = b - a;
-  const int n = h > 0.0f && std::isfinite(h) ? int(std::clamp(std::ceil(len / h), 1.0f, 256.0f)) : 1;
+  const int n =
+      h > 0.0f && std::isfinite(h) ? int(std::clamp(std::ceil(len / h), 1.0f, 256.0f)) : 1;
   const float dl = len / float(n);
   for (int k = 0; k < n; ++k) {
     const float p0 = a + float(k) * dl, p1 = p0 + dl, mid = 0.5f * (p0 + p1);
@@ -101,7 +102,7 @@ FusedPixel RayMerger::composite(std::span<const RayTraversable* const> objects, 
       }
     }
     next = std::min(next, t1);
-    if (!(next > cur)) return p;  // at t1: the layers here were taken above
+    if (!(next > cur)) return p;         // at t1: the layers here were taken above
     if (!std::isfinite(next)) return p;  // no content left
     if (!active_.empty()) {
       if (active_.size() == 1) {

@@ -19,9 +19,9 @@
 namespace tsubu::detail {
 
 struct FusedPixel {
-  glm::vec3 color{0.0f};        // premultiplied
-  float transmittance = 1.0f;   // 1 - alpha
-  float t_first = 0.0f;         // t of the first contribution, when `any`
+  glm::vec3 color{0.0f};       // premultiplied
+  float transmittance = 1.0f;  // 1 - alpha
+  float t_first = 0.0f;        // t of the first contribution, when `any`
   // Nothing past t_end changes the result: the ray terminated there or its
   // content ended there (t1 when it was cut at t1).
   float t_end = 0.0f;

@@ -52,9 +52,9 @@ bool outside_view(const CameraFrame& cam, const Bounds& box, float margin_px) {
     const glm::vec3 p((k & 1) ? box.max.x : box.min.x, (k & 2) ? box.max.y : box.min.y,
                       (k & 4) ? box.max.z : box.min.z);
     const glm::vec3 d = p - cam.eye;
-    const float z = glm::dot(d, cam.forward), sx = glm::dot(d, cam.right),
-                sy = glm::dot(d, cam.up);
-    const float wx = cam.half_w * gx * (persp ? z : 1.0f), wy = cam.half_h * gy * (persp ? z : 1.0f);
+    const float z = glm::dot(d, cam.forward), sx = glm::dot(d, cam.right), sy = glm::dot(d, cam.up);
+    const float wx = cam.half_w * gx * (persp ? z : 1.0f),
+                wy = cam.half_h * gy * (persp ? z : 1.0f);
     behind += persp && !(z > 0.0f);
     left += sx < -wx;
     right += sx > wx;
@@ -75,16 +75,21 @@ struct Prepared {
 
 std::string to_string(RenderMode mode) {
   switch (mode) {
-    case RenderMode::Auto: return "auto";
-    case RenderMode::Stochastic: return "stochastic";
-    case RenderMode::Exact: return "exact";
-    case RenderMode::Hybrid: return "hybrid";
+    case RenderMode::Auto:
+      return "auto";
+    case RenderMode::Stochastic:
+      return "stochastic";
+    case RenderMode::Exact:
+      return "exact";
+    case RenderMode::Hybrid:
+      return "hybrid";
   }
   return "auto";
 }
 
 RenderMode parse_render_mode(const std::string& name) {
-  for (RenderMode m : {RenderMode::Auto, RenderMode::Stochastic, RenderMode::Exact, RenderMode::Hybrid})
+  for (RenderMode m :
+       {RenderMode::Auto, RenderMode::Stochastic, RenderMode::Exact, RenderMode::Hybrid})
     if (name == to_string(m)) return m;
   throw invalid_argument("unknown render mode '" + name +
                          "': expected auto, stochastic, exact or hybrid");
@@ -129,7 +134,8 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
         f.node->renderer->name() + (f.node->name.empty() ? "" : " '" + f.node->name + "'");
     if (options_.skip_out_of_view &&
         outside_view(cam, bounds_of(*f.node->object).transformed(f.nodes), 32.0f)) {
-      stats.decisions.push_back(label + ": nothing in view, skipped (its bounds lie outside the view)");
+      stats.decisions.push_back(label +
+                                ": nothing in view, skipped (its bounds lie outside the view)");
       continue;
     }
     FrameContext frame;
@@ -152,13 +158,14 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
     }
     stats.decisions.push_back(
         label + (p.traits.stochastic ? ": stochastic" : ": deterministic") +
-        (p.traits.shaded ? ", shaded" : ", unshaded") + (p.traits.translucent ? ", translucent" : "") +
+        (p.traits.shaded ? ", shaded" : ", unshaded") +
+        (p.traits.translucent ? ", translucent" : "") +
         (p.rt ? ", ray-traversable" : ", not ray-traversable (drawn as fragments each pass)"));
     // A drawable is shaded exactly when its renderer asks and a light exists.
-    stats.decisions.push_back(label + (p.traits.shaded ? ": shaded (the renderer asks and the scene has a light)"
-                                       : scene.lights.empty()
-                                           ? ": unshaded (no light in the scene)"
-                                           : ": unshaded (the renderer does not ask for shading)"));
+    stats.decisions.push_back(
+        label + (p.traits.shaded        ? ": shaded (the renderer asks and the scene has a light)"
+                 : scene.lights.empty() ? ": unshaded (no light in the scene)"
+                                        : ": unshaded (the renderer does not ask for shading)"));
     if (p.traits.skips_empty_space)
       stats.decisions.push_back(label + ": empty space skipped (transparent macro-cells)");
     drawables.push_back(std::move(p));
@@ -198,10 +205,10 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
                                 "composited exactly in front of them");
     } else {
       mode = RenderMode::Stochastic;
-      stats.decisions.push_back(
-          std::string("mode stochastic (auto): ") +
-          (drawables.empty() ? "nothing to draw"
-                             : "no ray-traversable object is translucent or stochastic"));
+      stats.decisions.push_back(std::string("mode stochastic (auto): ") +
+                                (drawables.empty()
+                                     ? "nothing to draw"
+                                     : "no ray-traversable object is translucent or stochastic"));
     }
   } else {
     if (mode == RenderMode::Exact && !all_rt)
@@ -219,10 +226,9 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   std::uint32_t passes = options_.passes;
   if (!varies && !options_.force_passes && passes > 1) {
     passes = 1;
-    stats.decisions.push_back(
-        std::string(fused ? "nothing stochastic outside the exact compositing"
-                          : "no stochastic drawable") +
-        ": 1 pass instead of " + std::to_string(options_.passes));
+    stats.decisions.push_back(std::string(fused ? "nothing stochastic outside the exact compositing"
+                                                : "no stochastic drawable") +
+                              ": 1 pass instead of " + std::to_string(options_.passes));
   } else {
     stats.decisions.push_back(std::to_string(passes) + " passes");
   }
@@ -247,9 +253,8 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   const TileGrid grid{w, h, options_.tile_size};
   const float stop = options_.termination_alpha;
   constexpr float kInf = std::numeric_limits<float>::infinity();
-  std::vector<detail::FusedPixel> full(!traced.empty() && !raster.empty() && passes > 1
-                                           ? std::size_t(w) * std::size_t(h)
-                                           : 0);
+  std::vector<detail::FusedPixel> full(
+      !traced.empty() && !raster.empty() && passes > 1 ? std::size_t(w) * std::size_t(h) : 0);
   for (std::uint32_t pass = 0; pass < passes; ++pass) {
     const auto t_pass = Clock::now();
     parallel_for_tiles(grid, options_.threading, [&](const Tile& tile) {
@@ -282,7 +287,8 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
             }
             if (!f.any) continue;
             const glm::vec4 behind = pass_buffer.color[i];
-            pass_buffer.color[i] = glm::vec4(f.color, 1.0f - f.transmittance) + f.transmittance * behind;
+            pass_buffer.color[i] =
+                glm::vec4(f.color, 1.0f - f.transmittance) + f.transmittance * behind;
             pass_buffer.depth[i] = std::min(z, z0 + f.t_first * cos);
           }
       }
@@ -296,20 +302,23 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
       break;
     }
     if (options_.preview && !options_.preview(accum.average(scene.background), pass + 1)) {
-      stats.decisions.push_back("stopped by the viewer after " + std::to_string(pass + 1) + " passes");
+      stats.decisions.push_back("stopped by the viewer after " + std::to_string(pass + 1) +
+                                " passes");
       break;
     }
     if (pass + 1 < passes && pass + 1 >= options_.min_passes) {
       if (options_.target_psnr_db > 0.0) {
         const double est = mse_to_psnr(accum.estimated_mse());
         if (est >= options_.target_psnr_db) {
-          stats.decisions.push_back("estimated PSNR " + std::to_string(est) + " dB reached the target after " +
-                                    std::to_string(pass + 1) + " passes");
+          stats.decisions.push_back("estimated PSNR " + std::to_string(est) +
+                                    " dB reached the target after " + std::to_string(pass + 1) +
+                                    " passes");
           break;
         }
       }
       if (options_.time_budget_ms > 0.0 && ms_since(t_start) >= options_.time_budget_ms) {
-        stats.decisions.push_back("time budget reached after " + std::to_string(pass + 1) + " passes");
+        stats.decisions.push_back("time budget reached after " + std::to_string(pass + 1) +
+                                  " passes");
         break;
       }
     }

@@ -8,6 +8,7 @@
 
 #include "scene/fused_test_scene.hpp"
 #include "support/test_scenes.hpp"
+#include "tsubu/scene/scene_file.hpp"
 #include "tsubu/scene/stochastic_rendering_compositor.hpp"
 
 namespace tsubu {
@@ -107,7 +108,8 @@ TEST(FusedDecision, ShadingOnlyWithALightAndWhenAsked) {
   FusedSceneOptions o;
   o.grid_shading = true;
   RenderResult r = render(fused_scene(o), with_mode(RenderMode::Exact));
-  EXPECT_TRUE(decided(r.stats, "'grid': unshaded (no light in the scene)")) << all_decisions(r.stats);
+  EXPECT_TRUE(decided(r.stats, "'grid': unshaded (no light in the scene)"))
+      << all_decisions(r.stats);
   o.light = true;
   r = render(fused_scene(o), with_mode(RenderMode::Exact));
   EXPECT_TRUE(decided(r.stats, "'grid': shaded (the renderer asks and the scene has a light)"))
@@ -147,6 +149,26 @@ TEST(FusedDecision, UnknownModeNameIsAnError) {
   EXPECT_EQ(parse_render_mode("hybrid"), RenderMode::Hybrid);
   EXPECT_EQ(to_string(RenderMode::Exact), "exact");
   EXPECT_THROW(parse_render_mode("fast"), Error);
+}
+
+}  // namespace
+}  // namespace tsubu
+
+namespace tsubu {
+namespace {
+
+TEST(FusedDecision, SceneFileNamesTheMode) {
+  const std::string scene = R"({"mode": "hybrid", "nodes": [{"object": "p",
+      "renderer": {"type": "StochasticPointRenderer"}}],
+      "objects": {"p": {"points": [[0, 0, 0], [1, 1, 1]]}}})";
+  EXPECT_EQ(parse_scene(scene, ".", "inline.json").options.mode, RenderMode::Hybrid);
+  EXPECT_EQ(parse_scene(R"({"nodes": []})", ".", "inline.json").options.mode, RenderMode::Auto);
+  try {
+    parse_scene(R"({"mode": "fast", "nodes": []})", ".", "inline.json");
+    FAIL() << "expected an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("mode"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -31,10 +31,13 @@ double mse(const Image& a, const Image& b) {
 double max_abs(const Image& a, const Image& b) {
   double m = 0.0;
   for (std::size_t i = 0; i < a.color.size(); ++i)
-    for (int c = 0; c < 4; ++c) m = std::max(m, std::abs(double(a.color[i][c]) - double(b.color[i][c])));
+    for (int c = 0; c < 4; ++c)
+      m = std::max(m, std::abs(double(a.color[i][c]) - double(b.color[i][c])));
   return m;
 }
-double est_mse(const RenderStats& s) { return std::pow(10.0, -s.estimated_psnr_db / 10.0); }
+double est_mse(const RenderStats& s) {
+  return std::pow(10.0, -s.estimated_psnr_db / 10.0);
+}
 
 RenderOptions with_mode(RenderMode m, std::uint32_t passes = 1) {
   RenderOptions o;

@@ -47,8 +47,8 @@ inline StructuredVolumeObject fused_grid() {
 // A quad at z = zq facing +z, across the volumes.
 inline PolygonObject fused_quad(float zq, float opacity) {
   PolygonObject q;
-  q.positions = Array<glm::vec3>{{-0.7f, -0.7f, zq}, {0.7f, -0.7f, zq}, {0.7f, 0.7f, zq},
-                                 {-0.7f, 0.7f, zq}};
+  q.positions =
+      Array<glm::vec3>{{-0.7f, -0.7f, zq}, {0.7f, -0.7f, zq}, {0.7f, 0.7f, zq}, {-0.7f, 0.7f, zq}};
   q.triangles = Array<glm::uvec3>{{0, 1, 2}, {0, 2, 3}};
   q.color = {255, 210, 60};
   q.opacity = opacity;

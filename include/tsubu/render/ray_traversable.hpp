@@ -71,8 +71,7 @@ class RayTraversable {
   // stop_alpha: the light of anything behind is then at most 1 - stop_alpha
   // of what it would be, whatever the other objects hold. Must be callable
   // from many threads at once (const, no shared scratch).
-  virtual void trace(int x, int y, float t0, float t1, float stop_alpha,
-                     RayContent& out) const = 0;
+  virtual void trace(int x, int y, float t0, float t1, float stop_alpha, RayContent& out) const = 0;
 };
 
 }  // namespace tsubu
