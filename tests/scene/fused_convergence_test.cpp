@@ -149,3 +149,43 @@ TEST(FusedConvergence, SameBytesForAnyThreadsAndTiles) {
 
 }  // namespace
 }  // namespace tsubu
+
+namespace tsubu {
+namespace {
+
+// C = C_front + T_front * C_fragment: an opaque point in front of every
+// object is its own colour; behind all of them it shows through by the
+// exact transmittance. Opaque points in one set are deterministic, so hybrid
+// runs one pass.
+TEST(FusedConvergence, HybridParticleInFrontAndBehind) {
+  Scene s = fused_scene();
+  s.background = glm::vec4(0.0f);  // the image is then C and 1 - T themselves
+  const Image exact = render(s, with_mode(RenderMode::Exact)).image;
+  const glm::vec3 toward = glm::normalize(s.camera.eye - s.camera.center);
+  const CameraFrame cam(s.camera);
+  for (float along : {1.2f, -1.2f}) {
+    Scene h = s;
+    PointObject p;
+    const glm::vec3 pos = s.camera.center + along * toward;
+    p.positions = Array<glm::vec3>{pos};
+    p.color = {0, 255, 0};
+    StochasticPointRenderer::Params sp;
+    sp.point_size_px = 3.0f;
+    sp.shading = Shading{ShadingModel::None};
+    h.add(make_object(p), std::make_shared<StochasticPointRenderer>(sp), "point");
+    const RenderResult r = render(h, with_mode(RenderMode::Auto, 8));
+    ASSERT_EQ(r.stats.mode, RenderMode::Hybrid);
+    EXPECT_EQ(r.stats.passes, 1u);
+    const glm::vec3 px = cam.project(pos);
+    const std::size_t i =
+        std::size_t(int(px.y)) * std::size_t(s.camera.width) + std::size_t(int(px.x));
+    const glm::vec4 e = exact.color[i], got = r.image.color[i];
+    const glm::vec4 want =
+        along > 0.0f ? glm::vec4(0, 1, 0, 1) : e + (1.0f - e.a) * glm::vec4(0, 1, 0, 1);
+    ASSERT_GT(e.a, 0.2f);  // there is matter on that pixel's ray
+    for (int c = 0; c < 4; ++c) EXPECT_NEAR(got[c], want[c], 1e-5f) << along << " channel " << c;
+  }
+}
+
+}  // namespace
+}  // namespace tsubu
