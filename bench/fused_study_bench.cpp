@@ -316,7 +316,7 @@ std::vector<Series> parameter_study(int size) {
     rc.camera = Camera::look_at_bounds(rc.bounds(), {0.35f, 0.45f, 1.0f}, size, size);
     RenderOptions ro;
     const Image ref = render(rc, ro).image;
-    const float step = 0.5f * vol.spacing.x;
+    const float step = vol.spacing.x;  // one voxel: the opacity unit of the ray caster
     for (int level : {1, 2, 3}) {
       Series s{"particles: subpixel level " + std::to_string(level), {}};
       for (std::uint32_t reps : {1u, 4u, 16u, 64u}) {
