@@ -15,6 +15,7 @@ ImportResult read_raw(InputStream& in, const ImportOptions& options);
 // Reads the .node/.ele/.face siblings of in's file from disk.
 ImportResult read_tetgen(InputStream& in, const ImportOptions& options);
 ImportResult read_avs_ucd(InputStream& in, const ImportOptions& options);
+ImportResult read_vtk_xml(InputStream& in, const ImportOptions& options);
 
 // Byte-count arithmetic that cannot overflow: a Parse error at `in` instead.
 std::uint64_t checked_mul(const InputStream& in, std::uint64_t a, std::uint64_t b,

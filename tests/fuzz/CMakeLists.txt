@@ -11,6 +11,7 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 find_package(glm REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(pugixml REQUIRED)
 
 set(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 # Only what the importers need: core arrays and errors, objects, lib/io readers
@@ -19,18 +20,18 @@ file(GLOB IO_SOURCES CONFIGURE_DEPENDS ${ROOT}/lib/io/*_reader.cpp)
 add_library(tsubu_io_fuzz STATIC ${IO_SOURCES}
   ${ROOT}/lib/io/input_stream.cpp ${ROOT}/lib/io/scalar_reader.cpp
   ${ROOT}/lib/io/import_support.cpp ${ROOT}/lib/io/importer.cpp ${ROOT}/lib/io/volume_data.cpp
-  ${ROOT}/lib/io/vtk_legacy_cells.cpp
+  ${ROOT}/lib/io/vtk_legacy_cells.cpp ${ROOT}/lib/io/vtk_xml_data.cpp
   ${ROOT}/lib/core/array.cpp ${ROOT}/lib/core/error.cpp
   ${ROOT}/lib/object/object.cpp ${ROOT}/lib/object/point_object.cpp
   ${ROOT}/lib/object/line_object.cpp ${ROOT}/lib/object/polygon_object.cpp
   ${ROOT}/lib/object/structured_volume_object.cpp ${ROOT}/lib/object/unstructured_volume_object.cpp)
 target_include_directories(tsubu_io_fuzz PUBLIC ${ROOT}/include ${ROOT}/lib)
-target_link_libraries(tsubu_io_fuzz PUBLIC glm::glm ZLIB::ZLIB)
+target_link_libraries(tsubu_io_fuzz PUBLIC glm::glm ZLIB::ZLIB pugixml::pugixml)
 set(FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
   -fno-omit-frame-pointer -g -O1)
 target_compile_options(tsubu_io_fuzz PUBLIC ${FUZZ_FLAGS})
 
-foreach(format vtk ply stl obj nrrd raw ucd)
+foreach(format vtk ply stl obj nrrd raw ucd vtk-xml)
   add_executable(fuzz_${format} fuzz_importer.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE TSUBU_FUZZ_FORMAT="${format}")
   target_link_libraries(fuzz_${format} PRIVATE tsubu_io_fuzz)

@@ -83,3 +83,51 @@ with open("nrrd_corrupt_gzip.nrrd", "wb") as f:
 for name, text in files.items():
     with open(name, "wb") as f:
         f.write(text.encode("latin-1"))
+
+# VTK XML (.vti .vtu .vtp)
+def vti(data_array, extra_root="", appended=b"", whole="0 1 0 0 0 0"):
+    head = ('<?xml version="1.0"?>\n<VTKFile type="ImageData" version="1.0" byte_order="LittleEndian"'
+            + extra_root + '>\n <ImageData WholeExtent="' + whole + '">\n  <Piece>\n   <PointData>\n'
+            + data_array + '\n   </PointData>\n  </Piece>\n </ImageData>\n')
+    tail = (b' <AppendedData encoding="raw">\n  _' + appended + b'\n </AppendedData>\n') if appended else b""
+    return head.encode() + tail + b"</VTKFile>\n"
+
+def vtu(points, conn, offsets, types, n_points=4, n_cells=1):
+    return ('<VTKFile type="UnstructuredGrid" byte_order="LittleEndian">\n<UnstructuredGrid>\n'
+            '<Piece NumberOfPoints="%d" NumberOfCells="%d">\n<Points>\n'
+            '<DataArray type="Float32" NumberOfComponents="3" format="ascii">%s</DataArray>\n</Points>\n'
+            '<Cells>\n<DataArray type="Int32" Name="connectivity" format="ascii">%s</DataArray>\n'
+            '<DataArray type="Int32" Name="offsets" format="ascii">%s</DataArray>\n'
+            '<DataArray type="UInt8" Name="types" format="ascii">%s</DataArray>\n</Cells>\n'
+            '</Piece>\n</UnstructuredGrid>\n</VTKFile>\n' % (n_points, n_cells, points, conn, offsets, types)).encode()
+
+F32 = '<DataArray type="Float32" Name="s" format="%s"%s>%s</DataArray>'
+TET_POINTS = "0 0 0 1 0 0 0 1 0 0 0 1"
+import base64
+import zlib
+xml_files = {
+    "vtkxml_not_xml.vti": b'<VTKFile type="ImageData">\n<ImageData>\n</VTKFile>\n',
+    "vtkxml_bad_byte_order.vti": vti(F32 % ("ascii", "", "1 2"), ' byte_order="MiddleEndian"').replace(
+        b'byte_order="LittleEndian"', b"", 1),
+    "vtkxml_bad_header_type.vti": vti(F32 % ("ascii", "", "1 2"), ' header_type="UInt16"'),
+    "vtkxml_unknown_type.vti": vti('<DataArray type="Float128" Name="s" format="ascii">1 2</DataArray>'),
+    "vtkxml_bad_base64.vti": vti(F32 % ("binary", "", "CAAAAA*AgD8AAABA")),
+    "vtkxml_header_mismatch.vti": vti(F32 % ("binary", "", base64.b64encode(struct.pack("<I2f", 12, 1, 2)).decode())),
+    "vtkxml_offset_beyond.vti": vti(F32 % ("appended", ' offset="1000"', ""), appended=struct.pack("<I2f", 8, 1, 2)),
+    "vtkxml_truncated_appended.vti": vti(F32 % ("appended", ' offset="0"', ""), whole="0 99 0 0 0 0",
+                                         appended=struct.pack("<I10f", 400, *range(10))),
+    "vtkxml_zlib_too_many_blocks.vti": vti(F32 % ("appended", ' offset="0"', ""),
+                                           ' compressor="vtkZLibDataCompressor"',
+                                           appended=struct.pack("<4I", 1000000000, 8, 8, 10) + b"\0" * 16),
+    "vtkxml_corrupt_zlib.vti": vti(F32 % ("appended", ' offset="0"', ""), ' compressor="vtkZLibDataCompressor"',
+                                   appended=struct.pack("<4I", 1, 8, 8, 10) + b"\x78\x9c" + b"\xff" * 8),
+    "vtkxml_count_too_large.vtu": vtu("0 0 0", "0 1 2 3", "4", "10", n_points=1000000000),
+    "vtkxml_index_out_of_range.vtu": vtu(TET_POINTS, "0 1 2 99", "4", "10"),
+    "vtkxml_offsets_decreasing.vtu": vtu(TET_POINTS, "0 1 2 3", "4 2", "10 10", n_cells=2),
+    "vtkxml_nan_point.vtu": vtu("0 0 0 1 nan 0 0 1 0 0 0 1", "0 1 2 3", "4", "10"),
+    "vtkxml_missing_points.vtp": b'<VTKFile type="PolyData"><PolyData><Piece NumberOfPoints="1">'
+                                 b'</Piece></PolyData></VTKFile>',
+}
+for name, data in xml_files.items():
+    with open(name, "wb") as f:
+        f.write(data)

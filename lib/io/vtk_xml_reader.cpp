@@ -1,0 +1,423 @@
+// VTK XML datasets: ImageData (.vti), UnstructuredGrid (.vtu), PolyData (.vtp),
+// one <Piece> each. The XML is parsed by pugixml; raw appended data (binary
+// bytes after "<AppendedData encoding="raw"> _", not XML) is left out of the
+// parse and read from the file at each array's offset. Cells go through the
+// legacy reader's assembly (lib/io/vtk_legacy_cells.cpp): the same cell types,
+// skipping of lower-dimensional cells and cell-array bookkeeping.
+#include <algorithm>
+#include <cstring>
+#include <sstream>
+
+#include "io/readers.hpp"
+#include "io/vtk_legacy.hpp"
+#include "io/vtk_xml.hpp"
+
+namespace tsubu::io {
+
+namespace {
+
+using vtkxml::Context;
+using vtkxml::fail;
+
+constexpr std::string_view kAppended = "<AppendedData";
+
+// Reads the file up to the end of the <AppendedData ...> start tag, or all of it.
+// Returns the position of that tag's '>' in `xml` (npos: no appended section).
+std::size_t load_xml(InputStream& in, std::string& xml) {
+  std::size_t searched = 0;
+  std::size_t tag = std::string::npos;
+  for (;;) {
+    const std::size_t at = xml.size();
+    xml.resize(at + (1 << 16));
+    xml.resize(at + in.read_some(xml.data() + at, 1 << 16));
+    const bool end = xml.size() == at;
+    if (tag == std::string::npos) {
+      tag = xml.find(kAppended, searched);
+      searched = xml.size() >= kAppended.size() ? xml.size() - kAppended.size() : 0;
+    }
+    if (tag != std::string::npos) {
+      const std::size_t gt = xml.find('>', tag);
+      if (gt != std::string::npos) return gt;
+    }
+    if (end) return std::string::npos;
+  }
+}
+
+std::vector<double> numbers(const Context& c, pugi::xml_node n, const char* attr, std::size_t count,
+                            bool required) {
+  const pugi::xml_attribute a = n.attribute(attr);
+  if (!a) {
+    if (required) fail(c, n, std::string("expected the attribute ") + attr);
+    return {};
+  }
+  std::vector<double> v;
+  std::istringstream ss(a.value());
+  for (std::string w; ss >> w;) {
+    double d = 0;
+    if (!parse_number(std::string_view(w), d) || !std::isfinite(d))
+      fail(c, n, std::string(attr) + ": expected finite numbers, got '" + w + "'");
+    v.push_back(d);
+  }
+  if (v.size() != count)
+    fail(c, n,
+         std::string(attr) + ": expected " + std::to_string(count) + " numbers, got " +
+             std::to_string(v.size()));
+  return v;
+}
+
+std::uint64_t count_attr(const Context& c, pugi::xml_node n, const char* attr) {
+  const char* t = n.attribute(attr).value();
+  std::uint64_t v = 0;
+  if (!*t) return 0;
+  if (!parse_number(std::string_view(t), v))
+    fail(c, n, std::string(attr) + ": expected a non-negative integer, got '" + t + "'");
+  return v;
+}
+
+ScalarKind kind_of(const Context& c, pugi::xml_node a) {
+  const char* t = a.attribute("type").value();
+  const auto k = vtkxml::scalar_kind(t);
+  if (!k)
+    fail(c, a,
+         std::string("unknown data type '") + t +
+             "'; expected Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64, Float32 or "
+             "Float64");
+  return *k;
+}
+
+int components_of(const Context& c, pugi::xml_node a) {
+  const std::uint64_t k =
+      a.attribute("NumberOfComponents") ? count_attr(c, a, "NumberOfComponents") : 1;
+  if (k < 1 || k > 1024)
+    fail(c, a, "NumberOfComponents must be 1 to 1024, got " + std::to_string(k));
+  return int(k);
+}
+
+// The <DataArray Name="name"> child (the only one when name is empty).
+pugi::xml_node array_named(const Context& c, pugi::xml_node parent, const char* name,
+                           const char* parent_name) {
+  if (!parent) fail(c, parent, std::string("expected a <") + parent_name + "> element");
+  for (pugi::xml_node a : parent.children("DataArray"))
+    if (!*name || std::strcmp(a.attribute("Name").value(), name) == 0) return a;
+  fail(c, parent,
+       std::string("expected a <DataArray") + (*name ? std::string(" Name=\"") + name + "\"" : "") +
+           "> in <" + parent_name + ">");
+}
+
+template <class T>
+std::vector<T> read_ints(Context& c, pugi::xml_node a, std::uint64_t n, const std::string& what) {
+  const ScalarKind k = kind_of(c, a);
+  if (components_of(c, a) != 1) fail(c, a, what + " must have one component");
+  vtkxml::ValueSource src(c, a, k, n);
+  // Sized only once ValueSource has checked n against what the data can hold.
+  return src.read([&](InputStream& s, Encoding e) {
+    if (e == Encoding::Ascii)
+      s.require_tokens(n, what);
+    else
+      s.require(n, size_of(k), what);
+    std::vector<T> v(static_cast<std::size_t>(n));
+    read_scalars(s, e, k, v.data(), v.size(), what);
+    return v;
+  });
+}
+
+class VtkXmlReader {
+ public:
+  VtkXmlReader(InputStream& in, const ImportOptions& o)
+      : c_{in, {}, Encoding::Little, false, false, {}, {}}, opt_(o) {}
+  ImportResult read();
+
+ private:
+  void read_arrays(pugi::xml_node parent, Association assoc, std::uint64_t tuples);
+  Array<glm::vec3> read_points(pugi::xml_node piece, std::uint64_t n);
+  vtk::CellBlock read_cells(pugi::xml_node piece, const char* parent_name, std::uint64_t n);
+  Object image(pugi::xml_node ds, pugi::xml_node piece);
+  Object unstructured(pugi::xml_node piece, std::vector<std::uint32_t>& keep);
+  Object polydata(pugi::xml_node piece, std::vector<std::uint32_t>& keep);
+
+  Context c_;
+  const ImportOptions& opt_;
+  std::string xml_;
+  pugi::xml_document doc_;
+  ImportReport report_;
+  std::vector<DataArray> arrays_;
+};
+
+void VtkXmlReader::read_arrays(pugi::xml_node parent, Association assoc, std::uint64_t tuples) {
+  if (!parent) return;
+  for (pugi::xml_node a : parent.children("DataArray")) {
+    DataArray d;
+    d.name = a.attribute("Name").value();
+    if (d.name.empty()) d.name = "array" + std::to_string(arrays_.size());
+    d.association = assoc;
+    d.file_type = a.attribute("type").value();
+    if (d.file_type == "String" || d.file_type == "Bit") {  // nothing an object can hold
+      report_.notes.push_back("skipped the array '" + d.name + "' of type " + d.file_type);
+      continue;
+    }
+    const ScalarKind kind = kind_of(c_, a);
+    d.components = components_of(c_, a);
+    for (auto [attr, role] : {std::pair{"Normals", ArrayRole::Normals},
+                              {"Vectors", ArrayRole::Vectors},
+                              {"Tensors", ArrayRole::Tensors},
+                              {"TCoords", ArrayRole::TexCoords}})
+      if (d.name == parent.attribute(attr).value()) d.role = role;
+    const std::uint64_t n = checked_mul(c_.in, tuples, std::uint64_t(d.components), d.name);
+    d.values = vtkxml::read_values(c_, a, kind, n, "array '" + d.name + "'");
+    arrays_.push_back(std::move(d));
+  }
+}
+
+Array<glm::vec3> VtkXmlReader::read_points(pugi::xml_node piece, std::uint64_t n) {
+  if (!piece.child("Points")) fail(c_, piece, "expected a <Points> element");
+  const pugi::xml_node a = array_named(c_, piece.child("Points"), "", "Points");
+  if (components_of(c_, a) != 3) fail(c_, a, "points must have 3 components");
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    fail(c_, piece, "more than 2^32-1 points are not supported", ErrorKind::Unsupported);
+  const ScalarKind k = kind_of(c_, a);
+  vtkxml::ValueSource src(c_, a, k, n * 3);
+  Array<glm::vec3> p = src.read([&](InputStream& s, Encoding e) {
+    if (e == Encoding::Ascii)
+      s.require_tokens(n * 3, "point coordinates");
+    else
+      s.require(n * 3, size_of(k), "point coordinates");
+    Array<glm::vec3> out(static_cast<std::size_t>(n));
+    read_scalars(s, e, k, reinterpret_cast<float*>(out.data()), std::size_t(n) * 3, "Points");
+    return out;
+  });
+  check_finite_positions(p, vtkxml::where(c_, a), "point");
+  return p;
+}
+
+// <Cells>, <Polys> ...: connectivity and offsets (each cell's end), n cells.
+vtk::CellBlock VtkXmlReader::read_cells(pugi::xml_node piece, const char* parent_name,
+                                        std::uint64_t n) {
+  vtk::CellBlock b;
+  if (n == 0) return b;
+  const pugi::xml_node parent = piece.child(parent_name);
+  if (!parent)
+    fail(c_, piece,
+         "expected a <" + std::string(parent_name) + "> element for " + std::to_string(n) +
+             " cells");
+  b.present = true;
+  b.where = vtkxml::where(c_, parent);
+  const pugi::xml_node off = array_named(c_, parent, "offsets", parent_name);
+  const std::vector<std::uint64_t> ends = read_ints<std::uint64_t>(c_, off, n, "offsets");
+  const std::uint64_t size = ends.back();
+  std::uint64_t prev = 0;
+  for (std::size_t i = 0; i < ends.size(); ++i) {
+    if (ends[i] < prev)
+      fail(c_, off,
+           "offsets[" + std::to_string(i) + "] = " + std::to_string(ends[i]) +
+               " is smaller than the one before (" + std::to_string(prev) + ")");
+    prev = ends[i];
+  }
+  const pugi::xml_node conn = array_named(c_, parent, "connectivity", parent_name);
+  b.conn = read_ints<std::uint32_t>(c_, conn, size, "connectivity");
+  b.offsets.reserve(ends.size() + 1);
+  b.offsets.insert(b.offsets.end(), ends.begin(), ends.end());
+  return b;
+}
+
+Object VtkXmlReader::image(pugi::xml_node ds, pugi::xml_node piece) {
+  const std::vector<double> whole = numbers(c_, ds, "WholeExtent", 6, true);
+  std::vector<double> ext = numbers(c_, piece, "Extent", 6, false);
+  if (ext.empty()) ext = whole;
+  glm::uvec3 dims;
+  for (int a = 0; a < 3; ++a) {
+    const double d = ext[std::size_t(2 * a + 1)] - ext[std::size_t(2 * a)] + 1;
+    if (!(d >= 1 && d <= double(1 << 30)) ||
+        ext[std::size_t(2 * a)] != std::floor(ext[std::size_t(2 * a)]))
+      fail(c_, piece, "Extent must give integer ranges with max >= min on every axis");
+    dims[a] = unsigned(d);
+  }
+  std::vector<double> o = numbers(c_, ds, "Origin", 3, false);
+  std::vector<double> s = numbers(c_, ds, "Spacing", 3, false);
+  if (o.empty()) o = {0, 0, 0};
+  if (s.empty()) s = {1, 1, 1};
+  if (!(s[0] > 0 && s[1] > 0 && s[2] > 0)) fail(c_, ds, "Spacing must be positive on every axis");
+  const std::vector<double> dir = numbers(c_, ds, "Direction", 9, false);
+  for (std::size_t i = 0; i < dir.size(); ++i)
+    if (dir[i] != (i % 4 == 0 ? 1.0 : 0.0))
+      fail(c_, ds, "only the identity Direction is supported", ErrorKind::Unsupported);
+  StructuredVolumeObject v;
+  v.grid = GridType::Uniform;
+  v.dims = dims;
+  for (int a = 0; a < 3; ++a) {
+    v.spacing[a] = float(s[std::size_t(a)]);
+    v.origin[a] = float(o[std::size_t(a)] + ext[std::size_t(2 * a)] * s[std::size_t(a)]);
+  }
+  const std::uint64_t nodes =
+      checked_mul(c_.in, checked_mul(c_.in, dims.x, dims.y, "Extent"), dims.z, "Extent");
+  std::uint64_t cells = 1;
+  for (int a = 0; a < 3; ++a) cells *= std::max(dims[a], 2u) - 1;
+  read_arrays(piece.child("PointData"), Association::Point, nodes);
+  read_arrays(piece.child("CellData"), Association::Cell, cells);
+  report_.cells = std::size_t(cells);
+  bool any_point = false;
+  for (const auto& a : arrays_)
+    any_point |= a.association == Association::Point && (a.components == 1 || a.components == 3);
+  if (!any_point)
+    fail(c_, piece,
+         "a structured volume needs node values: expected <PointData> with a <DataArray> of 1 "
+         "or 3 components");
+  return v;
+}
+
+Object VtkXmlReader::unstructured(pugi::xml_node piece, std::vector<std::uint32_t>& keep) {
+  vtk::Geometry g;
+  const std::uint64_t np = count_attr(c_, piece, "NumberOfPoints");
+  const std::uint64_t nc = count_attr(c_, piece, "NumberOfCells");
+  g.points = read_points(piece, np);
+  g.have_points = true;
+  g.points_where = vtkxml::where(c_, piece);
+  const pugi::xml_node cells = piece.child("Cells");
+  g.cells = read_cells(piece, "Cells", nc);
+  g.cells.present = true;
+  g.cells.where = vtkxml::where(c_, cells ? cells : piece);
+  if (nc)
+    g.cell_types =
+        read_ints<std::uint8_t>(c_, array_named(c_, cells, "types", "Cells"), nc, "types");
+  g.have_cell_types = true;
+  read_arrays(piece.child("PointData"), Association::Point, np);
+  read_arrays(piece.child("CellData"), Association::Cell, nc);
+  return vtk::assemble_unstructured(g, report_, keep);
+}
+
+Object VtkXmlReader::polydata(pugi::xml_node piece, std::vector<std::uint32_t>& keep) {
+  vtk::Geometry g;
+  const std::uint64_t np = count_attr(c_, piece, "NumberOfPoints");
+  g.points = read_points(piece, np);
+  g.have_points = true;
+  g.points_where = vtkxml::where(c_, piece);
+  std::uint64_t total = 0;
+  // The cell order of vtkPolyData (and of cell data): verts, lines, polys, strips.
+  for (auto [name, attr, block] : {std::tuple{"Verts", "NumberOfVerts", &g.verts},
+                                   {"Lines", "NumberOfLines", &g.lines},
+                                   {"Polys", "NumberOfPolys", &g.polys},
+                                   {"Strips", "NumberOfStrips", &g.strips}}) {
+    const std::uint64_t n = count_attr(c_, piece, attr);
+    *block = read_cells(piece, name, n);
+    total += n;
+  }
+  read_arrays(piece.child("PointData"), Association::Point, np);
+  read_arrays(piece.child("CellData"), Association::Cell, total);
+  bool cell_arrays = false;
+  for (const auto& a : arrays_) cell_arrays |= a.association == Association::Cell;
+  return vtk::assemble_polydata(g, report_, keep, cell_arrays);
+}
+
+ImportResult VtkXmlReader::read() {
+  InputStream& in = c_.in;
+  const std::size_t gt = load_xml(in, xml_);
+  std::string_view parse_text = xml_;
+  std::string prefix;
+  std::size_t underscore = std::string::npos;
+  if (gt != std::string::npos) {
+    // Up to the start tag, closed: raw bytes after it are not XML.
+    prefix = xml_.substr(0, gt + 1) + "</AppendedData></VTKFile>";
+    parse_text = prefix;
+  }
+  pugi::xml_parse_result ok = doc_.load_buffer(parse_text.data(), parse_text.size());
+  c_.xml = parse_text;
+  auto xml_error = [&](const pugi::xml_parse_result& r) {
+    const std::size_t off =
+        std::size_t(std::clamp<std::ptrdiff_t>(r.offset, 0, std::ptrdiff_t(c_.xml.size())));
+    const ErrorLocation w = file_location(
+        in.name(), off, 1 + std::count(c_.xml.begin(), c_.xml.begin() + std::ptrdiff_t(off), '\n'));
+    throw Error(ErrorKind::Parse, std::string("not well-formed XML: ") + r.description(), w);
+  };
+  if (!ok) xml_error(ok);
+  pugi::xml_node root = doc_.child("VTKFile");
+  if (!root) fail(c_, doc_.first_child(), "expected the root element <VTKFile>");
+  if (gt != std::string::npos) {
+    const pugi::xml_node app = root.child("AppendedData");
+    const std::string enc = app.attribute("encoding").value();
+    if (enc != "raw" && enc != "base64")
+      fail(c_, app, "expected encoding=\"raw\" or \"base64\", got '" + enc + "'");
+    if (enc == "raw") {
+      underscore = xml_.find_first_not_of(" \t\r\n", gt + 1);
+      while (underscore == std::string::npos) {  // whitespace up to the end of what was read
+        const std::size_t at = xml_.size();
+        char ch = 0;
+        if (in.read_some(&ch, 1) == 0) fail(c_, app, "expected '_' before the appended data");
+        xml_.push_back(ch);
+        if (!std::isspace(static_cast<unsigned char>(ch))) underscore = at;
+      }
+      if (xml_[underscore] != '_') fail(c_, app, "expected '_' before the appended data");
+      c_.raw_base = underscore + 1;
+    } else {
+      // Base64 is text: read the rest and parse the whole file.
+      for (std::size_t at = xml_.size();; at = xml_.size()) {
+        xml_.resize(at + (1 << 16));
+        xml_.resize(at + in.read_some(xml_.data() + at, 1 << 16));
+        if (xml_.size() == at) break;
+      }
+      ok = doc_.load_buffer(xml_.data(), xml_.size());
+      c_.xml = xml_;
+      if (!ok) xml_error(ok);
+      root = doc_.child("VTKFile");
+      const std::string_view t = root.child("AppendedData").child_value();
+      const std::size_t u = t.find('_');
+      if (u == std::string_view::npos)
+        fail(c_, root.child("AppendedData"), "expected '_' before the appended data");
+      c_.base64_text = t.substr(u + 1);
+    }
+  }
+
+  const std::string type = root.attribute("type").value();
+  const std::string order = root.attribute("byte_order").value();
+  if (order == "BigEndian")
+    c_.order = Encoding::Big;
+  else if (order == "LittleEndian" || order.empty())
+    c_.order = Encoding::Little;
+  else
+    fail(c_, root, "byte_order: expected LittleEndian or BigEndian, got '" + order + "'");
+  const std::string header = root.attribute("header_type").value();
+  if (header == "UInt64")
+    c_.header64 = true;
+  else if (!header.empty() && header != "UInt32")
+    fail(c_, root, "header_type: expected UInt32 or UInt64, got '" + header + "'");
+  const std::string compressor = root.attribute("compressor").value();
+  if (compressor == "vtkZLibDataCompressor")
+    c_.zlib = true;
+  else if (!compressor.empty())
+    fail(c_, root,
+         "compressor '" + compressor + "' is not supported; expected vtkZLibDataCompressor",
+         ErrorKind::Unsupported);
+  if (type != "ImageData" && type != "UnstructuredGrid" && type != "PolyData")
+    fail(c_, root,
+         "type '" + type + "' is not supported; expected ImageData, UnstructuredGrid or PolyData",
+         ErrorKind::Unsupported);
+  const pugi::xml_node ds = root.child(type.c_str());
+  if (!ds) fail(c_, root, "expected a <" + type + "> element");
+  std::size_t pieces = 0;
+  for ([[maybe_unused]] pugi::xml_node p : ds.children("Piece")) ++pieces;
+  if (pieces != 1)
+    fail(c_, ds, "expected one <Piece>, found " + std::to_string(pieces),
+         pieces ? ErrorKind::Unsupported : ErrorKind::Parse);
+  const pugi::xml_node piece = ds.child("Piece");
+
+  std::vector<std::uint32_t> keep;
+  Object obj;
+  if (type == "ImageData") {
+    obj = image(ds, piece);
+  } else {
+    obj = type == "UnstructuredGrid" ? unstructured(piece, keep) : polydata(piece, keep);
+    for (auto& a : arrays_)
+      if (a.association == Association::Cell && !std::holds_alternative<PointObject>(obj))
+        a.values = gather_tuples(a.values, a.components, keep);
+  }
+  const ErrorLocation w = vtkxml::where(c_, piece);
+  attach_arrays(obj, arrays_, opt_, report_, w);
+  return finish_import(std::move(obj), std::move(report_), w);
+}
+
+}  // namespace
+
+ImportResult read_vtk_xml(InputStream& in, const ImportOptions& options) {
+  VtkXmlReader r(in, options);
+  return r.read();
+}
+
+}  // namespace tsubu::io
