@@ -191,6 +191,13 @@ std::string to_string(const ImportReport& r) {
 }
 
 ImportResult import_file(const std::string& path, const ImportOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    if (options.format != FileFormat::Auto && options.format != FileFormat::ImageStack)
+      throw Error(ErrorKind::Io, "a folder can only be read as an image stack",
+                  io::file_location(path));
+    return io::read_image_stack(io::image_stack_slices(path), options, path);
+  }
   io::InputStream in = io::InputStream::open_file(path);
   return run(in, options);
 }

@@ -16,6 +16,11 @@ ImportResult read_raw(InputStream& in, const ImportOptions& options);
 ImportResult read_tetgen(InputStream& in, const ImportOptions& options);
 ImportResult read_avs_ucd(InputStream& in, const ImportOptions& options);
 ImportResult read_vtk_xml(InputStream& in, const ImportOptions& options);
+// The image files of a folder, in natural name order (lib/io/image_stack.cpp).
+std::vector<std::string> image_stack_slices(const std::string& dir);
+// `name` stands for the stack in the report and in errors about the whole.
+ImportResult read_image_stack(const std::vector<std::string>& slices, const ImportOptions& options,
+                              const std::string& name);
 
 // Byte-count arithmetic that cannot overflow: a Parse error at `in` instead.
 std::uint64_t checked_mul(const InputStream& in, std::uint64_t a, std::uint64_t b,

@@ -61,10 +61,17 @@ enum class NonFinitePolicy : std::uint8_t {
   Reject,   // a Parse error naming the array and the first bad value's index
 };
 
+// Where the slices of an image stack sit: slice k at z = origin.z + k * spacing.z.
+struct ImageStackParams {
+  glm::vec3 spacing{1.0f};
+  glm::vec3 origin{0.0f};
+};
+
 struct ImportOptions {
   FileFormat format = FileFormat::Auto;  // an explicit format wins over detection
   std::string array;                     // the data array to attach; empty: the first scalar
   RawVolumeParams raw;
+  ImageStackParams stack;
   NonFinitePolicy non_finite = NonFinitePolicy::Keep;
   double non_finite_replacement = 0.0;
 };
@@ -109,7 +116,17 @@ struct ImportResult {
   ImportReport report;
 };
 
+// A folder is read as an image stack: its image files (.png, .tif, .jpg, ...) in
+// natural name order ("slice_9" before "slice_10").
 ImportResult import_file(const std::string& path, const ImportOptions& options = {});
+
+// An image stack from an explicit list of 2D slices (PNG, TIFF, ... through
+// OpenImageIO), slice k at z index k: a StructuredVolumeObject of u8, u16, i16
+// or f32 values as the files hold them. Every slice must have the first's size
+// and pixel type (an error names the slice); slices must be grey (RGB only when
+// R = G = B; alpha is ignored). The image's top row becomes the largest y.
+ImportResult import_image_stack(const std::vector<std::string>& slices,
+                                const ImportOptions& options = {});
 
 // The same from bytes in memory; `name` stands for the file in errors and in the
 // report, and its extension helps detection. (Fuzzers and embedded callers use it.)
