@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-5}
 shift || true
 FORMATS=("$@")
-[ ${#FORMATS[@]} -gt 0 ] || FORMATS=(vtk ply stl obj nrrd raw ucd vtk-xml)
+[ ${#FORMATS[@]} -gt 0 ] || FORMATS=(vtk ply stl obj nrrd raw ucd vtk-xml avs-field)
 BUILD=${TSUBU_FUZZ_BUILD_DIR:-build-fuzz}
 
 CXX=$(command -v clang++ || command -v clang++-14 || true)
@@ -44,6 +44,7 @@ seeds() {  # the seed files of a format
     nrrd) ls tests/data/io/bad/*.nrrd tests/data/io/seeds/*.nrrd 2>/dev/null ;;
     raw) ls tests/data/io/seeds/*.raw 2>/dev/null ;;
     ucd) ls tests/data/io/*.inp 2>/dev/null ;;
+    avs-field) ls tests/data/io/bad/*.fld tests/data/io/seeds/*.fld 2>/dev/null ;;
     vtk-xml) ls tests/data/io/*.vt[iup] tests/data/io/bad/*.vt[iup] 2>/dev/null ;;
   esac
 }

@@ -110,6 +110,15 @@ const BadCase kCases[] = {
     {"vtkxml_nan_point.vtu", ErrorKind::Parse, ":5:", "point 1 is NaN or infinite"},
     {"vtkxml_missing_points.vtp", ErrorKind::Parse, ":1: byte 36: VTKFile/PolyData/Piece",
      "expected a <Points> element"},
+    {"avs_fld_bad_dim.fld", ErrorKind::Parse, ":3: byte 24",
+     "dim1: expected an integer from 1 to 1073741824, got '-4'"},
+    {"avs_fld_count_too_large.fld", ErrorKind::Parse,
+     ":10:", "claims 1000000000 field data (at least 4 bytes each) but only 64 bytes remain"},
+    {"avs_fld_one_form_feed.fld", ErrorKind::Parse, ":10: byte 90",
+     "expected two form feeds before the binary data"},
+    {"avs_fld_truncated_coords.fld", ErrorKind::Parse, "byte 97",
+     "claims 6 coordinates (at least 4 bytes each) but only 12 bytes remain"},
+    {"avs_fld_unknown_data.fld", ErrorKind::Unsupported, ":8:", "data: unknown type 'quaternion'"},
 };
 
 class BadInput : public ::testing::TestWithParam<BadCase> {};

@@ -131,3 +131,16 @@ xml_files = {
 for name, data in xml_files.items():
     with open(name, "wb") as f:
         f.write(data)
+
+# AVS Field (.fld), native form
+FLD = "# AVS field file\nndim=3\ndim1=%s\ndim2=2\ndim3=2\nnspace=3\nveclen=1\ndata=%s\nfield=uniform\n"
+fld_files = {
+    "avs_fld_count_too_large.fld": (FLD % ("250000000", "float")).encode() + b"\f\f" + b"\0" * 64,
+    "avs_fld_unknown_data.fld": (FLD % ("2", "quaternion")).encode() + b"\f\f",
+    "avs_fld_one_form_feed.fld": (FLD % ("2", "float")).encode() + b"\fX" + b"\0" * 56,
+    "avs_fld_bad_dim.fld": (FLD % ("-4", "float")).encode() + b"\f\f",
+    "avs_fld_truncated_coords.fld": (FLD % ("2", "byte")).encode() + b"\f\f" + b"\1" * 8 + b"\0" * 12,
+}
+for name, data in fld_files.items():
+    with open(name, "wb") as f:
+        f.write(data)
