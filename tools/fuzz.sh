@@ -14,7 +14,7 @@ cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-5}
 shift || true
 FORMATS=("$@")
-[ ${#FORMATS[@]} -gt 0 ] || FORMATS=(vtk ply stl obj nrrd raw ucd vtk-xml avs-field)
+[ ${#FORMATS[@]} -gt 0 ] || FORMATS=(vtk ply stl obj nrrd raw ucd vtk-xml avs-field kvsml)
 BUILD=${TSUBU_FUZZ_BUILD_DIR:-build-fuzz}
 
 CXX=$(command -v clang++ || command -v clang++-14 || true)
@@ -45,6 +45,7 @@ seeds() {  # the seed files of a format
     raw) ls tests/data/io/seeds/*.raw 2>/dev/null ;;
     ucd) ls tests/data/io/*.inp 2>/dev/null ;;
     avs-field) ls tests/data/io/bad/*.fld tests/data/io/seeds/*.fld 2>/dev/null ;;
+    kvsml) ls tests/data/io/bad/*.kvsml tests/data/io/seeds/*.kvsml 2>/dev/null ;;
     vtk-xml) ls tests/data/io/*.vt[iup] tests/data/io/bad/*.vt[iup] 2>/dev/null ;;
   esac
 }

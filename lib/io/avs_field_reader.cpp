@@ -210,7 +210,8 @@ ImportResult read_avs_field(InputStream& in, const ImportOptions& o) {
              "unknown type '" + *get("data") +
                  "'; expected byte, short, integer, float, double or xdr_*",
              ErrorKind::Unsupported);
-  const auto [kind, enc] = *type;
+  const ScalarKind kind = type->first;
+  const Encoding enc = type->second;
   const std::string field = get("field") ? *get("field") : "uniform";
   if (field != "uniform" && field != "rectilinear" && field != "irregular")
     fail_key("field", "expected uniform, rectilinear or irregular, got '" + field + "'");

@@ -99,6 +99,8 @@ ImportResult dispatch(FileFormat f, io::InputStream& in, const ImportOptions& o)
       return io::read_tetgen(in, o);
     case FileFormat::AvsUcd:
       return io::read_avs_ucd(in, o);
+    case FileFormat::Kvsml:
+      return io::read_kvsml(in, o);
     case FileFormat::AvsField:
       return io::read_avs_field(in, o);
     case FileFormat::VtkXml:

@@ -18,6 +18,7 @@ ImportResult read_avs_ucd(InputStream& in, const ImportOptions& options);
 ImportResult read_vtk_xml(InputStream& in, const ImportOptions& options);
 // External variable/coord files are opened relative to in's file.
 ImportResult read_avs_field(InputStream& in, const ImportOptions& options);
+ImportResult read_kvsml(InputStream& in, const ImportOptions& options);
 // The image files of a folder, in natural name order (lib/io/image_stack.cpp).
 std::vector<std::string> image_stack_slices(const std::string& dir);
 // `name` stands for the stack in the report and in errors about the whole.

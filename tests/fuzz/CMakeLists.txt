@@ -34,7 +34,7 @@ set(FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover
   -fno-omit-frame-pointer -g -O1)
 target_compile_options(tsubu_io_fuzz PUBLIC ${FUZZ_FLAGS})
 
-foreach(format vtk ply stl obj nrrd raw ucd vtk-xml avs-field)
+foreach(format vtk ply stl obj nrrd raw ucd vtk-xml avs-field kvsml)
   add_executable(fuzz_${format} fuzz_importer.cpp)
   target_compile_definitions(fuzz_${format} PRIVATE TSUBU_FUZZ_FORMAT="${format}")
   target_link_libraries(fuzz_${format} PRIVATE tsubu_io_fuzz)

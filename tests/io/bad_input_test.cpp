@@ -119,6 +119,13 @@ const BadCase kCases[] = {
     {"avs_fld_truncated_coords.fld", ErrorKind::Parse, "byte 97",
      "claims 6 coordinates (at least 4 bytes each) but only 12 bytes remain"},
     {"avs_fld_unknown_data.fld", ErrorKind::Unsupported, ":8:", "data: unknown type 'quaternion'"},
+    {"kvsml_bad_resolution.kvsml", ErrorKind::Parse,
+     ":4: byte 70: KVSML/Object/StructuredVolumeObject",
+     "resolution: expected three positive integers, got '2 0 2'"},
+    {"kvsml_count_too_large.kvsml", ErrorKind::Parse, ":5:", "claims 1000000000 <Value> data"},
+    {"kvsml_unknown_object.kvsml", ErrorKind::Unsupported,
+     ":3:", "Object type 'TableObject' is not supported"},
+    {"kvsml_unknown_type.kvsml", ErrorKind::Parse, ":5:", "unknown type 'quad'"},
 };
 
 class BadInput : public ::testing::TestWithParam<BadCase> {};

@@ -144,3 +144,16 @@ fld_files = {
 for name, data in fld_files.items():
     with open(name, "wb") as f:
         f.write(data)
+
+# KVSML
+KV = ('<?xml version="1.0"?>\n<KVSML>\n<Object type="%s">\n%s\n</Object>\n</KVSML>\n')
+SV = '<StructuredVolumeObject resolution="%s" grid_type="uniform">\n<Node><Value veclen="1"><DataArray type="%s">%s</DataArray></Value></Node>\n</StructuredVolumeObject>'
+kvsml_files = {
+    "kvsml_bad_resolution.kvsml": KV % ("StructuredVolumeObject", SV % ("2 0 2", "float", "1 2")),
+    "kvsml_unknown_type.kvsml": KV % ("StructuredVolumeObject", SV % ("2 1 1", "quad", "1 2")),
+    "kvsml_count_too_large.kvsml": KV % ("StructuredVolumeObject", SV % ("1000 1000 1000", "float", "1 2")),
+    "kvsml_unknown_object.kvsml": KV % ("TableObject", ""),
+}
+for name, text in kvsml_files.items():
+    with open(name, "w") as f:
+        f.write(text)
