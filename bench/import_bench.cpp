@@ -11,6 +11,7 @@
 #include <malloc.h>
 
 #include <cstring>
+#include <memory>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -77,6 +78,23 @@ PolygonObject make_mesh() {
 std::string file(const std::string& name) {
   const std::string path = (dir() / name).string();
   if (std::filesystem::exists(path)) return path;
+  if (name == "volume.vti") {
+    // VTK XML ImageData with raw appended data, written the way VTK lays it out
+    // (tsubu has no VTK XML writer): UInt64 byte count, then the floats.
+    const auto v = make_volume();
+    const std::uint64_t n = v.values.size() * sizeof(float);
+    std::ofstream out(path, std::ios::binary);
+    const std::string e = "0 " + std::to_string(kVolumeSide - 1);
+    out << "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+           "header_type=\"UInt64\">\n<ImageData WholeExtent=\""
+        << e << " " << e << " " << e << "\">\n<Piece><PointData><DataArray type=\"Float32\" "
+        << "Name=\"s\" format=\"appended\" offset=\"0\"/></PointData></Piece></ImageData>\n"
+        << "<AppendedData encoding=\"raw\">\n_";
+    out.write(reinterpret_cast<const char*>(&n), 8);
+    out.write(reinterpret_cast<const char*>(v.values.get_if<float>()->data()), std::streamsize(n));
+    out << "\n</AppendedData>\n</VTKFile>\n";
+    return path;
+  }
   if (name == "volume.raw" || name == "volume.nrrd" || name == "volume.vtk") {
     const auto v = make_volume();
     if (name == "volume.raw") write_raw(path, v);
@@ -153,6 +171,23 @@ void BM_ReadBaseline(benchmark::State& state) {
 }
 BENCHMARK(BM_ReadBaseline)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
+// The same read into an uninitialised buffer: the difference to BM_ReadBaseline is
+// what zero-filling costs (tsubu's Array<T> is std::vector-backed and zero-fills).
+void BM_ReadBaselineUninit(benchmark::State& state) {
+  const std::string path = file("volume.raw");
+  const std::size_t bytes = std::filesystem::file_size(path);
+  for (auto _ : state) {
+    auto buf = std::make_unique_for_overwrite<char[]>(bytes);
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    const std::size_t got = std::fread(buf.get(), 1, bytes, f);
+    std::fclose(f);
+    if (got != bytes) state.SkipWithError("short read");
+    benchmark::DoNotOptimize(buf.get());
+  }
+  state.SetBytesProcessed(std::int64_t(bytes) * state.iterations());
+}
+BENCHMARK(BM_ReadBaselineUninit)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
 BENCHMARK_CAPTURE(BM_Import, raw_f32_volume, std::string("volume.raw"))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
@@ -162,6 +197,10 @@ BENCHMARK_CAPTURE(BM_Import, nrrd_f32_volume, std::string("volume.nrrd"))
     ->Iterations(3)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Import, vtk_binary_f32_volume, std::string("volume.vtk"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, vti_appended_raw_f32_volume, std::string("volume.vti"))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->UseRealTime();
