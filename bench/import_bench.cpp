@@ -11,9 +11,9 @@
 #include <malloc.h>
 
 #include <cstring>
-#include <memory>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 
 #include "support/bench_util.hpp"
