@@ -99,6 +99,12 @@ ImportResult dispatch(FileFormat f, io::InputStream& in, const ImportOptions& o)
       return io::read_tetgen(in, o);
     case FileFormat::AvsUcd:
       return io::read_avs_ucd(in, o);
+    case FileFormat::Kvsml:
+      return io::read_kvsml(in, o);
+    case FileFormat::AvsField:
+      return io::read_avs_field(in, o);
+    case FileFormat::VtkXml:
+      return io::read_vtk_xml(in, o);
     default:
       break;
   }
@@ -189,6 +195,13 @@ std::string to_string(const ImportReport& r) {
 }
 
 ImportResult import_file(const std::string& path, const ImportOptions& options) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    if (options.format != FileFormat::Auto && options.format != FileFormat::ImageStack)
+      throw Error(ErrorKind::Io, "a folder can only be read as an image stack",
+                  io::file_location(path));
+    return io::read_image_stack(io::image_stack_slices(path), options, path);
+  }
   io::InputStream in = io::InputStream::open_file(path);
   return run(in, options);
 }
