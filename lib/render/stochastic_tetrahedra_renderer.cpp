@@ -1,6 +1,6 @@
 #include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
 
-#include "render/tet_volume_frame.hpp"
+#include "render/tet_pass_fragments.hpp"
 #include "tsubu/core/random.hpp"
 
 namespace tsubu {
@@ -9,17 +9,63 @@ namespace {
 
 class StochasticTetrahedraDrawable final : public Drawable {
  public:
-  StochasticTetrahedraDrawable(detail::TetVolumeFrame f, const FrameContext& frame)
-      : f_(std::move(f)), seed_(frame.seed), object_id_(frame.object_id) {}
+  StochasticTetrahedraDrawable(detail::TetVolumeFrame f, const FrameContext& frame,
+                               const StochasticTetrahedraRenderer::Params& params)
+      : f_(std::move(f)), seed_(frame.seed), object_id_(frame.object_id) {
+    const std::size_t per_pass = std::size_t(f_.cam.width) * std::size_t(f_.cam.height) *
+                                 detail::pass_fragment_bytes(f_.shaded);
+    const std::size_t fit = per_pass > 0 ? params.shared_walk_bytes / per_pass : 0;
+    const auto passes = std::uint32_t(std::min<std::size_t>(frame.pass_count, fit));
+    if (params.share_walk && !f_.empty && passes >= 2)
+      shared_ = detail::gather_pass_fragments(f_, seed_, object_id_, passes, f_.shaded,
+                                              frame.threading);
+  }
 
   DrawableTraits traits() const override {
     DrawableTraits t;
     t.stochastic = true;
     t.empty = f_.empty;
+    t.shaded = f_.shaded;
     return t;
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
+    if (ctx.pass < shared_.passes) {
+      if (f_.shaded)
+        render_shared<true>(ctx, out);
+      else
+        render_shared<false>(ctx, out);
+    } else if (f_.shaded) {
+      render_walk<true>(ctx, out);
+    } else {
+      render_walk<false>(ctx, out);
+    }
+  }
+
+ private:
+  // This pass's fragments from the frame's shared walk.
+  template <bool Shaded>
+  void render_shared(const TileContext& ctx, PassBuffer& out) const {
+    const std::size_t w = std::size_t(f_.cam.width);
+    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
+      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
+        const std::size_t pixel = std::size_t(y) * w + std::size_t(x);
+        const detail::TetFragment& fr = shared_.at(ctx.pass, pixel);
+        if (!(fr.t < INFINITY)) continue;
+        Ray world;
+        glm::vec3 o, d;
+        f_.pixel_ray(x, y, world, o, d);
+        glm::vec3 c(f_.tf->sample_normalized(fr.u));
+        if constexpr (Shaded)
+          c = f_.shade_cell(c, shared_.cells[std::size_t(ctx.pass) * shared_.pixels + pixel],
+                            world.origin + fr.t * world.direction, world.direction);
+        out.write(x, y, glm::vec4(c, 1.0f), f_.depth(world, fr.t));
+      }
+  }
+
+  // One pass alone: accept segments one by one.
+  template <bool Shaded>
+  void render_walk(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
       for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
@@ -37,8 +83,7 @@ class StochasticTetrahedraDrawable final : public Drawable {
         const RandomStream rng(seed_, ctx.pass,
                                std::uint32_t(y) * std::uint32_t(f_.cam.width) + std::uint32_t(x),
                                object_id_);
-        const detail::TetWalker walker(*f_.mesh, o, d);
-        walker.walk(0.0f, t_max, f_.start_cells(), [&](const detail::TetSegment& s) {
+        f_.walk_pixel(o, d, t_max, [&](const detail::TetSegment& s) {
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1), len = s.t1 - s.t0;
           const float tau = table.mean_extinction(u0, u1);
           if (!(tau > 0.0f)) return true;
@@ -50,17 +95,19 @@ class StochasticTetrahedraDrawable final : public Drawable {
           const float depth = -std::log1p(-rng.uniform(s.cell, 1) * alpha);
           const float x_frac = table.fraction_at_depth(u0, u1, len, depth);
           const float t = s.t0 + x_frac * len;
-          const glm::vec4 c = f_.tf->sample_normalized(u0 + x_frac * (u1 - u0));
-          out.write(x, y, glm::vec4(glm::vec3(c), 1.0f), f_.depth(world, t));
+          glm::vec3 c(f_.tf->sample_normalized(u0 + x_frac * (u1 - u0)));
+          if constexpr (Shaded)
+            c = f_.shade_cell(c, s.cell, world.origin + t * world.direction, world.direction);
+          out.write(x, y, glm::vec4(c, 1.0f), f_.depth(world, t));
           return false;
         });
       }
   }
 
- private:
   detail::TetVolumeFrame f_;
   std::uint64_t seed_;
   std::uint32_t object_id_;
+  detail::TetPassFragments shared_;  // passes [0, shared_.passes), or none
 };
 
 }  // namespace
@@ -75,7 +122,7 @@ std::unique_ptr<Drawable> StochasticTetrahedraRenderer::prepare(const Object& ob
   return std::make_unique<StochasticTetrahedraDrawable>(
       detail::make_tet_volume_frame(object, frame, params_, *cache_,
                                     "StochasticTetrahedraRenderer"),
-      frame);
+      frame, params_);
 }
 
 }  // namespace tsubu

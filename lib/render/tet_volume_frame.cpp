@@ -4,6 +4,51 @@
 
 namespace tsubu::detail {
 
+std::vector<glm::vec3> cell_gradients(const TetMesh& mesh, const Threading& threading) {
+  std::vector<glm::vec3> g(mesh.tets.size(), glm::vec3(0.0f));
+  if (!mesh.cell_values.empty()) return g;  // constant per cell
+  parallel_for(g.size(), 16384, threading, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t c = begin; c < end; ++c) {
+      const glm::uvec4 t = mesh.tets[c];
+      const glm::vec4 n0 = mesh.nodes[t[0]], n1 = mesh.nodes[t[1]], n2 = mesh.nodes[t[2]],
+                      n3 = mesh.nodes[t[3]];
+      // The linear field's gradient solves g . e_i = v_i - v_0 for the edges
+      // e_i = p_i - p_0: g = sum_i (v_i - v_0) (e_j x e_k) / (e_1 . (e_2 x e_3))
+      // (Cramer's rule), in double so that a sliver keeps its direction.
+      const glm::dvec3 e1(glm::vec3(n1 - n0)), e2(glm::vec3(n2 - n0)), e3(glm::vec3(n3 - n0));
+      const glm::dvec3 c23 = glm::cross(e2, e3), c31 = glm::cross(e3, e1), c12 = glm::cross(e1, e2);
+      const double det = glm::dot(e1, c23);
+      if (!(std::abs(det) > 0.0)) continue;
+      const glm::dvec3 v = (double(n1.w - n0.w) * c23 + double(n2.w - n0.w) * c31 +
+                            double(n3.w - n0.w) * c12) /
+                           det;
+      if (std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)) g[c] = glm::vec3(v);
+    }
+  });
+  return g;
+}
+
+std::shared_ptr<const std::vector<glm::vec3>> TetVolumeCache::gradients(
+    const std::shared_ptr<const TetMesh>& mesh, const Threading& threading) {
+  {
+    std::lock_guard lock(mutex_);
+    if (gradients_ && gradient_mesh_.lock() == mesh) return gradients_;
+  }
+  // Built outside the lock: the parallel loop may run other tasks on this
+  // thread, which could ask this cache again.
+  auto g = std::make_shared<const std::vector<glm::vec3>>(cell_gradients(*mesh, threading));
+  std::lock_guard lock(mutex_);
+  gradients_ = g;
+  gradient_mesh_ = mesh;
+  ++gradient_builds_;
+  return g;
+}
+
+std::size_t TetVolumeCache::gradient_builds() const {
+  std::lock_guard lock(mutex_);
+  return gradient_builds_;
+}
+
 std::shared_ptr<const PreIntegration> TetVolumeCache::table(const TransferFunction& tf,
                                                             float unit_distance,
                                                             float reference_length) {
@@ -65,6 +110,19 @@ TetVolumeFrame make_tet_volume_frame(const Object& object, const FrameContext& f
   f.value_min = float(lo);
   f.inv_span = hi > lo ? float(1.0 / (hi - lo)) : 0.0f;
   f.empty = f.mesh->tets.empty();
+  if (!f.perspective) {
+    const float dl = glm::length(f.inv_linear * f.cam.forward);
+    if (dl > 0.0f && std::isfinite(dl)) f.ortho_back = 1.01f * f.mesh->bounds.diagonal() / dl;
+  }
+  if (params.shading.enabled() && !frame.lights.empty() && !f.empty) {
+    f.shaded = true;
+    f.shading = params.shading;
+    f.lights.assign(frame.lights.begin(), frame.lights.end());
+    f.gradients = cache.gradients(f.mesh, frame.threading);
+    // Gradients are covectors: mesh -> world by the inverse transpose of the
+    // model's linear part (the translation to the mesh origin does not matter).
+    f.normal_matrix = glm::transpose(f.inv_linear);
+  }
   return f;
 }
 

@@ -1,7 +1,15 @@
 // What both tetrahedra renderers set up per frame (internal): the prepared
 // mesh (cached across frames), the pre-integration table (cached per unit
-// distance and reference length), the camera's rays in mesh space, and the
-// cell holding the eye when the camera is inside the mesh.
+// distance and reference length), the camera's rays in mesh space, the cells
+// holding the eye when a perspective camera is inside the mesh, and, only
+// when shading is asked and a light exists, the per-cell gradients.
+//
+// An orthographic camera's rays start on the view plane, a different point
+// per pixel. Where that point lies inside the mesh's bounds, the ray is walked
+// from behind the mesh (its origin moved back by the bounds' diagonal) and
+// the segments before the view plane are cut off: a point location by the
+// walk itself, with the same crack-free exit rule, at the cost of the steps
+// behind the plane.
 #pragma once
 
 #include <map>
@@ -16,15 +24,27 @@
 
 namespace tsubu::detail {
 
+// The gradient of the linear field in each tetrahedron (constant per cell),
+// in mesh space; zero for cell data and for flat cells.
+std::vector<glm::vec3> cell_gradients(const TetMesh& mesh, const Threading& threading);
+
 class TetVolumeCache {
  public:
   TetMeshCache meshes;
   std::shared_ptr<const PreIntegration> table(const TransferFunction& tf, float unit_distance,
                                               float reference_length);
+  // The per-cell gradients of `mesh`, built on first use and kept for the
+  // most recent mesh.
+  std::shared_ptr<const std::vector<glm::vec3>> gradients(
+      const std::shared_ptr<const TetMesh>& mesh, const Threading& threading);
+  std::size_t gradient_builds() const;  // how many times gradients were built (for tests)
 
  private:
-  std::mutex mutex_;
+  mutable std::mutex mutex_;
   std::map<std::pair<float, float>, std::shared_ptr<const PreIntegration>> tables_;
+  std::weak_ptr<const TetMesh> gradient_mesh_;
+  std::shared_ptr<const std::vector<glm::vec3>> gradients_;
+  std::size_t gradient_builds_ = 0;
 };
 
 struct TetVolumeFrame {
@@ -43,8 +63,62 @@ struct TetVolumeFrame {
   }
   float value_min = 0.0f, inv_span = 0.0f;
   bool empty = false;
+  // Orthographic: the parameter distance a ray starting inside the bounds is
+  // moved back by (the bounds' diagonal over |d|; d is the same for every pixel).
+  float ortho_back = 0.0f;
+  // Shading: only when the renderer's model is set and the frame has a light;
+  // then the per-cell gradients (else null) and the normal matrix mesh -> world.
+  bool shaded = false;
+  Shading shading;
+  std::vector<Light> lights;
+  std::shared_ptr<const std::vector<glm::vec3>> gradients;
+  glm::mat3 normal_matrix{1.0f};
 
   float normalize(float v) const { return (v - value_min) * inv_span; }
+
+  // A colour (not premultiplied) shaded at world point p of `cell`, seen
+  // along the unit world direction v; unchanged where the gradient is zero.
+  glm::vec3 shade_cell(const glm::vec3& color, std::uint32_t cell, const glm::vec3& p,
+                       const glm::vec3& v) const {
+    const glm::vec3 n = normal_matrix * -(*gradients)[cell];
+    const float nl = glm::length(n);
+    if (!(nl > 0.0f) || !std::isfinite(nl)) return color;
+    return shade(shading, color, n / nl, p, v, lights.data(), lights.size());
+  }
+
+  // Walks the ray of one pixel (from pixel_ray) over [0, t_max]: the
+  // segments in world t, front to back, as TetWalker::walk. A perspective ray
+  // starts in the eye's cells; an orthographic ray whose origin lies inside
+  // the mesh's bounds starts behind the mesh and is cut at the view plane.
+  template <class OnSegment>
+  void walk_pixel(const glm::vec3& o, const glm::vec3& d, float t_max, OnSegment&& on_segment,
+                  WalkCounters* counters = nullptr) const {
+    if (perspective || !inside_bounds(o)) {
+      TetWalker(*mesh, o, d).walk(0.0f, t_max, start_cells(), on_segment, counters);
+      return;
+    }
+    const float back = ortho_back;
+    TetWalker(*mesh, o - back * d, d)
+        .walk(
+            0.0f, t_max + back, {},
+            [&](const TetSegment& s) {
+              if (s.t1 <= back) return true;
+              TetSegment c = s;
+              if (c.t0 < back) {  // t1 > back > t0: no division by 0
+                c.v0 += (c.v1 - c.v0) * ((back - c.t0) / (c.t1 - c.t0));
+                c.t0 = back;
+              }
+              c.t0 -= back, c.t1 -= back;
+              return !(c.t1 > c.t0) || on_segment(c);
+            },
+            counters);
+  }
+  bool inside_bounds(const glm::vec3& p) const {
+    const Bounds& b = mesh->bounds;
+    const glm::vec3 pad(1e-6f * std::max(b.diagonal(), 1e-30f));
+    return !b.empty() && glm::all(glm::greaterThanEqual(p, b.min - pad)) &&
+           glm::all(glm::lessThanEqual(p, b.max + pad));
+  }
 
   // The world ray of pixel (x, y), its mesh-space origin and direction (t is
   // shared: world distance along the unit world direction).

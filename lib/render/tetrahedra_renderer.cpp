@@ -15,23 +15,39 @@ class TetrahedraDrawable final : public Drawable {
     DrawableTraits t;
     t.translucent = true;
     t.empty = f_.empty;
+    t.shaded = f_.shaded;
     return t;
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
+    if (f_.shaded)
+      render<true>(ctx, out);
+    else
+      render<false>(ctx, out);
+  }
+
+ private:
+  template <bool Shaded>
+  void render(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
       for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
         Ray world;
         glm::vec3 o, d;
         f_.pixel_ray(x, y, world, o, d);
-        const detail::TetWalker walker(*f_.mesh, o, d);
         glm::vec3 color(0.0f);
         float alpha = 0.0f, t_first = 0.0f;
         // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i.
-        walker.walk(0.0f, INFINITY, f_.start_cells(), [&](const detail::TetSegment& s) {
-          const glm::vec4 c = table.segment(f_.normalize(s.v0), f_.normalize(s.v1), s.t1 - s.t0);
+        f_.walk_pixel(o, d, INFINITY, [&](const detail::TetSegment& s) {
+          const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1);
+          glm::vec4 c = table.segment(u0, u1, s.t1 - s.t0);
           if (!(c.a > 0.0f)) return true;
+          if constexpr (Shaded) {
+            // Shade the segment's mean colour at its midpoint, then premultiply again.
+            const glm::vec3 p = world.origin + (0.5f * (s.t0 + s.t1)) * world.direction;
+            c = glm::vec4(c.a * f_.shade_cell(table.mean_color(u0, u1), s.cell, p, world.direction),
+                          c.a);
+          }
           if (alpha == 0.0f) t_first = s.t0;
           const float tr = 1.0f - alpha;
           color += tr * glm::vec3(c);
@@ -42,7 +58,6 @@ class TetrahedraDrawable final : public Drawable {
       }
   }
 
- private:
   detail::TetVolumeFrame f_;
   float early_;
 };

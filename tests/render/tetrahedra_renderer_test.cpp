@@ -9,6 +9,7 @@
 #include "support/image_compare.hpp"
 #include "support/test_scenes.hpp"
 #include "tet_test_meshes.hpp"
+#include "tet_test_scenes.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
 #include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
 #include "tsubu/render/tetrahedra_renderer.hpp"
@@ -16,38 +17,9 @@
 namespace tsubu {
 namespace {
 
-// Opacity a(u) = 1 - exp(-k u) given at every table node, so the extinction
-// tau(u) = k u / unit_distance is exactly linear in u; white emission.
-TransferFunction linear_extinction_tf(float k, bool white = true) {
-  std::vector<OpacityPoint> op;
-  for (int i = 0; i < 256; ++i) {
-    const float u = float(i) / 255.0f;
-    op.push_back({u, 1.0f - std::exp(-k * u)});
-  }
-  std::vector<ColorPoint> col = {{0.0f, {1, 1, 1}}, {1.0f, {1, 1, 1}}};
-  if (!white) col = {{0.0f, {0, 0, 1}}, {0.5f, {0, 1, 0}}, {1.0f, {1, 0, 0}}};
-  TransferFunction tf(col, op, 256);
-  tf.set_range(0.0f, 1.0f);
-  return tf;
-}
-
-Scene volume_scene(UnstructuredVolumeObject v, std::shared_ptr<const Renderer> r, int size,
-                   glm::vec3 dir = {1.0f, -1.6f, 0.9f}) {
-  Scene s;
-  s.background = glm::vec4(0.0f);
-  auto obj = make_object(std::move(v));
-  s.add(obj, std::move(r));
-  s.camera = Camera::look_at_bounds(s.bounds(), dir, size, size);
-  return s;
-}
-
-std::shared_ptr<TetrahedraRenderer> exact(const TransferFunction& tf, float unit) {
-  TetrahedraRenderer::Params p;
-  p.transfer_function = tf;
-  p.opacity_unit_distance = unit;
-  p.early_termination = 1.0f;
-  return std::make_shared<TetrahedraRenderer>(p);
-}
+using test::exact;
+using test::linear_extinction_tf;
+using test::volume_scene;
 
 // Clips a double-precision ray to a tetrahedron's four half-spaces.
 bool clip_to_tet(const glm::dvec3& o, const glm::dvec3& d, const glm::dvec3 v[4], double& t0,
@@ -188,48 +160,56 @@ Scene convergence_scene(std::shared_ptr<const Renderer> r) {
                       std::move(r), 32);
 }
 
+// For both ways of drawing the passes: one walk per pass (per-segment
+// acceptance) and one walk per pixel shared by all passes.
 TEST(TetrahedraRenderer, StochasticMeanConvergesToExactAsInverseSqrtPasses) {
   TransferFunction tf = linear_extinction_tf(0.6f, false);
   const float unit = 0.3f;
   const Image ref = render(convergence_scene(exact(tf, unit))).image;
-  StochasticTetrahedraRenderer::Params p;
-  p.transfer_function = tf;
-  p.opacity_unit_distance = unit;
-  Scene s = convergence_scene(std::make_shared<StochasticTetrahedraRenderer>(p));
-  std::vector<double> lx, ly;
-  for (std::uint32_t n : {4u, 16u, 64u, 256u}) {
-    double se = 0.0;
-    // Average the error over independent seeds so the slope is not one sample's luck.
-    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-      s.seed = seed;
-      RenderOptions o;
-      o.passes = n;
-      const Image img = render(s, o).image;
-      for (std::size_t i = 0; i < img.color.size(); ++i) {
-        const glm::vec4 e = img.color[i] - ref.color[i];
-        se += double(glm::dot(e, e));
+  for (const bool share : {false, true}) {
+    StochasticTetrahedraRenderer::Params p;
+    p.transfer_function = tf;
+    p.opacity_unit_distance = unit;
+    p.share_walk = share;
+    Scene s = convergence_scene(std::make_shared<StochasticTetrahedraRenderer>(p));
+    std::vector<double> lx, ly;
+    for (std::uint32_t n : {4u, 16u, 64u, 256u}) {
+      double se = 0.0;
+      // Average the error over independent seeds so the slope is not one sample's luck.
+      for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        s.seed = seed;
+        RenderOptions o;
+        o.passes = n;
+        const Image img = render(s, o).image;
+        for (std::size_t i = 0; i < img.color.size(); ++i) {
+          const glm::vec4 e = img.color[i] - ref.color[i];
+          se += double(glm::dot(e, e));
+        }
       }
+      lx.push_back(std::log(double(n)));
+      ly.push_back(0.5 * std::log(se / 3.0));
     }
-    lx.push_back(std::log(double(n)));
-    ly.push_back(0.5 * std::log(se / 3.0));
+    // Least-squares slope of log RMS error against log passes.
+    const double mx = (lx[0] + lx[1] + lx[2] + lx[3]) / 4,
+                 my = (ly[0] + ly[1] + ly[2] + ly[3]) / 4;
+    double sxy = 0.0, sxx = 0.0;
+    for (int i = 0; i < 4; ++i)
+      sxy += (lx[std::size_t(i)] - mx) * (ly[std::size_t(i)] - my),
+          sxx += (lx[std::size_t(i)] - mx) * (lx[std::size_t(i)] - mx);
+    const double slope = sxy / sxx;
+    RecordProperty(share ? "slope_shared_walk" : "slope", std::to_string(slope));
+    std::printf("StochasticTetrahedraRenderer convergence (%s): log-log slope %.3f, RMS at 256 %.5f\n",
+                share ? "shared walk" : "walk per pass", slope, std::exp(ly[3]) / 32.0);
+    EXPECT_NEAR(slope, -0.5, 0.08) << "log-log slope, share_walk " << share;
   }
-  // Least-squares slope of log RMS error against log passes.
-  const double mx = (lx[0] + lx[1] + lx[2] + lx[3]) / 4, my = (ly[0] + ly[1] + ly[2] + ly[3]) / 4;
-  double sxy = 0.0, sxx = 0.0;
-  for (int i = 0; i < 4; ++i)
-    sxy += (lx[std::size_t(i)] - mx) * (ly[std::size_t(i)] - my),
-        sxx += (lx[std::size_t(i)] - mx) * (lx[std::size_t(i)] - mx);
-  const double slope = sxy / sxx;
-  RecordProperty("slope", std::to_string(slope));
-  std::printf("StochasticTetrahedraRenderer convergence: log-log slope %.3f\n", slope);
-  EXPECT_NEAR(slope, -0.5, 0.08) << "log-log slope";
 }
 
 TEST(TetrahedraRenderer, DeterministicAcrossThreadsAndTiles) {
   TransferFunction tf = linear_extinction_tf(0.6f, false);
   StochasticTetrahedraRenderer::Params p;
   p.transfer_function = tf;
-  for (int kind = 0; kind < 2; ++kind) {
+  for (int kind = 0; kind < 3; ++kind) {
+    p.share_walk = kind == 2;
     std::shared_ptr<const Renderer> r = kind == 0
                                             ? std::shared_ptr<const Renderer>(exact(tf, 0.0f))
                                             : std::make_shared<StochasticTetrahedraRenderer>(p);
@@ -239,7 +219,7 @@ TEST(TetrahedraRenderer, DeterministicAcrossThreadsAndTiles) {
     a.threading.threads = 1, a.tile_size = 16;
     b.threading.threads = 2, b.tile_size = 7;
     EXPECT_EQ(test::render_bytes(s, a), test::render_bytes(s, b))
-        << (kind ? "stochastic" : "exact");
+        << (kind == 0 ? "exact" : kind == 1 ? "stochastic" : "stochastic, shared walk");
   }
 }
 
@@ -341,16 +321,32 @@ TEST(GoldenTetrahedra, ExactMarschnerLobb) {
   EXPECT_TRUE(test::matches_golden(render(s).image, "tetrahedra_exact_ml24_128"));
 }
 
-TEST(GoldenTetrahedra, StochasticMarschnerLobb) {
+Scene ml_stochastic_scene(bool share_walk) {
   StochasticTetrahedraRenderer::Params p;
   p.transfer_function = ml_tf();
+  p.share_walk = share_walk;
   Scene s = volume_scene(ml_mesh(24), std::make_shared<StochasticTetrahedraRenderer>(p), 128);
   s.camera.up = {0, 0, 1};
   s.background = {0.1f, 0.1f, 0.15f, 1.0f};
   s.seed = 3;
+  return s;
+}
+
+// Every pass walks its rays alone (per-segment acceptance keyed by cell).
+TEST(GoldenTetrahedra, StochasticMarschnerLobb) {
   RenderOptions o;
   o.passes = 64;
-  EXPECT_TRUE(test::matches_golden(render(s, o).image, "tetrahedra_stochastic_ml24_128"));
+  EXPECT_TRUE(test::matches_golden(render(ml_stochastic_scene(false), o).image,
+                                   "tetrahedra_stochastic_ml24_128"));
+}
+
+// The default: one walk per pixel for all 64 passes (keyed by order
+// statistic): the same picture, other noise.
+TEST(GoldenTetrahedra, StochasticSharedWalkMarschnerLobb) {
+  RenderOptions o;
+  o.passes = 64;
+  EXPECT_TRUE(test::matches_golden(render(ml_stochastic_scene(true), o).image,
+                                   "tetrahedra_stochastic_shared_ml24_128"));
 }
 
 }  // namespace

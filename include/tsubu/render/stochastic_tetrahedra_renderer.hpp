@@ -9,8 +9,15 @@
 // depth is drawn by inverse-transform sampling of the optical depth (a second
 // random number), so the fragment lies where the light would stop, and fusion
 // with other objects by depth test is right at every depth. Its colour is the
-// transfer function's at that point; it is written opaque. The mean over
-// passes converges to TetrahedraRenderer's image (as 1/sqrt(passes)).
+// transfer function's at that point (shaded with the cell's gradient when
+// asked and lit); it is written opaque. The mean over passes converges to
+// TetrahedraRenderer's image (as 1/sqrt(passes)).
+//
+// With several passes (share_walk), each pixel's ray is walked once per frame
+// for all of them: the same distribution, drawn as the points where the
+// optical depth reaches each pass's exponential variate, so the numbers are
+// keyed by (seed, pixel, object, order) instead of by cell
+// (docs/unstructured_volumes.md). Passes beyond the memory bound walk alone.
 #pragma once
 
 #include "tsubu/render/tetrahedra_renderer.hpp"
@@ -19,7 +26,13 @@ namespace tsubu {
 
 class StochasticTetrahedraRenderer : public Renderer {
  public:
-  using Params = TetrahedraParams;
+  struct Params : TetrahedraParams {
+    // Walk each ray once per frame for all passes (when there are several).
+    bool share_walk = true;
+    // At most this many bytes of stored fragments (8 per pixel and pass, 12
+    // when shaded); the passes that do not fit walk their rays alone.
+    std::size_t shared_walk_bytes = std::size_t(256) << 20;
+  };
 
   StochasticTetrahedraRenderer();
   explicit StochasticTetrahedraRenderer(Params p);

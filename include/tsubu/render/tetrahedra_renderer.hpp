@@ -30,6 +30,11 @@ struct TetrahedraParams {
   // by default: on a mesh already in grid order it measured slightly slower
   // (docs/unstructured_volumes.md); it may help meshes stored in random order.
   bool morton_order = false;
+  // Shading with the gradient of the linear field in each tetrahedron
+  // (constant per cell; the normal is the negated gradient, none where it is
+  // zero, e.g. cell data). Only when a model is set here AND the scene has a
+  // light; otherwise no gradient is computed.
+  Shading shading;
 };
 
 class TetrahedraRenderer : public Renderer {

@@ -1,0 +1,100 @@
+// Stochastic tetrahedra: one walk per pixel answers many passes (internal).
+//
+// A pass's fragment is where the light stops: the first point along the ray
+// at which the optical depth from the eye, S(t) = ∫ tau, reaches an Exp(1)
+// variate D (P(S(t) reaches D before t) = 1 - exp(-S(t))). Accepting segment i
+// with probability 1 - exp(-tau_i) and drawing the depth inside it by inverse
+// transform of the optical depth, as the per-pass walk does, is the same
+// distribution. So K passes need K independent Exp(1) variates D_p and one
+// walk that stops once the largest is reached.
+//
+// The variates are drawn in increasing order and only as far as the walk
+// gets: by Rényi's representation (Rényi 1953; Devroye, "Non-Uniform Random
+// Variate Generation", 1986, V.2), the order statistics of K independent
+// Exp(1) variables are E(1) = X_1 / K, E(k+1) = E(k) + X_{k+1} / (K - k) with
+// X_k independent Exp(1), and which pass holds the k-th smallest is a uniform
+// random permutation independent of the values (drawn step by step, as in
+// Fisher-Yates). A ray that misses the mesh draws no number; the cost is one
+// exponential and one index per fragment found. Keys: RandomStream(seed,
+// first pass of the block, pixel, object).hash(k, 2) for X_k and (k, 3) for
+// the permutation; the per-pass walk uses (cell, 0) and (cell, 1).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <memory>
+
+#include "render/tet_volume_frame.hpp"
+#include "tsubu/core/random.hpp"
+
+namespace tsubu::detail {
+
+// One pass's fragment of one pixel: ray parameter (world units along the unit
+// world direction) and normalised value; t = +inf when the ray lets the light through.
+struct TetFragment {
+  float t;
+  float u;
+};
+
+// Calls on_fragment(pass, t, u, cell) for every pass in [0, passes) whose
+// light stops inside the volume along this pixel's ray (mesh-space o, d),
+// passes in random order. `order` is scratch of at least `passes` entries.
+template <class OnFragment>
+void sample_pass_fragments(const TetVolumeFrame& f, const RandomStream& rng, std::uint32_t passes,
+                           const glm::vec3& o, const glm::vec3& d, std::uint32_t* order,
+                           OnFragment&& on_fragment) {
+  if (passes == 0) return;
+  const PreIntegration& table = *f.table;
+  auto exp1 = [&](std::uint32_t k) {  // 1 - u >= 2^-53: a bounded logarithm
+    return -std::log1p(-to_unit_double(rng.hash(k, 2)));
+  };
+  for (std::uint32_t i = 0; i < passes; ++i) order[i] = i;
+  std::uint32_t k = 0;                         // fragments found so far
+  double next = exp1(0) / double(passes);      // the (k+1)-th smallest D
+  double reached = 0.0;                        // optical depth from the eye so far
+  f.walk_pixel(o, d, INFINITY, [&](const TetSegment& s) {
+    const float u0 = f.normalize(s.v0), u1 = f.normalize(s.v1), len = s.t1 - s.t0;
+    const float tau = table.mean_extinction(u0, u1);
+    if (!(tau > 0.0f)) return true;
+    const double end = reached + double(tau) * double(len);
+    while (next <= end) {
+      const float x = table.fraction_at_depth(u0, u1, len, float(next - reached));
+      // The pass that holds the k-th smallest D: uniform among the passes left
+      // (Lemire's multiply-shift on 32 random bits; passes - k >= 1).
+      const auto left = std::uint64_t(passes - k);
+      const std::uint32_t j = k + std::uint32_t(((rng.hash(k, 3) >> 32) * left) >> 32);
+      std::swap(order[k], order[j]);
+      on_fragment(order[k], s.t0 + x * len, u0 + x * (u1 - u0), s.cell);
+      if (++k == passes) return false;
+      next += exp1(k) / double(passes - k);
+    }
+    reached = end;
+    return true;
+  });
+}
+
+// Every pixel's fragments for passes [0, passes), pass-major:
+// fragments[pass * pixels + pixel], and the cell of each when `with_cells`
+// (shading). Rows run in parallel; every pixel writes only its own slots.
+// Left uninitialised until the parallel loop writes them: each thread first
+// touches its own rows' pages (a page fault costs ~10 µs on this VM).
+struct TetPassFragments {
+  std::uint32_t passes = 0;
+  std::size_t pixels = 0;
+  std::unique_ptr<TetFragment[]> fragments;
+  std::unique_ptr<std::uint32_t[]> cells;  // null unless shaded
+  const TetFragment& at(std::uint32_t pass, std::size_t pixel) const {
+    return fragments[std::size_t(pass) * pixels + pixel];
+  }
+};
+
+// Bytes per (pixel, pass) that gather_pass_fragments stores.
+inline std::size_t pass_fragment_bytes(bool with_cells) {
+  return sizeof(TetFragment) + (with_cells ? sizeof(std::uint32_t) : 0);
+}
+
+TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t seed,
+                                       std::uint32_t object, std::uint32_t passes,
+                                       bool with_cells, const Threading& threading);
+
+}  // namespace tsubu::detail

@@ -1,0 +1,138 @@
+// StochasticTetrahedraRenderer's shared walk (one walk per pixel for all
+// passes): its fragments follow the transmittance, passes are independent,
+// the memory bound falls back to walks per pass.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "render/tet_pass_fragments.hpp"
+#include "support/test_scenes.hpp"
+#include "tet_test_meshes.hpp"
+#include "tet_test_scenes.hpp"
+#include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
+
+namespace tsubu {
+namespace {
+
+// Along one ray through the unit cube of tetrahedra with value a . p + b and
+// extinction tau = k u / unit: the optical depth from the eye to t is
+// S(t) = k / unit ((a . o + b)(t - t_in) + a . d (t^2 - t_in^2) / 2), so
+// U = (1 - exp(-S(t))) / (1 - exp(-S(t_out))) of a fragment is uniform on
+// [0, 1) and a fragment exists with probability 1 - exp(-S(t_out)).
+TEST(StochasticTetrahedra, SharedWalkDepthsFollowTheTransmittance) {
+  const float k = 2.0f, unit = 0.5f, b = 0.1f;
+  const glm::vec3 a(0.3f, 0.2f, 0.4f);
+  const auto volume = test::cube_of_tets(5, TetrahedraSplit::Five, a, b);
+  StochasticTetrahedraRenderer::Params params;
+  params.transfer_function = test::linear_extinction_tf(k);
+  params.opacity_unit_distance = unit;
+  Camera camera = Camera::look_at_bounds(Bounds{glm::vec3(0.0f), glm::vec3(1.0f)},
+                                         glm::vec3(1.0f, -1.6f, 0.9f), 8, 8);
+  const CameraFrame cam(camera);
+  FrameContext fc;
+  fc.camera = &cam;
+  detail::TetVolumeCache cache;
+  const detail::TetVolumeFrame f =
+      detail::make_tet_volume_frame(Object(volume), fc, params, cache, "test");
+  Ray world;
+  glm::vec3 o, d;
+  f.pixel_ray(4, 4, world, o, d);
+  float t_in, t_out;
+  ASSERT_TRUE(clip_ray_to_box(world, Bounds{glm::vec3(0.0f), glm::vec3(1.0f)}, t_in, t_out));
+  const double u_o = glm::dot(glm::dvec3(a), glm::dvec3(world.origin)) + b,
+               a_d = glm::dot(glm::dvec3(a), glm::dvec3(world.direction));
+  auto optical_depth = [&](double t) {
+    return k / unit * (u_o * (t - t_in) + 0.5 * a_d * (t * t - double(t_in) * t_in));
+  };
+  const double total = optical_depth(t_out), p_hit = -std::expm1(-total);
+  ASSERT_GT(total, 0.5);
+  ASSERT_LT(total, 3.0);  // some rays let the light through
+
+  constexpr std::uint32_t kPasses = 64, kStreams = 400;
+  std::vector<std::uint32_t> order(kPasses);
+  std::vector<double> us;
+  std::vector<double> first(kStreams, -1.0), second(kStreams, -1.0);  // passes 0 and 1
+  for (std::uint32_t stream = 0; stream < kStreams; ++stream) {
+    const RandomStream rng(7, 0, stream, 0);
+    std::vector<int> seen(kPasses, 0);
+    detail::sample_pass_fragments(
+        f, rng, kPasses, o, d, order.data(), [&](std::uint32_t p, float t, float, std::uint32_t) {
+          ASSERT_LT(p, kPasses);
+          ++seen[p];
+          const double u = -std::expm1(-optical_depth(t)) / p_hit;
+          us.push_back(u);
+          if (p == 0) first[stream] = u;
+          if (p == 1) second[stream] = u;
+        });
+    for (int s : seen) ASSERT_LE(s, 1) << "a pass got two fragments";
+  }
+  const double n_all = double(kPasses) * kStreams;
+  // The fraction of passes with a fragment: binomial, 5 sigma.
+  const double hit = double(us.size()) / n_all;
+  EXPECT_NEAR(hit, p_hit, 5.0 * std::sqrt(p_hit * (1.0 - p_hit) / n_all));
+  // Kolmogorov-Smirnov against the uniform law (0.1% level: 1.95 / sqrt(n)).
+  std::sort(us.begin(), us.end());
+  double ks = 0.0;
+  for (std::size_t i = 0; i < us.size(); ++i)
+    ks = std::max({ks, std::abs(double(i + 1) / double(us.size()) - us[i]),
+                   std::abs(us[i] - double(i) / double(us.size()))});
+  EXPECT_LT(ks, 1.95 / std::sqrt(double(us.size()))) << "KS statistic";
+  EXPECT_GT(ks, 0.0);
+  // Passes are independent: pass 0's and pass 1's U are uncorrelated over streams.
+  double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0, n = 0;
+  for (std::uint32_t s = 0; s < kStreams; ++s)
+    if (first[s] >= 0.0 && second[s] >= 0.0) {
+      sx += first[s], sy += second[s], sxx += first[s] * first[s];
+      syy += second[s] * second[s], sxy += first[s] * second[s], n += 1;
+    }
+  ASSERT_GT(n, 50.0);
+  const double r = (sxy / n - sx / n * sy / n) /
+                   std::sqrt((sxx / n - sx / n * sx / n) * (syy / n - sy / n * sy / n));
+  EXPECT_LT(std::abs(r), 4.0 / std::sqrt(n)) << "correlation of passes 0 and 1";
+}
+
+double rms_against(const Image& img, const Image& ref) {
+  double se = 0.0;
+  for (std::size_t i = 0; i < img.color.size(); ++i) {
+    const glm::vec4 e = img.color[i] - ref.color[i];
+    se += double(glm::dot(e, e));
+  }
+  return std::sqrt(se / double(img.color.size()));
+}
+
+// A memory bound that holds 3 of 8 passes: passes 0-2 come from the shared
+// walk, 3-7 walk alone. The image differs from both pure modes, is
+// deterministic across threads and tiles, and is as close to the exact image
+// as either.
+TEST(StochasticTetrahedra, SharedWalkMemoryBoundFallsBackToWalksPerPass) {
+  const TransferFunction tf = test::linear_extinction_tf(0.6f, false);
+  const auto mesh = test::cube_of_tets(5, TetrahedraSplit::Five, {0.5f, 0.3f, 0.2f}, 0.0f);
+  constexpr int kSize = 24;
+  const Image ref = render(test::volume_scene(mesh, test::exact(tf, 0.3f), kSize)).image;
+  auto scene = [&](bool share, std::size_t bytes) {
+    StochasticTetrahedraRenderer::Params p;
+    p.transfer_function = tf;
+    p.opacity_unit_distance = 0.3f;
+    p.share_walk = share;
+    p.shared_walk_bytes = bytes;
+    return test::volume_scene(mesh, std::make_shared<StochasticTetrahedraRenderer>(p), kSize);
+  };
+  RenderOptions o;
+  o.passes = 8;
+  const std::size_t per_pass = std::size_t(kSize) * kSize * detail::pass_fragment_bytes(false);
+  const Scene mixed = scene(true, 3 * per_pass + 1);
+  const auto bytes_mixed = test::render_bytes(mixed, o);
+  EXPECT_NE(bytes_mixed, test::render_bytes(scene(true, 8 * per_pass), o));
+  EXPECT_NE(bytes_mixed, test::render_bytes(scene(false, 0), o));
+  RenderOptions o2 = o;
+  o2.threading.threads = 2, o2.tile_size = 5;
+  EXPECT_EQ(bytes_mixed, test::render_bytes(mixed, o2));
+  const double e_mixed = rms_against(render(mixed, o).image, ref),
+               e_alone = rms_against(render(scene(false, 0), o).image, ref);
+  EXPECT_LT(e_mixed, 1.5 * e_alone);
+  EXPECT_GT(e_mixed, 0.0);
+}
+
+}  // namespace
+}  // namespace tsubu
