@@ -63,27 +63,38 @@ std::shared_ptr<const Object> object60() {
 }
 
 template <class R>
-void render_frames(benchmark::State& state, std::shared_ptr<const Renderer> r) {
+void render_frames(benchmark::State& state, std::shared_ptr<const Renderer> r,
+                   std::uint32_t passes = 1) {
   Scene scene;
   scene.add(object60(), r);
   scene.background = {0.1f, 0.1f, 0.15f, 1.0f};
   RenderOptions opt;
-  opt.passes = 1;
+  opt.passes = passes;
+  opt.force_passes = true;
   opt.threading.threads = int(state.range(0));
   scene.camera = frame_camera(0);
   render(scene, opt);  // prepares and caches the mesh: untimed, as the peers' first frame
   int frame = 1;
   const double cpu0 = process_cpu_ms();
+  double prepare_ms = 0.0, pass_ms = 0.0;
   for (auto _ : state) {
     scene.camera = frame_camera(frame++);
     RenderResult res = render(scene, opt);
     benchmark::DoNotOptimize(res.image.color.data());
+    prepare_ms += res.stats.prepare_ms;
+    for (double ms : res.stats.pass_ms) pass_ms += ms;
   }
+  // Wall time of the preparation (with the shared walk) and of one pass.
+  state.counters["prepare_ms"] = prepare_ms / double(state.iterations());
+  state.counters["pass_ms"] = pass_ms / double(state.iterations()) / double(passes);
   // CPU time of every thread of the process: the per-core cost on a shared,
   // loaded machine, where wall time depends on the other jobs.
   state.counters["process_cpu_ms"] = (process_cpu_ms() - cpu0) / double(state.iterations());
   state.counters["tets"] = double(mesh60().cell_count());
   state.counters["peak_MiB"] = tsubu::bench::peak_rss_mib();
+  state.counters["passes"] = double(passes);
+  state.counters["cpu_ms_per_pass"] =
+      (process_cpu_ms() - cpu0) / double(state.iterations()) / double(passes);
 }
 
 void BM_TetrahedraExactFrame(benchmark::State& state) {
@@ -112,6 +123,24 @@ BENCHMARK(BM_TetrahedraStochasticPass)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(10);
+
+// Many passes per frame: one walk per pixel shared by all of them (share 1)
+// against a walk per pass (share 0), in the same run. ms_per_pass = frame / passes.
+void BM_TetrahedraStochasticPasses(benchmark::State& state) {
+  StochasticTetrahedraRenderer::Params p;
+  p.transfer_function = peer_tf();
+  p.share_walk = state.range(2) != 0;
+  render_frames<StochasticTetrahedraRenderer>(
+      state, std::make_shared<StochasticTetrahedraRenderer>(p), std::uint32_t(state.range(1)));
+}
+BENCHMARK(BM_TetrahedraStochasticPasses)
+    ->ArgsProduct({{1, 2}, {16, 64}, {1}})
+    ->Args({1, 16, 0})
+    ->Args({2, 16, 0})
+    ->ArgNames({"threads", "passes", "share"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 // Preparation: cut, weld, order, adjacency, boundary BVH; memory per tetrahedron.
 void BM_TetrahedraPrepare(benchmark::State& state) {

@@ -105,23 +105,33 @@ glm::vec4 PreIntegration::segment(float u0, float u1, float length) const {
   return glm::vec4(alpha * mean_color(u0, u1), alpha);
 }
 
+double PreIntegration::inverse_cumulative(double c) const {
+  // C is linear below 0 and above 1 (tau clamps) and quadratic on each table
+  // interval (tau linear there); a plateau of C (tau = 0) is skipped to its end.
+  if (!(c > 0.0)) return tau_.front() > 0.0f ? c / tau_.front() : 0.0;
+  if (c >= cum_.back())
+    return tau_.back() > 0.0f ? 1.0 + (c - cum_.back()) / tau_.back() : 1.0;
+  const auto it = std::upper_bound(cum_.begin(), cum_.end(), c);  // cum_[i] <= c < cum_[i + 1]
+  const auto i = std::size_t(std::max<std::ptrdiff_t>(it - cum_.begin() - 1, 0));
+  const double t0 = tau_[i], t1 = tau_[std::min(i + 1, tau_.size() - 1)];
+  const double r = c - cum_[i];
+  // h x (t0 + x (t1 - t0) / 2) = r, in the form without cancellation:
+  // x = 2 r / (h t0 + sqrt((h t0)^2 + 2 h (t1 - t0) r)); the radicand is
+  // (h tau(x))^2 >= 0 for the root inside the interval.
+  const double b = h_ * t0, disc = std::max(b * b + 2.0 * h_ * (t1 - t0) * r, 0.0);
+  const double den = b + std::sqrt(disc);
+  const double x = den > 0.0 ? std::clamp(2.0 * r / den, 0.0, 1.0) : 0.0;
+  return (double(i) + x) * h_;
+}
+
 float PreIntegration::fraction_at_depth(float u0, float u1, float length, float depth) const {
   const double du = double(u1) - double(u0);
   const double total = double(mean_extinction(u0, u1)) * length;
   if (!(total > 0.0)) return 0.0f;
   if (std::abs(du) < h_) return float(std::clamp(depth / total, 0.0, 1.0));
-  // The optical depth L (C(u0 + x du) - C(u0)) / du grows with x: bisect.
-  const double c0 = cumulative(u0), target = double(depth) * du / length;
-  double lo = 0.0, hi = 1.0;
-  for (int it = 0; it < 40; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    const double dc = cumulative(u0 + mid * du) - c0;  // same sign as du
-    if ((du > 0.0) ? (dc < target) : (dc > target))
-      lo = mid;
-    else
-      hi = mid;
-  }
-  return float(0.5 * (lo + hi));
+  // The optical depth L (C(u0 + x du) - C(u0)) / du grows with x: invert C.
+  const double target = cumulative(u0) + double(depth) * du / length;
+  return float(std::clamp((inverse_cumulative(target) - u0) / du, 0.0, 1.0));
 }
 
 }  // namespace tsubu::detail

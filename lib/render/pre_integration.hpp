@@ -45,7 +45,9 @@ class PreIntegration {
   glm::vec4 segment(float u0, float u1, float length) const;
   glm::vec3 mean_color(float u0, float u1) const;
   // The fraction x in [0, 1] of the segment at which the optical depth from
-  // its start reaches `depth` (inverse-transform sampling of the depth).
+  // its start reaches `depth` (inverse-transform sampling of the depth):
+  // C inverted in closed form on its quadratic piece (a search over the table
+  // and one square root).
   float fraction_at_depth(float u0, float u1, float length, float depth) const;
 
   float reference_length() const { return reference_length_; }
@@ -53,6 +55,7 @@ class PreIntegration {
 
  private:
   double cumulative(double u) const;
+  double inverse_cumulative(double c) const;  // the u with C(u) = c
 
   float unit_distance_, reference_length_;
   int n_;

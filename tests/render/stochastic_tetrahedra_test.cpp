@@ -92,6 +92,34 @@ TEST(StochasticTetrahedra, SharedWalkDepthsFollowTheTransmittance) {
   EXPECT_LT(std::abs(r), 4.0 / std::sqrt(n)) << "correlation of passes 0 and 1";
 }
 
+// The closed-form inverse of the optical depth: the depth from the segment's
+// start to the returned fraction is the one asked for (the ML transfer
+// function, with zero-opacity plateaus, and values beyond [0, 1]).
+TEST(PreIntegration, FractionAtDepthInvertsTheOpticalDepth) {
+  const TransferFunction tf(
+      {{0.0f, {0.0f, 0.0f, 0.6f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
+  const detail::PreIntegration table(tf, 0.01f, 0.02f);
+  int checked = 0;
+  double worst = 0.0;
+  for (std::uint32_t i = 0; i < 4000; ++i) {
+    const RandomStream rng(11, 0, i, 0);
+    const float u0 = 1.4f * rng.uniform(0, 0) - 0.2f, u1 = 1.4f * rng.uniform(0, 1) - 0.2f;
+    const float len = 0.001f + 0.05f * rng.uniform(0, 2);
+    const float total = table.mean_extinction(u0, u1) * len;
+    if (!(total > 1e-3f) || std::abs(u1 - u0) < 0.01f) continue;
+    const float depth = total * rng.uniform(0, 3);
+    const float x = table.fraction_at_depth(u0, u1, len, depth);
+    ASSERT_GE(x, 0.0f);
+    ASSERT_LE(x, 1.0f);
+    const float reached = x > 0.0f ? table.mean_extinction(u0, u0 + x * (u1 - u0)) * x * len : 0.0f;
+    worst = std::max(worst, double(std::abs(reached - depth)) / double(total));
+    ++checked;
+  }
+  EXPECT_GT(checked, 1000);
+  EXPECT_LT(worst, 2e-3) << "largest error relative to the segment's optical depth";
+}
+
 double rms_against(const Image& img, const Image& ref) {
   double se = 0.0;
   for (std::size_t i = 0; i < img.color.size(); ++i) {
