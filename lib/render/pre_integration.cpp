@@ -105,13 +105,18 @@ glm::vec4 PreIntegration::segment(float u0, float u1, float length) const {
   return glm::vec4(alpha * mean_color(u0, u1), alpha);
 }
 
-double PreIntegration::inverse_cumulative(double c) const {
+double PreIntegration::inverse_cumulative(double c, std::size_t lo, std::size_t hi) const {
   // C is linear below 0 and above 1 (tau clamps) and quadratic on each table
   // interval (tau linear there); a plateau of C (tau = 0) is skipped to its end.
   if (!(c > 0.0)) return tau_.front() > 0.0f ? c / tau_.front() : 0.0;
   if (c >= cum_.back())
     return tau_.back() > 0.0f ? 1.0 + (c - cum_.back()) / tau_.back() : 1.0;
-  const auto it = std::upper_bound(cum_.begin(), cum_.end(), c);  // cum_[i] <= c < cum_[i + 1]
+  // cum_[i] <= c < cum_[i + 1], searched among the nodes [lo, hi] the segment spans.
+  lo = std::min(lo, cum_.size() - 1), hi = std::clamp(hi, lo, cum_.size() - 1);
+  if (cum_[lo] > c) lo = 0;
+  if (cum_[hi] <= c) hi = cum_.size() - 1;
+  const auto it = std::upper_bound(cum_.begin() + std::ptrdiff_t(lo),
+                                   cum_.begin() + std::ptrdiff_t(hi) + 1, c);
   const auto i = std::size_t(std::max<std::ptrdiff_t>(it - cum_.begin() - 1, 0));
   const double t0 = tau_[i], t1 = tau_[std::min(i + 1, tau_.size() - 1)];
   const double r = c - cum_[i];
@@ -124,14 +129,33 @@ double PreIntegration::inverse_cumulative(double c) const {
   return (double(i) + x) * h_;
 }
 
-float PreIntegration::fraction_at_depth(float u0, float u1, float length, float depth) const {
-  const double du = double(u1) - double(u0);
-  const double total = double(mean_extinction(u0, u1)) * length;
-  if (!(total > 0.0)) return 0.0f;
-  if (std::abs(du) < h_) return float(std::clamp(depth / total, 0.0, 1.0));
+PreIntegration::DepthInverse PreIntegration::depth_inverse(float u0, float u1, float length,
+                                                           float mean_tau) const {
+  DepthInverse s;
+  s.u0 = u0;
+  s.du = double(u1) - double(u0);
+  s.total = double(mean_tau) * length;
+  s.linear = std::abs(s.du) < h_;  // as mean_extinction: Simpson, tau ~ constant
+  if (!s.linear) {
+    s.c0 = cumulative(u0);
+    s.scale = s.du / length;
+    const double f0 = std::clamp(double(std::min(u0, u1)), 0.0, 1.0) * (n_ - 1),
+                 f1 = std::clamp(double(std::max(u0, u1)), 0.0, 1.0) * (n_ - 1);
+    s.lo = std::size_t(f0), s.hi = std::size_t(f1) + 1;
+  }
+  return s;
+}
+
+float PreIntegration::fraction(const DepthInverse& s, float depth) const {
+  if (!(s.total > 0.0)) return 0.0f;
+  if (s.linear) return float(std::clamp(depth / s.total, 0.0, 1.0));
   // The optical depth L (C(u0 + x du) - C(u0)) / du grows with x: invert C.
-  const double target = cumulative(u0) + double(depth) * du / length;
-  return float(std::clamp((inverse_cumulative(target) - u0) / du, 0.0, 1.0));
+  const double u = inverse_cumulative(s.c0 + double(depth) * s.scale, s.lo, s.hi);
+  return float(std::clamp((u - s.u0) / s.du, 0.0, 1.0));
+}
+
+float PreIntegration::fraction_at_depth(float u0, float u1, float length, float depth) const {
+  return fraction(depth_inverse(u0, u1, length, mean_extinction(u0, u1)), depth);
 }
 
 }  // namespace tsubu::detail

@@ -49,13 +49,23 @@ class PreIntegration {
   // C inverted in closed form on its quadratic piece (a search over the table
   // and one square root).
   float fraction_at_depth(float u0, float u1, float length, float depth) const;
+  // The same, for several depths in one segment: what does not depend on the
+  // depth, computed once (mean_tau = mean_extinction(u0, u1)).
+  struct DepthInverse {
+    double u0 = 0, du = 0, total = 0, c0 = 0, scale = 0;
+    std::size_t lo = 0, hi = 0;
+    bool linear = true;
+  };
+  DepthInverse depth_inverse(float u0, float u1, float length, float mean_tau) const;
+  float fraction(const DepthInverse& s, float depth) const;
 
   float reference_length() const { return reference_length_; }
   float unit_distance() const { return unit_distance_; }
 
  private:
   double cumulative(double u) const;
-  double inverse_cumulative(double c) const;  // the u with C(u) = c
+  // The u with C(u) = c, searching the table nodes [lo, hi] first.
+  double inverse_cumulative(double c, std::size_t lo, std::size_t hi) const;
 
   float unit_distance_, reference_length_;
   int n_;

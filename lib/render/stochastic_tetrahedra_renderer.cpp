@@ -10,15 +10,19 @@ namespace {
 class StochasticTetrahedraDrawable final : public Drawable {
  public:
   StochasticTetrahedraDrawable(detail::TetVolumeFrame f, const FrameContext& frame,
-                               const StochasticTetrahedraRenderer::Params& params)
-      : f_(std::move(f)), seed_(frame.seed), object_id_(frame.object_id) {
+                               const StochasticTetrahedraRenderer::Params& params,
+                               std::shared_ptr<detail::TetFragmentPool> pool)
+      : f_(std::move(f)), seed_(frame.seed), object_id_(frame.object_id), pool_(std::move(pool)) {
     const std::size_t per_pass = std::size_t(f_.cam.width) * std::size_t(f_.cam.height) *
                                  detail::pass_fragment_bytes(f_.shaded);
     const std::size_t fit = per_pass > 0 ? params.shared_walk_bytes / per_pass : 0;
     const auto passes = std::uint32_t(std::min<std::size_t>(frame.pass_count, fit));
     if (params.share_walk && !f_.empty && passes >= 2)
       shared_ = detail::gather_pass_fragments(f_, seed_, object_id_, passes, f_.shaded,
-                                              frame.threading);
+                                              frame.threading, pool_->take());
+  }
+  ~StochasticTetrahedraDrawable() override {
+    if (shared_.fragments) pool_->give(std::move(shared_));
   }
 
   DrawableTraits traits() const override {
@@ -107,6 +111,7 @@ class StochasticTetrahedraDrawable final : public Drawable {
   detail::TetVolumeFrame f_;
   std::uint64_t seed_;
   std::uint32_t object_id_;
+  std::shared_ptr<detail::TetFragmentPool> pool_;
   detail::TetPassFragments shared_;  // passes [0, shared_.passes), or none
 };
 
@@ -115,14 +120,16 @@ class StochasticTetrahedraDrawable final : public Drawable {
 StochasticTetrahedraRenderer::StochasticTetrahedraRenderer()
     : StochasticTetrahedraRenderer(Params{}) {}
 StochasticTetrahedraRenderer::StochasticTetrahedraRenderer(Params p)
-    : params_(std::move(p)), cache_(std::make_shared<detail::TetVolumeCache>()) {}
+    : params_(std::move(p)),
+      cache_(std::make_shared<detail::TetVolumeCache>()),
+      pool_(std::make_shared<detail::TetFragmentPool>()) {}
 
 std::unique_ptr<Drawable> StochasticTetrahedraRenderer::prepare(const Object& object,
                                                                 const FrameContext& frame) const {
   return std::make_unique<StochasticTetrahedraDrawable>(
       detail::make_tet_volume_frame(object, frame, params_, *cache_,
                                     "StochasticTetrahedraRenderer"),
-      frame, params_);
+      frame, params_, pool_);
 }
 
 }  // namespace tsubu

@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 
 #include "render/tet_volume_frame.hpp"
 #include "tsubu/core/random.hpp"
@@ -38,12 +39,14 @@ struct TetFragment {
 
 // Calls on_fragment(pass, t, u, cell) for every pass in [0, passes) whose
 // light stops inside the volume along this pixel's ray (mesh-space o, d),
-// passes in random order. `order` is scratch of at least `passes` entries.
+// passes in random order, and returns how many did. `order` holds at least
+// `passes` entries; after the call order[0, found) are the passes with a
+// fragment, order[found, passes) those without.
 template <class OnFragment>
-void sample_pass_fragments(const TetVolumeFrame& f, const RandomStream& rng, std::uint32_t passes,
+std::uint32_t sample_pass_fragments(const TetVolumeFrame& f, const RandomStream& rng, std::uint32_t passes,
                            const glm::vec3& o, const glm::vec3& d, std::uint32_t* order,
                            OnFragment&& on_fragment) {
-  if (passes == 0) return;
+  if (passes == 0) return 0;
   const PreIntegration& table = *f.table;
   auto exp1 = [&](std::uint32_t k) {  // 1 - u >= 2^-53: a bounded logarithm
     return -std::log1p(-to_unit_double(rng.hash(k, 2)));
@@ -57,8 +60,13 @@ void sample_pass_fragments(const TetVolumeFrame& f, const RandomStream& rng, std
     const float tau = table.mean_extinction(u0, u1);
     if (!(tau > 0.0f)) return true;
     const double end = reached + double(tau) * double(len);
+    if (!(next <= end)) {
+      reached = end;
+      return true;
+    }
+    const PreIntegration::DepthInverse inv = table.depth_inverse(u0, u1, len, tau);
     while (next <= end) {
-      const float x = table.fraction_at_depth(u0, u1, len, float(next - reached));
+      const float x = table.fraction(inv, float(next - reached));
       // The pass that holds the k-th smallest D: uniform among the passes left
       // (Lemire's multiply-shift on 32 random bits; passes - k >= 1).
       const auto left = std::uint64_t(passes - k);
@@ -71,18 +79,21 @@ void sample_pass_fragments(const TetVolumeFrame& f, const RandomStream& rng, std
     reached = end;
     return true;
   });
+  return k;
 }
 
 // Every pixel's fragments for passes [0, passes), pass-major:
 // fragments[pass * pixels + pixel], and the cell of each when `with_cells`
-// (shading). Rows run in parallel; every pixel writes only its own slots.
-// Left uninitialised until the parallel loop writes them: each thread first
-// touches its own rows' pages (a page fault costs ~10 µs on this VM).
+// (shading). Rows run in parallel; every pixel writes only its own slots, each
+// exactly once. The arrays are left uninitialised until then, so each thread
+// first touches its own rows' pages, and they are kept by the renderer for
+// the next frame (TetFragmentPool): a page fault costs ~10 µs on this VM.
 struct TetPassFragments {
   std::uint32_t passes = 0;
   std::size_t pixels = 0;
   std::unique_ptr<TetFragment[]> fragments;
   std::unique_ptr<std::uint32_t[]> cells;  // null unless shaded
+  std::size_t fragment_capacity = 0, cell_capacity = 0;
   const TetFragment& at(std::uint32_t pass, std::size_t pixel) const {
     return fragments[std::size_t(pass) * pixels + pixel];
   }
@@ -93,8 +104,27 @@ inline std::size_t pass_fragment_bytes(bool with_cells) {
   return sizeof(TetFragment) + (with_cells ? sizeof(std::uint32_t) : 0);
 }
 
+// `reuse`: arrays of an earlier frame, used again when large enough.
 TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t seed,
                                        std::uint32_t object, std::uint32_t passes,
-                                       bool with_cells, const Threading& threading);
+                                       bool with_cells, const Threading& threading,
+                                       TetPassFragments reuse = {});
+
+// The arrays of the last frame's drawable, for the next one (thread-safe).
+class TetFragmentPool {
+ public:
+  TetPassFragments take() {
+    std::lock_guard lock(mutex_);
+    return std::move(spare_);
+  }
+  void give(TetPassFragments f) {
+    std::lock_guard lock(mutex_);
+    if (f.fragment_capacity >= spare_.fragment_capacity) spare_ = std::move(f);
+  }
+
+ private:
+  std::mutex mutex_;
+  TetPassFragments spare_;
+};
 
 }  // namespace tsubu::detail

@@ -22,6 +22,10 @@
 
 #include "tsubu/render/tetrahedra_renderer.hpp"
 
+namespace tsubu::detail {
+class TetFragmentPool;
+}
+
 namespace tsubu {
 
 class StochasticTetrahedraRenderer : public Renderer {
@@ -44,6 +48,7 @@ class StochasticTetrahedraRenderer : public Renderer {
  private:
   Params params_;
   std::shared_ptr<detail::TetVolumeCache> cache_;
+  std::shared_ptr<detail::TetFragmentPool> pool_;  // the shared walk's arrays, across frames
 };
 
 }  // namespace tsubu
