@@ -59,19 +59,22 @@ void tetrahedra_params(const JsonAt& j, const SceneResources& r, TetrahedraParam
   if (auto v = j.find("transfer_function")) p.transfer_function = transfer_function_ref(*v, r);
   if (auto v = j.find("opacity_unit_distance")) p.opacity_unit_distance = float(v->number_in(0, 1e9));
   if (auto v = j.find("morton_order")) p.morton_order = v->boolean();
+  if (auto v = j.find("shading")) p.shading = parse_shading(*v);
 }
 Made tetrahedra(const JsonAt& j, const SceneResources& r) {
   j.allow_only({"type", "transfer_function", "opacity_unit_distance", "morton_order",
-                "early_termination"});
+                "shading", "early_termination"});
   TetrahedraRenderer::Params p;
   tetrahedra_params(j, r, p);
   if (auto v = j.find("early_termination")) p.early_termination = float(v->number_in(0, 1));
   return std::make_shared<TetrahedraRenderer>(p);
 }
 Made stochastic_tetrahedra(const JsonAt& j, const SceneResources& r) {
-  j.allow_only({"type", "transfer_function", "opacity_unit_distance", "morton_order"});
+  j.allow_only({"type", "transfer_function", "opacity_unit_distance", "morton_order", "shading",
+                "share_walk"});
   StochasticTetrahedraRenderer::Params p;
   tetrahedra_params(j, r, p);
+  if (auto v = j.find("share_walk")) p.share_walk = v->boolean();
   return std::make_shared<StochasticTetrahedraRenderer>(p);
 }
 

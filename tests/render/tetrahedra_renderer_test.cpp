@@ -252,6 +252,63 @@ TEST(TetrahedraRenderer, CameraInsideMeshMatchesAnalytic) {
   }
 }
 
+// An orthographic camera whose view plane cuts the mesh: rays start on the
+// plane, some inside the mesh (walked from behind the mesh and cut at the
+// plane), some outside. Exact: against the analytic integral from the plane;
+// stochastic (shared walk and walk per pass): its mean over 256 passes is close.
+TEST(TetrahedraRenderer, OrthographicCameraInsideMeshMatchesAnalytic) {
+  const float k = 0.6f, unit = 0.5f;
+  const glm::vec3 a(0.3f, 0.2f, 0.1f);
+  const auto mesh = test::cube_of_tets(5, TetrahedraSplit::Five, a, 0.2f);
+  const glm::vec3 eye(0.5f, 0.4f, 0.45f);
+  auto place = [&](Scene& s) {
+    s.camera.projection = Projection::Orthographic;
+    s.camera.ortho_height = 1.6f;
+    s.camera.eye = eye;
+    s.camera.center = eye + glm::vec3(0.3f, -0.2f, 1.0f);
+  };
+  Scene s = volume_scene(mesh, exact(linear_extinction_tf(k), unit), 32);
+  place(s);
+  const Image img = render(s).image;
+  const CameraFrame cam(s.camera);
+  std::vector<double> expected(32 * 32, 0.0);
+  double worst = 0.0;
+  int inside = 0;
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const Ray r = cam.ray(float(x) + 0.5f, float(y) + 0.5f);
+      float t0, t1;
+      const std::size_t i = std::size_t(y) * 32 + std::size_t(x);
+      if (clip_ray_to_box(r, Bounds{glm::vec3(0.0f), glm::vec3(1.0f)}, t0, t1)) {
+        inside += t0 == 0.0f;
+        const double uo = glm::dot(glm::dvec3(a), glm::dvec3(r.origin)) + 0.2,
+                     ad = glm::dot(glm::dvec3(a), glm::dvec3(r.direction));
+        const double depth =
+            k / unit * (uo * (t1 - t0) + 0.5 * ad * (double(t1) * t1 - double(t0) * t0));
+        expected[i] = -std::expm1(-depth);
+      }
+      worst = std::max(worst, std::abs(double(img.color[i].a) - expected[i]));
+    }
+  EXPECT_GT(inside, 100) << "rays starting inside the mesh";
+  EXPECT_LT(worst, 2e-4);
+  for (const bool share : {true, false}) {
+    StochasticTetrahedraRenderer::Params p;
+    p.transfer_function = linear_extinction_tf(k);
+    p.opacity_unit_distance = unit;
+    p.share_walk = share;
+    Scene st = volume_scene(mesh, std::make_shared<StochasticTetrahedraRenderer>(p), 32);
+    place(st);
+    RenderOptions o;
+    o.passes = 256;
+    const Image mean = render(st, o).image;
+    double se = 0.0;
+    for (std::size_t i = 0; i < mean.color.size(); ++i)
+      se += std::pow(double(mean.color[i].a) - expected[i], 2);
+    // Binomial noise of 256 passes: at most 0.5 / 16 = 0.031 per pixel.
+    EXPECT_LT(std::sqrt(se / double(mean.color.size())), 0.04) << "share_walk " << share;
+  }
+}
+
 TEST(TetrahedraRenderer, SmallMeshFarFromOriginLooksTheSame) {
   // Cells of 1e-3 placed at 1e6 by the node's xform: rays are taken to
   // object space in double, so the image matches the mesh at the origin.
