@@ -85,6 +85,45 @@ class TetWalker {
     float s[3];  // side(g0, g1), side(g1, g2), side(g2, g0): the ray passes with all >= 0
   };
 
+ public:
+  // The same walk one cell at a time, so that a caller can interleave several
+  // rays and overlap their memory loads (a step is bound by the latency of
+  // the cell -> node chain): walk() is start() then step() until it returns
+  // false, then finish().
+  struct Cursor {
+    std::uint32_t cell = kNoCell;
+    int apex_local = 0;
+    Face face{};
+    float t_in = 0.0f, v_in = 0.0f, t_min = 0.0f, t_max = 0.0f;
+    std::uint64_t steps_left = 0, steps = 0, entries = 0;
+    bool cell_data = false, truncated = false;
+  };
+  // false when the ray has nothing to walk (then finish() still counts).
+  template <class OnSegment>
+  bool start(Cursor& c, float t_min, float t_max, std::span<const std::uint32_t> start_cells,
+             OnSegment& on_segment) const;
+  // One cell; false when the walk is over.
+  template <class OnSegment>
+  bool step(Cursor& c, OnSegment& on_segment) const;
+  static void finish(const Cursor& c, WalkCounters* counters) {
+    if (!counters) return;
+    counters->steps += c.steps, counters->entries += c.entries;
+    counters->truncated = counters->truncated || c.truncated;
+  }
+  // Loads the cursor's next cell early (before the caller works on other rays).
+  void prefetch(const Cursor& c) const { __builtin_prefetch(&m_.tets[c.cell]); }
+
+ private:
+  // Emits [t0, t1] clipped to [t_min, t_max]; false when the walk should stop.
+  template <class OnSegment>
+  bool emit(const Cursor& c, std::uint32_t cell, float t0, float t1, float v0, float v1,
+            OnSegment& on_segment) const;
+  // Enters through boundary face b found by Embree at t_hit.
+  void enter(Cursor& c, std::uint32_t b, float t_hit, float t_floor) const;
+  // Leaves the cursor's cell through its local face `exit_local` at t_out;
+  // false when the ray has left the mesh for good.
+  bool leave(Cursor& c, int exit_local, float t_out) const;
+
   glm::vec3 rel(std::uint32_t node) const { return glm::vec3(m_.nodes[node]) - o_; }
   float side(std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj, const glm::vec3& pj) const {
     // Canonical direction (lower id first), selected without a branch: the
@@ -184,88 +223,84 @@ inline TetWalker::Face TetWalker::load_face(std::uint32_t cell, int local) const
 }
 
 template <class OnSegment>
-void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> start_cells,
-                     OnSegment&& on_segment, WalkCounters* counters) const {
-  if (!(t_min < t_max) || m_.tets.empty()) return;
-  const bool cell_data = !m_.cell_values.empty();
-  std::uint64_t steps_left = 2 * std::uint64_t(m_.tets.size()) + 64;
-  std::uint64_t steps = 0, entries = 0;
-  // Emits [t0, t1] clipped to [t_min, t_max]; false when the walk should stop.
-  auto emit = [&](std::uint32_t cell, float t0, float t1, float v0, float v1) -> bool {
-    if (cell_data) v0 = v1 = m_.cell_values[cell];
-    if (t1 <= t_min) return true;
-    if (t0 >= t_max) return false;
-    if (t1 > t0) {
-      const bool last = t1 > t_max;
-      if (t0 < t_min || last) {  // clip, interpolating the value (t1 > t0: no division by 0)
-        const float slope = (v1 - v0) / (t1 - t0);
-        if (t0 < t_min) v0 += slope * (t_min - t0), t0 = t_min;
-        if (last) v1 = v0 + slope * (t_max - t0), t1 = t_max;
-      }
-      if (t1 > t0 && !on_segment(TetSegment{cell, t0, t1, v0, v1})) return false;
-      return !last;
+bool TetWalker::emit(const Cursor& c, std::uint32_t cell, float t0, float t1, float v0, float v1,
+                     OnSegment& on_segment) const {
+  if (c.cell_data) v0 = v1 = m_.cell_values[cell];
+  if (t1 <= c.t_min) return true;
+  if (t0 >= c.t_max) return false;
+  if (t1 > t0) {
+    const bool last = t1 > c.t_max;
+    if (t0 < c.t_min || last) {  // clip, interpolating the value (t1 > t0: no division by 0)
+      const float slope = (v1 - v0) / (t1 - t0);
+      if (t0 < c.t_min) v0 += slope * (c.t_min - t0), t0 = c.t_min;
+      if (last) v1 = v0 + slope * (c.t_max - t0), t1 = c.t_max;
     }
-    return true;
-  };
+    if (t1 > t0 && !on_segment(TetSegment{cell, t0, t1, v0, v1})) return false;
+    return !last;
+  }
+  return true;
+}
 
-  std::uint32_t cell = kNoCell;
-  int apex_local = 0;
-  Face face{};
-  float t_in = t_min, v_in = 0.0f;
-  // Enters through boundary face b found by Embree at t_hit. Embree's
-  // choice among faces meeting at an edge or a node need not be the one the
-  // perturbed ray crosses; then the faces around the hit face's nodes are
-  // searched for the one it does cross.
-  auto enter = [&](std::uint32_t b, float t_hit, float t_floor) {
-    std::uint32_t code = m_.boundary_codes[b];
-    face = load_face(code >> 2, int(code & 3));
-    if (!enters(face, b)) {
-      bool found = false;
-      for (int k = 0; k < 3 && !found; ++k) {
-        const std::uint32_t n = face.g[k];
-        for (std::uint32_t i = m_.boundary_star_offsets[n];
-             i < m_.boundary_star_offsets[n + 1] && !found; ++i) {
-          const std::uint32_t b2 = m_.boundary_star[i];
-          if (b2 == b) continue;
-          const std::uint32_t c2 = m_.boundary_codes[b2];
-          const Face f2 = load_face(c2 >> 2, int(c2 & 3));
-          if (enters(f2, b2)) face = f2, code = c2, found = true;
-        }
+// Embree's choice among faces meeting at an edge or a node need not be the
+// one the perturbed ray crosses; then the faces around the hit face's nodes
+// are searched for the one it does cross.
+inline void TetWalker::enter(Cursor& c, std::uint32_t b, float t_hit, float t_floor) const {
+  std::uint32_t code = m_.boundary_codes[b];
+  c.face = load_face(code >> 2, int(code & 3));
+  if (!enters(c.face, b)) {
+    bool found = false;
+    for (int k = 0; k < 3 && !found; ++k) {
+      const std::uint32_t n = c.face.g[k];
+      for (std::uint32_t i = m_.boundary_star_offsets[n];
+           i < m_.boundary_star_offsets[n + 1] && !found; ++i) {
+        const std::uint32_t b2 = m_.boundary_star[i];
+        if (b2 == b) continue;
+        const std::uint32_t c2 = m_.boundary_codes[b2];
+        const Face f2 = load_face(c2 >> 2, int(c2 & 3));
+        if (enters(f2, b2)) c.face = f2, code = c2, found = true;
       }
-      if (!found) face = load_face(code >> 2, int(code & 3));
     }
-    cell = code >> 2;
-    apex_local = int(code & 3);
-    float v = 0.0f;
-    if (!cross_face(face, t_in, v)) t_in = t_hit, v = (face.v[0] + face.v[1] + face.v[2]) / 3.0f;
-    t_in = std::max(t_in, t_floor);
-    v_in = v;
-    ++entries;
-  };
-  // Leaves `cell` through its local face `exit_local`, at t_out; false when
-  // the ray has left the mesh for good.
-  auto leave = [&](int exit_local, float t_out) -> bool {
-    const std::uint32_t nb = m_.neighbors[cell][exit_local];
-    if (nb != kNoNeighbor) {
-      cell = nb >> 2;
-      apex_local = int(nb & 3);
-      return true;
-    }
-    std::uint32_t code;
-    float t_hit;
-    if (!m_.next_entry(o_, d_, t_out, t_max, cell * 4 + std::uint32_t(exit_local), code, t_hit))
-      return false;
-    enter(code, t_hit, t_out);
-    return true;
-  };
+    if (!found) c.face = load_face(code >> 2, int(code & 3));
+  }
+  c.cell = code >> 2;
+  c.apex_local = int(code & 3);
+  float v = 0.0f;
+  if (!cross_face(c.face, c.t_in, v))
+    c.t_in = t_hit, v = (c.face.v[0] + c.face.v[1] + c.face.v[2]) / 3.0f;
+  c.t_in = std::max(c.t_in, t_floor);
+  c.v_in = v;
+  ++c.entries;
+}
 
+inline bool TetWalker::leave(Cursor& c, int exit_local, float t_out) const {
+  const std::uint32_t nb = m_.neighbors[c.cell][exit_local];
+  if (nb != kNoNeighbor) {
+    c.cell = nb >> 2;
+    c.apex_local = int(nb & 3);
+    return true;
+  }
+  std::uint32_t code;
+  float t_hit;
+  if (!m_.next_entry(o_, d_, t_out, c.t_max, c.cell * 4 + std::uint32_t(exit_local), code, t_hit))
+    return false;
+  enter(c, code, t_hit, t_out);
+  return true;
+}
+
+template <class OnSegment>
+bool TetWalker::start(Cursor& c, float t_min, float t_max,
+                      std::span<const std::uint32_t> start_cells, OnSegment& on_segment) const {
+  c = Cursor{};
+  c.t_min = t_min, c.t_max = t_max, c.t_in = t_min;
+  if (!(t_min < t_max) || m_.tets.empty()) return false;
+  c.cell_data = !m_.cell_values.empty();
+  c.steps_left = 2 * std::uint64_t(m_.tets.size()) + 64;
   // A ray starting inside the mesh (camera inside): the start cell's exit
   // face is the crossed face whose positive orientation (its normal along d)
   // points out of the cell, away from the opposite vertex; the other crossed
   // face is the entry. Deciding by orientation, not by the two t (which are
   // equal, up to rounding, when the ray grazes the cell at the eye), keeps the
   // walk going forward.
-  bool started = false;
   for (const std::uint32_t start_cell : start_cells) {
     int exit_local = -1;
     float t_exit = 0.0f, v_exit = 0.0f, t_back = 0.0f, v_back = 0.0f;
@@ -290,82 +325,88 @@ void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> st
     if (exit_local >= 0 && !(exit_score < 0.0f) && has_back)
       continue;  // degenerate: try the next cell
     if (exit_local >= 0) {
-      started = true;
-      cell = start_cell;
-      ++entries;
+      c.cell = start_cell;
+      ++c.entries;
       const float t_out = std::max(t_exit, t_min);
       float v_start = v_exit;
       if (has_back && t_exit > t_back)
         v_start = v_back + (v_exit - v_back) * ((t_min - t_back) / (t_exit - t_back));
-      face = exit_face;
-      t_in = t_out;
-      v_in = v_exit;
-      if (!emit(cell, t_min, t_out, v_start, v_exit) || !leave(exit_local, t_out)) {
-        if (counters) counters->entries += entries;
-        return;
-      }
-      break;
+      c.face = exit_face;
+      c.t_in = t_out;
+      c.v_in = v_exit;
+      return emit(c, c.cell, t_min, t_out, v_start, v_exit, on_segment) &&
+             leave(c, exit_local, t_out);
     }
   }
-  if (!started) {
-    std::uint32_t code;
-    float t_hit;
-    if (!m_.next_entry(o_, d_, t_min, t_max, kNoNeighbor, code, t_hit)) return;
-    enter(code, t_hit, t_min);
-  }
+  std::uint32_t code;
+  float t_hit;
+  if (!m_.next_entry(o_, d_, t_min, t_max, kNoNeighbor, code, t_hit)) return false;
+  enter(c, code, t_hit, t_min);
+  return true;
+}
 
-  for (;;) {
-    if (steps_left-- == 0) {
-      if (counters) counters->truncated = true;
-      break;
-    }
-    ++steps;
-    const glm::uvec4 tv = m_.tets[cell];
-    const std::uint32_t ga = tv[apex_local];
-    const glm::vec4 an = m_.nodes[ga];
-    const glm::vec3 pa = glm::vec3(an) - o_;
-    float ts[3];
-    int sg[3];
-    for (int k = 0; k < 3; ++k) {
-      ts[k] = side(face.g[k], face.p[k], ga, pa);
-      sg[k] = sign(ts[k], face.g[k], face.p[k], ga, pa);
-    }
-    // Exit through face (g_k, g_k+1, apex) when the ray passes left of
-    // g_k+1 -> apex and of apex -> g_k, i.e. side(g_k+1, apex) > 0 and
-    // side(g_k, apex) < 0. At most one k can hold.
-    // The exit face from the three signs, by table (no data-dependent branch
-    // in the common case): index = 9 (sg0 + 1) + 3 (sg1 + 1) + (sg2 + 1).
-    int k = kExitByPattern[9 * (sg[0] + 1) + 3 * (sg[1] + 1) + (sg[2] + 1)];
-    if (k < 0) {
-      float best = -INFINITY;
-      for (int j = 0; j < 3; ++j) {
-        const float score = std::min(ts[(j + 1) % 3], -ts[j]);
-        if (score > best) best = score, k = j;
-      }
-      if (k < 0) k = 0;  // NaN scores: cannot happen for finite input, but never index -1
-    }
-    const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-    const std::uint32_t gx = face.g[k2];  // the vertex the exit face leaves out
-    Face next;
-    next.g[0] = face.g[k], next.g[1] = face.g[k1], next.g[2] = ga;
-    next.p[0] = face.p[k], next.p[1] = face.p[k1], next.p[2] = pa;
-    next.v[0] = face.v[k], next.v[1] = face.v[k1], next.v[2] = an.w;
-    next.s[0] = face.s[k], next.s[1] = ts[k1], next.s[2] = -ts[k];
-    float t_out, v_out;
-    if (!cross_face(next, t_out, v_out)) t_out = t_in, v_out = v_in;
-    t_out = std::max(t_out, t_in);
-    const int exit_local = (tv[1] == gx) | ((tv[2] == gx) << 1) | ((tv[3] == gx) * 3);
-    // Fetch the next cell while the caller integrates this segment: the walk
-    // is bound by the latency of the cell -> node chain, not by arithmetic.
-    const std::uint32_t nb = m_.neighbors[cell][exit_local];
-    if (nb != kNoNeighbor) __builtin_prefetch(&m_.tets[nb >> 2]);
-    if (!emit(cell, t_in, t_out, v_in, v_out)) break;
-    face = next;
-    t_in = t_out;
-    v_in = v_out;
-    if (!leave(exit_local, t_out)) break;
+template <class OnSegment>
+bool TetWalker::step(Cursor& c, OnSegment& on_segment) const {
+  if (c.steps_left-- == 0) {
+    c.truncated = true;
+    return false;
   }
-  if (counters) counters->steps += steps, counters->entries += entries;
+  ++c.steps;
+  const Face& face = c.face;
+  const glm::uvec4 tv = m_.tets[c.cell];
+  const std::uint32_t ga = tv[c.apex_local];
+  const glm::vec4 an = m_.nodes[ga];
+  const glm::vec3 pa = glm::vec3(an) - o_;
+  float ts[3];
+  int sg[3];
+  for (int k = 0; k < 3; ++k) {
+    ts[k] = side(face.g[k], face.p[k], ga, pa);
+    sg[k] = sign(ts[k], face.g[k], face.p[k], ga, pa);
+  }
+  // Exit through face (g_k, g_k+1, apex) when the ray passes left of
+  // g_k+1 -> apex and of apex -> g_k, i.e. side(g_k+1, apex) > 0 and
+  // side(g_k, apex) < 0. At most one k can hold.
+  // The exit face from the three signs, by table (no data-dependent branch
+  // in the common case): index = 9 (sg0 + 1) + 3 (sg1 + 1) + (sg2 + 1).
+  int k = kExitByPattern[9 * (sg[0] + 1) + 3 * (sg[1] + 1) + (sg[2] + 1)];
+  if (k < 0) {
+    float best = -INFINITY;
+    for (int j = 0; j < 3; ++j) {
+      const float score = std::min(ts[(j + 1) % 3], -ts[j]);
+      if (score > best) best = score, k = j;
+    }
+    if (k < 0) k = 0;  // NaN scores: cannot happen for finite input, but never index -1
+  }
+  const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+  const std::uint32_t gx = face.g[k2];  // the vertex the exit face leaves out
+  Face next;
+  next.g[0] = face.g[k], next.g[1] = face.g[k1], next.g[2] = ga;
+  next.p[0] = face.p[k], next.p[1] = face.p[k1], next.p[2] = pa;
+  next.v[0] = face.v[k], next.v[1] = face.v[k1], next.v[2] = an.w;
+  next.s[0] = face.s[k], next.s[1] = ts[k1], next.s[2] = -ts[k];
+  float t_out, v_out;
+  if (!cross_face(next, t_out, v_out)) t_out = c.t_in, v_out = c.v_in;
+  t_out = std::max(t_out, c.t_in);
+  const int exit_local = (tv[1] == gx) | ((tv[2] == gx) << 1) | ((tv[3] == gx) * 3);
+  // Fetch the next cell while the caller integrates this segment: the walk
+  // is bound by the latency of the cell -> node chain, not by arithmetic.
+  const std::uint32_t nb = m_.neighbors[c.cell][exit_local];
+  if (nb != kNoNeighbor) __builtin_prefetch(&m_.tets[nb >> 2]);
+  if (!emit(c, c.cell, c.t_in, t_out, c.v_in, v_out, on_segment)) return false;
+  c.face = next;
+  c.t_in = t_out;
+  c.v_in = v_out;
+  return leave(c, exit_local, t_out);
+}
+
+template <class OnSegment>
+void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> start_cells,
+                     OnSegment&& on_segment, WalkCounters* counters) const {
+  Cursor c;
+  if (start(c, t_min, t_max, start_cells, on_segment))
+    while (step(c, on_segment)) {
+    }
+  finish(c, counters);
 }
 
 }  // namespace tsubu::detail
