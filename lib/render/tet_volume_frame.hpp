@@ -12,7 +12,9 @@
 // behind the plane.
 #pragma once
 
+#include <array>
 #include <map>
+#include <optional>
 #include <memory>
 #include <mutex>
 
@@ -113,6 +115,80 @@ struct TetVolumeFrame {
             },
             counters);
   }
+  // The pixels of a tile, kLanes rays at a time, one cell of each in turn:
+  // a step waits on the cell -> node load chain, and independent rays let
+  // those loads overlap (each lane first prefetches its cell's apex node,
+  // then every lane steps). begin(lane, x, y, world) starts a pixel and
+  // returns its t_max (not > 0: skip it), on_segment(lane, segment) as
+  // walk_pixel's, end(lane, x, y, world) finishes it. Each pixel's result
+  // depends on its own walk alone, not on the interleaving.
+  template <int kLanes, class Begin, class OnSegment, class End>
+  void walk_tile(const Tile& tile, Begin&& begin, OnSegment&& on_segment, End&& end) const {
+    struct Clip {  // the view-plane cut of walk_pixel, per lane
+      OnSegment* f;
+      int lane;
+      float back;
+      bool operator()(const TetSegment& s) const {
+        if (back == 0.0f) return (*f)(lane, s);
+        if (s.t1 <= back) return true;
+        TetSegment c = s;
+        if (c.t0 < back) {  // t1 > back > t0: no division by 0
+          c.v0 += (c.v1 - c.v0) * ((back - c.t0) / (c.t1 - c.t0));
+          c.t0 = back;
+        }
+        c.t0 -= back, c.t1 -= back;
+        return !(c.t1 > c.t0) || (*f)(lane, c);
+      }
+    };
+    struct Lane {
+      std::optional<TetWalker> walker;
+      TetWalker::Cursor cursor;
+      Clip clip;
+      Ray world;
+      int x = 0, y = 0;
+      bool live = false;
+    };
+    std::array<Lane, kLanes> lanes;
+    const int w = tile.width(), n = tile.width() * tile.height();
+    int next = 0;
+    auto launch = [&](int li) {
+      Lane& l = lanes[std::size_t(li)];
+      l.live = false;
+      while (next < n) {
+        l.x = tile.x0 + next % w, l.y = tile.y0 + next / w;
+        ++next;
+        glm::vec3 o, d;
+        pixel_ray(l.x, l.y, l.world, o, d);
+        const float t_max = begin(li, l.x, l.y, l.world);
+        if (!(t_max > 0.0f)) continue;
+        const float back = !perspective && inside_bounds(o) ? ortho_back : 0.0f;
+        l.walker.emplace(*mesh, o - back * d, d);
+        l.clip = Clip{&on_segment, li, back};
+        if (l.walker->start(l.cursor, 0.0f, t_max + back,
+                            back == 0.0f ? start_cells() : std::span<const std::uint32_t>(),
+                            l.clip)) {
+          l.live = true;
+          return;
+        }
+        end(li, l.x, l.y, l.world);
+      }
+    };
+    for (int li = 0; li < kLanes; ++li) launch(li);
+    for (;;) {
+      bool any = false;
+      for (Lane& l : lanes)
+        if (l.live) l.walker->prefetch(l.cursor), any = true;
+      if (!any) break;
+      for (int li = 0; li < kLanes; ++li) {
+        Lane& l = lanes[std::size_t(li)];
+        if (l.live && !l.walker->step(l.cursor, l.clip)) {
+          end(li, l.x, l.y, l.world);
+          launch(li);
+        }
+      }
+    }
+  }
+
   bool inside_bounds(const glm::vec3& p) const {
     const Bounds& b = mesh->bounds;
     const glm::vec3 pad(1e-6f * std::max(b.diagonal(), 1e-30f));

@@ -110,8 +110,11 @@ class TetWalker {
     counters->steps += c.steps, counters->entries += c.entries;
     counters->truncated = counters->truncated || c.truncated;
   }
-  // Loads the cursor's next cell early (before the caller works on other rays).
-  void prefetch(const Cursor& c) const { __builtin_prefetch(&m_.tets[c.cell]); }
+  // Loads what the cursor's next step needs early, before the caller steps
+  // other rays: the apex node of its cell (whose record the last step prefetched).
+  void prefetch(const Cursor& c) const {
+    __builtin_prefetch(&m_.nodes[m_.tets[c.cell][c.apex_local]]);
+  }
 
  private:
   // Emits [t0, t1] clipped to [t_min, t_max]; false when the walk should stop.
@@ -391,7 +394,10 @@ bool TetWalker::step(Cursor& c, OnSegment& on_segment) const {
   // Fetch the next cell while the caller integrates this segment: the walk
   // is bound by the latency of the cell -> node chain, not by arithmetic.
   const std::uint32_t nb = m_.neighbors[c.cell][exit_local];
-  if (nb != kNoNeighbor) __builtin_prefetch(&m_.tets[nb >> 2]);
+  if (nb != kNoNeighbor) {
+    __builtin_prefetch(&m_.tets[nb >> 2]);
+    __builtin_prefetch(&m_.neighbors[nb >> 2]);
+  }
   if (!emit(c, c.cell, c.t_in, t_out, c.v_in, v_out, on_segment)) return false;
   c.face = next;
   c.t_in = t_out;
