@@ -24,6 +24,13 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
   for (std::size_t i = 1; i < a.size(); ++i)
     cum_[i] = cum_[i - 1] + 0.5 * h_ * (double(tau_[i - 1]) + tau_[i]);
 
+  // nonzero_before_[i]: intervals [j, j + 1], j < i, where tau is not zero
+  // (tau is linear on an interval: zero at both ends means zero on it).
+  nonzero_before_.assign(a.size(), 0);
+  for (std::size_t i = 1; i < a.size(); ++i)
+    nonzero_before_[i] =
+        nonzero_before_[i - 1] + std::uint32_t(tau_[i - 1] > 0.0f || tau_[i] > 0.0f);
+
   nc_ = std::max(color_resolution, 2);
   color_.resize(std::size_t(nc_) * std::size_t(nc_));
   constexpr int kSteps = 32;
@@ -78,6 +85,15 @@ double PreIntegration::cumulative(double u) const {
 
 float PreIntegration::mean_extinction(float u0, float u1) const {
   if (!std::isfinite(u0) || !std::isfinite(u1)) return 0.0f;
+  // Empty space first: no extinction on any table interval the segment spans
+  // (two loads of a prefix count instead of the integral).
+  {
+    const float lo = std::clamp(std::min(u0, u1), 0.0f, 1.0f) * float(n_ - 1),
+                hi = std::clamp(std::max(u0, u1), 0.0f, 1.0f) * float(n_ - 1);
+    const auto i0 = std::size_t(std::min(int(lo), n_ - 2)),
+               i1 = std::size_t(std::min(int(hi), n_ - 2));
+    if (nonzero_before_[i1 + 1] == nonzero_before_[i0]) return 0.0f;
+  }
   const double du = double(u1) - double(u0);
   // Below one table step the difference of C loses digits: Simpson's rule is
   // exact for tau linear over the segment, and close when a node lies inside.

@@ -27,6 +27,7 @@
 // grows with |L - L_ref| * (change of colour over the segment) * alpha.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "tsubu/render/transfer_function.hpp"
@@ -72,6 +73,7 @@ class PreIntegration {
   double h_;
   std::vector<float> tau_;
   std::vector<double> cum_;
+  std::vector<std::uint32_t> nonzero_before_;
   int nc_;
   std::vector<glm::vec3> color_;
 };
