@@ -289,6 +289,8 @@ TEST(TetrahedraRenderer, OrthographicCameraInsideMeshMatchesAnalytic) {
       }
       worst = std::max(worst, std::abs(double(img.color[i].a) - expected[i]));
     }
+  std::printf("orthographic inside the mesh: %d of 1024 rays start inside, worst |alpha error| %.2e\n",
+              inside, worst);
   EXPECT_GT(inside, 100) << "rays starting inside the mesh";
   EXPECT_LT(worst, 2e-4);
   for (const bool share : {true, false}) {
