@@ -125,14 +125,13 @@ double PreIntegration::inverse_cumulative(double c, std::size_t lo, std::size_t 
   // C is linear below 0 and above 1 (tau clamps) and quadratic on each table
   // interval (tau linear there); a plateau of C (tau = 0) is skipped to its end.
   if (!(c > 0.0)) return tau_.front() > 0.0f ? c / tau_.front() : 0.0;
-  if (c >= cum_.back())
-    return tau_.back() > 0.0f ? 1.0 + (c - cum_.back()) / tau_.back() : 1.0;
+  if (c >= cum_.back()) return tau_.back() > 0.0f ? 1.0 + (c - cum_.back()) / tau_.back() : 1.0;
   // cum_[i] <= c < cum_[i + 1], searched among the nodes [lo, hi] the segment spans.
   lo = std::min(lo, cum_.size() - 1), hi = std::clamp(hi, lo, cum_.size() - 1);
   if (cum_[lo] > c) lo = 0;
   if (cum_[hi] <= c) hi = cum_.size() - 1;
-  const auto it = std::upper_bound(cum_.begin() + std::ptrdiff_t(lo),
-                                   cum_.begin() + std::ptrdiff_t(hi) + 1, c);
+  const auto it =
+      std::upper_bound(cum_.begin() + std::ptrdiff_t(lo), cum_.begin() + std::ptrdiff_t(hi) + 1, c);
   const auto i = std::size_t(std::max<std::ptrdiff_t>(it - cum_.begin() - 1, 0));
   const double t0 = tau_[i], t1 = tau_[std::min(i + 1, tau_.size() - 1)];
   const double r = c - cum_[i];

@@ -3,9 +3,8 @@
 namespace tsubu::detail {
 
 TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t seed,
-                                       std::uint32_t object, std::uint32_t passes,
-                                       bool with_cells, const Threading& threading,
-                                       TetPassFragments reuse) {
+                                       std::uint32_t object, std::uint32_t passes, bool with_cells,
+                                       const Threading& threading, TetPassFragments reuse) {
   TetPassFragments out = std::move(reuse);
   const int w = f.cam.width, h = f.cam.height;
   out.passes = passes;
@@ -33,13 +32,13 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
         glm::vec3 o, d;
         f.pixel_ray(x, int(y), world, o, d);
         const RandomStream rng(seed, 0, std::uint32_t(pixel), object);
-        const std::uint32_t found = sample_pass_fragments(
-            f, rng, passes, o, d, order.data(),
-            [&](std::uint32_t p, float t, float u, std::uint32_t cell) {
-              const std::size_t i = std::size_t(p) * pixels + pixel;
-              frags[i] = TetFragment{t, u};
-              if (cells) cells[i] = cell;
-            });
+        const std::uint32_t found =
+            sample_pass_fragments(f, rng, passes, o, d, order.data(),
+                                  [&](std::uint32_t p, float t, float u, std::uint32_t cell) {
+                                    const std::size_t i = std::size_t(p) * pixels + pixel;
+                                    frags[i] = TetFragment{t, u};
+                                    if (cells) cells[i] = cell;
+                                  });
         // The passes the light went through: order[found, passes) after the walk.
         for (std::uint32_t k = found; k < passes; ++k)
           frags[std::size_t(order[k]) * pixels + pixel] = TetFragment{INFINITY, 0.0f};

@@ -43,18 +43,18 @@ struct TetFragment {
 // `passes` entries; after the call order[0, found) are the passes with a
 // fragment, order[found, passes) those without.
 template <class OnFragment>
-std::uint32_t sample_pass_fragments(const TetVolumeFrame& f, const RandomStream& rng, std::uint32_t passes,
-                           const glm::vec3& o, const glm::vec3& d, std::uint32_t* order,
-                           OnFragment&& on_fragment) {
+std::uint32_t sample_pass_fragments(const TetVolumeFrame& f, const RandomStream& rng,
+                                    std::uint32_t passes, const glm::vec3& o, const glm::vec3& d,
+                                    std::uint32_t* order, OnFragment&& on_fragment) {
   if (passes == 0) return 0;
   const PreIntegration& table = *f.table;
   auto exp1 = [&](std::uint32_t k) {  // 1 - u >= 2^-53: a bounded logarithm
     return -std::log1p(-to_unit_double(rng.hash(k, 2)));
   };
   for (std::uint32_t i = 0; i < passes; ++i) order[i] = i;
-  std::uint32_t k = 0;                         // fragments found so far
-  double next = exp1(0) / double(passes);      // the (k+1)-th smallest D
-  double reached = 0.0;                        // optical depth from the eye so far
+  std::uint32_t k = 0;                     // fragments found so far
+  double next = exp1(0) / double(passes);  // the (k+1)-th smallest D
+  double reached = 0.0;                    // optical depth from the eye so far
   f.walk_pixel(o, d, INFINITY, [&](const TetSegment& s) {
     const float u0 = f.normalize(s.v0), u1 = f.normalize(s.v1), len = s.t1 - s.t0;
     const float tau = table.mean_extinction(u0, u1);
@@ -106,9 +106,8 @@ inline std::size_t pass_fragment_bytes(bool with_cells) {
 
 // `reuse`: arrays of an earlier frame, used again when large enough.
 TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t seed,
-                                       std::uint32_t object, std::uint32_t passes,
-                                       bool with_cells, const Threading& threading,
-                                       TetPassFragments reuse = {});
+                                       std::uint32_t object, std::uint32_t passes, bool with_cells,
+                                       const Threading& threading, TetPassFragments reuse = {});
 
 // The arrays of the last frame's drawable, for the next one (thread-safe).
 class TetFragmentPool {

@@ -19,9 +19,8 @@ std::vector<glm::vec3> cell_gradients(const TetMesh& mesh, const Threading& thre
       const glm::dvec3 c23 = glm::cross(e2, e3), c31 = glm::cross(e3, e1), c12 = glm::cross(e1, e2);
       const double det = glm::dot(e1, c23);
       if (!(std::abs(det) > 0.0)) continue;
-      const glm::dvec3 v = (double(n1.w - n0.w) * c23 + double(n2.w - n0.w) * c31 +
-                            double(n3.w - n0.w) * c12) /
-                           det;
+      const glm::dvec3 v =
+          (double(n1.w - n0.w) * c23 + double(n2.w - n0.w) * c31 + double(n3.w - n0.w) * c12) / det;
       if (std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z)) g[c] = glm::vec3(v);
     }
   });

@@ -14,9 +14,9 @@
 
 #include <array>
 #include <map>
-#include <optional>
 #include <memory>
 #include <mutex>
+#include <optional>
 
 #include "render/pre_integration.hpp"
 #include "render/tet_mesh_cache.hpp"

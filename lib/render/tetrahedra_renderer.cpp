@@ -67,7 +67,8 @@ class TetrahedraDrawable final : public Drawable {
         },
         [&](int lane, int x, int y, const Ray& world) {
           const Acc& a = acc[std::size_t(lane)];
-          if (a.alpha > 0.0f) out.write(x, y, glm::vec4(a.color, a.alpha), f_.depth(world, a.t_first));
+          if (a.alpha > 0.0f)
+            out.write(x, y, glm::vec4(a.color, a.alpha), f_.depth(world, a.t_first));
         });
   }
 

@@ -56,15 +56,15 @@ TEST(StochasticTetrahedra, SharedWalkDepthsFollowTheTransmittance) {
   for (std::uint32_t stream = 0; stream < kStreams; ++stream) {
     const RandomStream rng(7, 0, stream, 0);
     std::vector<int> seen(kPasses, 0);
-    detail::sample_pass_fragments(
-        f, rng, kPasses, o, d, order.data(), [&](std::uint32_t p, float t, float, std::uint32_t) {
-          ASSERT_LT(p, kPasses);
-          ++seen[p];
-          const double u = -std::expm1(-optical_depth(t)) / p_hit;
-          us.push_back(u);
-          if (p == 0) first[stream] = u;
-          if (p == 1) second[stream] = u;
-        });
+    detail::sample_pass_fragments(f, rng, kPasses, o, d, order.data(),
+                                  [&](std::uint32_t p, float t, float, std::uint32_t) {
+                                    ASSERT_LT(p, kPasses);
+                                    ++seen[p];
+                                    const double u = -std::expm1(-optical_depth(t)) / p_hit;
+                                    us.push_back(u);
+                                    if (p == 0) first[stream] = u;
+                                    if (p == 1) second[stream] = u;
+                                  });
     for (int s : seen) ASSERT_LE(s, 1) << "a pass got two fragments";
   }
   const double n_all = double(kPasses) * kStreams;

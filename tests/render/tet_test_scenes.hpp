@@ -26,7 +26,7 @@ inline TransferFunction linear_extinction_tf(float k, bool white = true) {
 }
 
 inline Scene volume_scene(UnstructuredVolumeObject v, std::shared_ptr<const Renderer> r, int size,
-                   glm::vec3 dir = {1.0f, -1.6f, 0.9f}) {
+                          glm::vec3 dir = {1.0f, -1.6f, 0.9f}) {
   Scene s;
   s.background = glm::vec4(0.0f);
   auto obj = make_object(std::move(v));

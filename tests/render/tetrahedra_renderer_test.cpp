@@ -190,16 +190,16 @@ TEST(TetrahedraRenderer, StochasticMeanConvergesToExactAsInverseSqrtPasses) {
       ly.push_back(0.5 * std::log(se / 3.0));
     }
     // Least-squares slope of log RMS error against log passes.
-    const double mx = (lx[0] + lx[1] + lx[2] + lx[3]) / 4,
-                 my = (ly[0] + ly[1] + ly[2] + ly[3]) / 4;
+    const double mx = (lx[0] + lx[1] + lx[2] + lx[3]) / 4, my = (ly[0] + ly[1] + ly[2] + ly[3]) / 4;
     double sxy = 0.0, sxx = 0.0;
     for (int i = 0; i < 4; ++i)
       sxy += (lx[std::size_t(i)] - mx) * (ly[std::size_t(i)] - my),
           sxx += (lx[std::size_t(i)] - mx) * (lx[std::size_t(i)] - mx);
     const double slope = sxy / sxx;
     RecordProperty(share ? "slope_shared_walk" : "slope", std::to_string(slope));
-    std::printf("StochasticTetrahedraRenderer convergence (%s): log-log slope %.3f, RMS at 256 %.5f\n",
-                share ? "shared walk" : "walk per pass", slope, std::exp(ly[3]) / 32.0);
+    std::printf(
+        "StochasticTetrahedraRenderer convergence (%s): log-log slope %.3f, RMS at 256 %.5f\n",
+        share ? "shared walk" : "walk per pass", slope, std::exp(ly[3]) / 32.0);
     EXPECT_NEAR(slope, -0.5, 0.08) << "log-log slope, share_walk " << share;
   }
 }
@@ -219,7 +219,9 @@ TEST(TetrahedraRenderer, DeterministicAcrossThreadsAndTiles) {
     a.threading.threads = 1, a.tile_size = 16;
     b.threading.threads = 2, b.tile_size = 7;
     EXPECT_EQ(test::render_bytes(s, a), test::render_bytes(s, b))
-        << (kind == 0 ? "exact" : kind == 1 ? "stochastic" : "stochastic, shared walk");
+        << (kind == 0   ? "exact"
+            : kind == 1 ? "stochastic"
+                        : "stochastic, shared walk");
   }
 }
 
@@ -289,8 +291,9 @@ TEST(TetrahedraRenderer, OrthographicCameraInsideMeshMatchesAnalytic) {
       }
       worst = std::max(worst, std::abs(double(img.color[i].a) - expected[i]));
     }
-  std::printf("orthographic inside the mesh: %d of 1024 rays start inside, worst |alpha error| %.2e\n",
-              inside, worst);
+  std::printf(
+      "orthographic inside the mesh: %d of 1024 rays start inside, worst |alpha error| %.2e\n",
+      inside, worst);
   EXPECT_GT(inside, 100) << "rays starting inside the mesh";
   EXPECT_LT(worst, 2e-4);
   for (const bool share : {true, false}) {
