@@ -124,6 +124,13 @@ StochasticTetrahedraRenderer::StochasticTetrahedraRenderer(Params p)
       cache_(std::make_shared<detail::TetVolumeCache>()),
       pool_(std::make_shared<detail::TetFragmentPool>()) {}
 
+StochasticTetrahedraRenderer::StochasticTetrahedraRenderer(const TetrahedraParams& p)
+    : StochasticTetrahedraRenderer([&] {
+        Params q;
+        static_cast<TetrahedraParams&>(q) = p;
+        return q;
+      }()) {}
+
 std::unique_ptr<Drawable> StochasticTetrahedraRenderer::prepare(const Object& object,
                                                                 const FrameContext& frame) const {
   return std::make_unique<StochasticTetrahedraDrawable>(

@@ -156,6 +156,10 @@ TEST(StochasticTetrahedra, SharedWalkMemoryBoundFallsBackToWalksPerPass) {
   RenderOptions o2 = o;
   o2.threading.threads = 2, o2.tile_size = 5;
   EXPECT_EQ(bytes_mixed, test::render_bytes(mixed, o2));
+  // The shared parameters alone keep the defaults of the shared walk.
+  TetrahedraParams shared_only;
+  shared_only.transfer_function = tf;
+  EXPECT_TRUE(StochasticTetrahedraRenderer(shared_only).params().share_walk);
   const double e_mixed = rms_against(render(mixed, o).image, ref),
                e_alone = rms_against(render(scene(false, 0), o).image, ref);
   EXPECT_LT(e_mixed, 1.5 * e_alone);

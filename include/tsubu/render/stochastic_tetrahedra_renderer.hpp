@@ -40,6 +40,9 @@ class StochasticTetrahedraRenderer : public Renderer {
 
   StochasticTetrahedraRenderer();
   explicit StochasticTetrahedraRenderer(Params p);
+  // The shared parameters alone (share_walk and its bound at their defaults),
+  // as before Params had its own fields.
+  explicit StochasticTetrahedraRenderer(const TetrahedraParams& p);
 
   const Params& params() const { return params_; }
   std::string name() const override { return "StochasticTetrahedraRenderer"; }
