@@ -24,6 +24,13 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
   for (std::size_t i = 1; i < a.size(); ++i)
     cum_[i] = cum_[i - 1] + 0.5 * h_ * (double(tau_[i - 1]) + tau_[i]);
 
+  // nonzero_before_[i]: intervals [j, j + 1], j < i, where tau is not zero
+  // (tau is linear on an interval: zero at both ends means zero on it).
+  nonzero_before_.assign(a.size(), 0);
+  for (std::size_t i = 1; i < a.size(); ++i)
+    nonzero_before_[i] =
+        nonzero_before_[i - 1] + std::uint32_t(tau_[i - 1] > 0.0f || tau_[i] > 0.0f);
+
   nc_ = std::max(color_resolution, 2);
   color_.resize(std::size_t(nc_) * std::size_t(nc_));
   constexpr int kSteps = 32;
@@ -78,6 +85,15 @@ double PreIntegration::cumulative(double u) const {
 
 float PreIntegration::mean_extinction(float u0, float u1) const {
   if (!std::isfinite(u0) || !std::isfinite(u1)) return 0.0f;
+  // Empty space first: no extinction on any table interval the segment spans
+  // (two loads of a prefix count instead of the integral).
+  {
+    const float lo = std::clamp(std::min(u0, u1), 0.0f, 1.0f) * float(n_ - 1),
+                hi = std::clamp(std::max(u0, u1), 0.0f, 1.0f) * float(n_ - 1);
+    const auto i0 = std::size_t(std::min(int(lo), n_ - 2)),
+               i1 = std::size_t(std::min(int(hi), n_ - 2));
+    if (nonzero_before_[i1 + 1] == nonzero_before_[i0]) return 0.0f;
+  }
   const double du = double(u1) - double(u0);
   // Below one table step the difference of C loses digits: Simpson's rule is
   // exact for tau linear over the segment, and close when a node lies inside.
@@ -105,23 +121,56 @@ glm::vec4 PreIntegration::segment(float u0, float u1, float length) const {
   return glm::vec4(alpha * mean_color(u0, u1), alpha);
 }
 
-float PreIntegration::fraction_at_depth(float u0, float u1, float length, float depth) const {
-  const double du = double(u1) - double(u0);
-  const double total = double(mean_extinction(u0, u1)) * length;
-  if (!(total > 0.0)) return 0.0f;
-  if (std::abs(du) < h_) return float(std::clamp(depth / total, 0.0, 1.0));
-  // The optical depth L (C(u0 + x du) - C(u0)) / du grows with x: bisect.
-  const double c0 = cumulative(u0), target = double(depth) * du / length;
-  double lo = 0.0, hi = 1.0;
-  for (int it = 0; it < 40; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    const double dc = cumulative(u0 + mid * du) - c0;  // same sign as du
-    if ((du > 0.0) ? (dc < target) : (dc > target))
-      lo = mid;
-    else
-      hi = mid;
+double PreIntegration::inverse_cumulative(double c, std::size_t lo, std::size_t hi) const {
+  // C is linear below 0 and above 1 (tau clamps) and quadratic on each table
+  // interval (tau linear there); a plateau of C (tau = 0) is skipped to its end.
+  if (!(c > 0.0)) return tau_.front() > 0.0f ? c / tau_.front() : 0.0;
+  if (c >= cum_.back()) return tau_.back() > 0.0f ? 1.0 + (c - cum_.back()) / tau_.back() : 1.0;
+  // cum_[i] <= c < cum_[i + 1], searched among the nodes [lo, hi] the segment spans.
+  lo = std::min(lo, cum_.size() - 1), hi = std::clamp(hi, lo, cum_.size() - 1);
+  if (cum_[lo] > c) lo = 0;
+  if (cum_[hi] <= c) hi = cum_.size() - 1;
+  const auto it =
+      std::upper_bound(cum_.begin() + std::ptrdiff_t(lo), cum_.begin() + std::ptrdiff_t(hi) + 1, c);
+  const auto i = std::size_t(std::max<std::ptrdiff_t>(it - cum_.begin() - 1, 0));
+  const double t0 = tau_[i], t1 = tau_[std::min(i + 1, tau_.size() - 1)];
+  const double r = c - cum_[i];
+  // h x (t0 + x (t1 - t0) / 2) = r, in the form without cancellation:
+  // x = 2 r / (h t0 + sqrt((h t0)^2 + 2 h (t1 - t0) r)); the radicand is
+  // (h tau(x))^2 >= 0 for the root inside the interval.
+  const double b = h_ * t0, disc = std::max(b * b + 2.0 * h_ * (t1 - t0) * r, 0.0);
+  const double den = b + std::sqrt(disc);
+  const double x = den > 0.0 ? std::clamp(2.0 * r / den, 0.0, 1.0) : 0.0;
+  return (double(i) + x) * h_;
+}
+
+PreIntegration::DepthInverse PreIntegration::depth_inverse(float u0, float u1, float length,
+                                                           float mean_tau) const {
+  DepthInverse s;
+  s.u0 = u0;
+  s.du = double(u1) - double(u0);
+  s.total = double(mean_tau) * length;
+  s.linear = std::abs(s.du) < h_;  // as mean_extinction: Simpson, tau ~ constant
+  if (!s.linear) {
+    s.c0 = cumulative(u0);
+    s.scale = s.du / length;
+    const double f0 = std::clamp(double(std::min(u0, u1)), 0.0, 1.0) * (n_ - 1),
+                 f1 = std::clamp(double(std::max(u0, u1)), 0.0, 1.0) * (n_ - 1);
+    s.lo = std::size_t(f0), s.hi = std::size_t(f1) + 1;
   }
-  return float(0.5 * (lo + hi));
+  return s;
+}
+
+float PreIntegration::fraction(const DepthInverse& s, float depth) const {
+  if (!(s.total > 0.0)) return 0.0f;
+  if (s.linear) return float(std::clamp(depth / s.total, 0.0, 1.0));
+  // The optical depth L (C(u0 + x du) - C(u0)) / du grows with x: invert C.
+  const double u = inverse_cumulative(s.c0 + double(depth) * s.scale, s.lo, s.hi);
+  return float(std::clamp((u - s.u0) / s.du, 0.0, 1.0));
+}
+
+float PreIntegration::fraction_at_depth(float u0, float u1, float length, float depth) const {
+  return fraction(depth_inverse(u0, u1, length, mean_extinction(u0, u1)), depth);
 }
 
 }  // namespace tsubu::detail

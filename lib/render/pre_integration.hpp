@@ -27,6 +27,7 @@
 // grows with |L - L_ref| * (change of colour over the segment) * alpha.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "tsubu/render/transfer_function.hpp"
@@ -45,20 +46,34 @@ class PreIntegration {
   glm::vec4 segment(float u0, float u1, float length) const;
   glm::vec3 mean_color(float u0, float u1) const;
   // The fraction x in [0, 1] of the segment at which the optical depth from
-  // its start reaches `depth` (inverse-transform sampling of the depth).
+  // its start reaches `depth` (inverse-transform sampling of the depth):
+  // C inverted in closed form on its quadratic piece (a search over the table
+  // and one square root).
   float fraction_at_depth(float u0, float u1, float length, float depth) const;
+  // The same, for several depths in one segment: what does not depend on the
+  // depth, computed once (mean_tau = mean_extinction(u0, u1)).
+  struct DepthInverse {
+    double u0 = 0, du = 0, total = 0, c0 = 0, scale = 0;
+    std::size_t lo = 0, hi = 0;
+    bool linear = true;
+  };
+  DepthInverse depth_inverse(float u0, float u1, float length, float mean_tau) const;
+  float fraction(const DepthInverse& s, float depth) const;
 
   float reference_length() const { return reference_length_; }
   float unit_distance() const { return unit_distance_; }
 
  private:
   double cumulative(double u) const;
+  // The u with C(u) = c, searching the table nodes [lo, hi] first.
+  double inverse_cumulative(double c, std::size_t lo, std::size_t hi) const;
 
   float unit_distance_, reference_length_;
   int n_;
   double h_;
   std::vector<float> tau_;
   std::vector<double> cum_;
+  std::vector<std::uint32_t> nonzero_before_;
   int nc_;
   std::vector<glm::vec3> color_;
 };

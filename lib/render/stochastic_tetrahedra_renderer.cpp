@@ -1,6 +1,7 @@
 #include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
 
 #include "render/ray_segments.hpp"
+#include "render/tet_pass_fragments.hpp"
 #include "render/tet_volume_frame.hpp"
 #include "tsubu/core/random.hpp"
 
@@ -10,12 +11,30 @@ namespace {
 
 class StochasticTetrahedraDrawable final : public Drawable, public RayTraversable {
  public:
-  StochasticTetrahedraDrawable(detail::TetVolumeFrame f, const FrameContext& frame)
-      : f_(std::move(f)), seed_(frame.seed), object_id_(frame.object_id),
-        medium_(f_.table, f_.tf, false) {}
+  StochasticTetrahedraDrawable(detail::TetVolumeFrame f, const FrameContext& frame,
+                               const StochasticTetrahedraRenderer::Params& params,
+                               std::shared_ptr<detail::TetFragmentPool> pool)
+      : f_(std::move(f)),
+        seed_(frame.seed),
+        object_id_(frame.object_id),
+        medium_(f_.table, f_.tf, false),
+        pool_(std::move(pool)) {
+    const std::size_t per_pass = std::size_t(f_.cam.width) * std::size_t(f_.cam.height) *
+                                 detail::pass_fragment_bytes(f_.shaded);
+    const std::size_t fit = per_pass > 0 ? params.shared_walk_bytes / per_pass : 0;
+    const auto passes = std::uint32_t(std::min<std::size_t>(frame.pass_count, fit));
+    if (params.share_walk && !f_.empty && passes >= 2)
+      shared_ = detail::gather_pass_fragments(f_, seed_, object_id_, passes, f_.shaded,
+                                              frame.threading, pool_->take());
+  }
+  ~StochasticTetrahedraDrawable() override {
+    if (shared_.fragments) pool_->give(std::move(shared_));
+  }
 
   // Fused compositing: the limit of the passes below (docs/fused.md).
-  const RayTraversable* ray_traversable() const override { return this; }
+  // Shaded cells are not traced: the fused media carry no per-cell shading
+  // yet, so a shaded mesh is drawn by its own passes (hybrid or stochastic).
+  const RayTraversable* ray_traversable() const override { return f_.shaded ? nullptr : this; }
   void trace(int x, int y, float t0, float t1, float stop_alpha, RayContent& out) const override {
     detail::trace_tet_segments(f_, medium_, x, y, t0, t1, stop_alpha, out);
   }
@@ -24,10 +43,47 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
     DrawableTraits t;
     t.stochastic = true;
     t.empty = f_.empty;
+    t.shaded = f_.shaded;
     return t;
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
+    if (ctx.pass < shared_.passes) {
+      if (f_.shaded)
+        render_shared<true>(ctx, out);
+      else
+        render_shared<false>(ctx, out);
+    } else if (f_.shaded) {
+      render_walk<true>(ctx, out);
+    } else {
+      render_walk<false>(ctx, out);
+    }
+  }
+
+ private:
+  // This pass's fragments from the frame's shared walk.
+  template <bool Shaded>
+  void render_shared(const TileContext& ctx, PassBuffer& out) const {
+    const std::size_t w = std::size_t(f_.cam.width);
+    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
+      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
+        const std::size_t pixel = std::size_t(y) * w + std::size_t(x);
+        const detail::TetFragment& fr = shared_.at(ctx.pass, pixel);
+        if (!(fr.t < INFINITY)) continue;
+        Ray world;
+        glm::vec3 o, d;
+        f_.pixel_ray(x, y, world, o, d);
+        glm::vec3 c(f_.tf->sample_normalized(fr.u));
+        if constexpr (Shaded)
+          c = f_.shade_cell(c, shared_.cells[std::size_t(ctx.pass) * shared_.pixels + pixel],
+                            world.origin + fr.t * world.direction, world.direction);
+        out.write(x, y, glm::vec4(c, 1.0f), f_.depth(world, fr.t));
+      }
+  }
+
+  // One pass alone: accept segments one by one.
+  template <bool Shaded>
+  void render_walk(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
       for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
@@ -45,8 +101,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
         const RandomStream rng(seed_, ctx.pass,
                                std::uint32_t(y) * std::uint32_t(f_.cam.width) + std::uint32_t(x),
                                object_id_);
-        const detail::TetWalker walker(*f_.mesh, o, d);
-        walker.walk(0.0f, t_max, f_.start_cells(), [&](const detail::TetSegment& s) {
+        f_.walk_pixel(o, d, t_max, [&](const detail::TetSegment& s) {
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1), len = s.t1 - s.t0;
           const float tau = table.mean_extinction(u0, u1);
           if (!(tau > 0.0f)) return true;
@@ -58,18 +113,21 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
           const float depth = -std::log1p(-rng.uniform(s.cell, 1) * alpha);
           const float x_frac = table.fraction_at_depth(u0, u1, len, depth);
           const float t = s.t0 + x_frac * len;
-          const glm::vec4 c = f_.tf->sample_normalized(u0 + x_frac * (u1 - u0));
-          out.write(x, y, glm::vec4(glm::vec3(c), 1.0f), f_.depth(world, t));
+          glm::vec3 c(f_.tf->sample_normalized(u0 + x_frac * (u1 - u0)));
+          if constexpr (Shaded)
+            c = f_.shade_cell(c, s.cell, world.origin + t * world.direction, world.direction);
+          out.write(x, y, glm::vec4(c, 1.0f), f_.depth(world, t));
           return false;
         });
       }
   }
 
- private:
   detail::TetVolumeFrame f_;
   std::uint64_t seed_;
   std::uint32_t object_id_;
   detail::TetMedium medium_;
+  std::shared_ptr<detail::TetFragmentPool> pool_;
+  detail::TetPassFragments shared_;  // passes [0, shared_.passes), or none
 };
 
 }  // namespace
@@ -77,14 +135,23 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
 StochasticTetrahedraRenderer::StochasticTetrahedraRenderer()
     : StochasticTetrahedraRenderer(Params{}) {}
 StochasticTetrahedraRenderer::StochasticTetrahedraRenderer(Params p)
-    : params_(std::move(p)), cache_(std::make_shared<detail::TetVolumeCache>()) {}
+    : params_(std::move(p)),
+      cache_(std::make_shared<detail::TetVolumeCache>()),
+      pool_(std::make_shared<detail::TetFragmentPool>()) {}
+
+StochasticTetrahedraRenderer::StochasticTetrahedraRenderer(const TetrahedraParams& p)
+    : StochasticTetrahedraRenderer([&] {
+        Params q;
+        static_cast<TetrahedraParams&>(q) = p;
+        return q;
+      }()) {}
 
 std::unique_ptr<Drawable> StochasticTetrahedraRenderer::prepare(const Object& object,
                                                                 const FrameContext& frame) const {
   return std::make_unique<StochasticTetrahedraDrawable>(
       detail::make_tet_volume_frame(object, frame, params_, *cache_,
                                     "StochasticTetrahedraRenderer"),
-      frame);
+      frame, params_, pool_);
 }
 
 }  // namespace tsubu

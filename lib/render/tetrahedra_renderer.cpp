@@ -1,5 +1,7 @@
 #include "tsubu/render/tetrahedra_renderer.hpp"
 
+#include <array>
+
 #include "render/ray_segments.hpp"
 #include "render/tet_volume_frame.hpp"
 
@@ -7,12 +9,17 @@ namespace tsubu {
 
 namespace {
 
+// Rays walked at once per tile (TetVolumeFrame::walk_tile).
+constexpr int kLanes = 4;
+
 class TetrahedraDrawable final : public Drawable, public RayTraversable {
  public:
   TetrahedraDrawable(detail::TetVolumeFrame f, float early_termination)
       : f_(std::move(f)), early_(early_termination), medium_(f_.table, f_.tf, true) {}
 
-  const RayTraversable* ray_traversable() const override { return this; }
+  // Shaded cells are not traced: the fused media carry no per-cell shading
+  // yet, so a shaded mesh is drawn by its own passes (hybrid or stochastic).
+  const RayTraversable* ray_traversable() const override { return f_.shaded ? nullptr : this; }
   void trace(int x, int y, float t0, float t1, float stop_alpha, RayContent& out) const override {
     detail::trace_tet_segments(f_, medium_, x, y, t0, t1, stop_alpha, out);
   }
@@ -21,34 +28,58 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
     DrawableTraits t;
     t.translucent = true;
     t.empty = f_.empty;
+    t.shaded = f_.shaded;
     return t;
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
-    const detail::PreIntegration& table = *f_.table;
-    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
-      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
-        Ray world;
-        glm::vec3 o, d;
-        f_.pixel_ray(x, y, world, o, d);
-        const detail::TetWalker walker(*f_.mesh, o, d);
-        glm::vec3 color(0.0f);
-        float alpha = 0.0f, t_first = 0.0f;
-        // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i.
-        walker.walk(0.0f, INFINITY, f_.start_cells(), [&](const detail::TetSegment& s) {
-          const glm::vec4 c = table.segment(f_.normalize(s.v0), f_.normalize(s.v1), s.t1 - s.t0);
-          if (!(c.a > 0.0f)) return true;
-          if (alpha == 0.0f) t_first = s.t0;
-          const float tr = 1.0f - alpha;
-          color += tr * glm::vec3(c);
-          alpha += tr * c.a;
-          return alpha < early_;
-        });
-        if (alpha > 0.0f) out.write(x, y, glm::vec4(color, alpha), f_.depth(world, t_first));
-      }
+    if (f_.shaded)
+      render<true>(ctx, out);
+    else
+      render<false>(ctx, out);
   }
 
  private:
+  template <bool Shaded>
+  void render(const TileContext& ctx, PassBuffer& out) const {
+    const detail::PreIntegration& table = *f_.table;
+    struct Acc {
+      glm::vec3 color;
+      float alpha, t_first;
+      Ray world;
+    };
+    std::array<Acc, kLanes> acc{};
+    f_.walk_tile<kLanes>(
+        ctx.tile,
+        [&](int lane, int, int, const Ray& world) {
+          acc[std::size_t(lane)] = Acc{glm::vec3(0.0f), 0.0f, 0.0f, world};
+          return INFINITY;
+        },
+        // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i.
+        [&](int lane, const detail::TetSegment& s) {
+          Acc& a = acc[std::size_t(lane)];
+          const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1);
+          glm::vec4 c = table.segment(u0, u1, s.t1 - s.t0);
+          if (!(c.a > 0.0f)) return true;
+          if constexpr (Shaded) {
+            // Shade the segment's mean colour at its midpoint, then premultiply again.
+            const glm::vec3 p = a.world.origin + (0.5f * (s.t0 + s.t1)) * a.world.direction;
+            c = glm::vec4(
+                c.a * f_.shade_cell(table.mean_color(u0, u1), s.cell, p, a.world.direction), c.a);
+          }
+          if (a.alpha == 0.0f) a.t_first = s.t0;
+          const float tr = 1.0f - a.alpha;
+          a.color += tr * glm::vec3(c);
+          a.alpha += tr * c.a;
+          return a.alpha < early_;
+        },
+        [&](int lane, int x, int y, const Ray& world) {
+          const Acc& a = acc[std::size_t(lane)];
+          if (a.alpha > 0.0f)
+            out.write(x, y, glm::vec4(a.color, a.alpha), f_.depth(world, a.t_first));
+        });
+  }
+
   detail::TetVolumeFrame f_;
   float early_;
   detail::TetMedium medium_;
