@@ -191,13 +191,14 @@ void print_table(const std::string& title, const std::vector<Series>& all) {
 
 // PSNR (y) against log10 time (x), one polyline per series, markers at the points.
 void write_svg(const std::string& path, const std::string& title, const std::vector<Series>& all) {
-  const double W = 720, H = 440, L = 70, R = 200, T = 40, B = 50;
+  const double W = 800, H = 440, L = 70, R = 270, T = 40, B = 50;
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const Series& s : all)
     for (const Point& p : s.points) {
-      if (!(p.ms > 0.0) || !std::isfinite(p.psnr)) continue;
+      if (!(p.ms > 0.0)) continue;
       x0 = std::min(x0, std::log10(p.ms));
       x1 = std::max(x1, std::log10(p.ms));
+      if (!std::isfinite(p.psnr)) continue;
       y0 = std::min(y0, p.psnr);
       y1 = std::max(y1, p.psnr);
     }
@@ -231,13 +232,25 @@ void write_svg(const std::string& path, const std::string& title, const std::vec
   for (std::size_t i = 0; i < all.size(); ++i) {
     const char* c = colors[i % 8];
     std::ostringstream pts;
+    int n = 0;
     for (const Point& p : all[i].points)
-      if (p.ms > 0.0 && std::isfinite(p.psnr)) pts << X(p.ms) << "," << Y(p.psnr) << " ";
-    o << "<polyline fill='none' stroke='" << c << "' stroke-width='2' points='" << pts.str()
-      << "'/>\n";
-    for (const Point& p : all[i].points)
-      if (p.ms > 0.0 && std::isfinite(p.psnr))
-        o << "<circle cx='" << X(p.ms) << "' cy='" << Y(p.psnr) << "' r='3' fill='" << c << "'/>\n";
+      if (p.ms > 0.0 && std::isfinite(p.psnr)) {
+        pts << X(p.ms) << "," << Y(p.psnr) << " ";
+        ++n;
+      }
+    if (n >= 2)
+      o << "<polyline fill='none' stroke='" << c << "' stroke-width='2' points='" << pts.str()
+        << "'/>\n";
+    for (const Point& p : all[i].points) {
+      if (!(p.ms > 0.0)) continue;
+      // An image equal to its reference (the exact mode) sits on the top edge.
+      const bool exact = !std::isfinite(p.psnr);
+      const double y = exact ? double(T) : Y(p.psnr);
+      o << "<circle cx='" << X(p.ms) << "' cy='" << y << "' r='" << (exact ? 5 : 3) << "' fill='"
+        << c << "'/>\n";
+      if (exact)
+        o << "<text x='" << X(p.ms) + 8 << "' y='" << y + 4 << "'>exact: the reference</text>\n";
+    }
     const double ly = T + 10 + 18 * double(i);
     o << "<line x1='" << W - R + 15 << "' y1='" << ly << "' x2='" << W - R + 35 << "' y2='" << ly
       << "' stroke='" << c << "' stroke-width='2'/><text x='" << W - R + 40 << "' y='" << ly + 4
