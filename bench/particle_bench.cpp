@@ -11,6 +11,7 @@
 //                  values, Metropolis.
 // BM_SplatMRI      ParticleBasedRenderer drawing the MRI particles at 512^2,
 //                  one pass: projection, binning and splatting, per frame.
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 
@@ -213,6 +214,12 @@ void BM_SplatMRI(benchmark::State& state) {
   o.passes = 1;
   o.threading.threads = int(state.range(1));
   o.tile_size = int(state.range(2));
+  // The first frame also faults in the renderer's scratch (kept for the
+  // frames after it): timed apart, outside the loop.
+  const auto t0 = std::chrono::steady_clock::now();
+  benchmark::DoNotOptimize(render(scene, o).image.color.data());
+  state.counters["first_frame_ms"] =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   for (auto _ : state) {
     RenderResult r = render(scene, o);
     benchmark::DoNotOptimize(r.image.color.data());

@@ -28,14 +28,22 @@
 // light; otherwise the particle's own colour.
 //
 // Multithreaded without a lock or atomic per pixel: particles are projected
-// and binned to tiles once per frame (render/point_splat.hpp), then each tile
-// splats its bin on one thread, in particle order, with a strict depth test:
-// the image is the same for any thread count and tile order.
+// and binned to (pass, tile) once per frame (render/particle_bins.hpp), then
+// each tile splats its bin on one thread, in particle order, with a strict
+// depth test: the image is the same for any thread count and tile order. The
+// bins' storage is kept by the renderer between frames (a renderer may be
+// shared by threads: taking and returning it is locked once per frame).
 #pragma once
+
+#include <memory>
 
 #include "tsubu/render/renderer.hpp"
 
 namespace tsubu {
+
+namespace detail {
+class ScratchPool;
+}
 
 class ParticleBasedRenderer : public Renderer {
  public:
@@ -45,8 +53,8 @@ class ParticleBasedRenderer : public Renderer {
     Shading shading;          // ShadingModel::Lambert to light particles with normals
   };
 
-  ParticleBasedRenderer() = default;
-  explicit ParticleBasedRenderer(Params p) : params_(p) {}
+  ParticleBasedRenderer();
+  explicit ParticleBasedRenderer(Params p);
 
   const Params& params() const { return params_; }
   std::string name() const override { return "ParticleBasedRenderer"; }
@@ -54,6 +62,7 @@ class ParticleBasedRenderer : public Renderer {
 
  private:
   Params params_;
+  std::shared_ptr<detail::ScratchPool> scratch_;  // per-frame bins, reused
 };
 
 }  // namespace tsubu
