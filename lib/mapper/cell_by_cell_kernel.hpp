@@ -15,6 +15,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/scratch_buffer.hpp"
 #include "tsubu/core/error.hpp"
 #include "tsubu/core/random.hpp"
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
@@ -87,6 +88,49 @@ struct HasLayered {
   static constexpr bool value = decltype(test<Source>(0))::value;
 };
 
+template <class Source>
+struct HasSkip {
+  template <class S>
+  static auto test(int)
+      -> decltype(std::declval<const S&>().next_candidate(std::size_t{}, std::size_t{}),
+                  std::true_type{});
+  template <class>
+  static std::false_type test(...);
+  static constexpr bool value = decltype(test<Source>(0))::value;
+};
+
+template <class Source>
+struct HasLoadCount {
+  template <class S>
+  static auto test(int)
+      -> decltype(std::declval<const S&>().load_count(std::size_t{}, std::declval<double&>()),
+                  std::true_type{});
+  template <class>
+  static std::false_type test(...);
+  static constexpr bool value = decltype(test<Source>(0))::value;
+};
+
+// A cell's expected particle count rho_mean * V; false when it has none.
+template <class Source>
+bool cell_expected_count(const Source& src, std::size_t c, typename Source::Cell& cell,
+                         CellInfo& info, double& x) {
+  if constexpr (HasLoadCount<Source>::value) {
+    return src.load_count(c, x);
+  } else {
+    if (!src.load(c, cell, info)) return false;
+    x = double(info.mean_density) * info.volume;
+    return true;
+  }
+}
+
+// The first cell in [c, e) worth loading: all of them, unless the source can
+// skip cells it knows to be empty.
+template <class Source>
+std::size_t next_cell(const Source& src, std::size_t c, std::size_t e) {
+  if constexpr (HasSkip<Source>::value) return src.next_candidate(c, e);
+  return c;
+}
+
 // Makes n particles of one cell and one set at out[at ..].
 template <class Source>
 void fill_cell(const Source& src, const typename Source::Cell& cell, const CellInfo& info,
@@ -155,17 +199,32 @@ void fill_cell(const Source& src, const typename Source::Cell& cell, const CellI
   }
 }
 
+// An output array of n elements on huge pages where the system has them: the
+// first touch of hundreds of megabytes of fresh 4 KiB pages costs more than
+// generating the particles on a VM (docs/particles.md). Array value-initialises
+// (one zero-fill pass); the fill pass overwrites it.
+template <class T>
+Array<T> output_array(std::size_t n) {
+  Array<T> a;
+  std::vector<T>& v = a.vector();
+  v.reserve(n);
+  advise_huge_pages(v.data(), n * sizeof(T));
+  v.resize(n);
+  return a;
+}
+
 template <class Source>
 double expected_count(const Source& src, const Threading& threading) {
   constexpr std::size_t kGrain = 4096;
   const std::size_t cells = src.cell_count();
   std::vector<double> sums((cells + kGrain - 1) / kGrain, 0.0);
   parallel_for(cells, kGrain, threading, [&](std::size_t b, std::size_t e) {
-    typename Source::Cell cell;
+    typename Source::Cell cell{};
     CellInfo info;
     double s = 0.0;
-    for (std::size_t c = b; c < e; ++c)
-      if (src.load(c, cell, info)) s += double(info.mean_density) * info.volume;
+    double x = 0.0;
+    for (std::size_t c = next_cell(src, b, e); c < e; c = next_cell(src, c + 1, e))
+      if (cell_expected_count(src, c, cell, info, x)) s += x;
     sums[b / kGrain] = s;
   });
   double total = 0.0;
@@ -192,11 +251,11 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   auto cell_count = [&](const CellInfo& info) { return double(info.mean_density) * info.volume; };
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
     std::uint64_t* cnt = counts.data() + (b / kGrain) * sets;
-    typename Source::Cell cell;
+    typename Source::Cell cell{};
     CellInfo info;
-    for (std::size_t c = b; c < e; ++c) {
-      if (!src.load(c, cell, info)) continue;
-      const double x = cell_count(info);
+    double x = 0.0;
+    for (std::size_t c = next_cell(src, b, e); c < e; c = next_cell(src, c + 1, e)) {
+      if (!cell_expected_count(src, c, cell, info, x)) continue;
       if (!(x > 0.0)) continue;
       if (!(x < 1e9))
         throw invalid_argument(
@@ -230,9 +289,9 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   offsets[sets] = total;
 
   PointObject out;
-  out.positions = Array<glm::vec3>(total);
-  out.colors = Array<glm::u8vec3>(total);
-  if (k.params.shading) out.packed_normals = Array<std::uint32_t>(total);
+  out.positions = output_array<glm::vec3>(total);
+  out.colors = output_array<glm::u8vec3>(total);
+  if (k.params.shading) out.packed_normals = output_array<std::uint32_t>(total);
   out.set_offsets = offsets;
   glm::vec3* pos = out.positions.data();
   glm::u8vec3* col = out.colors.data();
@@ -241,7 +300,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   // 3. Fill: the same cells, the same counts, each at its own cursor.
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t) {
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
-    typename Source::Cell cell;
+    typename Source::Cell cell{};
     CellInfo info;
     for (const std::uint16_t o : live[b / kGrain]) {
       const std::size_t c = b + o;

@@ -59,7 +59,7 @@ Array<float> magnitudes(const ValueArray& values, std::size_t n) {
 
 template <class Fn>
 auto with_structured_source(const StructuredVolumeObject& v, const TransferFunction& tf,
-                            const ParticleDensityTable& rho, Fn&& fn) {
+                            const ParticleDensityTable& rho, const Threading& threading, Fn&& fn) {
   const ValueArray values =
       v.veclen == 3 ? ValueArray(magnitudes(v.values, v.node_count())) : v.values;
   const detail::ValueMap map = value_map(tf, v.range());
@@ -68,7 +68,7 @@ auto with_structured_source(const StructuredVolumeObject& v, const TransferFunct
         using T = typename std::decay_t<decltype(a)>::value_type;
         if (v.grid == GridType::Curvilinear)
           return fn(detail::CurvilinearCells<T>(v, a.data(), map, rho));
-        return fn(detail::AxisAlignedCells<T>(v, a.data(), map, rho));
+        return fn(detail::AxisAlignedCells<T>(v, a.data(), map, rho, threading));
       },
       values.variant());
 }
@@ -124,9 +124,9 @@ PointObject cell_by_cell_sampling(ParticleSampler sampler, const StructuredVolum
   const detail::KernelSettings k = settings(sampler, p, tf, params);
   PointObject out = p.density.all_zero()
                         ? empty_sets(params.repetitions)
-                        : with_structured_source(volume, tf, p.density, [&](const auto& src) {
-                            return detail::run_cell_by_cell(src, k);
-                          });
+                        : with_structured_source(
+                              volume, tf, p.density, params.threading,
+                              [&](const auto& src) { return detail::run_cell_by_cell(src, k); });
   return finish(std::move(out), volume.xform, p.length);
 }
 
@@ -158,7 +158,7 @@ double expected_particle_count(const StructuredVolumeObject& volume, const Trans
                                const Camera& camera, const ParticleSamplingParams& params) {
   const Prepared p = prepare(volume, tf, camera, params);
   if (p.density.all_zero()) return 0.0;
-  return with_structured_source(volume, tf, p.density, [&](const auto& src) {
+  return with_structured_source(volume, tf, p.density, params.threading, [&](const auto& src) {
     return detail::expected_count(src, params.threading);
   });
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mapper/iso_cells.hpp"
+#include "tsubu/core/parallel.hpp"
 #include "tsubu/object/structured_volume_object.hpp"
 
 namespace tsubu::detail {
@@ -50,7 +51,7 @@ class AxisAlignedCells {
   };
 
   AxisAlignedCells(const StructuredVolumeObject& v, const T* values, ValueMap map,
-                   const ParticleDensityTable& rho)
+                   const ParticleDensityTable& rho, const Threading& threading)
       : v_(v),
         values_(values),
         map_(map),
@@ -76,6 +77,51 @@ class AxisAlignedCells {
         last_tab_[r] = rho_.last_entry(u_tab_[r]);
       }
     }
+    find_live_spans(threading);
+  }
+
+  // What the count pass needs of a cell, cheaper than load(): its expected
+  // particle count rho_mean * V (the same float and double arithmetic as
+  // load() followed by mean_density * volume). False: no particle.
+  bool load_count(std::size_t c, double& count) const {
+    if constexpr (!kTabulated) {
+      Cell cell{};
+      CellInfo info;
+      if (!load(c, cell, info)) return false;
+      count = double(info.mean_density) * info.volume;
+      return true;
+    } else {
+      const std::size_t k = div_xy_(c), r = c - k * cx_ * cy_;
+      const std::size_t j = div_x_(r), i = r - j * cx_;
+      const std::size_t base = (k * ny_ + j) * nx_ + i, sy = nx_, sz = nx_ * ny_;
+      const T* v = values_ + base;
+      // The order load() sums in.
+      const float sum = rho_tab_[slot(v[0])] + rho_tab_[slot(v[1])] + rho_tab_[slot(v[sy])] +
+                        rho_tab_[slot(v[sy + 1])] + rho_tab_[slot(v[sz])] +
+                        rho_tab_[slot(v[sz + 1])] + rho_tab_[slot(v[sz + sy])] +
+                        rho_tab_[slot(v[sz + sy + 1])];
+      if (!(sum > 0.0f)) return false;
+      glm::vec3 size = v_.spacing;
+      if (v_.grid != GridType::Uniform) {
+        const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
+        size = glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
+      }
+      count = double(0.125f * sum) * (double(size.x) * size.y * size.z);
+      return true;
+    }
+  }
+
+  // The first cell at or after c (and before e) that may hold particles: cells
+  // of a row outside its live span have zero density at all eight corners, the
+  // same cells load() turns down, found without loading them.
+  std::size_t next_candidate(std::size_t c, std::size_t e) const {
+    while (c < e) {
+      const std::size_t r = div_x_(c), i = c - r * cx_;
+      if (i < span_lo_[r]) return std::min(e, r * cx_ + span_lo_[r]);
+      if (i < span_hi_[r]) return c;
+      c = (r + 1) * cx_;
+    }
+    return e;
   }
 
   std::size_t cell_count() const {
@@ -162,8 +208,50 @@ class AxisAlignedCells {
   static std::size_t slot(T raw) {
     return std::size_t(std::int64_t(raw) - std::int64_t(std::numeric_limits<T>::min()));
   }
+  bool node_live(std::size_t id) const {
+    if constexpr (kTabulated) return rho_tab_[slot(values_[id])] > 0.0f;
+    return rho_.at(map_(float(values_[id]))) > 0.0f;
+  }
+
+  // For every cell row (j, k): the cells [span_lo, span_hi) between the first
+  // and the last with a corner of positive density. Cost: one pass over the
+  // node rows, from both ends until a live node, in parallel.
+  void find_live_spans(const Threading& threading) {
+    if (cell_count() == 0) return;
+    const std::size_t nz = cz_ + 1, rows = ny_ * nz;
+    std::vector<std::uint32_t> first(rows), last(rows);  // [first, last): live nodes
+    parallel_for(rows, 256, threading, [&](std::size_t b, std::size_t e) {
+      for (std::size_t r = b; r < e; ++r) {
+        const std::size_t base = r * nx_;
+        std::size_t f = 0, l = nx_;
+        while (f < nx_ && !node_live(base + f)) ++f;
+        while (l > f && !node_live(base + l - 1)) --l;
+        first[r] = std::uint32_t(f);
+        last[r] = std::uint32_t(l);
+      }
+    });
+    span_lo_.assign(cy_ * cz_, 0);
+    span_hi_.assign(cy_ * cz_, 0);
+    for (std::size_t k = 0; k < cz_; ++k)
+      for (std::size_t j = 0; j < cy_; ++j) {
+        std::size_t f = nx_, l = 0;
+        for (std::size_t dk = 0; dk < 2; ++dk)
+          for (std::size_t dj = 0; dj < 2; ++dj) {
+            const std::size_t r = (k + dk) * ny_ + j + dj;
+            if (first[r] >= last[r]) continue;
+            f = std::min<std::size_t>(f, first[r]);
+            l = std::max<std::size_t>(l, last[r]);
+          }
+        if (f >= l) continue;
+        // Cell i has corners i and i + 1: live for i in [f - 1, l).
+        span_lo_[k * cy_ + j] = std::uint32_t(f > 0 ? f - 1 : 0);
+        span_hi_[k * cy_ + j] = std::uint32_t(std::min(l, cx_));
+      }
+  }
+
   std::size_t nx_, ny_, cx_, cy_, cz_;
-  std::vector<float> u_tab_, rho_tab_;  // by raw value, for kTabulated types
+  std::vector<std::uint32_t> span_lo_, span_hi_;  // per cell row k * cy + j
+  std::vector<float> u_tab_, rho_tab_;            // by raw value, for kTabulated types
   std::vector<int> first_tab_, last_tab_;
   FastDivider div_x_, div_xy_;
 };

@@ -188,6 +188,52 @@ TEST(CellByCellSampling, RectilinearAndCurvilinearMatchTheUniformGrid) {
   EXPECT_NEAR(double(pc.point_count()), e, 5.0 * std::sqrt(e));
 }
 
+// The generator skips cells whose eight corners all have zero density without
+// loading them (per-row live spans). Isolated live voxels at row ends, volume
+// corners and next to empty rows must still get their cells' particles: the
+// expected count equals a brute-force sum over every cell, and a u8 volume (the
+// tabulated, skipping path) gives the same particles as its float copy.
+TEST(CellByCellSampling, EmptyCellSkippingKeepsEveryLiveCell) {
+  StructuredVolumeObject v;
+  v.dims = {12, 9, 7};
+  v.spacing = {1.0f, 0.5f, 2.0f};
+  Array<std::uint8_t> raw(v.node_count(), 0);
+  const glm::uvec3 live[] = {{0, 0, 0}, {11, 8, 6}, {11, 3, 2}, {5, 0, 6}, {0, 8, 3}, {6, 4, 3}};
+  for (const glm::uvec3& q : live) raw[v.index(q.x, q.y, q.z)] = 200;
+  v.values = raw;
+  v.value_range = ValueRange{0.0, 200.0};
+  TransferFunction tf = TransferFunction::preset(ColorMapPreset::Viridis);
+  tf.set_opacities({{0.0f, 0.0f}, {1.0f, 0.8f}});
+  const Camera cam = view_of(v, 64);
+  ParticleSamplingParams p;
+  p.repetitions = 4;
+
+  const Bounds local = v.bounds();
+  const ParticleDensityTable rho(tf, particle_length(local, v.xform, cam, 1), p.step);
+  double brute = 0.0;
+  for (unsigned k = 0; k + 1 < v.dims.z; ++k)
+    for (unsigned j = 0; j + 1 < v.dims.y; ++j)
+      for (unsigned i = 0; i + 1 < v.dims.x; ++i) {
+        double sum = 0.0;
+        for (int n = 0; n < 8; ++n)
+          sum +=
+              rho.at(float(raw[v.index(i + (n & 1), j + ((n >> 1) & 1), k + (n >> 2))]) / 200.0f);
+        brute += sum / 8.0 * (1.0 * 0.5 * 2.0);
+      }
+  ASSERT_GT(brute, 1.0);
+  EXPECT_NEAR(expected_particle_count(v, tf, cam, p), brute, 1e-5 * brute);
+
+  StructuredVolumeObject f = v;
+  Array<float> as_float(v.node_count());
+  for (std::size_t n = 0; n < as_float.size(); ++n) as_float[n] = float(raw[n]);
+  f.values = as_float;
+  for (ParticleSampler s : kSamplers) {
+    const PointObject a = cell_by_cell_sampling(s, v, tf, cam, p);
+    EXPECT_GT(a.point_count(), 0u);
+    EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, f, tf, cam, p))) << int(s);
+  }
+}
+
 TEST(CellByCellSampling, LayeredIsRejectedForStructuredVolumes) {
   const StructuredVolumeObject v = marschner_lobb(8);
   EXPECT_THROW(cell_by_cell_sampling(ParticleSampler::Layered, v, ramp_tf(), view_of(v, 32), {}),
