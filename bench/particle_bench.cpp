@@ -11,11 +11,14 @@
 //                  values, Metropolis.
 // BM_SplatMRI      ParticleBasedRenderer drawing the MRI particles at 512^2,
 //                  one pass: projection, binning and splatting, per frame.
+// BM_SplatLoopMRI  the same frame in parts: prepare (projection and binning)
+//                  and the splat loop alone (render_tile over every tile).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 
 #include "support/bench_util.hpp"
+#include "tsubu/core/parallel.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
 #include "tsubu/render/particle_based_renderer.hpp"
@@ -51,7 +54,7 @@ double bytes_per_particle(const PointObject& p) {
   const double n = double(std::max<std::size_t>(p.point_count(), 1));
   return (double(p.positions.size()) * sizeof(glm::vec3) + double(p.colors.size()) * 3.0 +
           double(p.packed_normals.size()) * 4.0 + double(p.normals.size()) * 12.0 +
-          double(p.set_offsets.size()) * 8.0) /
+          double(p.packed_color_normals.size()) * 4.0 + double(p.set_offsets.size()) * 8.0) /
          n;
 }
 
@@ -71,7 +74,9 @@ void BM_GenerateMRI(benchmark::State& state) {
   }
   ParticleSamplingParams p;
   p.step = 0.5f;
+  // 0: unshaded, 1: shaded (packed normals), 2: shaded and compact (16 B).
   p.shading = state.range(1) != 0;
+  p.compact = state.range(1) == 2;
   p.threading.threads = int(state.range(2));
   const Camera cam = Camera::look_at_bounds(v->bounds(), {0, 0, 1}, 512, 512);
   PointObject out;
@@ -82,7 +87,7 @@ void BM_GenerateMRI(benchmark::State& state) {
 BENCHMARK(BM_GenerateMRI)
     ->ArgsProduct({{int(ParticleSampler::Uniform), int(ParticleSampler::Metropolis),
                     int(ParticleSampler::Rejection)},
-                   {0, 1},
+                   {0, 1, 2},
                    {1, 2}})
     ->ArgNames({"sampler", "shading", "threads"})
     ->Unit(benchmark::kMillisecond)
@@ -232,6 +237,64 @@ void BM_SplatMRI(benchmark::State& state) {
 BENCHMARK(BM_SplatMRI)
     ->ArgsProduct({{0, 1}, {1, 2}, {16, 64}})
     ->ArgNames({"shading", "threads", "tile"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The parts of one frame, timed apart: prepare (projection, binning, kept
+// scratch) and the splat loop alone (every tile's render_tile into a pass
+// buffer), both on `threads` threads.
+void BM_SplatLoopMRI(benchmark::State& state) {
+  const StructuredVolumeObject* v = mri();
+  if (!v) {
+    state.SkipWithError("MRI volume not found");
+    return;
+  }
+  const Camera cam = Camera::look_at_bounds(v->bounds(), {0, 0, 1}, 512, 512);
+  static std::shared_ptr<const Object> particles;
+  if (!particles) {
+    ParticleSamplingParams p;
+    p.step = 0.5f;
+    p.shading = true;
+    particles = make_object(cell_by_cell_sampling(ParticleSampler::Metropolis, *v, ramp(), cam, p));
+  }
+  const std::size_t count = std::get<PointObject>(*particles).point_count();
+  ParticleBasedRenderer::Params rp;
+  rp.shading.model = ShadingModel::Lambert;
+  const ParticleBasedRenderer renderer(rp);
+  const CameraFrame frame_cam(cam);
+  const Light light{};
+  FrameContext f;
+  f.camera = &frame_cam;
+  f.lights = std::span<const Light>(&light, 1);
+  f.threading.threads = int(state.range(0));
+  f.tile_size = 16;
+  const TileGrid grid{512, 512, 16};
+  PassBuffer buffer(512, 512);
+  double prepare_ms = 0.0, splat_ms = 0.0;
+  std::unique_ptr<Drawable> d = renderer.prepare(*particles, f);  // warm the scratch
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    d = renderer.prepare(*particles, f);
+    const auto t1 = std::chrono::steady_clock::now();
+    parallel_for_tiles(grid, f.threading, [&](const Tile& t) {
+      buffer.clear_rect(t.x0, t.y0, t.x1, t.y1);
+      d->render_tile(TileContext{t, 0}, buffer);
+    });
+    const auto t2 = std::chrono::steady_clock::now();
+    prepare_ms += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    splat_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
+  }
+  const double it = double(state.iterations());
+  state.counters["prepare_ms"] = prepare_ms / it;
+  state.counters["splat_loop_ms"] = splat_ms / it;
+  state.counters["splat_loop_particles/s"] = double(count) / (splat_ms / it * 1e-3);
+  state.counters["particles/s"] =
+      benchmark::Counter(double(count) * it, benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_SplatLoopMRI)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgNames({"threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -21,6 +21,7 @@
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
 #include "tsubu/mapper/particle_density.hpp"
 #include "tsubu/object/packed_normal.hpp"
+#include "tsubu/object/packed_point.hpp"
 
 namespace tsubu::detail {
 
@@ -135,14 +136,19 @@ std::size_t next_cell(const Source& src, std::size_t c, std::size_t e) {
 template <class Source>
 void fill_cell(const Source& src, const typename Source::Cell& cell, const CellInfo& info,
                CellRandom& rng, std::uint64_t n, const KernelSettings& k, glm::vec3* pos,
-               glm::u8vec3* col, std::uint32_t* nrm) {
+               glm::u8vec3* col, std::uint32_t* nrm, std::uint32_t* word) {
   const ParticleDensityTable& rho = *k.density;
-  const bool grad = nrm != nullptr;
+  const bool grad = k.params.shading;
   const int trials = std::max(k.params.max_trials, 1);
   auto emit = [&](std::uint64_t j, const PointSample& s) {
     pos[j] = s.position;
     const glm::vec4 c = k.tf->sample_normalized(s.u);
-    col[j] = glm::u8vec3(to_unorm8(c.r), to_unorm8(c.g), to_unorm8(c.b));
+    const glm::u8vec3 c8(to_unorm8(c.r), to_unorm8(c.g), to_unorm8(c.b));
+    if (word) {
+      word[j] = pack_color_normal(c8, grad ? -s.gradient : glm::vec3(0.0f));
+      return;
+    }
+    col[j] = c8;
     if (grad) nrm[j] = pack_normal(-s.gradient);
   };
   // The target density of a proposal, times the Jacobian weight that makes
@@ -290,12 +296,18 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
 
   PointObject out;
   out.positions = output_array<glm::vec3>(total);
-  out.colors = output_array<glm::u8vec3>(total);
-  if (k.params.shading) out.packed_normals = output_array<std::uint32_t>(total);
+  const bool compact = k.params.compact;
+  if (compact) {
+    out.packed_color_normals = output_array<std::uint32_t>(total);
+  } else {
+    out.colors = output_array<glm::u8vec3>(total);
+    if (k.params.shading) out.packed_normals = output_array<std::uint32_t>(total);
+  }
   out.set_offsets = offsets;
   glm::vec3* pos = out.positions.data();
   glm::u8vec3* col = out.colors.data();
-  std::uint32_t* nrm = k.params.shading ? out.packed_normals.data() : nullptr;
+  std::uint32_t* nrm = out.packed_normals.data();
+  std::uint32_t* word = out.packed_color_normals.data();
 
   // 3. Fill: the same cells, the same counts, each at its own cursor.
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t) {
@@ -311,7 +323,8 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
         const std::uint64_t n = stochastic_round(x, rng.count_uniform());
         if (n == 0) continue;
         const std::uint64_t at = cur[s];
-        fill_cell(src, cell, info, rng, n, k, pos + at, col + at, nrm ? nrm + at : nullptr);
+        fill_cell(src, cell, info, rng, n, k, pos + at, col ? col + at : nullptr,
+                  nrm ? nrm + at : nullptr, word ? word + at : nullptr);
         cur[s] = at + n;
       }
     }

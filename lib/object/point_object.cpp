@@ -14,6 +14,8 @@ Validation PointObject::validate() const {
   if (auto e = detail::check_optional_count(colors, n, "colors")) return e;
   if (auto e = detail::check_optional_count(normals, n, "normals")) return e;
   if (auto e = detail::check_optional_count(packed_normals, n, "packed_normals")) return e;
+  if (auto e = detail::check_optional_count(packed_color_normals, n, "packed_color_normals"))
+    return e;
   if (auto e = detail::check_optional_count(sizes, n, "sizes")) return e;
   if (!(size >= 0.0f) || !std::isfinite(size)) return invalid_object("size must be >= 0");
   for (std::size_t i = 0; i < sizes.size(); ++i)
@@ -39,6 +41,7 @@ PointObject PointObject::clone() const {
   o.colors = colors.clone();
   o.normals = normals.clone();
   o.packed_normals = packed_normals.clone();
+  o.packed_color_normals = packed_color_normals.clone();
   o.sizes = sizes.clone();
   o.set_offsets = set_offsets.clone();
   return o;

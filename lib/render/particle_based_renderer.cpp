@@ -6,6 +6,7 @@
 #include "render/particle_bins.hpp"
 #include "tsubu/core/random.hpp"
 #include "tsubu/object/packed_normal.hpp"
+#include "tsubu/object/packed_point.hpp"
 
 namespace tsubu {
 
@@ -24,7 +25,8 @@ class ParticleDrawable final : public Drawable {
         scratch_(pool_->acquire()) {
     const glm::mat4 m = frame.model;
     normal_matrix_ = glm::transpose(glm::inverse(glm::mat3(m)));
-    const bool has_normals = !points.normals.empty() || !points.packed_normals.empty();
+    const bool has_normals = !points.normals.empty() || !points.packed_normals.empty() ||
+                             !points.packed_color_normals.empty();
     shaded_ = params.shading.enabled() && !lights_.empty() && has_normals;
     // The sub-pixel camera: the same view, L times the pixels.
     sub_ = *frame.camera;
@@ -183,11 +185,15 @@ class ParticleDrawable final : public Drawable {
 
   // A particle's colour, shaded.
   glm::vec3 color_of(std::size_t id) const {
-    const glm::u8vec3 c8 = points_.colors.empty() ? points_.color : points_.colors[id];
+    const bool word = !points_.packed_color_normals.empty();
+    const glm::u8vec3 c8 = word                     ? unpack_color(points_.packed_color_normals[id])
+                           : points_.colors.empty() ? points_.color
+                                                    : points_.colors[id];
     const glm::vec3 c = glm::vec3(c8) * (1.0f / 255.0f);
     if (!shaded_) return c;
-    glm::vec3 n =
-        points_.normals.empty() ? unpack_normal(points_.packed_normals[id]) : points_.normals[id];
+    glm::vec3 n = !points_.normals.empty() ? points_.normals[id]
+                  : word                   ? unpack_normal_of(points_.packed_color_normals[id])
+                                           : unpack_normal(points_.packed_normals[id]);
     n = normal_matrix_ * n;
     const float nl = glm::length(n);
     if (!(nl > 0.0f)) return c;  // no gradient there: unshaded

@@ -8,6 +8,8 @@
 #include "support/mapper_volumes.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
 #include "tsubu/mapper/particle_density.hpp"
+#include "tsubu/object/packed_normal.hpp"
+#include "tsubu/object/packed_point.hpp"
 
 namespace tsubu {
 namespace {
@@ -231,6 +233,40 @@ TEST(CellByCellSampling, EmptyCellSkippingKeepsEveryLiveCell) {
     const PointObject a = cell_by_cell_sampling(s, v, tf, cam, p);
     EXPECT_GT(a.point_count(), 0u);
     EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, f, tf, cam, p))) << int(s);
+  }
+}
+
+// compact: the same particles (positions, sets) as the default, colour and
+// normal packed into one word per particle: 16 bytes per particle shaded.
+TEST(CellByCellSampling, CompactPacksColourAndNormalInSixteenBytes) {
+  const StructuredVolumeObject v = marschner_lobb(16);
+  const TransferFunction tf = ramp_tf();
+  ParticleSamplingParams p;
+  p.shading = true;
+  p.repetitions = 2;
+  const PointObject a =
+      cell_by_cell_sampling(ParticleSampler::Metropolis, v, tf, view_of(v, 48), p);
+  p.compact = true;
+  const PointObject b =
+      cell_by_cell_sampling(ParticleSampler::Metropolis, v, tf, view_of(v, 48), p);
+  ASSERT_GT(a.point_count(), 100u);
+  ASSERT_FALSE(b.validate().has_value());
+  EXPECT_TRUE(same_bytes(a.positions, b.positions));
+  EXPECT_TRUE(same_bytes(a.set_offsets, b.set_offsets));
+  EXPECT_TRUE(b.colors.empty());
+  EXPECT_TRUE(b.packed_normals.empty());
+  ASSERT_EQ(b.packed_color_normals.size(), b.point_count());
+  const double bytes = double(b.positions.size() * sizeof(glm::vec3) +
+                              b.packed_color_normals.size() * sizeof(std::uint32_t)) /
+                       double(b.point_count());
+  EXPECT_EQ(bytes, 16.0);
+  for (std::size_t i = 0; i < a.point_count(); i += 7) {
+    const std::uint32_t w = b.packed_color_normals[i];
+    EXPECT_EQ(unpack_color(w), unpack_rgb565(pack_rgb565(a.colors[i])));
+    const glm::vec3 na = unpack_normal(a.packed_normals[i]), nb = unpack_normal_of(w);
+    if (glm::length(na) > 0.0f) {
+      EXPECT_GT(glm::dot(na, nb), std::cos(1.0f * 3.14159f / 180.0f));
+    }
   }
 }
 

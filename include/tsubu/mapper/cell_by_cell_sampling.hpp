@@ -48,6 +48,10 @@ struct ParticleSamplingParams {
   std::uint64_t seed = 0;
   std::uint32_t object = 0;  // the RandomKey object field: different volumes, different streams
   bool shading = false;      // write packed normals from the gradient
+  // Write colour (RGB565) and normal (8+8-bit octahedral) packed into one
+  // 32-bit word per particle (PointObject::packed_color_normals) instead of
+  // `colors` and `packed_normals`: 16 bytes per particle, shaded or not.
+  bool compact = false;
   // Proposals per particle before Rejection/Metropolis (and Uniform on a curved
   // cell) give up and keep the last one: bounds the work of a cell whose
   // density has a narrow peak, at a bias that docs/particles.md measures.

@@ -22,6 +22,12 @@ struct PointObject {
   // (tsubu/object/packed_normal.hpp; 0 = no normal), 4 bytes instead of 12: what
   // particle mappers write. A renderer uses `normals` when both are set.
   Array<std::uint32_t> packed_normals;
+  // Empty: none. Otherwise one 32-bit word per point holding both an RGB565
+  // colour and an 8+8-bit octahedral normal (tsubu/object/packed_point.hpp):
+  // with the position, 16 bytes per point. What particle mappers write with
+  // ParticleSamplingParams::compact; it takes the place of `colors` and
+  // `packed_normals` (a renderer uses it when it is set).
+  Array<std::uint32_t> packed_color_normals;
   // Empty: every point has `size`. Otherwise one size per point (the renderer
   // decides the unit: pixels or object-space diameter).
   Array<float> sizes;
