@@ -5,8 +5,8 @@
 // Two sweeps over fixed chunks of each pass's particles (chunks depend on the
 // particle and pass counts only, never on threads): the first projects and
 // counts per (chunk, tile), an exclusive prefix sum in (pass, tile, chunk) order
-// gives every chunk its cursor in every tile, and the second projects again,
-// colours and writes each record once, in its final place. A bin therefore holds
+// gives every chunk its cursor in every tile, and the second projects again
+// and writes each record once, in its final place. A bin therefore holds
 // its pass's particles in particle order: splatting it with a strict depth test
 // gives the same bytes for any thread count. No per-particle scratch besides the
 // records themselves (20 bytes per drawn disc and tile), and their storage is

@@ -169,6 +169,40 @@ TEST(ParticleBasedRenderer, SameBytesForAnyThreadCountAndTileSize) {
     }
 }
 
+// The renderer keeps its bins' storage (and a big set's pass order) between
+// frames: drawing another object, pass count or subpixel level in between must
+// not change an image.
+TEST(ParticleBasedRenderer, ScratchKeptBetweenFramesChangesNoImage) {
+  const StructuredVolumeObject v = marschner_lobb(20);
+  TransferFunction tf;
+  tf.set_opacities({{0.0f, 0.0f}, {0.5f, 0.0f}, {0.8f, 0.5f}, {1.0f, 0.2f}});
+  const Camera cam = test::view_of(v, 64);
+  ParticleSamplingParams mp;
+  auto a = make_object(cell_by_cell_sampling(ParticleSampler::Uniform, v, tf, cam, mp));
+  mp.seed = 5;
+  mp.repetitions = 3;
+  auto b = make_object(cell_by_cell_sampling(ParticleSampler::Metropolis, v, tf, cam, mp));
+  auto draw = [&](std::shared_ptr<const Object> obj, std::shared_ptr<ParticleBasedRenderer> r,
+                  std::uint32_t passes) {
+    Scene s;
+    s.add(obj, r);
+    s.camera = cam;
+    RenderOptions o;
+    o.passes = passes;
+    o.threading.threads = 2;
+    return test::render_bytes(s, o);
+  };
+  auto fresh = [] { return std::make_shared<ParticleBasedRenderer>(); };
+  const auto a4 = draw(a, fresh(), 4), a1 = draw(a, fresh(), 1), b3 = draw(b, fresh(), 3);
+  ASSERT_NE(a4, a1);
+  const auto shared = fresh();
+  for (int round = 0; round < 2; ++round) {
+    EXPECT_EQ(draw(a, shared, 4), a4) << round;
+    EXPECT_EQ(draw(b, shared, 3), b3) << round;
+    EXPECT_EQ(draw(a, shared, 1), a1) << round;
+  }
+}
+
 TEST(ParticleBasedRenderer, RejectsOtherObjectsAndBadParameters) {
   FrameContext f;
   const CameraFrame cam(front_camera(8));
