@@ -193,11 +193,13 @@ TEST(ParticleBasedRenderer, ScratchKeptBetweenFramesChangesNoImage) {
     return test::render_bytes(s, o);
   };
   auto fresh = [] { return std::make_shared<ParticleBasedRenderer>(); };
-  const auto a4 = draw(a, fresh(), 4), a1 = draw(a, fresh(), 1), b3 = draw(b, fresh(), 3);
-  ASSERT_NE(a4, a1);
+  const auto a4 = draw(a, fresh(), 4), a2 = draw(a, fresh(), 2), a1 = draw(a, fresh(), 1);
+  const auto b3 = draw(b, fresh(), 3);
+  ASSERT_NE(a4, a2);
   const auto shared = fresh();
   for (int round = 0; round < 2; ++round) {
     EXPECT_EQ(draw(a, shared, 4), a4) << round;
+    EXPECT_EQ(draw(a, shared, 2), a2) << round;  // one big set: another pass order
     EXPECT_EQ(draw(b, shared, 3), b3) << round;
     EXPECT_EQ(draw(a, shared, 1), a1) << round;
   }
