@@ -15,11 +15,13 @@
 #include <cmath>
 #include <vector>
 
+#include "core/scratch_buffer.hpp"
 #include "tsubu/core/error.hpp"
 #include "tsubu/core/random.hpp"
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
 #include "tsubu/mapper/particle_density.hpp"
 #include "tsubu/object/packed_normal.hpp"
+#include "tsubu/object/packed_point.hpp"
 
 namespace tsubu::detail {
 
@@ -87,18 +89,66 @@ struct HasLayered {
   static constexpr bool value = decltype(test<Source>(0))::value;
 };
 
+template <class Source>
+struct HasSkip {
+  template <class S>
+  static auto test(int)
+      -> decltype(std::declval<const S&>().next_candidate(std::size_t{}, std::size_t{}),
+                  std::true_type{});
+  template <class>
+  static std::false_type test(...);
+  static constexpr bool value = decltype(test<Source>(0))::value;
+};
+
+template <class Source>
+struct HasLoadCount {
+  template <class S>
+  static auto test(int)
+      -> decltype(std::declval<const S&>().load_count(std::size_t{}, std::declval<double&>()),
+                  std::true_type{});
+  template <class>
+  static std::false_type test(...);
+  static constexpr bool value = decltype(test<Source>(0))::value;
+};
+
+// A cell's expected particle count rho_mean * V; false when it has none.
+template <class Source>
+bool cell_expected_count(const Source& src, std::size_t c, typename Source::Cell& cell,
+                         CellInfo& info, double& x) {
+  if constexpr (HasLoadCount<Source>::value) {
+    return src.load_count(c, x);
+  } else {
+    if (!src.load(c, cell, info)) return false;
+    x = double(info.mean_density) * info.volume;
+    return true;
+  }
+}
+
+// The first cell in [c, e) worth loading: all of them, unless the source can
+// skip cells it knows to be empty.
+template <class Source>
+std::size_t next_cell(const Source& src, std::size_t c, std::size_t e) {
+  if constexpr (HasSkip<Source>::value) return src.next_candidate(c, e);
+  return c;
+}
+
 // Makes n particles of one cell and one set at out[at ..].
 template <class Source>
 void fill_cell(const Source& src, const typename Source::Cell& cell, const CellInfo& info,
                CellRandom& rng, std::uint64_t n, const KernelSettings& k, glm::vec3* pos,
-               glm::u8vec3* col, std::uint32_t* nrm) {
+               glm::u8vec3* col, std::uint32_t* nrm, std::uint32_t* word) {
   const ParticleDensityTable& rho = *k.density;
-  const bool grad = nrm != nullptr;
+  const bool grad = k.params.shading;
   const int trials = std::max(k.params.max_trials, 1);
   auto emit = [&](std::uint64_t j, const PointSample& s) {
     pos[j] = s.position;
     const glm::vec4 c = k.tf->sample_normalized(s.u);
-    col[j] = glm::u8vec3(to_unorm8(c.r), to_unorm8(c.g), to_unorm8(c.b));
+    const glm::u8vec3 c8(to_unorm8(c.r), to_unorm8(c.g), to_unorm8(c.b));
+    if (word) {
+      word[j] = pack_color_normal(c8, grad ? -s.gradient : glm::vec3(0.0f));
+      return;
+    }
+    col[j] = c8;
     if (grad) nrm[j] = pack_normal(-s.gradient);
   };
   // The target density of a proposal, times the Jacobian weight that makes
@@ -155,17 +205,32 @@ void fill_cell(const Source& src, const typename Source::Cell& cell, const CellI
   }
 }
 
+// An output array of n elements on huge pages where the system has them: the
+// first touch of hundreds of megabytes of fresh 4 KiB pages costs more than
+// generating the particles on a VM (docs/particles.md). Array value-initialises
+// (one zero-fill pass); the fill pass overwrites it.
+template <class T>
+Array<T> output_array(std::size_t n) {
+  Array<T> a;
+  std::vector<T>& v = a.vector();
+  v.reserve(n);
+  advise_huge_pages(v.data(), n * sizeof(T));
+  v.resize(n);
+  return a;
+}
+
 template <class Source>
 double expected_count(const Source& src, const Threading& threading) {
   constexpr std::size_t kGrain = 4096;
   const std::size_t cells = src.cell_count();
   std::vector<double> sums((cells + kGrain - 1) / kGrain, 0.0);
   parallel_for(cells, kGrain, threading, [&](std::size_t b, std::size_t e) {
-    typename Source::Cell cell;
+    typename Source::Cell cell{};
     CellInfo info;
     double s = 0.0;
-    for (std::size_t c = b; c < e; ++c)
-      if (src.load(c, cell, info)) s += double(info.mean_density) * info.volume;
+    double x = 0.0;
+    for (std::size_t c = next_cell(src, b, e); c < e; c = next_cell(src, c + 1, e))
+      if (cell_expected_count(src, c, cell, info, x)) s += x;
     sums[b / kGrain] = s;
   });
   double total = 0.0;
@@ -192,11 +257,11 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   auto cell_count = [&](const CellInfo& info) { return double(info.mean_density) * info.volume; };
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
     std::uint64_t* cnt = counts.data() + (b / kGrain) * sets;
-    typename Source::Cell cell;
+    typename Source::Cell cell{};
     CellInfo info;
-    for (std::size_t c = b; c < e; ++c) {
-      if (!src.load(c, cell, info)) continue;
-      const double x = cell_count(info);
+    double x = 0.0;
+    for (std::size_t c = next_cell(src, b, e); c < e; c = next_cell(src, c + 1, e)) {
+      if (!cell_expected_count(src, c, cell, info, x)) continue;
       if (!(x > 0.0)) continue;
       if (!(x < 1e9))
         throw invalid_argument(
@@ -230,18 +295,24 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   offsets[sets] = total;
 
   PointObject out;
-  out.positions = Array<glm::vec3>(total);
-  out.colors = Array<glm::u8vec3>(total);
-  if (k.params.shading) out.packed_normals = Array<std::uint32_t>(total);
+  out.positions = output_array<glm::vec3>(total);
+  const bool compact = k.params.compact;
+  if (compact) {
+    out.packed_color_normals = output_array<std::uint32_t>(total);
+  } else {
+    out.colors = output_array<glm::u8vec3>(total);
+    if (k.params.shading) out.packed_normals = output_array<std::uint32_t>(total);
+  }
   out.set_offsets = offsets;
   glm::vec3* pos = out.positions.data();
   glm::u8vec3* col = out.colors.data();
-  std::uint32_t* nrm = k.params.shading ? out.packed_normals.data() : nullptr;
+  std::uint32_t* nrm = out.packed_normals.data();
+  std::uint32_t* word = out.packed_color_normals.data();
 
   // 3. Fill: the same cells, the same counts, each at its own cursor.
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t) {
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
-    typename Source::Cell cell;
+    typename Source::Cell cell{};
     CellInfo info;
     for (const std::uint16_t o : live[b / kGrain]) {
       const std::size_t c = b + o;
@@ -252,7 +323,8 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
         const std::uint64_t n = stochastic_round(x, rng.count_uniform());
         if (n == 0) continue;
         const std::uint64_t at = cur[s];
-        fill_cell(src, cell, info, rng, n, k, pos + at, col + at, nrm ? nrm + at : nullptr);
+        fill_cell(src, cell, info, rng, n, k, pos + at, col ? col + at : nullptr,
+                  nrm ? nrm + at : nullptr, word ? word + at : nullptr);
         cur[s] = at + n;
       }
     }
