@@ -190,13 +190,13 @@ void BM_MriStochastic16(benchmark::State& state) {
   }
   VolumeRenderParams p;
   p.step_voxels = 0.5f;
+  p.share_march = state.range(1) != 0;
   run_frames(state, make_scene(obj, std::make_shared<StochasticUniformGridRenderer>(p)), 16,
              threads, 0.5f);
 }
 BENCHMARK(BM_MriStochastic16)
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgNames({"threads"})
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "share"})
     ->Iterations(4)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -1,6 +1,8 @@
 #include "render/volume_drawable.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <variant>
 #include <vector>
 
@@ -41,6 +43,14 @@ class VolumeDrawable final : public Drawable {
     view_.light_count = f_.lights.size();
     view_.model = f_.frame.model;
     view_.normal_matrix = glm::transpose(glm::inverse(glm::mat3(f_.frame.model)));
+    // Memory bound for sharing the march: images up to 4096², and at most
+    // 2^25 stored fragments (512 MB); beyond, every pass marches.
+    const std::size_t pixels =
+        std::size_t(f_.frame.camera->width) * std::size_t(f_.frame.camera->height);
+    if (f_.mode == VolumeMode::Stochastic && f_.params.share_march && f_.frame.pass_count > 1 &&
+        !f_.cls.all_transparent() && pixels <= 4096u * 4096u &&
+        pixels * f_.frame.pass_count <= (std::size_t(1) << 25))
+      share_march(f_.frame.threading);
   }
 
   DrawableTraits traits() const override {
@@ -53,13 +63,61 @@ class VolumeDrawable final : public Drawable {
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
+    if (shared_) {
+      write_shared(ctx, out);
+      return;
+    }
+    const auto write = [&](int x, int y, std::uint32_t, const glm::vec4& rgba, float z) {
+      out.write(x, y, rgba, z);
+    };
     if (f_.shaded)
-      render<true>(ctx, out);
+      march_tile<true>(ctx.tile, ctx.pass, 1, write);
     else
-      render<false>(ctx, out);
+      march_tile<false>(ctx.tile, ctx.pass, 1, write);
+  }
+
+  // Stochastic with several passes: one march per pixel answers every pass
+  // (see acceptance_threshold), done here for the whole image and stored per
+  // (pass, pixel); each pass then only writes its fragments.
+  void share_march(const Threading& threading) {
+    const CameraFrame& cam = *f_.frame.camera;
+    const std::uint32_t passes = f_.frame.pass_count;
+    pixels_ = std::size_t(cam.width) * std::size_t(cam.height);
+    shared_.reset(new SharedFragment[pixels_ * passes]);
+    const TileGrid grid{cam.width, cam.height, std::max(f_.frame.tile_size, kPacket)};
+    parallel_for_tiles(grid, threading, [&](const Tile& t) {
+      // Every entry of the tile first says "no fragment"; hits overwrite it.
+      for (std::uint32_t p = 0; p < passes; ++p)
+        for (int y = t.y0; y < t.y1; ++y)
+          for (int x = t.x0; x < t.x1; ++x)
+            shared_[p * pixels_ + std::size_t(y) * cam.width + x].depth = kNoFragment;
+      const auto store = [&](int x, int y, std::uint32_t pass, const glm::vec4& rgba, float z) {
+        shared_[pass * pixels_ + std::size_t(y) * cam.width + x] = {glm::vec3(rgba), z};
+      };
+      if (f_.shaded)
+        march_tile<true>(t, 0, passes, store);
+      else
+        march_tile<false>(t, 0, passes, store);
+    });
   }
 
  private:
+  struct SharedFragment {
+    glm::vec3 color;
+    float depth;  // kNoFragment: the pass accepted no sample
+  };
+  static constexpr float kNoFragment = std::numeric_limits<float>::infinity();
+
+  void write_shared(const TileContext& ctx, PassBuffer& out) const {
+    const int w = f_.frame.camera->width;
+    const SharedFragment* f = shared_.get() + std::size_t(ctx.pass) * pixels_;
+    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
+      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
+        const SharedFragment& s = f[std::size_t(y) * w + x];
+        if (s.depth != kNoFragment) out.write(x, y, glm::vec4(s.color, 1.0f), s.depth);
+      }
+  }
+
   // Rays run in packets of kPacket x kPacket neighbouring pixels, advanced
   // one sample each in turn: neighbours read the same voxels at about the
   // same time, so the cache lines they share are loaded once (a ray alone
@@ -67,6 +125,7 @@ class VolumeDrawable final : public Drawable {
   // its neighbour below back only a tile row later, out of L2). Each ray's
   // result is the same as marching it alone.
   static constexpr int kPacket = 4;
+  static constexpr int kRays = kPacket * kPacket;
 
   struct RayState {
     RayMarch<T, Map> march;
@@ -74,36 +133,63 @@ class VolumeDrawable final : public Drawable {
     Ray world;
     float scale = 1.0f;  // object distance per world distance
     Composite sum;
-    RandomStream rng{0, 0, 0, 0};
+    TransmittanceCrossing crossing;
     int x = 0, y = 0;
   };
 
-  template <bool Shaded>
-  void render(const TileContext& ctx, PassBuffer& out) const {
+  // Marches the tile's rays; emit(x, y, pass, rgba, depth) gets the exact
+  // composite (pass unused) or, stochastic, the fragment of each of the
+  // passes [first_pass, first_pass + passes) that accepts a sample.
+  template <bool Shaded, class Emit>
+  void march_tile(const Tile& tile, std::uint32_t first_pass, std::uint32_t passes,
+                  Emit&& emit) const {
     const CameraFrame& cam = *f_.frame.camera;
     const glm::mat3 inv_lin(f_.inv_model);
     const bool exact = f_.mode == VolumeMode::Exact;
-    RayState st[kPacket * kPacket];
-    int live[kPacket * kPacket];
-    for (int by = ctx.tile.y0; by < ctx.tile.y1; by += kPacket) {
-      for (int bx = ctx.tile.x0; bx < ctx.tile.x1; bx += kPacket) {
+    const int np = int(passes);
+    RayState st[kRays];
+    int live[kRays];
+    // Per ray its passes' thresholds in decreasing order, and the passes.
+    std::vector<float> thr;
+    std::vector<std::uint32_t> ids;
+    std::vector<std::pair<float, std::uint32_t>> order;
+    if (!exact) {
+      thr.resize(std::size_t(kRays) * passes);
+      ids.resize(std::size_t(kRays) * passes);
+      order.resize(passes);
+    }
+    for (int by = tile.y0; by < tile.y1; by += kPacket) {
+      for (int bx = tile.x0; bx < tile.x1; bx += kPacket) {
         int n = 0;
-        for (int y = by; y < std::min(by + kPacket, ctx.tile.y1); ++y)
-          for (int x = bx; x < std::min(bx + kPacket, ctx.tile.x1); ++x) {
-            RayState& r = st[n];
+        int slot = 0;
+        for (int y = by; y < std::min(by + kPacket, tile.y1); ++y)
+          for (int x = bx; x < std::min(bx + kPacket, tile.x1); ++x) {
+            RayState& r = st[slot];
             if (!start_ray(cam, inv_lin, x, y, r)) continue;
-            if (!exact)
-              r.rng = RandomStream(f_.frame.seed, ctx.pass,
-                                   std::uint32_t(y) * std::uint32_t(cam.width) + std::uint32_t(x),
-                                   f_.frame.object_id);
-            live[n] = n;
-            ++n;
+            if (!exact) {
+              const std::uint32_t pixel =
+                  std::uint32_t(y) * std::uint32_t(cam.width) + std::uint32_t(x);
+              for (std::uint32_t p = 0; p < passes; ++p)
+                order[p] = {acceptance_threshold(RandomStream(f_.frame.seed, first_pass + p, pixel,
+                                                              f_.frame.object_id)),
+                            first_pass + p};
+              // Decreasing thresholds; ties in pass order (they cross together).
+              std::sort(order.begin(), order.end(), [](const auto& a, const auto& b) {
+                return a.first > b.first || (a.first == b.first && a.second < b.second);
+              });
+              for (int p = 0; p < np; ++p) {
+                thr[std::size_t(slot) * passes + p] = order[p].first;
+                ids[std::size_t(slot) * passes + p] = order[p].second;
+              }
+            }
+            live[n++] = slot++;
           }
         // Step every live ray once per round; drop rays as they finish.
         VolumeSample smp;
         while (n > 0) {
           for (int i = 0; i < n;) {
-            RayState& r = st[live[i]];
+            const int k = live[i];
+            RayState& r = st[k];
             const auto step = r.march.step(view_, smp);
             bool done = step == RayMarch<T, Map>::End;
             if (step == RayMarch<T, Map>::Hit) {
@@ -113,16 +199,21 @@ class VolumeDrawable final : public Drawable {
                 const float w = (1.0f - r.sum.rgba.a) * smp.alpha;
                 r.sum.rgba += glm::vec4(w * c, w);
                 done = r.sum.rgba.a >= f_.params.termination_alpha;
-              } else if (r.rng.uniform(std::uint64_t(smp.index)) < smp.alpha) {
-                out.write(r.x, r.y, glm::vec4(sample_color<Shaded>(view_, r.ray, smp), 1.0f),
-                          cam.depth_along(r.world, smp.s / r.scale));
-                live[i] = live[--n];
-                continue;
+              } else {
+                const float* t = thr.data() + std::size_t(k) * passes;
+                const int c0 = r.crossing.crossed;
+                if (r.crossing.add(smp.alpha, t, np) > 0) {
+                  const glm::vec4 c(sample_color<Shaded>(view_, r.ray, smp), 1.0f);
+                  const float z = cam.depth_along(r.world, smp.s / r.scale);
+                  for (int p = c0; p < r.crossing.crossed; ++p)
+                    emit(r.x, r.y, ids[std::size_t(k) * passes + p], c, z);
+                  done = r.crossing.crossed == np;
+                }
               }
             }
             if (done) {
               if (exact && r.sum.rgba.a > 0.0f)
-                out.write(r.x, r.y, r.sum.rgba, cam.depth_along(r.world, r.sum.first_s / r.scale));
+                emit(r.x, r.y, 0u, r.sum.rgba, cam.depth_along(r.world, r.sum.first_s / r.scale));
               live[i] = live[--n];
               continue;
             }
@@ -150,6 +241,7 @@ class VolumeDrawable final : public Drawable {
     if (!clip_ray_to_box(orr, f_.box, r.ray.s0, r.ray.s1)) return false;
     r.march.begin(view_, r.ray);
     r.sum = Composite{};
+    r.crossing = TransmittanceCrossing{};
     r.x = x;
     r.y = y;
     return true;
@@ -157,6 +249,8 @@ class VolumeDrawable final : public Drawable {
 
   VolumeFrame f_;
   VolumeView<T, Map> view_;
+  std::unique_ptr<SharedFragment[]> shared_;  // [pass][pixel], when passes share a march
+  std::size_t pixels_ = 0;
 };
 
 void check_params(const VolumeRenderParams& p, const std::string& name) {

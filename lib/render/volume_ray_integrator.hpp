@@ -206,4 +206,48 @@ inline Fragment first_accepted(const VolumeView<T, Map>& vol, const VolumeRay& r
   return f;
 }
 
+// The renderers' stochastic keying: inverse transform on the transmittance.
+// Pass p of a pixel draws one uniform u_p = RandomStream(seed, p, pixel,
+// object).uniform(0) and accepts the first sample k after which the
+// transmittance T_{k+1} = Π_{j<=k} (1 - α'_j) is below 1 - u_p. Then
+// P(first <= k) = P(u_p < 1 - T_{k+1}) = 1 - T_{k+1}, so P(first = k) =
+// α'_k Π_{j<k} (1 - α'_j): the distribution of the per-sample Bernoulli test
+// above, with one random number per pass instead of one per sample, and all
+// passes of a pixel can be answered by one march (the transmittance falls
+// through their thresholds in decreasing order). 1 - u is exact in float (u has
+// 24 bits) and in (0, 1], so an opaque sample (T = 0) is always accepted and
+// the first sample (T = 1 before it) never is without opacity.
+inline float acceptance_threshold(const RandomStream& rng) {
+  return 1.0f - rng.uniform(0);
+}
+
+// The transmittance after each sample, and the thresholds it has fallen
+// through; the thresholds are sorted in decreasing order.
+struct TransmittanceCrossing {
+  float transmittance = 1.0f;
+  int crossed = 0;
+  // After a sample of opacity `alpha`: how many more thresholds are crossed.
+  TSUBU_HOT_INLINE int add(float alpha, const float* thresholds, int count) {
+    transmittance *= 1.0f - alpha;
+    const int before = crossed;
+    while (crossed < count && transmittance < thresholds[crossed]) ++crossed;
+    return crossed - before;
+  }
+};
+
+// The first sample of [s0, s1] after which the transmittance of the interval
+// is below `threshold` (in (0, 1]; acceptance_threshold gives one pass's).
+template <bool Shaded, class T, class Map>
+inline Fragment first_below_transmittance(const VolumeView<T, Map>& vol, const VolumeRay& ray,
+                                          float threshold) {
+  Fragment f;
+  TransmittanceCrossing tc;
+  march(vol, ray, [&](const VolumeSample& smp) {
+    if (tc.add(smp.alpha, &threshold, 1) == 0) return false;
+    f = {sample_color<Shaded>(vol, ray, smp), smp.s, true};
+    return true;
+  });
+  return f;
+}
+
 }  // namespace tsubu::detail

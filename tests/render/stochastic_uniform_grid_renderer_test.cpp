@@ -99,5 +99,44 @@ TEST(StochasticUniformGridRenderer, SeedChangesNoiseNotMean) {
   EXPECT_EQ(ia.to_rgba8(), test::render_once(a, 4).image.to_rgba8());
 }
 
+// With several passes one march per pixel answers every pass (share_march);
+// its fragments must be those of marching each pass alone, shaded or not, for
+// any thread count, and a memory-bound fallback changes nothing.
+TEST(StochasticUniformGridRenderer, SharedMarchDrawsWhatEveryPassMarchingDraws) {
+  for (bool shaded : {false, true}) {
+    VolumeRenderParams p = ml_params();
+    p.termination_alpha = 0.99f;
+    if (shaded) p.shading.model = ShadingModel::BlinnPhong;
+    VolumeRenderParams alone = p;
+    alone.share_march = false;
+    Scene a = ml_scene(std::make_shared<StochasticUniformGridRenderer>(p), 32);
+    Scene b = ml_scene(std::make_shared<StochasticUniformGridRenderer>(alone), 32);
+    a.lights.push_back(Light{});
+    b.lights.push_back(Light{});
+    RenderOptions o;
+    o.passes = 12;
+    const auto ref = test::render_bytes(b, o);
+    for (int threads : {1, 2}) {
+      o.threading.threads = threads;
+      EXPECT_EQ(test::render_bytes(a, o), ref) << "shaded " << shaded << ", threads " << threads;
+    }
+  }
+}
+
+// Pass p's fragment does not depend on how many passes the frame has: the
+// first pass of a 9-pass frame (shared march) is the 1-pass image.
+TEST(StochasticUniformGridRenderer, FirstPassIsTheSameForAnyPassCount) {
+  const Scene s = ml_scene(std::make_shared<StochasticUniformGridRenderer>(ml_params()), 32);
+  RenderOptions o;
+  o.passes = 9;
+  Image first;
+  o.preview = [&](const Image& im, std::uint32_t pass) {
+    if (pass == 1) first = im;
+    return true;
+  };
+  render(s, o);
+  EXPECT_EQ(first.to_rgba8(), test::render_once(s, 1).image.to_rgba8());
+}
+
 }  // namespace
 }  // namespace tsubu

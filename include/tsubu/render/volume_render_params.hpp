@@ -31,6 +31,11 @@ struct VolumeRenderParams {
   // maps to zero opacity. Never changes the image, only the time.
   bool empty_space_skipping = true;
   int macro_cell_voxels = 8;
+  // Stochastic renderer with several passes: one march per pixel answers all
+  // the passes of a frame (the same fragments as marching every pass; stored
+  // per pass and pixel, so only for images up to 4096² and at most 2^25
+  // fragments). Never changes the image, only the time and memory.
+  bool share_march = true;
 };
 
 }  // namespace tsubu
