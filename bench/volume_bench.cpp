@@ -19,6 +19,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "render/bricked_grid.hpp"
 #include "render/volume_sampler.hpp"
 #include "support/bench_util.hpp"
 #include "tsubu/core/parallel.hpp"
@@ -225,9 +226,12 @@ BENCHMARK(BM_MriExact)
 // the full kernel can reach when it visits every sample.
 void BM_TrilinearFetch(benchmark::State& state) {
   const int threads = int(state.range(0));
+  const bool bricked = state.range(1) != 0;
   const StructuredVolumeObject& v = ml256();
   const glm::ivec3 dims(v.dims);
   const detail::GridSampler<float> grid(v.values.get_if<float>()->data(), dims);
+  const auto bricks = detail::build_bricked(v.values.get_if<float>()->data(), dims, Threading{});
+  const detail::BrickedSampler<float> bs(*bricks);
   const Bounds box = v.bounds();
   const float ds = v.spacing.x;
   std::vector<float> image(std::size_t(kSize) * kSize);
@@ -246,7 +250,12 @@ void BM_TrilinearFetch(benchmark::State& state) {
           if (clip_ray_to_box(r, box, t0, t1)) {
             const glm::vec3 o = (r.origin - v.origin) / v.spacing, d = r.direction / v.spacing;
             const int n = int(std::ceil((t1 - t0) / ds));
-            for (int k = 0; k < n; ++k) sum += grid.sample(o + (t0 + (float(k) + 0.5f) * ds) * d);
+            if (bricked)
+              for (int k = 0; k < n; ++k)
+                sum += bs.value(grid.locate(o + (t0 + (float(k) + 0.5f) * ds) * d));
+            else
+              for (int k = 0; k < n; ++k)
+                sum += grid.sample(o + (t0 + (float(k) + 0.5f) * ds) * d);
           }
           image[std::size_t(y) * kSize + x] = sum;
         }
@@ -260,9 +269,8 @@ void BM_TrilinearFetch(benchmark::State& state) {
   report(state, samples / double(f), threads);
 }
 BENCHMARK(BM_TrilinearFetch)
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgNames({"threads"})
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "bricked"})
     ->Iterations(kFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -136,6 +136,28 @@ MacroCellCache::Result MacroCellCache::get(const StructuredVolumeObject& volume,
   return {e.cells, e.empty};
 }
 
+ValueRange MacroCellCache::range(const StructuredVolumeObject& volume) {
+  if (volume.value_range || volume.veclen != 1) return volume.range();
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = std::find_if(ranges_.begin(), ranges_.end(), [&](const std::unique_ptr<RangeEntry>& e) {
+    return e->pin.identity() == volume.values.identity() && e->pin.size() == volume.values.size() &&
+           e->pin.type() == volume.values.type();
+  });
+  if (it == ranges_.end()) {
+    if (ranges_.size() >= 4) ranges_.erase(ranges_.begin());
+    ranges_.push_back(std::make_unique<RangeEntry>(RangeEntry{volume.values, volume.range()}));
+    ++range_builds_;
+  } else {
+    std::rotate(it, it + 1, ranges_.end());
+  }
+  return ranges_.back()->range;
+}
+
+std::size_t MacroCellCache::range_builds() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return range_builds_;
+}
+
 std::size_t MacroCellCache::cell_builds() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return cell_builds_;

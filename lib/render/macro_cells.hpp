@@ -58,9 +58,14 @@ class MacroCellCache {
   };
   Result get(const StructuredVolumeObject& volume, int brick_size, const VolumeClassifier& cls,
              const Threading& threading);
+  // The volume's range(): its value_range, else the finite range of its
+  // data, computed once per data (a sweep of the whole volume, 100 ms for the
+  // 35 MB MRI volume, was a quarter of a 16-pass frame when done per frame).
+  ValueRange range(const StructuredVolumeObject& volume);
   // How many times min/max and flags were built (for tests of the cache).
   std::size_t cell_builds() const;
   std::size_t flag_builds() const;
+  std::size_t range_builds() const;
 
  private:
   struct Entry {
@@ -76,7 +81,12 @@ class MacroCellCache {
   // Most recently used last; a few at most. Held by pointer so that reordering
   // never moves an Entry.
   std::vector<std::unique_ptr<Entry>> entries_;
-  std::size_t cell_builds_ = 0, flag_builds_ = 0;
+  struct RangeEntry {
+    ValueArray pin;
+    ValueRange range;
+  };
+  std::vector<std::unique_ptr<RangeEntry>> ranges_;  // most recently used last, a few at most
+  std::size_t cell_builds_ = 0, flag_builds_ = 0, range_builds_ = 0;
 };
 
 }  // namespace tsubu::detail

@@ -296,7 +296,7 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
 
   const TransferFunction& tf = params.transfer_function;
   const ValueRange range =
-      tf.has_range() ? ValueRange{tf.min_value(), tf.max_value()} : vol->range();
+      tf.has_range() ? ValueRange{tf.min_value(), tf.max_value()} : cache.range(*vol);
   f.cls = VolumeClassifier(tf, range.min, range.max, params.step_voxels);
 
   const glm::ivec3 dims(vol->dims);

@@ -154,6 +154,27 @@ TEST(EmptySpaceSkipping, CacheRebuildsOnlyWhenDataChanges) {
   EXPECT_EQ(cache.flag_builds(), 2u);
 }
 
+// The data range (when neither the transfer function nor the volume sets one)
+// is computed once per data, and a set value_range wins without a sweep.
+TEST(EmptySpaceSkipping, DataRangeIsCachedPerData) {
+  auto v = marschner_lobb(9);
+  v.value_range.reset();  // the generator sets the analytic range
+  detail::MacroCellCache cache;
+  const ValueRange r0 = cache.range(v);
+  EXPECT_EQ(r0.min, v.range().min);
+  EXPECT_EQ(r0.max, v.range().max);
+  cache.range(v);
+  EXPECT_EQ(cache.range_builds(), 1u);
+  auto a = v.values.get_if<float>()->clone();
+  a[0] = 7.0f;  // new storage with a new maximum
+  v.values = a;
+  EXPECT_EQ(cache.range(v).max, 7.0);
+  EXPECT_EQ(cache.range_builds(), 2u);
+  v.value_range = ValueRange{-1.0, 2.0};
+  EXPECT_EQ(cache.range(v).min, -1.0);
+  EXPECT_EQ(cache.range_builds(), 2u);
+}
+
 TEST(EmptySpaceSkipping, CacheIsSafeUnderConcurrentFrames) {
   const auto v = marschner_lobb(25);
   auto r = std::make_shared<RayCastingRenderer>(skip_params(true));
