@@ -154,7 +154,7 @@ inline glm::vec3 sample_color(const VolumeView<T, Map>& vol, const VolumeRay& ra
   if constexpr (!Shaded) {
     return c;
   } else {
-    const glm::vec3 g = vol.grid.gradient(smp.p) * vol.map.inv_width(smp.cell.i);
+    const glm::vec3 g = cell_gradient(vol.grid, smp.cell, smp.p) * vol.map.inv_width(smp.cell.i);
     const glm::vec3 n = vol.normal_matrix * -g;
     const float nl = glm::length(n);
     if (!(nl > 0.0f) || !std::isfinite(nl)) return c;

@@ -99,6 +99,35 @@ struct GridSampler {
   }
 };
 
+// (GridSampler continued) The same gradient from the sample's cell when the
+// cell is at least one cell from every face (then p ± 1 stays inside the box
+// and lands in the neighbouring cell with the same fractions): the six
+// interpolations reuse the cell's fractions and differ only by a node offset,
+// instead of six locates. Equal to gradient(p) up to the rounding of p ± 1
+// (docs/structured_volumes.md); anywhere else it is gradient(p).
+template <class T>
+TSUBU_HOT_INLINE glm::vec3 cell_gradient(const GridSampler<T>& g, const GridCell& c,
+                                         const glm::vec3& p) {
+  const bool inside = c.i.x >= 1 && c.i.y >= 1 && c.i.z >= 1 && c.i.x + 3 <= g.dims.x &&
+                      c.i.y + 3 <= g.dims.y && c.i.z + 3 <= g.dims.z;
+  if (!inside) return g.gradient(p);
+  const std::ptrdiff_t base = c.i.x + c.i.y * g.stride_y + c.i.z * g.stride_z;
+  const auto at = [&](std::ptrdiff_t off) {
+    const T* v = g.values + (base + off);
+    const std::ptrdiff_t ox = 1, oy = g.stride_y, oz = g.stride_z;
+    const float v000 = float(v[0]), v100 = float(v[ox]);
+    const float v010 = float(v[oy]), v110 = float(v[ox + oy]);
+    const float v001 = float(v[oz]), v101 = float(v[ox + oz]);
+    const float v011 = float(v[oy + oz]), v111 = float(v[ox + oy + oz]);
+    const float x00 = v000 + c.f.x * (v100 - v000), x10 = v010 + c.f.x * (v110 - v010);
+    const float x01 = v001 + c.f.x * (v101 - v001), x11 = v011 + c.f.x * (v111 - v011);
+    const float y0 = x00 + c.f.y * (x10 - x00), y1 = x01 + c.f.y * (x11 - x01);
+    return y0 + c.f.z * (y1 - y0);
+  };
+  return glm::vec3((at(1) - at(-1)) * 0.5f, (at(g.stride_y) - at(-g.stride_y)) * 0.5f,
+                   (at(g.stride_z) - at(-g.stride_z)) * 0.5f);
+}
+
 // The grid box in index space (see the file comment for single-node axes).
 inline Bounds index_box(glm::ivec3 dims) {
   Bounds b;

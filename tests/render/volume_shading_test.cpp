@@ -49,6 +49,34 @@ TEST(VolumeGradient, SingleNodeAxisHasZeroDerivative) {
   EXPECT_NEAR(d.z, 1.0f, 1e-6f);
 }
 
+// The renderer's gradient from the sample's cell (six interpolations that
+// share the cell's fractions) agrees with gradient(p) everywhere: to rounding
+// in the interior, exactly at and next to the faces, where it is gradient(p).
+TEST(VolumeGradient, CellGradientMatchesTheCentralDifferences) {
+  const auto v = make_volume({9, 8, 7}, [](int i, int j, int k) {
+    return std::sin(0.7 * i) * std::cos(0.4 * j) + 0.1 * k * k;
+  });
+  const detail::GridSampler<float> g(v.values.get_if<float>()->data(), glm::ivec3(9, 8, 7));
+  int interior = 0;
+  for (float z = 0.0f; z <= 6.0f; z += 0.37f)
+    for (float y = 0.0f; y <= 7.0f; y += 0.41f)
+      for (float x = 0.0f; x <= 8.0f; x += 0.43f) {
+        const glm::vec3 p(x, y, z);
+        const detail::GridCell c = g.locate(p);
+        const glm::vec3 a = detail::cell_gradient(g, c, p), b = g.gradient(p);
+        const bool in = c.i.x >= 1 && c.i.y >= 1 && c.i.z >= 1 && c.i.x <= 6 && c.i.y <= 5 &&
+                        c.i.z <= 4;
+        interior += in;
+        for (int k = 0; k < 3; ++k) {
+          if (in)
+            EXPECT_NEAR(a[k], b[k], 2e-5f * (1.0f + std::abs(b[k]))) << x << "," << y << "," << z;
+          else
+            EXPECT_EQ(a[k], b[k]) << x << "," << y << "," << z;
+        }
+      }
+  EXPECT_GT(interior, 100);
+}
+
 // A ramp along `axis` seen down -z by an orthographic camera, grey colour,
 // constant opacity; the light travels along `light_dir`.
 Image shaded_ramp(int axis, ShadingModel model, glm::vec3 light_dir, bool with_light = true,
