@@ -153,6 +153,19 @@ ValueRange MacroCellCache::range(const StructuredVolumeObject& volume) {
   return ranges_.back()->range;
 }
 
+MacroCellCache::Store MacroCellCache::take_store(std::size_t n) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (spare_.data && spare_.size >= n && spare_.size / 2 <= n) return std::move(spare_);
+  }
+  return Store{std::unique_ptr<glm::vec4[]>(new glm::vec4[n]), n};
+}
+
+void MacroCellCache::give_back(Store s) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  spare_ = std::move(s);
+}
+
 std::size_t MacroCellCache::range_builds() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return range_builds_;

@@ -49,9 +49,22 @@ MacroCells build_macro_cells(const StructuredVolumeObject& volume, int brick_siz
 // One flag per brick: 1 when the brick is transparent under `cls`.
 std::vector<std::uint8_t> empty_bricks(const MacroCells& cells, const VolumeClassifier& cls);
 
-// Thread-safe cache of macro-cells and their empty flags across frames.
-class MacroCellCache {
+// Thread-safe cache of macro-cells and their empty flags across frames (and
+// of the renderer's other per-data state: the data range, and the fragment
+// store of the shared stochastic march, recycled so that a frame does not
+// page-fault 64 MB of fresh memory).
+class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
  public:
+  struct Store {
+    std::unique_ptr<glm::vec4[]> data;
+    std::size_t size = 0;
+  };
+  // A store of at least n entries: the one kept from an earlier frame when it
+  // fits (and is not over twice as large), else a new one. Uninitialised.
+  Store take_store(std::size_t n);
+  // Keeps `s` for the next frame (one store at most).
+  void give_back(Store s);
+
   struct Result {
     std::shared_ptr<const MacroCells> cells;
     std::shared_ptr<const std::vector<std::uint8_t>> empty;
@@ -85,7 +98,8 @@ class MacroCellCache {
     ValueArray pin;
     ValueRange range;
   };
-  std::vector<std::unique_ptr<RangeEntry>> ranges_;  // most recently used last, a few at most
+  std::vector<std::unique_ptr<RangeEntry>> ranges_;
+  Store spare_;  // most recently used last, a few at most
   std::size_t cell_builds_ = 0, flag_builds_ = 0, range_builds_ = 0;
 };
 

@@ -28,7 +28,8 @@ struct VolumeFrame {
 template <class T, class Map>
 class VolumeDrawable final : public Drawable {
  public:
-  VolumeDrawable(VolumeFrame f, const T* values, glm::ivec3 dims, Map map, float ds)
+  VolumeDrawable(VolumeFrame f, const T* values, glm::ivec3 dims, Map map, float ds,
+                 MacroCellCache& cache)
       : f_(std::move(f)) {
     view_.grid = GridSampler<T>(values, dims);
     view_.map = map;
@@ -50,7 +51,7 @@ class VolumeDrawable final : public Drawable {
     if (f_.mode == VolumeMode::Stochastic && f_.params.share_march && f_.frame.pass_count > 1 &&
         !f_.cls.all_transparent() && pixels <= 4096u * 4096u &&
         pixels * f_.frame.pass_count <= (std::size_t(1) << 25))
-      share_march(f_.frame.threading);
+      share_march(f_.frame.threading, cache);
   }
 
   DrawableTraits traits() const override {
@@ -63,7 +64,7 @@ class VolumeDrawable final : public Drawable {
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
-    if (shared_) {
+    if (store_.data) {
       write_shared(ctx, out);
       return;
     }
@@ -79,20 +80,22 @@ class VolumeDrawable final : public Drawable {
   // Stochastic with several passes: one march per pixel answers every pass
   // (see acceptance_threshold), done here for the whole image and stored per
   // (pass, pixel); each pass then only writes its fragments.
-  void share_march(const Threading& threading) {
+  void share_march(const Threading& threading, MacroCellCache& cache) {
     const CameraFrame& cam = *f_.frame.camera;
     const std::uint32_t passes = f_.frame.pass_count;
     pixels_ = std::size_t(cam.width) * std::size_t(cam.height);
-    shared_.reset(new SharedFragment[pixels_ * passes]);
+    store_ = cache.take_store(pixels_ * passes);
+    owner_ = cache.weak_from_this();
+    glm::vec4* shared = store_.data.get();
     const TileGrid grid{cam.width, cam.height, std::max(f_.frame.tile_size, kPacket)};
     parallel_for_tiles(grid, threading, [&](const Tile& t) {
       // Every entry of the tile first says "no fragment"; hits overwrite it.
       for (std::uint32_t p = 0; p < passes; ++p)
         for (int y = t.y0; y < t.y1; ++y)
           for (int x = t.x0; x < t.x1; ++x)
-            shared_[p * pixels_ + std::size_t(y) * cam.width + x].depth = kNoFragment;
+            shared[p * pixels_ + std::size_t(y) * cam.width + x].w = kNoFragment;
       const auto store = [&](int x, int y, std::uint32_t pass, const glm::vec4& rgba, float z) {
-        shared_[pass * pixels_ + std::size_t(y) * cam.width + x] = {glm::vec3(rgba), z};
+        shared[pass * pixels_ + std::size_t(y) * cam.width + x] = glm::vec4(glm::vec3(rgba), z);
       };
       if (f_.shaded)
         march_tile<true>(t, 0, passes, store);
@@ -101,20 +104,21 @@ class VolumeDrawable final : public Drawable {
     });
   }
 
+  ~VolumeDrawable() override {
+    if (auto c = owner_.lock(); c && store_.data) c->give_back(std::move(store_));
+  }
+
  private:
-  struct SharedFragment {
-    glm::vec3 color;
-    float depth;  // kNoFragment: the pass accepted no sample
-  };
   static constexpr float kNoFragment = std::numeric_limits<float>::infinity();
 
   void write_shared(const TileContext& ctx, PassBuffer& out) const {
     const int w = f_.frame.camera->width;
-    const SharedFragment* f = shared_.get() + std::size_t(ctx.pass) * pixels_;
+    // Per entry: colour in xyz, depth in w (kNoFragment: no sample accepted).
+    const glm::vec4* f = store_.data.get() + std::size_t(ctx.pass) * pixels_;
     for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
       for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
-        const SharedFragment& s = f[std::size_t(y) * w + x];
-        if (s.depth != kNoFragment) out.write(x, y, glm::vec4(s.color, 1.0f), s.depth);
+        const glm::vec4& s = f[std::size_t(y) * w + x];
+        if (s.w != kNoFragment) out.write(x, y, glm::vec4(glm::vec3(s), 1.0f), s.w);
       }
   }
 
@@ -249,7 +253,8 @@ class VolumeDrawable final : public Drawable {
 
   VolumeFrame f_;
   VolumeView<T, Map> view_;
-  std::unique_ptr<SharedFragment[]> shared_;  // [pass][pixel], when passes share a march
+  MacroCellCache::Store store_;          // [pass][pixel], when passes share a march
+  std::weak_ptr<MacroCellCache> owner_;  // takes the store back for the next frame
   std::size_t pixels_ = 0;
 };
 
@@ -337,14 +342,14 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
           m.inv_spacing = 1.0f / vol->spacing;
           m.dims = dims;
           return std::make_unique<VolumeDrawable<T, UniformMap>>(std::move(f), arr.data(), dims, m,
-                                                                 ds);
+                                                                 ds, cache);
         }
         RectilinearMap m;
         for (int a = 0; a < 3; ++a) m.coords[a] = vol->coords[a].data();
         m.dims = dims;
         m.half_voxel = 0.5f * voxel;
         return std::make_unique<VolumeDrawable<T, RectilinearMap>>(std::move(f), arr.data(), dims,
-                                                                   m, ds);
+                                                                   m, ds, cache);
       },
       vol->values.variant());
 }

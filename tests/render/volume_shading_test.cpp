@@ -64,8 +64,8 @@ TEST(VolumeGradient, CellGradientMatchesTheCentralDifferences) {
         const glm::vec3 p(x, y, z);
         const detail::GridCell c = g.locate(p);
         const glm::vec3 a = detail::cell_gradient(g, c, p), b = g.gradient(p);
-        const bool in = c.i.x >= 1 && c.i.y >= 1 && c.i.z >= 1 && c.i.x <= 6 && c.i.y <= 5 &&
-                        c.i.z <= 4;
+        const bool in =
+            c.i.x >= 1 && c.i.y >= 1 && c.i.z >= 1 && c.i.x <= 6 && c.i.y <= 5 && c.i.z <= 4;
         interior += in;
         for (int k = 0; k < 3; ++k) {
           if (in)
