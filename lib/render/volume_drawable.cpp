@@ -64,7 +64,8 @@ class VolumeDrawable final : public Drawable {
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
-    if (store_.data) {
+    // A pass past the frame's pass_count (a caller running more) marches.
+    if (store_.data && ctx.pass < f_.frame.pass_count) {
       write_shared(ctx, out);
       return;
     }

@@ -136,6 +136,25 @@ TEST(StochasticUniformGridRenderer, FirstPassIsTheSameForAnyPassCount) {
   };
   render(s, o);
   EXPECT_EQ(first.to_rgba8(), test::render_once(s, 1).image.to_rgba8());
+
+  // A drawable prepared for 4 passes and asked for pass 6 marches it (the
+  // same fragments as a drawable prepared for 1 pass), never reads past its store.
+  const auto v = marschner_lobb(20);
+  const CameraFrame cam(s.camera);
+  FrameContext f;
+  f.camera = &cam;
+  f.seed = s.seed;
+  f.pass_count = 4;
+  const StochasticUniformGridRenderer r(ml_params());
+  const auto shared = r.prepare(Object(v), f);
+  f.pass_count = 1;
+  const auto alone = r.prepare(Object(v), f);
+  PassBuffer a(32, 32), b(32, 32);
+  const TileContext ctx{Tile{0, 0, 32, 32}, 6};
+  shared->render_tile(ctx, a);
+  alone->render_tile(ctx, b);
+  EXPECT_EQ(a.color, b.color);
+  EXPECT_EQ(a.depth, b.depth);
 }
 
 }  // namespace
