@@ -18,14 +18,20 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
         seed_(frame.seed),
         object_id_(frame.object_id),
         medium_(f_.table, f_.tf, false),
-        pool_(std::move(pool)) {
+        pool_(std::move(pool)),
+        share_walk_(params.share_walk),
+        shared_walk_bytes_(params.shared_walk_bytes) {}
+
+  // One walk per pixel for all the passes that fit the memory bound.
+  void begin_passes(std::uint32_t pass_count, const Threading& threading) override {
+    if (shared_.fragments) return;
     const std::size_t per_pass = std::size_t(f_.cam.width) * std::size_t(f_.cam.height) *
                                  detail::pass_fragment_bytes(f_.shaded);
-    const std::size_t fit = per_pass > 0 ? params.shared_walk_bytes / per_pass : 0;
-    const auto passes = std::uint32_t(std::min<std::size_t>(frame.pass_count, fit));
-    if (params.share_walk && !f_.empty && passes >= 2)
-      shared_ = detail::gather_pass_fragments(f_, seed_, object_id_, passes, f_.shaded,
-                                              frame.threading, pool_->take());
+    const std::size_t fit = per_pass > 0 ? shared_walk_bytes_ / per_pass : 0;
+    const auto passes = std::uint32_t(std::min<std::size_t>(pass_count, fit));
+    if (share_walk_ && !f_.empty && passes >= 2)
+      shared_ = detail::gather_pass_fragments(f_, seed_, object_id_, passes, f_.shaded, threading,
+                                              pool_->take());
   }
   ~StochasticTetrahedraDrawable() override {
     if (shared_.fragments) pool_->give(std::move(shared_));
@@ -127,6 +133,8 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
   std::uint32_t object_id_;
   detail::TetMedium medium_;
   std::shared_ptr<detail::TetFragmentPool> pool_;
+  bool share_walk_;
+  std::size_t shared_walk_bytes_;
   detail::TetPassFragments shared_;  // passes [0, shared_.passes), or none
 };
 

@@ -35,12 +35,15 @@ class SurfaceDrawable final : public Drawable, public RayTraversable {
     shader_.shading = o.shading;
     shader_.lights = lights_.data();
     shader_.light_count = lights_.size();
+  }
+
+  void begin_passes(std::uint32_t passes, const Threading& threading) override {
     // Bounded memory: at most kMaxPixelLayers layers per pixel, for images up
     // to 4096² (larger ones trace every pass).
-    if (geometry_->scene && o.mode == SurfaceMode::Stochastic && !o.opaque && o.reuse_layers &&
-        frame.pass_count > 1 &&
+    if (geometry_->scene && options_.mode == SurfaceMode::Stochastic && !options_.opaque &&
+        options_.reuse_layers && passes > 1 && layer_offsets_.empty() &&
         std::size_t(camera_.width) * std::size_t(camera_.height) <= 4096u * 4096u)
-      gather_layers(frame.threading);
+      gather_layers(threading);
   }
 
   DrawableTraits traits() const override {
@@ -71,13 +74,12 @@ class SurfaceDrawable final : public Drawable, public RayTraversable {
     init_query(q, material_, QueryMode::Collect);
     q.lanes[0].world_dir = wr.direction;
     float transmittance = 1.0f;
-    for_each_surface_layer(geometry_->scene->handle(), q, shader_, wr, orr, lo, hi,
-                           [&](const SurfaceLayer& l) {
-                             out.layers.push_back(
-                                 RayLayer{l.t + shift, glm::vec4(l.alpha * l.color, l.alpha)});
-                             transmittance *= 1.0f - l.alpha;
-                             return 1.0f - transmittance < stop_alpha;
-                           });
+    for_each_surface_layer(
+        geometry_->scene->handle(), q, shader_, wr, orr, lo, hi, [&](const SurfaceLayer& l) {
+          out.layers.push_back(RayLayer{l.t + shift, glm::vec4(l.alpha * l.color, l.alpha)});
+          transmittance *= 1.0f - l.alpha;
+          return 1.0f - transmittance < stop_alpha;
+        });
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {

@@ -45,14 +45,21 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     view_.light_count = f_.lights.size();
     view_.model = f_.frame.model;
     view_.normal_matrix = glm::transpose(glm::inverse(glm::mat3(f_.frame.model)));
-    // Memory bound for sharing the march: images up to 4096², and at most
-    // 2^25 stored fragments (512 MB); beyond, every pass marches.
+    owner_ = cache.weak_from_this();
+  }
+
+  // Called only when the passes are drawn one by one (not when the compositor
+  // traces this volume exactly). Memory bound for sharing the march: images
+  // up to 4096², and at most 2^25 stored fragments (512 MB); beyond, every
+  // pass marches.
+  void begin_passes(std::uint32_t passes, const Threading& threading) override {
     const std::size_t pixels =
         std::size_t(f_.frame.camera->width) * std::size_t(f_.frame.camera->height);
-    if (f_.mode == VolumeMode::Stochastic && f_.params.share_march && f_.frame.pass_count > 1 &&
-        !f_.cls.all_transparent() && pixels <= 4096u * 4096u &&
-        pixels * f_.frame.pass_count <= (std::size_t(1) << 25))
-      share_march(f_.frame.threading, cache);
+    auto cache = owner_.lock();
+    if (cache && !store_.data && f_.mode == VolumeMode::Stochastic && f_.params.share_march &&
+        passes > 1 && !f_.cls.all_transparent() && pixels <= 4096u * 4096u &&
+        pixels * passes <= (std::size_t(1) << 25))
+      share_march(passes, threading, *cache);
   }
 
   DrawableTraits traits() const override {
@@ -77,8 +84,8 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
-    // A pass past the frame's pass_count (a caller running more) marches.
-    if (store_.data && ctx.pass < f_.frame.pass_count) {
+    // A pass past the shared ones (a caller running more) marches.
+    if (store_.data && ctx.pass < shared_passes_) {
       write_shared(ctx, out);
       return;
     }
@@ -94,12 +101,11 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
   // Stochastic with several passes: one march per pixel answers every pass
   // (see acceptance_threshold), done here for the whole image and stored per
   // (pass, pixel); each pass then only writes its fragments.
-  void share_march(const Threading& threading, MacroCellCache& cache) {
+  void share_march(std::uint32_t passes, const Threading& threading, MacroCellCache& cache) {
     const CameraFrame& cam = *f_.frame.camera;
-    const std::uint32_t passes = f_.frame.pass_count;
     pixels_ = std::size_t(cam.width) * std::size_t(cam.height);
     store_ = cache.take_store(pixels_ * passes);
-    owner_ = cache.weak_from_this();
+    shared_passes_ = passes;
     glm::vec4* shared = store_.data.get();
     const TileGrid grid{cam.width, cam.height, std::max(f_.frame.tile_size, kPacket)};
     parallel_for_tiles(grid, threading, [&](const Tile& t) {
@@ -267,7 +273,8 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
 
   VolumeFrame f_;
   VolumeView<T, Map> view_;
-  MacroCellCache::Store store_;          // [pass][pixel], when passes share a march
+  MacroCellCache::Store store_;  // [pass][pixel], when passes share a march
+  std::uint32_t shared_passes_ = 0;
   std::weak_ptr<MacroCellCache> owner_;  // takes the store back for the next frame
   std::size_t pixels_ = 0;
 };

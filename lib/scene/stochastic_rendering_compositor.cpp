@@ -237,12 +237,17 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   // pixel, the others render their tiles as in the stochastic mode.
   std::vector<const Drawable*> raster;
   std::vector<const RayTraversable*> traced;
-  for (const Prepared& p : drawables) {
-    if (fused && p.rt)
+  const auto t_begin = Clock::now();
+  for (Prepared& p : drawables) {
+    if (fused && p.rt) {
       traced.push_back(p.rt);
-    else
+    } else {
+      // Work shared by the passes, only where the passes need it.
+      p.drawable->begin_passes(passes, options_.threading);
       raster.push_back(p.drawable.get());
+    }
   }
+  stats.prepare_ms += ms_since(t_begin);
 
   const int w = scene.camera.width, h = scene.camera.height;
   // Uninitialised: every tile clears its pass pixels, and the first pass

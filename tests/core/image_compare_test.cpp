@@ -37,9 +37,13 @@ TEST(ImageCompare, OnePixelShiftFails) {
 TEST(ImageCompare, VisiblyWrongImageFails) {
   // The same scene with the torus drawn in another colour.
   Scene s = demo_scene({200, 200, 1});
-  auto torus = std::get<PointObject>(*s.nodes[1].object);
+  Node* node = nullptr;
+  for (Node& n : s.nodes)
+    if (n.name == "surface") node = &n;
+  ASSERT_NE(node, nullptr);
+  auto torus = std::get<PolygonObject>(*node->object);
   torus.color = {90, 190, 255};
-  s.nodes[1].object = make_object(torus);
+  node->object = make_object(torus);
   RenderOptions o;
   o.passes = 8;
   const Image wrong = render(s, o).image;

@@ -128,6 +128,7 @@ TEST(StochasticUniformGridRenderer, SharedMarchDrawsWhatEveryPassMarchingDraws) 
 TEST(StochasticUniformGridRenderer, FirstPassIsTheSameForAnyPassCount) {
   const Scene s = ml_scene(std::make_shared<StochasticUniformGridRenderer>(ml_params()), 32);
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderers' own passes, not exact fusion
   o.passes = 9;
   Image first;
   o.preview = [&](const Image& im, std::uint32_t pass) {
@@ -137,8 +138,9 @@ TEST(StochasticUniformGridRenderer, FirstPassIsTheSameForAnyPassCount) {
   render(s, o);
   EXPECT_EQ(first.to_rgba8(), test::render_once(s, 1).image.to_rgba8());
 
-  // A drawable prepared for 4 passes and asked for pass 6 marches it (the
-  // same fragments as a drawable prepared for 1 pass), never reads past its store.
+  // A drawable whose passes share a march for 4 passes and asked for pass 6
+  // marches it (the same fragments as a drawable drawn pass by pass), never
+  // reads past its store.
   const auto v = marschner_lobb(20);
   const CameraFrame cam(s.camera);
   FrameContext f;
@@ -147,6 +149,7 @@ TEST(StochasticUniformGridRenderer, FirstPassIsTheSameForAnyPassCount) {
   f.pass_count = 4;
   const StochasticUniformGridRenderer r(ml_params());
   const auto shared = r.prepare(Object(v), f);
+  shared->begin_passes(4, f.threading);
   f.pass_count = 1;
   const auto alone = r.prepare(Object(v), f);
   PassBuffer a(32, 32), b(32, 32);

@@ -41,12 +41,13 @@ class Refinement {
     changed_.notify_all();
     if (worker_.joinable()) worker_.join();
   }
-  // Restarts refinement with a new camera or pass count.
-  void update(const Camera& camera, std::uint32_t passes) {
+  // Restarts refinement with a new camera, pass count or mode.
+  void update(const Camera& camera, std::uint32_t passes, RenderMode mode) {
     {
       std::lock_guard<std::mutex> lock(mutex_);
       scene_.camera = camera;
       options_.passes = passes;
+      options_.mode = mode;
       ++generation_;
       converged_ = false;
     }
@@ -80,7 +81,19 @@ class Refinement {
         fresh_ = true;
         return true;
       };
-      render(scene, opt);
+      try {
+        render(scene, opt);
+      } catch (const Error& e) {
+        // A mode the scene cannot have (exact with particles): say why and
+        // carry on in auto, so the window stays usable.
+        std::cerr << "tsubu view: " << e.what() << "; using mode auto\n";
+        lock.lock();
+        if (generation_ == gen) {
+          options_.mode = RenderMode::Auto;
+          ++generation_;
+        }
+        continue;
+      }
       lock.lock();
       if (generation_ == gen) converged_ = true;
       changed_.wait(lock, [&] { return quit_ || generation_ != gen; });
@@ -127,6 +140,7 @@ struct WindowState {
   Orbit orbit;
   Camera base;
   std::uint32_t passes = 16;
+  RenderMode mode = RenderMode::Auto;
   bool dragging_left = false, dragging_right = false;
   double last_x = 0, last_y = 0;
   bool moved = false, screenshot_requested = false;
@@ -149,6 +163,7 @@ int run_view(const CLI::App& cmd, const ViewArgs& a) {
   state.base = f.scene.camera;
   state.orbit = Orbit::from_camera(f.scene.camera);
   state.passes = f.options.passes;
+  state.mode = f.options.mode;
   glfwSetWindowUserPointer(win, &state);
   glfwSetMouseButtonCallback(win, [](GLFWwindow* wn, int button, int action, int) {
     auto* s = static_cast<WindowState*>(glfwGetWindowUserPointer(wn));
@@ -175,14 +190,32 @@ int run_view(const CLI::App& cmd, const ViewArgs& a) {
     auto* s = static_cast<WindowState*>(glfwGetWindowUserPointer(wn));
     switch (key) {
       case GLFW_KEY_ESCAPE:
-      case GLFW_KEY_Q: glfwSetWindowShouldClose(wn, GLFW_TRUE); break;
+      case GLFW_KEY_Q:
+        glfwSetWindowShouldClose(wn, GLFW_TRUE);
+        break;
       case GLFW_KEY_EQUAL:
-      case GLFW_KEY_KP_ADD: s->passes = std::min<std::uint32_t>(s->passes * 2, 1u << 20); s->moved = true; break;
+      case GLFW_KEY_KP_ADD:
+        s->passes = std::min<std::uint32_t>(s->passes * 2, 1u << 20);
+        s->moved = true;
+        break;
       case GLFW_KEY_MINUS:
-      case GLFW_KEY_KP_SUBTRACT: s->passes = std::max<std::uint32_t>(s->passes / 2, 1); s->moved = true; break;
-      case GLFW_KEY_R: s->orbit = Orbit::from_camera(s->base); s->moved = true; break;
-      case GLFW_KEY_S: s->screenshot_requested = true; break;
-      default: break;
+      case GLFW_KEY_KP_SUBTRACT:
+        s->passes = std::max<std::uint32_t>(s->passes / 2, 1);
+        s->moved = true;
+        break;
+      case GLFW_KEY_M:  // auto, stochastic, exact, hybrid, auto, ...
+        s->mode = RenderMode((int(s->mode) + 1) % 4);
+        s->moved = true;
+        break;
+      case GLFW_KEY_R:
+        s->orbit = Orbit::from_camera(s->base);
+        s->moved = true;
+        break;
+      case GLFW_KEY_S:
+        s->screenshot_requested = true;
+        break;
+      default:
+        break;
     }
   });
 
@@ -196,19 +229,21 @@ int run_view(const CLI::App& cmd, const ViewArgs& a) {
     glfwWaitEventsTimeout(0.02);
     if (state.moved) {
       state.moved = false;
-      refine.update(state.orbit.camera(state.base), state.passes);
+      refine.update(state.orbit.camera(state.base), state.passes, state.mode);
     }
     bool converged = false;
     if (refine.take(shown, shown_passes, converged)) {
       have_frame = true;
       char title[128];
-      std::snprintf(title, sizeof title, "tsubu view — %u/%u passes", shown_passes, state.passes);
+      std::snprintf(title, sizeof title, "tsubu view — %u/%u passes, mode %s", shown_passes,
+                    state.passes, to_string(state.mode).c_str());
       glfwSetWindowTitle(win, title);
     }
     if (have_frame) {
       glClear(GL_COLOR_BUFFER_BIT);
       blit(shown);
-      const bool save = state.screenshot_requested || (converged && !a.screenshot.empty() && a.exit_when_converged);
+      const bool save = state.screenshot_requested ||
+                        (converged && !a.screenshot.empty() && a.exit_when_converged);
       if (save) {
         const std::string path = a.screenshot.empty() ? "tsubu_view.png" : a.screenshot;
         write_image(path, read_back(w, h));
@@ -232,9 +267,11 @@ void add_view_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "view",
       "Show a scene in a window as it converges. Left drag: rotate; right drag: pan; wheel: zoom; "
-      "+/-: double/halve passes; r: reset view; s: screenshot; q or Esc: quit");
+      "+/-: double/halve passes; m: next mode (auto, stochastic, exact, hybrid); r: reset view; s: "
+      "screenshot; q or Esc: quit");
   add_scene_options(*cmd, args->scene);
-  cmd->add_option("--screenshot", args->screenshot, "Where the s key (or --exit-when-converged) saves the window");
+  cmd->add_option("--screenshot", args->screenshot,
+                  "Where the s key (or --exit-when-converged) saves the window");
   cmd->add_flag("--exit-when-converged", args->exit_when_converged,
                 "Close once all passes are shown (saving --screenshot first): for tests");
   cmd->callback([args, cmd] { run_guarded("view", [&] { return run_view(*cmd, *args); }); });

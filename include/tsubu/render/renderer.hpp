@@ -70,6 +70,16 @@ class Drawable {
   // The ray query of exact and hybrid compositing (docs/fused.md); null for
   // drawables that cannot answer it (particles, points).
   virtual const RayTraversable* ray_traversable() const { return nullptr; }
+  // Called once, before the first pass, on the drawables the compositor will
+  // render pass by pass (not on those it composites through
+  // ray_traversable()), with the number of passes it plans. Work that serves
+  // every pass (one walk per pixel for all passes, a pixel's layer list)
+  // belongs here rather than in prepare(), so that an exact composite never
+  // pays for it. The default does nothing.
+  virtual void begin_passes(std::uint32_t passes, const Threading& threading) {
+    (void)passes;
+    (void)threading;
+  }
 };
 
 class Renderer {
