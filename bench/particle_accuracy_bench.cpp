@@ -62,6 +62,7 @@ Run run(ParticleSampler sampler, std::uint32_t sets, std::uint64_t seed) {
   scene.add(make_object(std::move(points)), std::make_shared<ParticleBasedRenderer>());
   scene.camera = s.camera;
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // each renderer's own path, not fused
   o.passes = sets;
   const auto t2 = Clock::now();
   r.image = render(scene, o).image;
@@ -143,6 +144,7 @@ void BM_Slab(benchmark::State& state) {
           std::make_shared<ParticleBasedRenderer>());
     s.camera = cam;
     RenderOptions o;
+    o.mode = RenderMode::Stochastic;  // each renderer's own path, not fused
     o.passes = passes;
     const Image img = render(s, o).image;
     const CameraFrame f(cam);

@@ -216,6 +216,7 @@ void BM_SplatMRI(benchmark::State& state) {
   scene.camera = cam;
   scene.lights.push_back(Light{});
   RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // each renderer's own path, not fused
   o.passes = 1;
   o.threading.threads = int(state.range(1));
   o.tile_size = int(state.range(2));

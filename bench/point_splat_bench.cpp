@@ -43,6 +43,7 @@ void BM_PointSplat(benchmark::State& state) {
   scene.add(obj, std::make_shared<StochasticPointRenderer>(params));
   scene.camera = Camera::look_at_bounds(scene.bounds(), {0, 0, 1}, 512, 512);
   RenderOptions opt;
+  opt.mode = RenderMode::Stochastic;  // each renderer's own path, not fused
   opt.passes = 1;
   opt.threading.threads = threads;
   double prepare_ms = 0.0, pass_ms = 0.0;

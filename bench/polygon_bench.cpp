@@ -89,6 +89,7 @@ void turn(Scene& s, float degrees) {
 void run_frames(benchmark::State& state, const char* label, Scene s, std::uint32_t passes) {
   const int threads = int(state.range(0));
   RenderOptions opt;
+  opt.mode = RenderMode::Stochastic;  // each renderer's own path, not fused
   opt.passes = passes;
   opt.threading.threads = threads;
   render(s, opt);  // untimed: builds the BVH, as VTK's first frame uploads buffers
@@ -126,6 +127,7 @@ void run_frames(benchmark::State& state, const char* label, Scene s, std::uint32
 
 void BM_DragonBvhBuild(benchmark::State& state) {
   RenderOptions opt;
+  opt.mode = RenderMode::Stochastic;  // each renderer's own path, not fused
   opt.passes = 1;
   opt.threading.threads = int(state.range(0));
   auto obj = dragon_with_opacity(1.0f);

@@ -69,6 +69,7 @@ void render_frames(benchmark::State& state, std::shared_ptr<const Renderer> r,
   scene.add(object60(), r);
   scene.background = {0.1f, 0.1f, 0.15f, 1.0f};
   RenderOptions opt;
+  opt.mode = RenderMode::Stochastic;  // each renderer's own path, not fused
   opt.passes = passes;
   opt.force_passes = true;
   opt.threading.threads = int(state.range(0));

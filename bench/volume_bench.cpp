@@ -128,6 +128,7 @@ void report(benchmark::State& state, double samples_per_frame, int threads) {
 void run_frames(benchmark::State& state, Scene scene, std::uint32_t passes, int threads,
                 float step_world) {
   RenderOptions opt;
+  opt.mode = RenderMode::Stochastic;  // each renderer's own path, not fused
   opt.passes = passes;
   opt.threading.threads = threads;
   set_frame(scene, 0);
