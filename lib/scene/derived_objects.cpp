@@ -12,13 +12,6 @@ namespace tsubu::detail {
 
 namespace {
 
-glm::u8vec3 unit_color(const JsonAt& c) {
-  const glm::vec3 v = c.vec<3>();
-  for (int k = 0; k < 3; ++k)
-    if (!(v[k] >= 0.0f && v[k] <= 1.0f)) c.fail("colour components must lie in [0, 1]");
-  return {to_unorm8(v.x), to_unorm8(v.y), to_unorm8(v.z)};
-}
-
 const UnstructuredVolumeObject& unstructured_source(const JsonAt& j, const Object& source) {
   const auto* v = std::get_if<UnstructuredVolumeObject>(&source);
   if (!v)

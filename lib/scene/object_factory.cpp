@@ -9,6 +9,13 @@
 
 namespace tsubu::detail {
 
+glm::u8vec3 unit_color(const JsonAt& c) {
+  const glm::vec3 v = c.vec<3>();
+  for (int k = 0; k < 3; ++k)
+    if (!(v[k] >= 0.0f && v[k] <= 1.0f)) c.fail("colour components must lie in [0, 1]");
+  return {to_unorm8(v.x), to_unorm8(v.y), to_unorm8(v.z)};
+}
+
 namespace {
 
 std::shared_ptr<const Object> generated(const JsonAt& j) {
@@ -36,18 +43,12 @@ std::shared_ptr<const Object> inline_points(const JsonAt& j) {
   const JsonAt pos = j.at("points");
   p.positions = Array<glm::vec3>(pos.size());
   for (std::size_t i = 0; i < pos.size(); ++i) p.positions[i] = pos[i].vec<3>();
-  auto u8 = [](const JsonAt& c) {
-    const glm::vec3 v = c.vec<3>();
-    for (int k = 0; k < 3; ++k)
-      if (!(v[k] >= 0.0f && v[k] <= 1.0f)) c.fail("colour components must lie in [0, 1]");
-    return glm::u8vec3(to_unorm8(v.x), to_unorm8(v.y), to_unorm8(v.z));
-  };
   if (auto c = j.find("colors")) {
     if (c->size() != p.positions.size()) c->fail("expected one colour per point");
     p.colors = Array<glm::u8vec3>(c->size());
-    for (std::size_t i = 0; i < c->size(); ++i) p.colors[i] = u8((*c)[i]);
+    for (std::size_t i = 0; i < c->size(); ++i) p.colors[i] = unit_color((*c)[i]);
   }
-  if (auto c = j.find("color")) p.color = u8(*c);
+  if (auto c = j.find("color")) p.color = unit_color(*c);
   if (auto n = j.find("normals")) {
     if (n->size() != p.positions.size()) n->fail("expected one normal per point");
     p.normals = Array<glm::vec3>(n->size());

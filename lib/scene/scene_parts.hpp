@@ -27,6 +27,8 @@ glm::mat4 parse_xform(const JsonAt& j);
 // A TransferFunction given inline or by name from resources.
 TransferFunction transfer_function_ref(const JsonAt& j, const SceneResources& r);
 
+// [r, g, b] with components in [0, 1], as 8-bit colour.
+glm::u8vec3 unit_color(const JsonAt& c);
 // {"generate": ...} or {"file": ...}.
 std::shared_ptr<const Object> make_object(const JsonAt& j, const SceneResources& r);
 // {"from": name, "filter": "external_faces" | "tetrahedra", ...}: a filter's

@@ -16,7 +16,13 @@ namespace tsubu {
 
 inline constexpr std::uint32_t kNoPackedNormal = 0;
 
-inline std::uint32_t pack_normal(const glm::vec3& n) {
+namespace detail {
+
+// The octahedral code with B bits per coordinate: coordinates 1 .. 2^B - 1,
+// so 0 stays free for "no normal".
+template <unsigned B>
+inline std::uint32_t pack_octahedral(const glm::vec3& n) {
+  constexpr float kSteps = float((1u << B) - 2u);
   const float s = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
   if (!(s > 0.0f) || !std::isfinite(s)) return kNoPackedNormal;
   float x = n.x / s, y = n.y / s;
@@ -28,22 +34,35 @@ inline std::uint32_t pack_normal(const glm::vec3& n) {
   }
   auto q = [](float v) {
     v = std::fmin(std::fmax(v, -1.0f), 1.0f);
-    return std::uint32_t(std::lround((v * 0.5f + 0.5f) * 65534.0f)) + 1u;
+    return std::uint32_t(std::lround((v * 0.5f + 0.5f) * kSteps)) + 1u;
   };
-  return q(x) | (q(y) << 16);
+  return q(x) | (q(y) << B);
 }
 
-// The unit normal of a code, or (0, 0, 0) for kNoPackedNormal.
-inline glm::vec3 unpack_normal(std::uint32_t code) {
+template <unsigned B>
+inline glm::vec3 unpack_octahedral(std::uint32_t code) {
+  constexpr std::uint32_t kMask = (1u << B) - 1u;
+  constexpr float kSteps = float((1u << B) - 2u);
   if (code == kNoPackedNormal) return glm::vec3(0.0f);
-  const float x = float(int(code & 0xffffu) - 1) / 65534.0f * 2.0f - 1.0f;
-  const float y = float(int(code >> 16) - 1) / 65534.0f * 2.0f - 1.0f;
+  const float x = float(int(code & kMask) - 1) / kSteps * 2.0f - 1.0f;
+  const float y = float(int((code >> B) & kMask) - 1) / kSteps * 2.0f - 1.0f;
   glm::vec3 n(x, y, 1.0f - std::abs(x) - std::abs(y));
   if (n.z < 0.0f) {
     n.x = (1.0f - std::abs(y)) * (x >= 0.0f ? 1.0f : -1.0f);
     n.y = (1.0f - std::abs(x)) * (y >= 0.0f ? 1.0f : -1.0f);
   }
   return glm::normalize(n);
+}
+
+}  // namespace detail
+
+inline std::uint32_t pack_normal(const glm::vec3& n) {
+  return detail::pack_octahedral<16>(n);
+}
+
+// The unit normal of a code, or (0, 0, 0) for kNoPackedNormal.
+inline glm::vec3 unpack_normal(std::uint32_t code) {
+  return detail::unpack_octahedral<16>(code);
 }
 
 }  // namespace tsubu

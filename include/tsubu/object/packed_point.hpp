@@ -13,6 +13,8 @@
 
 #include <glm/glm.hpp>
 
+#include "tsubu/object/packed_normal.hpp"
+
 namespace tsubu {
 
 inline std::uint16_t pack_rgb565(const glm::u8vec3& c) {
@@ -27,32 +29,11 @@ inline glm::u8vec3 unpack_rgb565(std::uint16_t v) {
 
 // Octahedral normal in 16 bits (8 + 8); 0 for a zero or non-finite vector.
 inline std::uint16_t pack_normal16(const glm::vec3& n) {
-  const float s = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
-  if (!(s > 0.0f) || !std::isfinite(s)) return 0;
-  float x = n.x / s, y = n.y / s;
-  if (n.z < 0.0f) {  // fold the lower hemisphere over the diagonals
-    const float fx = (1.0f - std::abs(y)) * (x >= 0.0f ? 1.0f : -1.0f);
-    const float fy = (1.0f - std::abs(x)) * (y >= 0.0f ? 1.0f : -1.0f);
-    x = fx;
-    y = fy;
-  }
-  auto q = [](float v) {
-    v = std::fmin(std::fmax(v, -1.0f), 1.0f);
-    return unsigned(std::lround((v * 0.5f + 0.5f) * 254.0f)) + 1u;
-  };
-  return std::uint16_t(q(x) | (q(y) << 8));
+  return std::uint16_t(detail::pack_octahedral<8>(n));
 }
 
 inline glm::vec3 unpack_normal16(std::uint16_t code) {
-  if (code == 0) return glm::vec3(0.0f);
-  const float x = float(int(code & 0xffu) - 1) / 254.0f * 2.0f - 1.0f;
-  const float y = float(int(code >> 8) - 1) / 254.0f * 2.0f - 1.0f;
-  glm::vec3 n(x, y, 1.0f - std::abs(x) - std::abs(y));
-  if (n.z < 0.0f) {
-    n.x = (1.0f - std::abs(y)) * (x >= 0.0f ? 1.0f : -1.0f);
-    n.y = (1.0f - std::abs(x)) * (y >= 0.0f ? 1.0f : -1.0f);
-  }
-  return glm::normalize(n);
+  return detail::unpack_octahedral<8>(code);
 }
 
 inline std::uint32_t pack_color_normal(const glm::u8vec3& c, const glm::vec3& n) {
