@@ -47,7 +47,7 @@ UnstructuredVolumeObject structured_to_tetrahedra(const StructuredVolumeObject& 
       for (unsigned i = 0; i < n.x; ++i)
         out.positions[grid.index(i, j, k)] = node_position(grid, i, j, k);
   const std::size_t cells = std::size_t(n.x - 1) * (n.y - 1) * (n.z - 1);
-  std::vector<std::uint32_t>& conn = out.connectivity.vector();
+  auto& conn = out.connectivity.vector();
   conn.reserve(cells * (split == TetrahedraSplit::Five ? 20 : 24));
   for (unsigned k = 0; k + 1 < n.z; ++k)
     for (unsigned j = 0; j + 1 < n.y; ++j)

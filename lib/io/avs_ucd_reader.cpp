@@ -149,14 +149,14 @@ ImportResult read_avs_ucd(InputStream& in, const ImportOptions& o) {
   }
   check_finite_positions(pos, where, "node");
   std::vector<const UcdType*> types(nc);
-  std::vector<std::uint32_t> conn;
+  ArrayStorage<std::uint32_t> conn;
   std::map<std::string, std::size_t> skipped;
   std::vector<std::uint32_t> keep;
   std::optional<CellType> single;
   bool mixed = false;
   int max_dim = 0;
   std::vector<std::uint32_t> nodes;
-  std::vector<glm::uvec3> tris;  // tri and quad cells, for a surface-only file
+  ArrayStorage<glm::uvec3> tris;  // tri and quad cells, for a surface-only file
   std::vector<std::uint32_t> tri_cell;
   for (std::uint32_t c = 0; c < nc; ++c) {
     if (!data_line(in, line)) in.fail("unexpected end of file: expected cell " + std::to_string(c));

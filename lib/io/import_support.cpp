@@ -284,7 +284,7 @@ void check_finite_positions(const Array<glm::vec3>& p, const ErrorLocation& wher
 }
 
 void triangulate_fan(const std::uint32_t* ids, std::size_t n, std::uint32_t cell,
-                     std::vector<glm::uvec3>& out, std::vector<std::uint32_t>& source) {
+                     ArrayStorage<glm::uvec3>& out, std::vector<std::uint32_t>& source) {
   for (std::size_t i = 2; i < n; ++i) {
     out.emplace_back(ids[0], ids[i - 1], ids[i]);
     source.push_back(cell);

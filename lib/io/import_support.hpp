@@ -54,7 +54,7 @@ void check_finite_positions(const Array<glm::vec3>& positions, const ErrorLocati
 // Fan triangulation of a convex polygon; polygons of fewer than 3 vertices give
 // nothing. Appends to `out` and records the source cell of each triangle.
 void triangulate_fan(const std::uint32_t* ids, std::size_t n, std::uint32_t cell,
-                     std::vector<glm::uvec3>& out, std::vector<std::uint32_t>& source);
+                     ArrayStorage<glm::uvec3>& out, std::vector<std::uint32_t>& source);
 
 // Keeps the tuples `keep` (indices into the array's tuples) of a cell array.
 ValueArray gather_tuples(const ValueArray& values, int components,

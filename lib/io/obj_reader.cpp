@@ -51,10 +51,10 @@ class ObjReader {
   InputStream& in_;
   const ImportOptions& opt_;
   std::vector<glm::vec3> pos_, normals_;
-  std::vector<glm::u8vec3> colours_;
+  ArrayStorage<glm::u8vec3> colours_;
   std::size_t texcoords_ = 0;
-  std::vector<glm::uvec3> tris_;
-  std::vector<std::uint32_t> segments_;
+  ArrayStorage<glm::uvec3> tris_;
+  ArrayStorage<std::uint32_t> segments_;
   // The normal each position was given by the faces; a position given two
   // different normals drops per-vertex normals (OBJ indexes them separately).
   std::vector<std::uint32_t> vertex_normal_;

@@ -94,7 +94,7 @@ class PlyReader {
   std::uint64_t vertex_count_ = 0;
   Array<glm::vec3> positions_;
   std::vector<DataArray> arrays_;
-  std::vector<glm::uvec3> tris_;
+  ArrayStorage<glm::uvec3> tris_;
   std::vector<std::uint32_t> tri_face_;
   bool have_faces_ = false;
   ErrorLocation data_where_;
@@ -292,7 +292,7 @@ void PlyReader::read_faces(const Element& e) {
   have_faces_ = true;
   tris_.reserve(std::size_t(e.count));
   const bool extras = e.props.size() > 1;
-  std::vector<std::vector<float>> extra(e.props.size());
+  std::vector<ArrayStorage<float>> extra(e.props.size());
   std::vector<std::uint32_t> ids;
   for (std::uint64_t f = 0; f < e.count; ++f) {
     for (std::size_t i = 0; i < e.props.size(); ++i) {

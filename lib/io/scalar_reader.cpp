@@ -83,7 +83,7 @@ ValueArray read_typed(InputStream& in, Encoding enc, ScalarKind kind, std::size_
     in.require_tokens(n, what);
   else
     in.require(n, size_of(kind), what);
-  Array<T> a(n);
+  Array<T> a(n, Uninitialized{});
   read_scalars(in, enc, kind, a.data(), n, what);
   return ValueArray(std::move(a));
 }

@@ -63,8 +63,8 @@ ImportResult read_ascii(InputStream& in, const ImportOptions& o) {
   expect(in, "solid");
   std::string name;
   in.next_line(name);  // the solid's name, maybe empty
-  std::vector<glm::vec3> pos;
-  std::vector<glm::uvec3> tris;
+  ArrayStorage<glm::vec3> pos;
+  ArrayStorage<glm::uvec3> tris;
   std::size_t facets = 0;
   while (true) {
     const std::string_view t = in.expect_token("'facet' or 'endsolid'");

@@ -53,13 +53,13 @@ ValueArray read_typed(InputStream& in, BlockEncoding enc, ScalarKind kind, bool 
   const Encoding order = big ? Encoding::Big : Encoding::Little;
   if (enc == BlockEncoding::Text) {
     in.require_tokens(n, what);
-    Array<T> a(n);
+    Array<T> a(n, Uninitialized{});
     read_scalars(in, Encoding::Ascii, kind, a.data(), n, what);
     return ValueArray(std::move(a));
   }
   if (enc == BlockEncoding::Raw) {
     in.require(n, size_of(kind), what);
-    Array<T> a(n);
+    Array<T> a(n, Uninitialized{});
     read_scalars(in, order, kind, a.data(), n, what);
     return ValueArray(std::move(a));
   }
@@ -69,7 +69,7 @@ ValueArray read_typed(InputStream& in, BlockEncoding enc, ScalarKind kind, bool 
             std::to_string(in.remaining()) + " compressed bytes left can hold");
   if (size_of(kind) != sizeof(T))
     in.fail("gzip data of this type is not supported", ErrorKind::Unsupported);
-  Array<T> a(n);
+  Array<T> a(n, Uninitialized{});
   inflate_into(in, reinterpret_cast<unsigned char*>(a.data()), n * sizeof(T), what);
   const bool swap = sizeof(T) > 1 && (big != (std::endian::native == std::endian::big));
   if (swap)

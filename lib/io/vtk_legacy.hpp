@@ -34,7 +34,7 @@ struct Geometry {
   // some polygon is not a triangle (else triangle t is polygon t).
   bool polys_streamed = false;
   std::size_t streamed_polys = 0;
-  std::vector<glm::uvec3> poly_tris;
+  ArrayStorage<glm::uvec3> poly_tris;
   std::vector<std::uint32_t> poly_tri_cell;
   ErrorLocation polys_where;
 };

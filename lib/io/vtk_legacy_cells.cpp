@@ -129,7 +129,7 @@ std::string count_note(const std::map<int, std::size_t>& by_type) {
 Object surface_from_cells(Geometry& g, const std::vector<std::uint8_t>* types, ImportReport& report,
                           std::vector<std::uint32_t>& keep) {
   // Surface cells: polygons fan-triangulated, strips alternating, pixels as quads.
-  std::vector<glm::uvec3> tris;
+  ArrayStorage<glm::uvec3> tris;
   const CellBlock& b = g.cells;
   for (std::size_t c = 0; c < b.count(); ++c) {
     const std::uint8_t t = (*types)[c];
@@ -295,7 +295,7 @@ Object assemble_polydata(Geometry& g, ImportReport& report, std::vector<std::uin
         const std::size_t k = b->offsets[c + 1] - b->offsets[c];
         tri_count += k > 2 ? k - 2 : 0;
       }
-    std::vector<glm::uvec3> tris = std::move(g.poly_tris);
+    ArrayStorage<glm::uvec3> tris = std::move(g.poly_tris);
     for (std::size_t t = 0; t < tris.size(); ++t)
       for (int c = 0; c < 3; ++c)
         if (tris[t][c] >= n)

@@ -205,18 +205,13 @@ void fill_cell(const Source& src, const typename Source::Cell& cell, const CellI
   }
 }
 
-// An output array of n elements on huge pages where the system has them: the
-// first touch of hundreds of megabytes of fresh 4 KiB pages costs more than
-// generating the particles on a VM (docs/particles.md). Array value-initialises
-// (one zero-fill pass); the fill pass overwrites it.
+// An output array of n elements, uninitialised and on huge pages where the
+// system has them (Array's storage): the first touch of hundreds of megabytes
+// of fresh 4 KiB pages costs more than generating the particles on a VM
+// (docs/particles.md). The fill pass writes every element.
 template <class T>
 Array<T> output_array(std::size_t n) {
-  Array<T> a;
-  std::vector<T>& v = a.vector();
-  v.reserve(n);
-  advise_huge_pages(v.data(), n * sizeof(T));
-  v.resize(n);
-  return a;
+  return Array<T>(n, Uninitialized{});
 }
 
 template <class Source>

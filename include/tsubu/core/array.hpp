@@ -4,6 +4,12 @@
 // that holds it); clone() makes an independent deep copy. The elements are plain
 // and editable through data()/span()/operator[]: an object's arrays are meant to
 // be reached and changed by the user, and validate() checks them afterwards.
+//
+// Storage is a std::vector with DefaultInitAllocator: Array(n) and
+// Array(n, fill) fill as before, Array(n, Uninitialized{}) leaves the elements
+// for the caller to write (importers read straight into it), and large arrays
+// sit on huge pages. Note that vector().resize(n) on that storage leaves new
+// elements of scalar and GLM types uninitialised; use resize(n, T{}) for zeros.
 #pragma once
 
 #include <cstddef>
@@ -15,19 +21,33 @@
 #include <variant>
 #include <vector>
 
+#include "tsubu/core/default_init_allocator.hpp"
+
 namespace tsubu {
+
+// The vector under an Array.
+template <class T>
+using ArrayStorage = std::vector<T, DefaultInitAllocator<T>>;
 
 template <class T>
 class Array {
  public:
   using value_type = T;
 
+  using Storage = ArrayStorage<T>;
+
   Array() = default;
-  explicit Array(std::size_t n) : data_(std::make_shared<std::vector<T>>(n)) {}
-  Array(std::size_t n, const T& fill) : data_(std::make_shared<std::vector<T>>(n, fill)) {}
-  Array(std::initializer_list<T> values) : data_(std::make_shared<std::vector<T>>(values)) {}
-  explicit Array(std::vector<T> values)
-      : data_(std::make_shared<std::vector<T>>(std::move(values))) {}
+  // n value-initialised (zero) elements.
+  explicit Array(std::size_t n) : data_(std::make_shared<Storage>(n, T{})) {}
+  // n elements left for the caller to overwrite before anything reads them.
+  Array(std::size_t n, Uninitialized) : data_(std::make_shared<Storage>(n)) {}
+  Array(std::size_t n, const T& fill) : data_(std::make_shared<Storage>(n, fill)) {}
+  Array(std::initializer_list<T> values) : data_(std::make_shared<Storage>(values)) {}
+  // Takes the storage without copying.
+  explicit Array(Storage values) : data_(std::make_shared<Storage>(std::move(values))) {}
+  // Copies the elements (a std::vector has another allocator).
+  explicit Array(const std::vector<T>& values)
+      : data_(std::make_shared<Storage>(values.begin(), values.end())) {}
 
   std::size_t size() const { return data_ ? data_->size() : 0; }
   bool empty() const { return size() == 0; }
@@ -45,13 +65,13 @@ class Array {
 
   // The underlying vector, created on first use so that push_back works on an
   // empty array. Shared with every shallow copy.
-  std::vector<T>& vector() {
-    if (!data_) data_ = std::make_shared<std::vector<T>>();
+  Storage& vector() {
+    if (!data_) data_ = std::make_shared<Storage>();
     return *data_;
   }
 
   // Deep copy: the result shares nothing with this array.
-  Array clone() const { return data_ ? Array(std::vector<T>(*data_)) : Array(); }
+  Array clone() const { return data_ ? Array(Storage(*data_)) : Array(); }
 
   // True when both arrays share the same storage (a shallow copy of each other).
   bool shares_with(const Array& other) const { return data_ && data_ == other.data_; }
@@ -62,7 +82,7 @@ class Array {
   std::weak_ptr<const void> watch() const { return data_; }
 
  private:
-  std::shared_ptr<std::vector<T>> data_;
+  std::shared_ptr<Storage> data_;
 };
 
 // The scalar types a volume's values may have.

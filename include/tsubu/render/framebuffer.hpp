@@ -9,45 +9,10 @@
 #include <utility>
 #include <vector>
 
-#include "tsubu/core/large_allocation.hpp"
+#include "tsubu/core/default_init_allocator.hpp"
 #include "tsubu/core/math.hpp"
 
 namespace tsubu {
-
-// An allocator that default-initialises: a std::vector of GLM vectors made with
-// it starts uninitialised instead of zero-filled. The compositor's per-frame
-// buffers (tens of megabytes) are then first touched by the parallel tile loop
-// that clears or writes them, not zeroed on one thread beforehand. Large
-// blocks come from allocate_large (huge pages: far fewer page faults).
-template <class T>
-struct DefaultInitAllocator : std::allocator<T> {
-  template <class U>
-  struct rebind {
-    using other = DefaultInitAllocator<U>;
-  };
-  DefaultInitAllocator() = default;
-  template <class U>
-  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
-  T* allocate(std::size_t n) {
-    if (n > std::size_t(-1) / sizeof(T)) throw std::bad_array_new_length();
-    return static_cast<T*>(allocate_large(n * sizeof(T), alignof(T)));
-  }
-  void deallocate(T* p, std::size_t n) noexcept { deallocate_large(p, n * sizeof(T), alignof(T)); }
-  template <class U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-};
-template <class T>
-using FrameVector = std::vector<T, DefaultInitAllocator<T>>;
-
-// Asks a buffer's constructor to leave its pixels uninitialised: the caller
-// clears or overwrites every pixel before reading it.
-struct Uninitialized {};
 
 // A float image: RGBA in [0, 1], alpha-premultiplied (associated), and a view-axis depth per
 // pixel (infinity where nothing was drawn). Row 0 is the top of the image.
