@@ -17,3 +17,5 @@ foreach(src ${TSUBU_BENCH_SOURCES})
   target_compile_definitions(tsubu_${name} PRIVATE
     TSUBU_BENCH_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 endforeach()
+# The import benchmark writes zlib-compressed VTK XML files itself.
+target_link_libraries(tsubu_import_bench PRIVATE ZLIB::ZLIB)

@@ -8,7 +8,10 @@
 // peak_over_object = (peak RSS during the import - RSS before) / object size: the
 // goal for binary formats is <= 1.2 (one copy of the data, not two).
 #include <benchmark/benchmark.h>
+#include <fcntl.h>
 #include <malloc.h>
+#include <unistd.h>
+#include <zlib.h>
 
 #include <cstring>
 #include <filesystem>
@@ -17,6 +20,7 @@
 #include <string>
 
 #include "support/bench_util.hpp"
+#include "tsubu/core/array.hpp"
 #include "tsubu/io/exporter.hpp"
 #include "tsubu/io/importer.hpp"
 
@@ -75,9 +79,75 @@ PolygonObject make_mesh() {
   return m;
 }
 
+std::string base64(const unsigned char* p, std::size_t n) {
+  static const char* d = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  for (std::size_t i = 0; i < n; i += 3) {
+    const std::uint32_t w = std::uint32_t(p[i]) << 16 |
+                            (i + 1 < n ? std::uint32_t(p[i + 1]) << 8 : 0u) |
+                            (i + 2 < n ? std::uint32_t(p[i + 2]) : 0u);
+    out += d[w >> 18 & 63];
+    out += d[w >> 12 & 63];
+    out += i + 1 < n ? d[w >> 6 & 63] : '=';
+    out += i + 2 < n ? d[w & 63] : '=';
+  }
+  return out;
+}
+
+// The volume as VTK XML ImageData with appended data, laid out as VTK writes it
+// (tsubu has no VTK XML writer): raw or base64 (header and data encoded
+// separately), uncompressed (a UInt64 byte count) or in zlib blocks of 32 KiB
+// (vtkZLibDataCompressor's header: block count, block size, last block size,
+// compressed sizes; level 5).
+void write_vti(const std::string& path, bool zlib, bool b64) {
+  const auto v = make_volume();
+  const auto* data = reinterpret_cast<const unsigned char*>(v.values.get_if<float>()->data());
+  const std::uint64_t n = v.values.size() * sizeof(float);
+  std::vector<std::uint64_t> header;
+  std::string body;
+  if (!zlib) {
+    header = {n};
+    body.assign(reinterpret_cast<const char*>(data), n);
+  } else {
+    constexpr std::uint64_t kBlock = 32768;
+    const std::uint64_t blocks = (n + kBlock - 1) / kBlock;
+    header = {blocks, kBlock, n % kBlock};
+    std::vector<unsigned char> out(compressBound(kBlock));
+    for (std::uint64_t b = 0; b < blocks; ++b) {
+      const std::uint64_t len = std::min(kBlock, n - b * kBlock);
+      uLongf got = uLongf(out.size());
+      compress2(out.data(), &got, data + b * kBlock, uLong(len), 5);
+      header.push_back(got);
+      body.append(reinterpret_cast<const char*>(out.data()), got);
+    }
+  }
+  std::ofstream f(path, std::ios::binary);
+  const std::string e = "0 " + std::to_string(kVolumeSide - 1);
+  f << "<VTKFile type=\"ImageData\" version=\"1.0\" byte_order=\"LittleEndian\" "
+       "header_type=\"UInt64\""
+    << (zlib ? " compressor=\"vtkZLibDataCompressor\"" : "") << ">\n<ImageData WholeExtent=\"" << e
+    << " " << e << " " << e << "\">\n<Piece><PointData><DataArray type=\"Float32\" "
+    << "Name=\"s\" format=\"appended\" offset=\"0\"/></PointData></Piece></ImageData>\n"
+    << "<AppendedData encoding=\"" << (b64 ? "base64" : "raw") << "\">\n_";
+  const auto* h = reinterpret_cast<const unsigned char*>(header.data());
+  if (b64) {
+    f << base64(h, header.size() * 8)
+      << base64(reinterpret_cast<const unsigned char*>(body.data()), body.size());
+  } else {
+    f.write(reinterpret_cast<const char*>(h), std::streamsize(header.size() * 8));
+    f.write(body.data(), std::streamsize(body.size()));
+  }
+  f << "\n</AppendedData>\n</VTKFile>\n";
+}
+
 std::string file(const std::string& name) {
   const std::string path = (dir() / name).string();
   if (std::filesystem::exists(path)) return path;
+  if (name == "volume_zlib.vti" || name == "volume_b64.vti" || name == "volume_zlib_b64.vti") {
+    write_vti(path, name.find("zlib") != std::string::npos, name.find("b64") != std::string::npos);
+    return path;
+  }
   if (name == "volume.vti") {
     // VTK XML ImageData with raw appended data, written the way VTK lays it out
     // (tsubu has no VTK XML writer): UInt64 byte count, then the floats.
@@ -149,44 +219,70 @@ void BM_Import(benchmark::State& state, const std::string& name) {
   const double peak = status_mib("VmHWM:") - rss_before;
   state.SetBytesProcessed(std::int64_t(bytes) * state.iterations());
   state.counters["file_MiB"] = bytes / (1024.0 * 1024.0);
+  // For compressed files the rate of the data made matters more than the file's.
+  state.counters["object_MiB/s"] =
+      benchmark::Counter(object_mib * double(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["object_MiB"] = object_mib;
   state.counters["peak_MiB"] = peak;
   state.counters["peak_over_object"] = object_mib > 0 ? peak / object_mib : 0.0;
 }
 
-// The floor for any importer: a new zeroed buffer of the file's size, filled by
-// read() from the page cache (what std::vector-backed arrays cost at least).
+// read() of the whole file into dst, as InputStream does for a large block.
+bool read_all(const std::string& path, unsigned char* dst, std::size_t bytes) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  std::size_t done = 0;
+  while (fd >= 0 && done < bytes) {
+    const ssize_t got = ::read(fd, dst + done, bytes - done);
+    if (got <= 0) break;
+    done += std::size_t(got);
+  }
+  if (fd >= 0) ::close(fd);
+  return done == bytes;
+}
+
+// The floor for any importer: a new buffer of the file's size allocated as an
+// Array's storage is (uninitialised, on huge pages) and filled by one read()
+// from the page cache. Nothing an importer does can be faster.
 void BM_ReadBaseline(benchmark::State& state) {
   const std::string path = file("volume.raw");
   const std::size_t bytes = std::filesystem::file_size(path);
   for (auto _ : state) {
-    std::vector<char> buf(bytes);
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    const std::size_t got = std::fread(buf.data(), 1, bytes, f);
-    std::fclose(f);
-    if (got != bytes) state.SkipWithError("short read");
+    ArrayStorage<unsigned char> buf(bytes);
+    if (!read_all(path, buf.data(), bytes)) state.SkipWithError("short read");
     benchmark::DoNotOptimize(buf.data());
   }
   state.SetBytesProcessed(std::int64_t(bytes) * state.iterations());
 }
 BENCHMARK(BM_ReadBaseline)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
-// The same read into an uninitialised buffer: the difference to BM_ReadBaseline is
-// what zero-filling costs (tsubu's Array<T> is std::vector-backed and zero-fills).
-void BM_ReadBaselineUninit(benchmark::State& state) {
+// The same read into 4 KiB pages (operator new, uninitialised): the difference
+// to BM_ReadBaseline is what a page fault per 4 KiB costs on this machine.
+void BM_ReadBaselineSmallPages(benchmark::State& state) {
   const std::string path = file("volume.raw");
   const std::size_t bytes = std::filesystem::file_size(path);
   for (auto _ : state) {
-    auto buf = std::make_unique_for_overwrite<char[]>(bytes);
-    std::FILE* f = std::fopen(path.c_str(), "rb");
-    const std::size_t got = std::fread(buf.get(), 1, bytes, f);
-    std::fclose(f);
-    if (got != bytes) state.SkipWithError("short read");
+    auto buf = std::make_unique_for_overwrite<unsigned char[]>(bytes);
+    if (!read_all(path, buf.get(), bytes)) state.SkipWithError("short read");
     benchmark::DoNotOptimize(buf.get());
   }
   state.SetBytesProcessed(std::int64_t(bytes) * state.iterations());
 }
-BENCHMARK(BM_ReadBaselineUninit)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_ReadBaselineSmallPages)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+// memcpy from memory already mapped into a fresh huge-page buffer: the bound
+// without the kernel (page-cache lookup, copy_to_user) in between.
+void BM_CopyBound(benchmark::State& state) {
+  const std::size_t bytes = std::filesystem::file_size(file("volume.raw"));
+  ArrayStorage<unsigned char> src(bytes);
+  std::memset(src.data(), 1, bytes);
+  for (auto _ : state) {
+    ArrayStorage<unsigned char> dst(bytes);
+    std::memcpy(dst.data(), src.data(), bytes);
+    benchmark::DoNotOptimize(dst.data());
+  }
+  state.SetBytesProcessed(std::int64_t(bytes) * state.iterations());
+}
+BENCHMARK(BM_CopyBound)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 BENCHMARK_CAPTURE(BM_Import, raw_f32_volume, std::string("volume.raw"))
     ->Unit(benchmark::kMillisecond)
@@ -201,6 +297,18 @@ BENCHMARK_CAPTURE(BM_Import, vtk_binary_f32_volume, std::string("volume.vtk"))
     ->Iterations(3)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_Import, vti_appended_raw_f32_volume, std::string("volume.vti"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, vti_appended_base64_f32_volume, std::string("volume_b64.vti"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, vti_zlib_raw_f32_volume, std::string("volume_zlib.vti"))
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_Import, vti_zlib_base64_f32_volume, std::string("volume_zlib_b64.vti"))
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3)
     ->UseRealTime();

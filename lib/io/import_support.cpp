@@ -65,16 +65,32 @@ void scan(const ValueArray& values, ArrayReport& ar) {
         const std::size_t n = a.size();
         std::size_t bad = 0;
         T lo = std::numeric_limits<T>::max(), hi = std::numeric_limits<T>::lowest();
-        for (std::size_t i = 0; i < n; ++i) {
-          const T v = p[i];
-          if constexpr (std::is_floating_point_v<T>) {
-            if (!std::isfinite(v)) {
-              ++bad;
-              continue;
+        if constexpr (std::is_floating_point_v<T>) {
+          // Branch-free so that it vectorises: v - v is 0 for a finite v and NaN
+          // for NaN or Inf; a non-finite value leaves lo and hi as they were.
+          constexpr std::size_t kBlock = 4096;
+          for (std::size_t b = 0; b < n; b += kBlock) {
+            const std::size_t e = std::min(n, b + kBlock);
+            std::uint32_t block_bad = 0;
+            T blo = lo, bhi = hi;
+            for (std::size_t i = b; i < e; ++i) {
+              const T v = p[i];
+              const bool finite = (v - v) == T(0);
+              block_bad += finite ? 0u : 1u;
+              const T vl = finite ? v : blo;
+              const T vh = finite ? v : bhi;
+              blo = vl < blo ? vl : blo;
+              bhi = vh > bhi ? vh : bhi;
             }
+            bad += block_bad;
+            lo = std::min(lo, blo);
+            hi = std::max(hi, bhi);
           }
-          lo = v < lo ? v : lo;
-          hi = v > hi ? v : hi;
+        } else {
+          for (std::size_t i = 0; i < n; ++i) {
+            lo = p[i] < lo ? p[i] : lo;
+            hi = p[i] > hi ? p[i] : hi;
+          }
         }
         ar.non_finite = bad;
         if (n > bad) {
@@ -275,6 +291,13 @@ ImportResult finish_import(Object object, ImportReport report, const ErrorLocati
 
 void check_finite_positions(const Array<glm::vec3>& p, const ErrorLocation& where,
                             std::string_view what) {
+  // One branch-free pass (v - v is 0 only for finite v); the slow search for
+  // the first bad point runs only when there is one.
+  const float* f = reinterpret_cast<const float*>(p.data());
+  const std::size_t n = p.size() * 3;
+  int all_finite = 1;
+  for (std::size_t i = 0; i < n; ++i) all_finite &= (f[i] - f[i]) == 0.0f;
+  if (all_finite) return;
   for (std::size_t i = 0; i < p.size(); ++i)
     if (!std::isfinite(p[i].x) || !std::isfinite(p[i].y) || !std::isfinite(p[i].z))
       throw Error(ErrorKind::Parse,

@@ -50,7 +50,8 @@ class ObjReader {
 
   InputStream& in_;
   const ImportOptions& opt_;
-  std::vector<glm::vec3> pos_, normals_;
+  ArrayStorage<glm::vec3> pos_;
+  std::vector<glm::vec3> normals_;
   ArrayStorage<glm::u8vec3> colours_;
   std::size_t texcoords_ = 0;
   ArrayStorage<glm::uvec3> tris_;
@@ -157,7 +158,7 @@ ImportResult ObjReader::read() {
       vertex_normal_.resize(positions.size(), kNone);
       for (auto n : vertex_normal_) all &= n != kNone;
       if (all) {
-        p.normals = Array<glm::vec3>(positions.size());
+        p.normals = Array<glm::vec3>(positions.size(), Uninitialized{});
         for (std::size_t i = 0; i < positions.size(); ++i)
           p.normals[i] = normals_[vertex_normal_[i]];
         p.normal_binding = NormalBinding::Vertex;

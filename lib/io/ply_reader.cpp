@@ -82,6 +82,14 @@ class PlyReader {
     return v;
   }
   void read_vertices(const Element& e);
+  void decode_vertices(const Element& e, std::size_t n, std::size_t record,
+                       const std::vector<std::size_t>& offs, const std::vector<int>& slot,
+                       Array<float>& normals, Array<glm::u8vec3>& colours,
+                       std::vector<Array<float>>& extras);
+  void decode_vertices_f32_u8(const Element& e, std::size_t n, std::size_t record,
+                              const std::vector<std::size_t>& offs, const std::vector<int>& slot,
+                              Array<float>& normals, Array<glm::u8vec3>& colours,
+                              std::vector<Array<float>>& extras);
   void read_faces(const Element& e);
   void skip_element(const Element& e);
 
@@ -196,14 +204,15 @@ void PlyReader::read_vertices(const Element& e) {
     in_.require(e.count, record, "vertices");
   const std::size_t n = std::size_t(e.count);
   vertex_count_ = n;
-  positions_ = Array<glm::vec3>(n);
+  positions_ = Array<glm::vec3>(n, Uninitialized{});
   const bool has_n = nxyz[0] >= 0 && nxyz[1] >= 0 && nxyz[2] >= 0;
   const bool has_c = rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0;
   Array<float> normals;
-  if (has_n) normals = Array<float>(3 * n);
+  if (has_n) normals = Array<float>(3 * n, Uninitialized{});
   Array<glm::u8vec3> colours;
-  if (has_c) colours = Array<glm::u8vec3>(n);
-  std::vector<Array<float>> extras(extra.size(), Array<float>(n));
+  if (has_c) colours = Array<glm::u8vec3>(n, Uninitialized{});
+  std::vector<Array<float>> extras;
+  for (std::size_t k = 0; k < extra.size(); ++k) extras.emplace_back(n, Uninitialized{});
   std::vector<int> slot(e.props.size(), -1);  // 0..2 xyz, 3..5 normal, 6..8 colour, 9+ extra
   for (int a = 0; a < 3; ++a) {
     slot[std::size_t(xyz[a])] = a;
@@ -214,34 +223,18 @@ void PlyReader::read_vertices(const Element& e) {
   std::vector<std::size_t> offs(e.props.size());
   for (std::size_t i = 1; i < offs.size(); ++i)
     offs[i] = offs[i - 1] + size_of(e.props[i - 1].type);
-  for (std::size_t v = 0; v < n; ++v) {
-    const unsigned char* rec = nullptr;
-    if (enc_ != Encoding::Ascii) {
-      rec = in_.ensure(record);
-      if (!rec)
-        in_.fail("truncated vertex data: vertex " + std::to_string(v) + " of " + std::to_string(n));
-    }
-    for (std::size_t i = 0; i < e.props.size(); ++i) {
-      const ScalarKind t = e.props[i].type;
-      const double d = rec ? load_as_double(rec + offs[i], t, swap_)
-                           : in_.next_number<double>("a vertex property value");
-      const int s = slot[i];
-      float f = 0.0f;
-      detail::convert(d, f);
-      if (s < 3)
-        positions_[v][s] = f;
-      else if (s < 6)
-        normals[3 * v + std::size_t(s - 3)] = f;
-      else if (s < 9) {
-        // Colours are bytes, or floats in [0, 1] in some writers.
-        double c = is_integer(t) ? d : d * 255.0;
-        c = std::isfinite(c) ? std::clamp(c, 0.0, 255.0) : 0.0;
-        colours[v][s - 6] = std::uint8_t(std::lround(c));
-      } else {
-        extras[std::size_t(s - 9)][v] = f;
-      }
-    }
-    if (rec) in_.advance(record);
+  bool all_f32_u8 = enc_ != Encoding::Ascii;
+  for (const auto& p : e.props) all_f32_u8 &= p.type == ScalarKind::F32 || p.type == ScalarKind::U8;
+  if (all_f32_u8 && !swap_ && e.props.size() == 3 && xyz[0] == 0 && xyz[1] == 1 && xyz[2] == 2 &&
+      e.props[0].type == ScalarKind::F32 && e.props[1].type == ScalarKind::F32 &&
+      e.props[2].type == ScalarKind::F32) {
+    // The commonest layout, float x y z and nothing else: the file's records are
+    // the positions array, read straight into it.
+    in_.read_bytes(positions_.data(), n * sizeof(glm::vec3), "vertex data");
+  } else if (all_f32_u8) {
+    decode_vertices_f32_u8(e, n, record, offs, slot, normals, colours, extras);
+  } else {
+    decode_vertices(e, n, record, offs, slot, normals, colours, extras);
   }
   check_finite_positions(positions_, data_where_, "vertex");
   if (has_c) {
@@ -273,6 +266,80 @@ void PlyReader::read_vertices(const Element& e) {
   }
 }
 
+void PlyReader::decode_vertices(const Element& e, std::size_t n, std::size_t record,
+                                const std::vector<std::size_t>& offs, const std::vector<int>& slot,
+                                Array<float>& normals, Array<glm::u8vec3>& colours,
+                                std::vector<Array<float>>& extras) {
+  for (std::size_t v = 0; v < n; ++v) {
+    const unsigned char* rec = nullptr;
+    if (enc_ != Encoding::Ascii) {
+      rec = in_.ensure(record);
+      if (!rec)
+        in_.fail("truncated vertex data: vertex " + std::to_string(v) + " of " + std::to_string(n));
+    }
+    for (std::size_t i = 0; i < e.props.size(); ++i) {
+      const ScalarKind t = e.props[i].type;
+      const double d = rec ? load_as_double(rec + offs[i], t, swap_)
+                           : in_.next_number<double>("a vertex property value");
+      const int s = slot[i];
+      float f = 0.0f;
+      detail::convert(d, f);
+      if (s < 3)
+        positions_[v][s] = f;
+      else if (s < 6)
+        normals[3 * v + std::size_t(s - 3)] = f;
+      else if (s < 9) {
+        // Colours are bytes, or floats in [0, 1] in some writers.
+        double c = is_integer(t) ? d : d * 255.0;
+        c = std::isfinite(c) ? std::clamp(c, 0.0, 255.0) : 0.0;
+        colours[v][s - 6] = std::uint8_t(std::lround(c));
+      } else {
+        extras[std::size_t(s - 9)][v] = f;
+      }
+    }
+    if (rec) in_.advance(record);
+  }
+}
+
+// Binary vertices whose properties are all float or uchar (what most writers
+// emit): each value is copied at its fixed offset in the record, with no
+// conversion through double and no switch on the type per value.
+void PlyReader::decode_vertices_f32_u8(const Element& e, std::size_t n, std::size_t record,
+                                       const std::vector<std::size_t>& offs,
+                                       const std::vector<int>& slot, Array<float>& normals,
+                                       Array<glm::u8vec3>& colours,
+                                       std::vector<Array<float>>& extras) {
+  const std::size_t np = e.props.size();
+  std::vector<unsigned char> is_f32(np);
+  for (std::size_t i = 0; i < np; ++i) is_f32[i] = e.props[i].type == ScalarKind::F32;
+  for (std::size_t v = 0; v < n; ++v) {
+    const unsigned char* rec = in_.ensure(record);
+    if (!rec)
+      in_.fail("truncated vertex data: vertex " + std::to_string(v) + " of " + std::to_string(n));
+    for (std::size_t i = 0; i < np; ++i) {
+      const unsigned char* q = rec + offs[i];
+      const float f = is_f32[i] ? detail::load<float>(q, swap_) : float(*q);
+      const int s = slot[i];
+      if (s < 3) {
+        positions_[v][s] = f;
+      } else if (s < 6) {
+        normals[3 * v + std::size_t(s - 3)] = f;
+      } else if (s < 9) {
+        if (is_f32[i]) {  // floats in [0, 1], as the general path converts them
+          double c = double(f) * 255.0;
+          c = std::isfinite(c) ? std::clamp(c, 0.0, 255.0) : 0.0;
+          colours[v][s - 6] = std::uint8_t(std::lround(c));
+        } else {
+          colours[v][s - 6] = *q;
+        }
+      } else {
+        extras[std::size_t(s - 9)][v] = f;
+      }
+    }
+    in_.advance(record);
+  }
+}
+
 void PlyReader::read_faces(const Element& e) {
   int list = -1;
   for (int i = 0; i < int(e.props.size()); ++i)
@@ -294,7 +361,30 @@ void PlyReader::read_faces(const Element& e) {
   const bool extras = e.props.size() > 1;
   std::vector<ArrayStorage<float>> extra(e.props.size());
   std::vector<std::uint32_t> ids;
+  // The commonest layout: only the index list, uchar counts, 32-bit indices, all
+  // triangles. Such a face is taken in one step; anything else about a face
+  // (another count, an index out of range, the end of the file) goes through the
+  // general path below, which reports it.
+  const Property& lp = e.props[std::size_t(list)];
+  const bool fast = enc_ != Encoding::Ascii && e.props.size() == 1 &&
+                    lp.count_type == ScalarKind::U8 &&
+                    (lp.type == ScalarKind::I32 || lp.type == ScalarKind::U32);
+  const std::uint32_t sign = lp.type == ScalarKind::I32 ? 0x80000000u : 0u;
   for (std::uint64_t f = 0; f < e.count; ++f) {
+    if (fast) {
+      const unsigned char* r = in_.ensure(13);
+      if (r && r[0] == 3) {
+        const glm::uvec3 t(detail::load<std::uint32_t>(r + 1, swap_),
+                           detail::load<std::uint32_t>(r + 5, swap_),
+                           detail::load<std::uint32_t>(r + 9, swap_));
+        if (t.x < vertex_count_ && t.y < vertex_count_ && t.z < vertex_count_ &&
+            !((t.x | t.y | t.z) & sign)) {
+          tris_.push_back(t);
+          in_.advance(13);
+          continue;
+        }
+      }
+    }
     for (std::size_t i = 0; i < e.props.size(); ++i) {
       const Property& p = e.props[i];
       if (!p.list) {

@@ -84,13 +84,45 @@ bool convert(S s, T& out) {
   }
 }
 
+// Reverses the bytes of each of n values in place. Written on unsigned words
+// through memcpy (no aliasing questions) so that the compiler turns it into a
+// vector byte shuffle: a big-endian float block swaps at memory speed.
+template <class T>
+void swap_in_place(T* p, std::size_t n) {
+  static_assert(sizeof(T) == 2 || sizeof(T) == 4 || sizeof(T) == 8);
+  using U = std::conditional_t<sizeof(T) == 2, std::uint16_t,
+                               std::conditional_t<sizeof(T) == 4, std::uint32_t, std::uint64_t>>;
+  auto* b = reinterpret_cast<unsigned char*>(p);
+  for (std::size_t i = 0; i < n; ++i) {
+    U u;
+    std::memcpy(&u, b + i * sizeof(U), sizeof(U));
+    if constexpr (sizeof(U) == 2) u = __builtin_bswap16(u);
+    if constexpr (sizeof(U) == 4) u = __builtin_bswap32(u);
+    if constexpr (sizeof(U) == 8) u = __builtin_bswap64(u);
+    std::memcpy(b + i * sizeof(U), &u, sizeof(U));
+  }
+}
+
+// Bytes per read when values must be swapped: the stream's buffer size, so each
+// chunk still goes from the kernel straight into the destination, and is swapped
+// while it is in cache rather than in a second pass over hundreds of megabytes.
+inline constexpr std::size_t kSwapChunkBytes = std::size_t{1} << 20;
+
 template <class T, class S>
 void read_binary_as(InputStream& in, bool swap, T* out, std::size_t n, std::string_view what) {
   if constexpr (std::is_same_v<T, S>) {
-    in.read_bytes(out, n * sizeof(T), what);
-    if (swap && sizeof(T) > 1) {
-      auto* p = reinterpret_cast<unsigned char*>(out);
-      for (std::size_t i = 0; i < n; ++i) out[i] = load<S>(p + i * sizeof(S), true);
+    if (!swap || sizeof(T) == 1) {
+      in.read_bytes(out, n * sizeof(T), what);
+      return;
+    }
+    if constexpr (sizeof(T) > 1) {
+      constexpr std::size_t kChunk = kSwapChunkBytes / sizeof(T);
+      for (std::size_t done = 0; done < n;) {
+        const std::size_t k = std::min(kChunk, n - done);
+        in.read_bytes(out + done, k * sizeof(T), what);
+        swap_in_place(out + done, k);
+        done += k;
+      }
     }
   } else {
     constexpr std::size_t kChunk = 8192;

@@ -28,8 +28,8 @@ ImportResult read_binary(InputStream& in, const ImportOptions& o) {
   if (std::uint64_t(n) * 3 > std::numeric_limits<std::uint32_t>::max())
     throw Error(ErrorKind::Unsupported, "too many triangles for 32-bit vertex indices", where);
   PolygonObject p;
-  p.positions = Array<glm::vec3>(std::size_t(n) * 3);
-  p.triangles = Array<glm::uvec3>(n);
+  p.positions = Array<glm::vec3>(std::size_t(n) * 3, Uninitialized{});
+  p.triangles = Array<glm::uvec3>(n, Uninitialized{});
   const bool swap = std::endian::native == std::endian::big;
   for (std::uint32_t t = 0; t < n; ++t) {
     const unsigned char* rec = in.ensure(50);

@@ -55,8 +55,11 @@ Nodes read_nodes(InputStream& in) {
   if (attrs > 64) in.fail_at_token("more than 64 attributes per point");
   in.require_tokens(n * (4 + attrs), "point values");
   Nodes out;
-  out.positions = Array<glm::vec3>(std::size_t(n));
-  std::vector<Array<float>> a(attrs + (marker ? 1 : 0), Array<float>(std::size_t(n)));
+  out.positions = Array<glm::vec3>(std::size_t(n), Uninitialized{});
+  // One array each: copies of one Array would share its storage.
+  std::vector<Array<float>> a;
+  for (std::uint64_t k = 0; k < attrs + (marker ? 1 : 0); ++k)
+    a.emplace_back(std::size_t(n), Uninitialized{});
   for (std::uint64_t i = 0; i < n; ++i) {
     if (!numbers(in, line, v))
       in.fail("unexpected end of file: expected point " + std::to_string(i));
@@ -81,8 +84,8 @@ Nodes read_nodes(InputStream& in) {
 }
 
 // .ele (k = 4 or 10 nodes, attributes) or .face (3 nodes, marker).
-std::vector<std::uint32_t> read_cells(InputStream& in, const Nodes& nodes, bool faces, int& per,
-                                      std::vector<DataArray>& arrays) {
+ArrayStorage<std::uint32_t> read_cells(InputStream& in, const Nodes& nodes, bool faces, int& per,
+                                       std::vector<DataArray>& arrays) {
   std::string line;
   std::vector<double> v;
   if (!numbers(in, line, v) || v.empty()) in.fail("expected the header line");
@@ -97,8 +100,9 @@ std::vector<std::uint32_t> read_cells(InputStream& in, const Nodes& nodes, bool 
                                   : (v.size() > 2 ? count_of(in, v[2], "the attribute count") : 0);
   if (extra > 64) in.fail_at_token("more than 64 attributes per cell");
   in.require_tokens(n * (1 + std::uint64_t(per) + extra), "cell values");
-  std::vector<std::uint32_t> conn(std::size_t(n) * std::size_t(per));
-  std::vector<Array<float>> a(extra, Array<float>(std::size_t(n)));
+  ArrayStorage<std::uint32_t> conn(std::size_t(n) * std::size_t(per));
+  std::vector<Array<float>> a;  // one array each (copies would share storage)
+  for (std::uint64_t k = 0; k < extra; ++k) a.emplace_back(std::size_t(n), Uninitialized{});
   const std::size_t points = nodes.positions.size();
   for (std::uint64_t c = 0; c < n; ++c) {
     if (!numbers(in, line, v))
@@ -164,13 +168,13 @@ ImportResult read_tetgen(InputStream& in, const ImportOptions& o) {
     obj = std::move(pts);
   } else {
     int per = 0;
-    std::vector<std::uint32_t> conn = read_cells(*cin, nodes, faces, per, arrays);
+    ArrayStorage<std::uint32_t> conn = read_cells(*cin, nodes, faces, per, arrays);
     report.notes.push_back(std::string("cells from ") + cin->name() + ", points numbered from " +
                            std::to_string(nodes.base));
     if (faces) {
       PolygonObject m;
       m.positions = nodes.positions;
-      m.triangles = Array<glm::uvec3>(conn.size() / 3);
+      m.triangles = Array<glm::uvec3>(conn.size() / 3, Uninitialized{});
       if (!conn.empty())
         std::memcpy(m.triangles.data(), conn.data(), conn.size() * sizeof(std::uint32_t));
       obj = std::move(m);

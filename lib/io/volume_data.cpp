@@ -72,8 +72,8 @@ ValueArray read_typed(InputStream& in, BlockEncoding enc, ScalarKind kind, bool 
   Array<T> a(n, Uninitialized{});
   inflate_into(in, reinterpret_cast<unsigned char*>(a.data()), n * sizeof(T), what);
   const bool swap = sizeof(T) > 1 && (big != (std::endian::native == std::endian::big));
-  if (swap)
-    for (auto& v : a) v = detail::load<T>(reinterpret_cast<const unsigned char*>(&v), true);
+  if constexpr (sizeof(T) > 1)
+    if (swap) detail::swap_in_place(a.data(), n);
   return ValueArray(std::move(a));
 }
 

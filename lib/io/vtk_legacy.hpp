@@ -14,8 +14,10 @@ namespace tsubu::io::vtk {
 // A list of cells: cell c is conn[offsets[c] .. offsets[c+1]).
 struct CellBlock {
   bool present = false;
-  std::vector<std::uint64_t> offsets{0};
-  std::vector<std::uint32_t> conn;
+  // ArrayStorage: sized without zero-filling, and conn can become an object's
+  // connectivity without a copy.
+  ArrayStorage<std::uint64_t> offsets{0};
+  ArrayStorage<std::uint32_t> conn;
   ErrorLocation where;
   std::size_t count() const { return offsets.size() - 1; }
 };
@@ -26,7 +28,7 @@ struct Geometry {
   bool have_points = false;
   ErrorLocation points_where;
   CellBlock cells;  // UNSTRUCTURED_GRID
-  std::vector<std::uint8_t> cell_types;
+  ArrayStorage<std::uint8_t> cell_types;
   bool have_cell_types = false;
   CellBlock verts, lines, polys, strips;  // POLYDATA
   // POLYGONS in the classic layout are triangulated while they are read (one

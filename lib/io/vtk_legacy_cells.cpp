@@ -126,8 +126,8 @@ std::string count_note(const std::map<int, std::size_t>& by_type) {
   return m.str();
 }
 
-Object surface_from_cells(Geometry& g, const std::vector<std::uint8_t>* types, ImportReport& report,
-                          std::vector<std::uint32_t>& keep) {
+Object surface_from_cells(Geometry& g, const ArrayStorage<std::uint8_t>* types,
+                          ImportReport& report, std::vector<std::uint32_t>& keep) {
   // Surface cells: polygons fan-triangulated, strips alternating, pixels as quads.
   ArrayStorage<glm::uvec3> tris;
   const CellBlock& b = g.cells;
@@ -242,12 +242,22 @@ Object assemble_unstructured(Geometry& g, ImportReport& report, std::vector<std:
 
   UnstructuredVolumeObject u;
   u.positions = g.points;
-  Array<std::uint32_t> conn(conn_size);
+  bool voxels = false;
+  for (const std::uint32_t c : keep) voxels |= g.cell_types[c] == kVoxel;
+  if (!mixed && !voxels && keep.size() == b.count()) {
+    // Every cell kept as it is: the file's list is the connectivity (no copy).
+    u.cell_type = *single;
+    b.conn.resize(conn_size);
+    u.connectivity = Array<std::uint32_t>(std::move(b.conn));
+    b = CellBlock{};
+    return u;
+  }
+  Array<std::uint32_t> conn(conn_size, Uninitialized{});
   std::size_t w = 0;
   if (mixed) {
     u.cell_type = CellType::Mixed;
-    u.cell_types = Array<CellType>(keep.size());
-    u.cell_offsets = Array<std::uint64_t>(keep.size() + 1);
+    u.cell_types = Array<CellType>(keep.size(), Uninitialized{});
+    u.cell_offsets = Array<std::uint64_t>(keep.size() + 1, Uninitialized{});
     u.cell_offsets[0] = 0;
   } else {
     u.cell_type = *single;

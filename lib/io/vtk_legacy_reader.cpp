@@ -137,7 +137,7 @@ void VtkLegacyReader::read_points() {
     in_.require_tokens(values, "point coordinates");
   else
     in_.require(values, size_of(kind), "point coordinates");
-  g_.points = Array<glm::vec3>(std::size_t(n));
+  g_.points = Array<glm::vec3>(std::size_t(n), Uninitialized{});
   read_scalars(in_, enc_, kind, reinterpret_cast<float*>(g_.points.data()), std::size_t(values),
                "POINTS");
   g_.have_points = true;
@@ -163,7 +163,7 @@ CellBlock VtkLegacyReader::read_cells(std::string_view what) {
       in_.require_tokens(a, "offsets");
     else
       in_.require(a, size_of(ko), "offsets");
-    b.offsets.assign(std::size_t(a), 0);
+    b.offsets.resize(std::size_t(a));
     read_scalars(in_, enc_, ko, b.offsets.data(), std::size_t(a), "OFFSETS");
     if (!next_keyword() || key_ != "CONNECTIVITY") fail("expected CONNECTIVITY after OFFSETS");
     const ScalarKind kc = kind_arg(1);
@@ -244,6 +244,12 @@ void VtkLegacyReader::stream_polygons() {
   };
   std::vector<std::uint32_t> ids;
   for (std::uint64_t c = 0; c < n; ++c) {
+    if (pos + 4 <= have && buf[pos] == 3) {  // a triangle wholly in the chunk: the common case
+      g_.poly_tris.emplace_back(buf[pos + 1], buf[pos + 2], buf[pos + 3]);
+      if (recording_) g_.poly_tri_cell.push_back(std::uint32_t(c));
+      pos += 4;
+      continue;
+    }
     const std::uint32_t k = next();
     if (k > size)
       fail("POLYGONS: polygon " + std::to_string(c) + " claims " + std::to_string(k) + " nodes");
@@ -273,7 +279,7 @@ Array<float> VtkLegacyReader::read_coordinates(std::string_view what) {
     in_.require_tokens(n, what);
   else
     in_.require(n, size_of(kind), what);
-  auto c = Array<float>(static_cast<std::size_t>(n));
+  auto c = Array<float>(static_cast<std::size_t>(n), Uninitialized{});
   read_scalars(in_, enc_, kind, c.data(), std::size_t(n), what);
   for (std::size_t i = 0; i < c.size(); ++i)
     if (!std::isfinite(c[i])) fail(std::string(what) + "[" + std::to_string(i) + "] is not finite");

@@ -69,7 +69,7 @@ class ValueSource {
   Context& ctx_;
   pugi::xml_node node_;
   Encoding enc_ = Encoding::Ascii;
-  std::vector<unsigned char> bytes_;
+  ArrayStorage<unsigned char> bytes_;  // decoded data: not zero-filled first
   std::unique_ptr<InputStream> mem_;
 };
 

@@ -50,13 +50,43 @@ int base64_value(char ch) {
   return -1;
 }
 
+// base64_value for every byte, -1 where it is not a digit ('=' and blanks too).
+const std::array<signed char, 256>& base64_table() {
+  static const std::array<signed char, 256> t = [] {
+    std::array<signed char, 256> r{};
+    for (int ch = 0; ch < 256; ++ch)
+      r[std::size_t(ch)] = static_cast<signed char>(base64_value(char(ch)));
+    return r;
+  }();
+  return t;
+}
+
 class Base64Bytes final : public Bytes {
  public:
   Base64Bytes(const Context& c, pugi::xml_node node, std::string_view text)
       : c_(c), node_(node), text_(text) {}
 
   void read(unsigned char* dst, std::size_t n, const std::string& what) override {
+    const auto& table = base64_table();
     for (std::size_t done = 0; done < n;) {
+      if (have_ == next_) {
+        // Whole groups of four digits go straight into dst; padding, blanks and
+        // bad characters are left to group(), which knows what they mean.
+        const auto* t = reinterpret_cast<const unsigned char*>(text_.data());
+        while (n - done >= 3 && pos_ + 4 <= text_.size()) {
+          const int a = table[t[pos_]], b = table[t[pos_ + 1]], c = table[t[pos_ + 2]],
+                    d = table[t[pos_ + 3]];
+          if ((a | b | c | d) < 0) break;
+          const std::uint32_t w = std::uint32_t(a) << 18 | std::uint32_t(b) << 12 |
+                                  std::uint32_t(c) << 6 | std::uint32_t(d);
+          dst[done] = static_cast<unsigned char>(w >> 16);
+          dst[done + 1] = static_cast<unsigned char>(w >> 8);
+          dst[done + 2] = static_cast<unsigned char>(w);
+          done += 3;
+          pos_ += 4;
+        }
+        if (done == n) break;
+      }
       if (have_ == next_ && !group(what)) {
         fail(c_, node_,
              "truncated base64 data: " + what + " needs " + std::to_string(n) +

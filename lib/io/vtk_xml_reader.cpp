@@ -105,7 +105,7 @@ pugi::xml_node array_named(const Context& c, pugi::xml_node parent, const char* 
 }
 
 template <class T>
-std::vector<T> read_ints(Context& c, pugi::xml_node a, std::uint64_t n, const std::string& what) {
+ArrayStorage<T> read_ints(Context& c, pugi::xml_node a, std::uint64_t n, const std::string& what) {
   const ScalarKind k = kind_of(c, a);
   if (components_of(c, a) != 1) fail(c, a, what + " must have one component");
   vtkxml::ValueSource src(c, a, k, n);
@@ -115,7 +115,7 @@ std::vector<T> read_ints(Context& c, pugi::xml_node a, std::uint64_t n, const st
       s.require_tokens(n, what);
     else
       s.require(n, size_of(k), what);
-    std::vector<T> v(static_cast<std::size_t>(n));
+    ArrayStorage<T> v(static_cast<std::size_t>(n));
     read_scalars(s, e, k, v.data(), v.size(), what);
     return v;
   });
@@ -181,7 +181,7 @@ Array<glm::vec3> VtkXmlReader::read_points(pugi::xml_node piece, std::uint64_t n
       s.require_tokens(n * 3, "point coordinates");
     else
       s.require(n * 3, size_of(k), "point coordinates");
-    Array<glm::vec3> out(static_cast<std::size_t>(n));
+    Array<glm::vec3> out(static_cast<std::size_t>(n), Uninitialized{});
     read_scalars(s, e, k, reinterpret_cast<float*>(out.data()), std::size_t(n) * 3, "Points");
     return out;
   });
@@ -202,7 +202,7 @@ vtk::CellBlock VtkXmlReader::read_cells(pugi::xml_node piece, const char* parent
   b.present = true;
   b.where = vtkxml::where(c_, parent);
   const pugi::xml_node off = array_named(c_, parent, "offsets", parent_name);
-  const std::vector<std::uint64_t> ends = read_ints<std::uint64_t>(c_, off, n, "offsets");
+  const ArrayStorage<std::uint64_t> ends = read_ints<std::uint64_t>(c_, off, n, "offsets");
   const std::uint64_t size = ends.back();
   std::uint64_t prev = 0;
   for (std::size_t i = 0; i < ends.size(); ++i) {
