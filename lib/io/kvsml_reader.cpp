@@ -59,7 +59,7 @@ class KvsmlReader {
 
   Context c_;
   const ImportOptions& opt_;
-  std::string xml_;
+  ArrayStorage<char> xml_;
   pugi::xml_document doc_;
   ImportReport report_;
 };
@@ -240,13 +240,11 @@ Object KvsmlReader::unstructured(pugi::xml_node v, std::vector<DataArray>& array
 }
 
 ImportResult KvsmlReader::read() {
-  for (std::size_t at = 0;; at = xml_.size()) {
-    xml_.resize(at + (1 << 16));
-    xml_.resize(at + c_.in.read_some(xml_.data() + at, 1 << 16));
-    if (xml_.size() == at) break;
-  }
-  c_.xml = xml_;
-  const pugi::xml_parse_result ok = doc_.load_buffer(xml_.data(), xml_.size());
+  // The whole file in one read, parsed in place (no second copy).
+  xml_.resize(std::size_t(c_.in.remaining()));
+  xml_.resize(c_.in.read_some(xml_.data(), xml_.size()));
+  c_.xml = std::string_view(xml_.data(), xml_.size());
+  const pugi::xml_parse_result ok = doc_.load_buffer_inplace(xml_.data(), xml_.size());
   if (!ok) {
     const std::size_t off =
         std::size_t(std::clamp<std::ptrdiff_t>(ok.offset, 0, std::ptrdiff_t(xml_.size())));

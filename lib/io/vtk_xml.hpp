@@ -7,6 +7,7 @@
 
 #include <pugixml.hpp>
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -46,13 +47,18 @@ std::optional<ScalarKind> scalar_kind(std::string_view vtk_type);
 // checked against the bytes that can be left before anything is allocated.
 class ValueSource {
  public:
-  ValueSource(Context& c, pugi::xml_node array, ScalarKind kind, std::uint64_t n);
+  // `sink`, when given, is asked (once the header is checked) for the place of
+  // the decoded bytes: base64 and zlib data are then decoded straight into it,
+  // in the file's byte order, and decoded_into_sink() says so.
+  ValueSource(Context& c, pugi::xml_node array, ScalarKind kind, std::uint64_t n,
+              const std::function<unsigned char*(std::size_t)>& sink = {});
   ValueSource(const ValueSource&) = delete;
   ValueSource& operator=(const ValueSource&) = delete;
   ~ValueSource();
 
   InputStream& stream() { return mem_ ? *mem_ : ctx_.in; }
   Encoding encoding() const { return enc_; }
+  bool decoded_into_sink() const { return sunk_; }
   // Runs f(stream(), encoding()); errors from a decoded buffer are re-raised at
   // the element (their offsets are the buffer's, not the file's).
   template <class F>
@@ -69,7 +75,15 @@ class ValueSource {
   Context& ctx_;
   pugi::xml_node node_;
   Encoding enc_ = Encoding::Ascii;
-  ArrayStorage<unsigned char> bytes_;  // decoded data: not zero-filled first
+  bool sunk_ = false;
+  // Decoded data when there is no sink: not zero-filled first.
+  ArrayStorage<unsigned char> bytes_;
+  unsigned char* destination(const std::function<unsigned char*(std::size_t)>& sink,
+                             std::size_t n) {
+    if (sink) return sink(n);
+    bytes_.resize(n);
+    return bytes_.data();
+  }
   std::unique_ptr<InputStream> mem_;
 };
 

@@ -16,6 +16,7 @@
 
 #include "io/readers.hpp"
 #include "io/vtk_xml.hpp"
+#include "tsubu/core/parallel.hpp"
 
 namespace tsubu::io::vtkxml {
 
@@ -183,7 +184,8 @@ std::optional<ScalarKind> scalar_kind(std::string_view t) {
   return std::nullopt;
 }
 
-ValueSource::ValueSource(Context& c, pugi::xml_node node, ScalarKind kind, std::uint64_t n)
+ValueSource::ValueSource(Context& c, pugi::xml_node node, ScalarKind kind, std::uint64_t n,
+                         const std::function<unsigned char*(std::size_t)>& sink)
     : ctx_(c), node_(node) {
   const std::string format = node.attribute("format").value();
   const std::string what = path_of(node);
@@ -245,8 +247,8 @@ ValueSource::ValueSource(Context& c, pugi::xml_node node, ScalarKind kind, std::
            "truncated data: expected " + std::to_string(nbytes) + " bytes, at most " +
                std::to_string(bytes->left()) + " remain");
     if (from_file) return;  // read straight into the destination by the caller
-    bytes_.resize(std::size_t(nbytes));
-    bytes->read(bytes_.data(), bytes_.size(), what);
+    unsigned char* out = destination(sink, std::size_t(nbytes));
+    bytes->read(out, std::size_t(nbytes), what);
   } else {
     const std::uint64_t blocks = word("block count");
     const std::uint64_t block_size = word("block size");
@@ -286,22 +288,39 @@ ValueSource::ValueSource(Context& c, pugi::xml_node node, ScalarKind kind, std::
       fail(c, node,
            "the compression header claims " + std::to_string(total) + " bytes from " +
                std::to_string(compressed) + " compressed bytes, more than deflate can expand");
-    bytes_.resize(std::size_t(total));
-    std::vector<unsigned char> block;
-    std::uint64_t at = 0;
+    unsigned char* out = destination(sink, std::size_t(total));
+    // All compressed blocks first (a tenth of the data or less), then the blocks
+    // inflate in parallel, each straight into its place in the output.
+    ArrayStorage<unsigned char> packed(static_cast<std::size_t>(compressed));
+    bytes->read(packed.data(), packed.size(), "the compressed blocks");
+    std::vector<std::uint64_t> starts(sizes.size() + 1, 0);
+    for (std::size_t b = 0; b < sizes.size(); ++b) starts[b + 1] = starts[b] + sizes[b];
+    auto usize_of = [&](std::size_t b) {
+      return (b + 1 < sizes.size() || last == 0) ? block_size : last;
+    };
+    constexpr int kShort = 1;  // a block that inflated to fewer bytes than its header says
+    std::vector<int> status(sizes.size(), Z_OK);
+    parallel_for(sizes.size(), 16, Threading{}, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t b = b0; b < b1; ++b) {
+        uLongf got = uLongf(usize_of(b));
+        const int rc =
+            uncompress(out + b * block_size, &got, packed.data() + starts[b], uLong(sizes[b]));
+        status[b] = rc != Z_OK ? rc : got != usize_of(b) ? kShort : Z_OK;
+      }
+    });
+    // The first bad block is reported, whichever thread met it.
     for (std::size_t b = 0; b < sizes.size(); ++b) {
-      const std::uint64_t usize = (b + 1 < sizes.size() || last == 0) ? block_size : last;
-      block.resize(std::size_t(sizes[b]));
-      bytes->read(block.data(), block.size(), "compressed block " + std::to_string(b));
-      uLongf got = uLongf(usize);
-      const int rc = uncompress(bytes_.data() + at, &got, block.data(), uLong(block.size()));
-      if (rc != Z_OK || got != usize)
-        fail(c, node,
-             "corrupt zlib block " + std::to_string(b) + " of " + std::to_string(blocks) +
-                 ": expected " + std::to_string(usize) +
-                 " bytes (zlib: " + (rc == Z_OK ? "short block" : zError(rc)) + ")");
-      at += usize;
+      const int rc = status[b];
+      if (rc == Z_OK) continue;
+      fail(c, node,
+           "corrupt zlib block " + std::to_string(b) + " of " + std::to_string(blocks) +
+               ": expected " + std::to_string(usize_of(b)) +
+               " bytes (zlib: " + (rc == kShort ? "short block" : zError(rc)) + ")");
     }
+  }
+  if (sink) {
+    sunk_ = true;
+    return;
   }
   mem_ = std::make_unique<InputStream>(
       InputStream::from_memory(c.in.name(), bytes_.data(), bytes_.size()));
@@ -309,12 +328,52 @@ ValueSource::ValueSource(Context& c, pugi::xml_node node, ScalarKind kind, std::
 
 ValueSource::~ValueSource() = default;
 
+namespace {
+
+// Values whose file type is the type tsubu holds them in: base64 and zlib data
+// are decoded straight into the array (one copy, not two) and swapped in place.
+template <class T>
+ValueArray read_direct(Context& c, pugi::xml_node array, ScalarKind kind, std::uint64_t n,
+                       const std::string& what) {
+  Array<T> a;
+  ValueSource src(c, array, kind, n, [&](std::size_t bytes) {
+    a = Array<T>(bytes / sizeof(T), Uninitialized{});
+    return reinterpret_cast<unsigned char*>(a.data());
+  });
+  if (!src.decoded_into_sink())
+    return src.read([&](InputStream& s, Encoding e) {
+      return read_value_array(s, e, kind, std::size_t(n), what);
+    });
+  if constexpr (sizeof(T) > 1)
+    if ((src.encoding() == Encoding::Big) != (std::endian::native == std::endian::big))
+      detail::swap_in_place(a.data(), a.size());
+  return a;
+}
+
+}  // namespace
+
 ValueArray read_values(Context& c, pugi::xml_node array, ScalarKind kind, std::uint64_t n,
                        const std::string& what) {
-  ValueSource src(c, array, kind, n);
-  return src.read([&](InputStream& s, Encoding e) {
-    return read_value_array(s, e, kind, std::size_t(n), what);
-  });
+  switch (kind) {
+    case ScalarKind::U8:
+      return read_direct<std::uint8_t>(c, array, kind, n, what);
+    case ScalarKind::I16:
+      return read_direct<std::int16_t>(c, array, kind, n, what);
+    case ScalarKind::U16:
+      return read_direct<std::uint16_t>(c, array, kind, n, what);
+    case ScalarKind::I32:
+      return read_direct<std::int32_t>(c, array, kind, n, what);
+    case ScalarKind::F32:
+      return read_direct<float>(c, array, kind, n, what);
+    case ScalarKind::F64:
+      return read_direct<double>(c, array, kind, n, what);
+    default: {
+      ValueSource src(c, array, kind, n);
+      return src.read([&](InputStream& s, Encoding e) {
+        return read_value_array(s, e, kind, std::size_t(n), what);
+      });
+    }
+  }
 }
 
 }  // namespace tsubu::io::vtkxml

@@ -23,7 +23,11 @@ constexpr std::string_view kAppended = "<AppendedData";
 
 // Reads the file up to the end of the <AppendedData ...> start tag, or all of it.
 // Returns the position of that tag's '>' in `xml` (npos: no appended section).
-std::size_t load_xml(InputStream& in, std::string& xml) {
+// `xml` is ArrayStorage with the whole file's room reserved: a text file of
+// hundreds of MB (base64 data) is read without regrowing, zero-filling or small
+// pages, and pugixml parses it in place (no second copy).
+std::size_t load_xml(InputStream& in, ArrayStorage<char>& xml) {
+  xml.reserve(std::size_t(in.remaining()) + 1);
   std::size_t searched = 0;
   std::size_t tag = std::string::npos;
   for (;;) {
@@ -31,16 +35,24 @@ std::size_t load_xml(InputStream& in, std::string& xml) {
     xml.resize(at + (1 << 16));
     xml.resize(at + in.read_some(xml.data() + at, 1 << 16));
     const bool end = xml.size() == at;
+    const std::string_view v(xml.data(), xml.size());
     if (tag == std::string::npos) {
-      tag = xml.find(kAppended, searched);
-      searched = xml.size() >= kAppended.size() ? xml.size() - kAppended.size() : 0;
+      tag = v.find(kAppended, searched);
+      searched = v.size() >= kAppended.size() ? v.size() - kAppended.size() : 0;
     }
     if (tag != std::string::npos) {
-      const std::size_t gt = xml.find('>', tag);
+      const std::size_t gt = v.find('>', tag);
       if (gt != std::string::npos) return gt;
     }
     if (end) return std::string::npos;
   }
+}
+
+// Reads the rest of the stream onto the end of xml.
+void load_rest(InputStream& in, ArrayStorage<char>& xml) {
+  const std::size_t at = xml.size();
+  xml.resize(at + std::size_t(in.remaining()));
+  xml.resize(at + in.read_some(xml.data() + at, xml.size() - at));
 }
 
 std::vector<double> numbers(const Context& c, pugi::xml_node n, const char* attr, std::size_t count,
@@ -137,7 +149,7 @@ class VtkXmlReader {
 
   Context c_;
   const ImportOptions& opt_;
-  std::string xml_;
+  ArrayStorage<char> xml_;
   pugi::xml_document doc_;
   ImportReport report_;
   std::vector<DataArray> arrays_;
@@ -310,16 +322,20 @@ Object VtkXmlReader::polydata(pugi::xml_node piece, std::vector<std::uint32_t>& 
 ImportResult VtkXmlReader::read() {
   InputStream& in = c_.in;
   const std::size_t gt = load_xml(in, xml_);
-  std::string_view parse_text = xml_;
   std::string prefix;
   std::size_t underscore = std::string::npos;
+  pugi::xml_parse_result ok;
   if (gt != std::string::npos) {
     // Up to the start tag, closed: raw bytes after it are not XML.
-    prefix = xml_.substr(0, gt + 1) + "</AppendedData></VTKFile>";
-    parse_text = prefix;
+    prefix = std::string(xml_.data(), gt + 1) + "</AppendedData></VTKFile>";
+    ok = doc_.load_buffer(prefix.data(), prefix.size());
+    c_.xml = prefix;
+  } else {
+    // Line numbers are counted in the parsed text; an in-place parse leaves its
+    // newlines where they were (it only rewrites inside values).
+    c_.xml = std::string_view(xml_.data(), xml_.size());
+    ok = doc_.load_buffer_inplace(xml_.data(), xml_.size());
   }
-  pugi::xml_parse_result ok = doc_.load_buffer(parse_text.data(), parse_text.size());
-  c_.xml = parse_text;
   auto xml_error = [&](const pugi::xml_parse_result& r) {
     const std::size_t off =
         std::size_t(std::clamp<std::ptrdiff_t>(r.offset, 0, std::ptrdiff_t(c_.xml.size())));
@@ -336,7 +352,7 @@ ImportResult VtkXmlReader::read() {
     if (enc != "raw" && enc != "base64")
       fail(c_, app, "expected encoding=\"raw\" or \"base64\", got '" + enc + "'");
     if (enc == "raw") {
-      underscore = xml_.find_first_not_of(" \t\r\n", gt + 1);
+      underscore = std::string_view(xml_.data(), xml_.size()).find_first_not_of(" \t\r\n", gt + 1);
       while (underscore == std::string::npos) {  // whitespace up to the end of what was read
         const std::size_t at = xml_.size();
         char ch = 0;
@@ -348,13 +364,9 @@ ImportResult VtkXmlReader::read() {
       c_.raw_base = underscore + 1;
     } else {
       // Base64 is text: read the rest and parse the whole file.
-      for (std::size_t at = xml_.size();; at = xml_.size()) {
-        xml_.resize(at + (1 << 16));
-        xml_.resize(at + in.read_some(xml_.data() + at, 1 << 16));
-        if (xml_.size() == at) break;
-      }
-      ok = doc_.load_buffer(xml_.data(), xml_.size());
-      c_.xml = xml_;
+      load_rest(in, xml_);
+      c_.xml = std::string_view(xml_.data(), xml_.size());
+      ok = doc_.load_buffer_inplace(xml_.data(), xml_.size());
       if (!ok) xml_error(ok);
       root = doc_.child("VTKFile");
       const std::string_view t = root.child("AppendedData").child_value();
