@@ -15,8 +15,8 @@
 #include <sstream>
 
 #include "io/import_support.hpp"
+#include "io/kvsml.hpp"
 #include "io/readers.hpp"
-#include "io/vtk_xml.hpp"
 
 namespace tsubu::io {
 
@@ -45,14 +45,17 @@ class KvsmlReader {
 
  private:
   pugi::xml_node child(pugi::xml_node parent, const char* name) const {
-    const pugi::xml_node n = parent.child(name);
-    if (!n) fail(c_, parent, std::string("expected a <") + name + "> element");
-    return n;
+    return kvsml::child(c_, parent, name);
   }
-  std::uint64_t count(pugi::xml_node n, const char* attr) const;
-  // The <DataArray> under `parent`: n values.
-  ValueArray values(pugi::xml_node parent, std::uint64_t n, std::string& file_type);
-  Array<glm::vec3> coords(pugi::xml_node node, std::uint64_t n);
+  std::uint64_t count(pugi::xml_node n, const char* attr) const {
+    return kvsml::count(c_, n, attr);
+  }
+  ValueArray values(pugi::xml_node parent, std::uint64_t n, std::string& file_type) {
+    return kvsml::values(c_, parent, n, file_type);
+  }
+  Array<glm::vec3> coords(pugi::xml_node node, std::uint64_t n) {
+    return kvsml::coords(c_, node, n);
+  }
   Object structured(pugi::xml_node v, std::vector<DataArray>& arrays);
   Object unstructured(pugi::xml_node v, std::vector<DataArray>& arrays);
   void node_values(pugi::xml_node node, std::uint64_t n, std::vector<DataArray>& arrays);
@@ -64,20 +67,35 @@ class KvsmlReader {
   ImportReport report_;
 };
 
-std::uint64_t KvsmlReader::count(pugi::xml_node n, const char* attr) const {
+}  // namespace
+
+namespace kvsml {
+
+pugi::xml_node child(const Context& c, pugi::xml_node parent, const char* name) {
+  const pugi::xml_node n = parent.child(name);
+  if (!n) fail(c, parent, std::string("expected a <") + name + "> element");
+  return n;
+}
+
+std::uint64_t count(const Context& c, pugi::xml_node n, const char* attr) {
   const char* t = n.attribute(attr).value();
   std::uint64_t v = 0;
   if (!parse_number(std::string_view(t), v))
-    fail(c_, n, std::string(attr) + ": expected a non-negative integer, got '" + t + "'");
+    fail(c, n, std::string(attr) + ": expected a non-negative integer, got '" + t + "'");
   return v;
 }
 
-ValueArray KvsmlReader::values(pugi::xml_node parent, std::uint64_t n, std::string& file_type) {
-  const pugi::xml_node a = child(parent, "DataArray");
+ValueArray values(Context& c, pugi::xml_node parent, std::uint64_t n, std::string& file_type,
+                  std::optional<ScalarKind> fallback) {
+  const pugi::xml_node a = child(c, parent, "DataArray");
   file_type = a.attribute("type").value();
-  const auto kind = kvsml_kind(file_type);
+  auto kind = kvsml_kind(file_type);
+  if (!kind && file_type.empty() && fallback) {
+    kind = fallback;
+    file_type = std::string(to_string(*fallback));
+  }
   if (!kind)
-    fail(c_, a,
+    fail(c, a,
          "unknown type '" + file_type +
              "'; expected char, uchar, short, ushort, int, uint, float or double");
   std::string what = parent.name();
@@ -87,22 +105,22 @@ ValueArray KvsmlReader::values(pugi::xml_node parent, std::uint64_t n, std::stri
   if (file.empty()) {
     std::string text = a.child_value();
     std::replace(text.begin(), text.end(), ',', ' ');
-    InputStream mem = InputStream::from_memory(c_.in.name(), text.data(), text.size());
+    InputStream mem = InputStream::from_memory(c.in.name(), text.data(), text.size());
     try {
       return read_value_array(mem, Encoding::Ascii, *kind, std::size_t(n), what);
     } catch (const Error& e) {
-      fail(c_, a, e.message() + " (in the element's text)", e.kind());
+      fail(c, a, e.message() + " (in the element's text)", e.kind());
     }
   }
   const std::string format = a.attribute("format").value();
   const std::string endian = a.attribute("endian").value();
   if (format != "ascii" && format != "binary")
-    fail(c_, a, "an external DataArray needs format=\"ascii\" or \"binary\", got '" + format + "'");
+    fail(c, a, "an external DataArray needs format=\"ascii\" or \"binary\", got '" + format + "'");
   if (!endian.empty() && endian != "little" && endian != "big")
-    fail(c_, a, "endian: expected little or big, got '" + endian + "'");
+    fail(c, a, "endian: expected little or big, got '" + endian + "'");
   const std::filesystem::path p(file);
   const std::string path =
-      p.is_absolute() ? file : (std::filesystem::path(c_.in.name()).parent_path() / p).string();
+      p.is_absolute() ? file : (std::filesystem::path(c.in.name()).parent_path() / p).string();
   InputStream ext = InputStream::open_file(path);
   const Encoding enc = format == "ascii" ? Encoding::Ascii
                        : endian == "big" ? Encoding::Big
@@ -110,19 +128,44 @@ ValueArray KvsmlReader::values(pugi::xml_node parent, std::uint64_t n, std::stri
   return read_value_array(ext, enc, *kind, std::size_t(n), what);
 }
 
-Array<glm::vec3> KvsmlReader::coords(pugi::xml_node node, std::uint64_t n) {
-  const pugi::xml_node c = child(node, "Coord");
+std::optional<std::vector<double>> data_value(const Context& c, pugi::xml_node parent,
+                                              std::size_t n) {
+  const pugi::xml_node d = parent.child("DataValue");
+  if (!d) return std::nullopt;
+  std::string text = d.child_value();
+  std::replace(text.begin(), text.end(), ',', ' ');
+  std::istringstream ss(text);
+  std::vector<double> v;
+  for (std::string w; ss >> w;) {
+    double x = 0;
+    if (!parse_number(std::string_view(w), x) || !std::isfinite(x))
+      fail(c, d, "expected finite numbers, got '" + w.substr(0, 40) + "'");
+    v.push_back(x);
+  }
+  if (v.size() != n)
+    fail(c, d,
+         "expected " + std::to_string(n) + " number" + (n == 1 ? "" : "s") + ", got " +
+             std::to_string(v.size()));
+  return v;
+}
+
+Array<glm::vec3> coords(Context& c, pugi::xml_node node, std::uint64_t n) {
+  const pugi::xml_node e = child(c, node, "Coord");
   std::string type;
-  const ValueArray v = values(c, checked_mul(c_.in, n, 3, "coordinates"), type);
-  Array<glm::vec3> p(static_cast<std::size_t>(n));
+  const ValueArray v = values(c, e, checked_mul(c.in, n, 3, "coordinates"), type, ScalarKind::F32);
+  Array<glm::vec3> p(static_cast<std::size_t>(n), Uninitialized{});
   for (std::size_t i = 0; i < p.size(); ++i)
     for (int k = 0; k < 3; ++k) {
       const double d = v.at(3 * i + std::size_t(k));
       p[i][k] = std::abs(d) <= 3.0e38 ? float(d) : std::numeric_limits<float>::quiet_NaN();
     }
-  check_finite_positions(p, vtkxml::where(c_, c), "node");
+  check_finite_positions(p, vtkxml::where(c, e), "node");
   return p;
 }
+
+}  // namespace kvsml
+
+namespace {
 
 void KvsmlReader::node_values(pugi::xml_node node, std::uint64_t n,
                               std::vector<DataArray>& arrays) {
@@ -204,33 +247,64 @@ Object KvsmlReader::unstructured(pugi::xml_node v, std::vector<DataArray>& array
     pts.positions = p;
     return pts;
   }
+  // VTK node i of a cell is KVS node order[i]. KVS's cells are defined by their
+  // interpolation functions (kvs::QuadraticTetrahedralCell, HexahedralCell,
+  // QuadraticHexahedralCell, PyramidalCell, PrismaticCell): each node's local
+  // coordinates, matched here to the same point of VTK's parametric cell
+  // (vtkQuadraticTetra, vtkHexahedron, vtkQuadraticHexahedron, vtkPyramid,
+  // vtkWedge). KVS hexahedra and prisms list the r = 1 face first, VTK the
+  // r = 0 face; a KVS pyramid starts at its apex, VTK's ends there. A linear
+  // tetrahedron is copied as it is (any order of its 4 nodes is the same cell).
+  static constexpr int kTet[4] = {0, 1, 2, 3};
+  static constexpr int kQuadTet[10] = {0, 1, 3, 2, 4, 9, 6, 5, 7, 8};
+  static constexpr int kHex[8] = {4, 5, 6, 7, 0, 1, 2, 3};
+  static constexpr int kQuadHex[20] = {4,  5,  6, 7, 0,  1,  2,  3,  12, 13,
+                                       14, 15, 8, 9, 10, 11, 16, 17, 18, 19};
+  static constexpr int kPyramid[5] = {1, 2, 3, 4, 0};
+  static constexpr int kPrism[6] = {3, 4, 5, 0, 1, 2};
   CellType ct;
-  if (type == "tetrahedra")
+  const int* order = nullptr;
+  if (type == "tetrahedra") {
     ct = CellType::Tetrahedra;
-  else if (type == "hexahedra")
+    order = kTet;
+  } else if (type == "quadratic tetrahedra") {
+    ct = CellType::QuadraticTetrahedra;
+    order = kQuadTet;
+  } else if (type == "hexahedra") {
     ct = CellType::Hexahedra;
-  else if (type == "quadratic tetrahedra" || type == "quadratic hexahedra" || type == "pyramid" ||
-           type == "prism")
+    order = kHex;
+  } else if (type == "quadratic hexahedra") {
+    ct = CellType::QuadraticHexahedra;
+    order = kQuadHex;
+  } else if (type == "pyramid") {
+    ct = CellType::Pyramid;
+    order = kPyramid;
+  } else if (type == "prism") {
+    ct = CellType::Prism;
+    order = kPrism;
+  } else {
     fail(c_, v,
-         "cell_type '" + type +
-             "' is not supported yet: its KVS node order is not checked against tsubu's",
-         ErrorKind::Unsupported);
-  else
-    fail(c_, v, "unknown cell_type '" + type + "'; expected tetrahedra, hexahedra or point");
+         "unknown cell_type '" + type +
+             "'; expected tetrahedra, quadratic tetrahedra, hexahedra, quadratic hexahedra, "
+             "pyramid, prism or point");
+  }
   const pugi::xml_node cell = child(v, "Cell");
   const std::uint64_t m = count(cell, "ncells");
   const std::uint64_t k = std::uint64_t(nodes_per_cell(ct));
   const pugi::xml_node conn = child(cell, "Connection");
   std::string ctype;
-  const ValueArray ids = values(conn, checked_mul(c_.in, m, k, "connectivity"), ctype);
-  Array<std::uint32_t> c(ids.size());
+  const ValueArray ids =
+      kvsml::values(c_, conn, checked_mul(c_.in, m, k, "connectivity"), ctype, ScalarKind::U32);
+  Array<std::uint32_t> c(ids.size(), Uninitialized{});
   for (std::size_t i = 0; i < ids.size(); ++i) {
     const double d = ids.at(i);
     if (!(d >= 0 && d < double(n)) || d != std::floor(d))
       fail(c_, conn,
            "cell " + std::to_string(i / k) + " refers to node " + std::to_string(d) +
                ", but there are " + std::to_string(n) + " nodes");
-    c[i] = std::uint32_t(d);
+    const std::size_t cell_start = i / k * k;
+    c[cell_start + std::size_t(std::find(order, order + k, int(i - cell_start)) - order)] =
+        std::uint32_t(d);
   }
   UnstructuredVolumeObject u;
   u.cell_type = ct;
@@ -263,10 +337,17 @@ ImportResult KvsmlReader::read() {
     obj = structured(child(object, "StructuredVolumeObject"), arrays);
   else if (type == "UnstructuredVolumeObject")
     obj = unstructured(child(object, "UnstructuredVolumeObject"), arrays);
+  else if (type == "PointObject")
+    obj = kvsml::point_object(c_, child(object, "PointObject"), report_);
+  else if (type == "LineObject")
+    obj = kvsml::line_object(c_, child(object, "LineObject"), report_);
+  else if (type == "PolygonObject")
+    obj = kvsml::polygon_object(c_, child(object, "PolygonObject"), report_);
   else
     fail(c_, object,
          "Object type '" + type +
-             "' is not supported; expected StructuredVolumeObject or UnstructuredVolumeObject",
+             "' is not supported; expected StructuredVolumeObject, UnstructuredVolumeObject, "
+             "PointObject, LineObject or PolygonObject",
          ErrorKind::Unsupported);
   const ErrorLocation w = vtkxml::where(c_, object);
   attach_arrays(obj, arrays, opt_, report_, w);

@@ -97,8 +97,13 @@ TEST(KvsmlReader, ErrorsNameTheElement) {
   e = test::import_error("p.kvsml", R"(<KVSML><Object type="UnstructuredVolumeObject">
 <UnstructuredVolumeObject cell_type="prism"><Node nnodes="1"><Coord><DataArray type="float">0 0 0</DataArray></Coord></Node>
 </UnstructuredVolumeObject></Object></KVSML>)");
-  EXPECT_EQ(e.kind(), ErrorKind::Unsupported);
-  EXPECT_TRUE(contains(e.what(), "cell_type 'prism' is not supported yet")) << e.what();
+  EXPECT_EQ(e.kind(), ErrorKind::Parse);
+  EXPECT_TRUE(contains(e.what(), "expected a <Cell> element")) << e.what();
+
+  e = test::import_error("q.kvsml", R"(<KVSML><Object type="UnstructuredVolumeObject">
+<UnstructuredVolumeObject cell_type="quadratic prism"><Node nnodes="1"><Coord><DataArray type="float">0 0 0</DataArray></Coord></Node>
+</UnstructuredVolumeObject></Object></KVSML>)");
+  EXPECT_TRUE(contains(e.what(), "unknown cell_type 'quadratic prism'")) << e.what();
 }
 
 }  // namespace
