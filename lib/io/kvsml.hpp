@@ -28,6 +28,8 @@ ValueArray values(Context& c, pugi::xml_node parent, std::uint64_t n, std::strin
 // The n numbers of the <DataValue> under `parent`, or nullopt when it has none.
 std::optional<std::vector<double>> data_value(const Context& c, pugi::xml_node parent,
                                               std::size_t n);
+// A number as an error message shows it (integers without decimals).
+std::string number_text(double d);
 // <Coord> under `node`: n finite points.
 Array<glm::vec3> coords(Context& c, pugi::xml_node node, std::uint64_t n);
 

@@ -85,12 +85,21 @@ Array<std::uint32_t> connection(Context& c, pugi::xml_node parent, std::uint64_t
     const double d = a.at(i);
     if (!(d >= 0 && d < double(n)) || d != std::floor(d))
       fail(c, e,
-           "entry " + std::to_string(i) + " refers to vertex " + std::to_string(d) +
+           "entry " + std::to_string(i) + " refers to vertex " + number_text(d) +
                ", but there are " + std::to_string(n) + " vertices");
     out[i] = std::uint32_t(d);
   }
   return out;
 }
+
+}  // namespace
+
+std::string number_text(double d) {
+  if (d == std::floor(d) && std::abs(d) < 1e18) return std::to_string(std::int64_t(d));
+  return std::to_string(d);
+}
+
+namespace {
 
 std::string attribute(pugi::xml_node n, const char* name, const char* fallback) {
   const char* v = n.attribute(name).value();

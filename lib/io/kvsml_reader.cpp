@@ -300,7 +300,7 @@ Object KvsmlReader::unstructured(pugi::xml_node v, std::vector<DataArray>& array
     const double d = ids.at(i);
     if (!(d >= 0 && d < double(n)) || d != std::floor(d))
       fail(c_, conn,
-           "cell " + std::to_string(i / k) + " refers to node " + std::to_string(d) +
+           "cell " + std::to_string(i / k) + " refers to node " + kvsml::number_text(d) +
                ", but there are " + std::to_string(n) + " nodes");
     const std::size_t cell_start = i / k * k;
     c[cell_start + std::size_t(std::find(order, order + k, int(i - cell_start)) - order)] =

@@ -126,6 +126,14 @@ const BadCase kCases[] = {
     {"kvsml_unknown_object.kvsml", ErrorKind::Unsupported,
      ":3:", "Object type 'TableObject' is not supported"},
     {"kvsml_unknown_type.kvsml", ErrorKind::Parse, ":5:", "unknown type 'quad'"},
+    {"kvsml_line_missing_line.kvsml", ErrorKind::Parse, ":4: byte 58: KVSML/Object/LineObject",
+     "a polyline line needs a <Line> element"},
+    {"kvsml_point_bad_colour.kvsml", ErrorKind::Parse,
+     ":6:", "expected a non-negative integer (<Color> data), got '256'"},
+    {"kvsml_polygon_bad_index.kvsml", ErrorKind::Parse,
+     ":6:", "entry 2 refers to vertex 3, but there are 3 vertices"},
+    {"kvsml_prism_truncated.kvsml", ErrorKind::Parse,
+     ":6:", "claims 6 <Connection> data (at least 2 bytes each)"},
 };
 
 class BadInput : public ::testing::TestWithParam<BadCase> {};

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 
 #include "io/io_test_util.hpp"
 
@@ -54,6 +55,33 @@ TEST(TetGenReader, IndexOutOfRangeNamesTheFileAndLine) {
     EXPECT_TRUE(contains(e.what(), "cell 0 refers to point 5, but the points are 1..4"))
         << e.what();
   }
+}
+
+}  // namespace
+}  // namespace tsubu
+
+namespace tsubu {
+namespace {
+
+// Each node attribute and the marker are arrays of their own (they once shared
+// one storage, so every attribute showed the last one's values).
+TEST(TetGenReader, NodeAttributesAndMarkersAreSeparateArrays) {
+  const auto dir = std::filesystem::temp_directory_path() / "tsubu_tetgen_attrs";
+  std::filesystem::create_directories(dir);
+  std::ofstream((dir / "m.node").string()) << "4 3 2 1\n"
+                                              "0 0 0 0  10 -1  7\n"
+                                              "1 1 0 0  11 -2  7\n"
+                                              "2 0 1 0  12 -3  8\n"
+                                              "3 0 0 1  13 -4  8\n";
+  std::ofstream((dir / "m.ele").string()) << "1 4 0\n0 0 1 2 3\n";
+  const ImportResult r = import_file((dir / "m.node").string());
+  std::map<std::string, std::pair<double, double>> range;
+  for (const auto& a : r.report.arrays) range[a.name] = {a.min, a.max};
+  ASSERT_EQ(range.count("attribute_0"), 1u);
+  EXPECT_EQ(range["attribute_0"], std::make_pair(10.0, 13.0));
+  EXPECT_EQ(range["attribute_1"], std::make_pair(-4.0, -1.0));
+  EXPECT_EQ(range["boundary_marker"], std::make_pair(7.0, 8.0));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -153,6 +153,17 @@ kvsml_files = {
     "kvsml_unknown_type.kvsml": KV % ("StructuredVolumeObject", SV % ("2 1 1", "quad", "1 2")),
     "kvsml_count_too_large.kvsml": KV % ("StructuredVolumeObject", SV % ("1000 1000 1000", "float", "1 2")),
     "kvsml_unknown_object.kvsml": KV % ("TableObject", ""),
+    "kvsml_polygon_bad_index.kvsml": KV % ("PolygonObject",
+        '<PolygonObject>\n<Vertex nvertices="3"><Coord><DataArray>0 0 0 1 0 0 0 1 0</DataArray></Coord></Vertex>\n'
+        '<Polygon npolygons="1"><Connection><DataArray>0 1 3</DataArray></Connection></Polygon>\n</PolygonObject>'),
+    "kvsml_line_missing_line.kvsml": KV % ("LineObject",
+        '<LineObject line_type="polyline">\n<Vertex nvertices="2"><Coord><DataArray>0 0 0 1 0 0</DataArray></Coord></Vertex>\n</LineObject>'),
+    "kvsml_point_bad_colour.kvsml": KV % ("PointObject",
+        '<PointObject>\n<Vertex nvertices="1"><Coord><DataArray>0 0 0</DataArray></Coord>\n'
+        '<Color><DataArray>0 256 0</DataArray></Color></Vertex>\n</PointObject>'),
+    "kvsml_prism_truncated.kvsml": KV % ("UnstructuredVolumeObject",
+        '<UnstructuredVolumeObject cell_type="prism">\n<Node nnodes="6"><Coord><DataArray>0 0 1 1 0 1 0 1 1 0 0 0 1 0 0 0 1 0</DataArray></Coord></Node>\n'
+        '<Cell ncells="1"><Connection><DataArray>0 1 2 3 4</DataArray></Connection></Cell>\n</UnstructuredVolumeObject>'),
 }
 for name, text in kvsml_files.items():
     with open(name, "w") as f:
