@@ -46,7 +46,7 @@ seeds() {  # the seed files of a format
     ucd) ls tests/data/io/*.inp 2>/dev/null ;;
     avs-field) ls tests/data/io/bad/*.fld tests/data/io/seeds/*.fld 2>/dev/null ;;
     kvsml) ls tests/data/io/bad/*.kvsml tests/data/io/seeds/*.kvsml 2>/dev/null ;;
-    vtk-xml) ls tests/data/io/*.vt[iup] tests/data/io/bad/*.vt[iup] 2>/dev/null ;;
+    vtk-xml) ls tests/data/io/*.vt[iuprs] tests/data/io/bad/*.vt[iuprs] 2>/dev/null ;;
   esac
 }
 

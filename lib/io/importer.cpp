@@ -43,7 +43,8 @@ std::string extension_of(std::string_view name) {
 
 FileFormat from_extension(const std::string& ext) {
   if (ext == ".vtk") return FileFormat::VtkLegacy;
-  if (ext == ".vti" || ext == ".vtu" || ext == ".vtp") return FileFormat::VtkXml;
+  if (ext == ".vti" || ext == ".vtu" || ext == ".vtp" || ext == ".vtr" || ext == ".vts")
+    return FileFormat::VtkXml;
   if (ext == ".ply") return FileFormat::Ply;
   if (ext == ".stl") return FileFormat::Stl;
   if (ext == ".obj") return FileFormat::Obj;

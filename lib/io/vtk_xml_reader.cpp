@@ -143,8 +143,13 @@ class VtkXmlReader {
   void read_arrays(pugi::xml_node parent, Association assoc, std::uint64_t tuples);
   Array<glm::vec3> read_points(pugi::xml_node piece, std::uint64_t n);
   vtk::CellBlock read_cells(pugi::xml_node piece, const char* parent_name, std::uint64_t n);
+  glm::uvec3 piece_dims(pugi::xml_node ds, pugi::xml_node piece, std::vector<double>& ext);
+  void structured_arrays(pugi::xml_node piece, glm::uvec3 dims);
   Object image(pugi::xml_node ds, pugi::xml_node piece);
+  Object rectilinear(pugi::xml_node ds, pugi::xml_node piece);
+  Object structured_grid(pugi::xml_node ds, pugi::xml_node piece);
   Object unstructured(pugi::xml_node piece, std::vector<std::uint32_t>& keep);
+  Object unstructured_pieces(pugi::xml_node ds, std::vector<std::uint32_t>& keep);
   Object polydata(pugi::xml_node piece, std::vector<std::uint32_t>& keep);
 
   Context c_;
@@ -231,9 +236,10 @@ vtk::CellBlock VtkXmlReader::read_cells(pugi::xml_node piece, const char* parent
   return b;
 }
 
-Object VtkXmlReader::image(pugi::xml_node ds, pugi::xml_node piece) {
+glm::uvec3 VtkXmlReader::piece_dims(pugi::xml_node ds, pugi::xml_node piece,
+                                    std::vector<double>& ext) {
   const std::vector<double> whole = numbers(c_, ds, "WholeExtent", 6, true);
-  std::vector<double> ext = numbers(c_, piece, "Extent", 6, false);
+  ext = numbers(c_, piece, "Extent", 6, false);
   if (ext.empty()) ext = whole;
   glm::uvec3 dims;
   for (int a = 0; a < 3; ++a) {
@@ -243,6 +249,29 @@ Object VtkXmlReader::image(pugi::xml_node ds, pugi::xml_node piece) {
       fail(c_, piece, "Extent must give integer ranges with max >= min on every axis");
     dims[a] = unsigned(d);
   }
+  return dims;
+}
+
+void VtkXmlReader::structured_arrays(pugi::xml_node piece, glm::uvec3 dims) {
+  const std::uint64_t nodes =
+      checked_mul(c_.in, checked_mul(c_.in, dims.x, dims.y, "Extent"), dims.z, "Extent");
+  std::uint64_t cells = 1;
+  for (int a = 0; a < 3; ++a) cells *= std::max(dims[a], 2u) - 1;
+  read_arrays(piece.child("PointData"), Association::Point, nodes);
+  read_arrays(piece.child("CellData"), Association::Cell, cells);
+  report_.cells = std::size_t(cells);
+  bool any_point = false;
+  for (const auto& a : arrays_)
+    any_point |= a.association == Association::Point && (a.components == 1 || a.components == 3);
+  if (!any_point)
+    fail(c_, piece,
+         "a structured volume needs node values: expected <PointData> with a <DataArray> of 1 "
+         "or 3 components");
+}
+
+Object VtkXmlReader::image(pugi::xml_node ds, pugi::xml_node piece) {
+  std::vector<double> ext;
+  const glm::uvec3 dims = piece_dims(ds, piece, ext);
   std::vector<double> o = numbers(c_, ds, "Origin", 3, false);
   std::vector<double> s = numbers(c_, ds, "Spacing", 3, false);
   if (o.empty()) o = {0, 0, 0};
@@ -259,20 +288,60 @@ Object VtkXmlReader::image(pugi::xml_node ds, pugi::xml_node piece) {
     v.spacing[a] = float(s[std::size_t(a)]);
     v.origin[a] = float(o[std::size_t(a)] + ext[std::size_t(2 * a)] * s[std::size_t(a)]);
   }
+  structured_arrays(piece, dims);
+  return v;
+}
+
+// RectilinearGrid: <Coordinates> holds the x, y and z coordinates of the piece's
+// nodes along each axis, in that order, each strictly increasing.
+Object VtkXmlReader::rectilinear(pugi::xml_node ds, pugi::xml_node piece) {
+  std::vector<double> ext;
+  const glm::uvec3 dims = piece_dims(ds, piece, ext);
+  const pugi::xml_node coords = piece.child("Coordinates");
+  if (!coords) fail(c_, piece, "expected a <Coordinates> element");
+  StructuredVolumeObject v;
+  v.grid = GridType::Rectilinear;
+  v.dims = dims;
+  pugi::xml_node a = coords.child("DataArray");
+  for (int axis = 0; axis < 3; ++axis, a = a.next_sibling("DataArray")) {
+    if (!a)
+      fail(c_, coords,
+           "expected three <DataArray> (x, y and z coordinates), found " + std::to_string(axis));
+    if (components_of(c_, a) != 1) fail(c_, a, "coordinates must have one component");
+    const ScalarKind k = kind_of(c_, a);
+    vtkxml::ValueSource src(c_, a, k, dims[axis]);
+    Array<float> x = src.read([&](InputStream& s, Encoding e) {
+      if (e == Encoding::Ascii)
+        s.require_tokens(dims[axis], "coordinates");
+      else
+        s.require(dims[axis], size_of(k), "coordinates");
+      Array<float> out(dims[axis], Uninitialized{});
+      read_scalars(s, e, k, out.data(), out.size(), "coordinates");
+      return out;
+    });
+    for (std::size_t i = 0; i < x.size(); ++i)
+      if (!std::isfinite(x[i]) || (i > 0 && !(x[i] > x[i - 1])))
+        fail(c_, a,
+             std::string("the ") + char('x' + axis) +
+                 " coordinates must be finite and increase strictly (value " + std::to_string(i) +
+                 ")");
+    v.coords[axis] = x;
+  }
+  structured_arrays(piece, dims);
+  return v;
+}
+
+// StructuredGrid: <Points> holds every node, x fastest.
+Object VtkXmlReader::structured_grid(pugi::xml_node ds, pugi::xml_node piece) {
+  std::vector<double> ext;
+  const glm::uvec3 dims = piece_dims(ds, piece, ext);
+  StructuredVolumeObject v;
+  v.grid = GridType::Curvilinear;
+  v.dims = dims;
   const std::uint64_t nodes =
       checked_mul(c_.in, checked_mul(c_.in, dims.x, dims.y, "Extent"), dims.z, "Extent");
-  std::uint64_t cells = 1;
-  for (int a = 0; a < 3; ++a) cells *= std::max(dims[a], 2u) - 1;
-  read_arrays(piece.child("PointData"), Association::Point, nodes);
-  read_arrays(piece.child("CellData"), Association::Cell, cells);
-  report_.cells = std::size_t(cells);
-  bool any_point = false;
-  for (const auto& a : arrays_)
-    any_point |= a.association == Association::Point && (a.components == 1 || a.components == 3);
-  if (!any_point)
-    fail(c_, piece,
-         "a structured volume needs node values: expected <PointData> with a <DataArray> of 1 "
-         "or 3 components");
+  v.points = read_points(piece, nodes);
+  structured_arrays(piece, dims);
   return v;
 }
 
@@ -293,6 +362,92 @@ Object VtkXmlReader::unstructured(pugi::xml_node piece, std::vector<std::uint32_
   g.have_cell_types = true;
   read_arrays(piece.child("PointData"), Association::Point, np);
   read_arrays(piece.child("CellData"), Association::Cell, nc);
+  return vtk::assemble_unstructured(g, report_, keep);
+}
+
+namespace {
+
+// Appends b's values to a (the same type: the pieces of one file hold the same arrays).
+bool append_values(ValueArray& a, const ValueArray& b) {
+  return std::visit(
+      [&](auto& x) {
+        using A = std::decay_t<decltype(x)>;
+        const A* y = std::get_if<A>(&b.variant());
+        if (!y) return false;
+        x.vector().insert(x.vector().end(), y->begin(), y->end());
+        return true;
+      },
+      a.variant());
+}
+
+}  // namespace
+
+// Several <Piece>s of an UnstructuredGrid are one grid: points one after the
+// other, each piece's cells refer to its own points (shifted by the points
+// before it), arrays joined by name (every piece must hold each array).
+Object VtkXmlReader::unstructured_pieces(pugi::xml_node ds, std::vector<std::uint32_t>& keep) {
+  vtk::Geometry g;
+  g.have_points = true;
+  g.points_where = vtkxml::where(c_, ds);
+  g.cells.present = true;
+  g.cells.where = g.points_where;
+  g.have_cell_types = true;
+  ArrayStorage<glm::vec3> points;
+  std::vector<DataArray> merged;
+  std::size_t index = 0;
+  for (pugi::xml_node piece : ds.children("Piece")) {
+    const std::uint64_t np = count_attr(c_, piece, "NumberOfPoints");
+    const std::uint64_t nc = count_attr(c_, piece, "NumberOfCells");
+    const Array<glm::vec3> p = read_points(piece, np);
+    const std::uint64_t base = points.size();
+    if (base + np > std::numeric_limits<std::uint32_t>::max())
+      fail(c_, piece, "more than 2^32-1 points are not supported", ErrorKind::Unsupported);
+    points.insert(points.end(), p.begin(), p.end());
+    const vtk::CellBlock b = read_cells(piece, "Cells", nc);
+    if (nc) {
+      for (std::size_t i = 0; i < b.conn.size(); ++i) {
+        if (b.conn[i] >= np)
+          fail(c_, piece.child("Cells"),
+               "cell list entry " + std::to_string(i) + " refers to point " +
+                   std::to_string(b.conn[i]) + ", but the piece has " + std::to_string(np) +
+                   " points");
+        g.cells.conn.push_back(b.conn[i] + std::uint32_t(base));
+      }
+      const std::uint64_t conn_base = g.cells.offsets.back();
+      for (std::size_t c = 1; c < b.offsets.size(); ++c)
+        g.cells.offsets.push_back(conn_base + b.offsets[c]);
+      const auto types = read_ints<std::uint8_t>(
+          c_, array_named(c_, piece.child("Cells"), "types", "Cells"), nc, "types");
+      g.cell_types.insert(g.cell_types.end(), types.begin(), types.end());
+    }
+    arrays_.clear();
+    read_arrays(piece.child("PointData"), Association::Point, np);
+    read_arrays(piece.child("CellData"), Association::Cell, nc);
+    if (index == 0) {
+      merged = std::move(arrays_);
+    } else {
+      if (arrays_.size() != merged.size())
+        fail(c_, piece,
+             "piece " + std::to_string(index) + " holds " + std::to_string(arrays_.size()) +
+                 " arrays, the first piece " + std::to_string(merged.size()),
+             ErrorKind::Unsupported);
+      for (std::size_t k = 0; k < merged.size(); ++k) {
+        const DataArray& a = arrays_[k];
+        DataArray& m = merged[k];
+        if (a.name != m.name || a.association != m.association || a.components != m.components ||
+            !append_values(m.values, a.values))
+          fail(c_, piece,
+               "piece " + std::to_string(index) + "'s array '" + a.name +
+                   "' differs from the first piece's '" + m.name +
+                   "' (name, point/cell, components or type)",
+               ErrorKind::Unsupported);
+      }
+    }
+    ++index;
+  }
+  arrays_ = std::move(merged);
+  g.points = Array<glm::vec3>(std::move(points));
+  report_.notes.push_back(std::to_string(index) + " pieces joined into one grid");
   return vtk::assemble_unstructured(g, report_, keep);
 }
 
@@ -397,25 +552,37 @@ ImportResult VtkXmlReader::read() {
     fail(c_, root,
          "compressor '" + compressor + "' is not supported; expected vtkZLibDataCompressor",
          ErrorKind::Unsupported);
-  if (type != "ImageData" && type != "UnstructuredGrid" && type != "PolyData")
+  if (type != "ImageData" && type != "RectilinearGrid" && type != "StructuredGrid" &&
+      type != "UnstructuredGrid" && type != "PolyData")
     fail(c_, root,
-         "type '" + type + "' is not supported; expected ImageData, UnstructuredGrid or PolyData",
+         "type '" + type +
+             "' is not supported; expected ImageData, RectilinearGrid, StructuredGrid, "
+             "UnstructuredGrid or PolyData",
          ErrorKind::Unsupported);
   const pugi::xml_node ds = root.child(type.c_str());
   if (!ds) fail(c_, root, "expected a <" + type + "> element");
   std::size_t pieces = 0;
   for ([[maybe_unused]] pugi::xml_node p : ds.children("Piece")) ++pieces;
-  if (pieces != 1)
-    fail(c_, ds, "expected one <Piece>, found " + std::to_string(pieces),
-         pieces ? ErrorKind::Unsupported : ErrorKind::Parse);
+  if (pieces == 0) fail(c_, ds, "expected a <Piece>");
+  if (pieces > 1 && type != "UnstructuredGrid")
+    fail(c_, ds,
+         "expected one <Piece>, found " + std::to_string(pieces) +
+             " (several pieces are joined for UnstructuredGrid only)",
+         ErrorKind::Unsupported);
   const pugi::xml_node piece = ds.child("Piece");
 
   std::vector<std::uint32_t> keep;
   Object obj;
   if (type == "ImageData") {
     obj = image(ds, piece);
+  } else if (type == "RectilinearGrid") {
+    obj = rectilinear(ds, piece);
+  } else if (type == "StructuredGrid") {
+    obj = structured_grid(ds, piece);
   } else {
-    obj = type == "UnstructuredGrid" ? unstructured(piece, keep) : polydata(piece, keep);
+    obj = type != "UnstructuredGrid" ? polydata(piece, keep)
+          : pieces > 1               ? unstructured_pieces(ds, keep)
+                                     : unstructured(piece, keep);
     for (auto& a : arrays_)
       if (a.association == Association::Cell && !std::holds_alternative<PointObject>(obj))
         a.values = gather_tuples(a.values, a.components, keep);

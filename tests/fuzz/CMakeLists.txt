@@ -13,6 +13,7 @@ find_package(glm REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(OpenImageIO REQUIRED)
+find_package(TBB REQUIRED)  # parallel_for: zlib blocks of VTK XML inflate in parallel
 
 set(ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../..)
 # Only what the importers need: core arrays and errors, objects, lib/io readers
@@ -21,15 +22,16 @@ file(GLOB IO_SOURCES CONFIGURE_DEPENDS ${ROOT}/lib/io/*_reader.cpp)
 add_library(tsubu_io_fuzz STATIC ${IO_SOURCES}
   ${ROOT}/lib/io/input_stream.cpp ${ROOT}/lib/io/scalar_reader.cpp
   ${ROOT}/lib/io/import_support.cpp ${ROOT}/lib/io/importer.cpp ${ROOT}/lib/io/volume_data.cpp
-  ${ROOT}/lib/io/vtk_legacy_cells.cpp ${ROOT}/lib/io/vtk_xml_data.cpp
+  ${ROOT}/lib/io/vtk_legacy_cells.cpp ${ROOT}/lib/io/vtk_xml_data.cpp ${ROOT}/lib/io/kvsml_geometry.cpp
   ${ROOT}/lib/io/image_stack.cpp
-  ${ROOT}/lib/core/array.cpp ${ROOT}/lib/core/error.cpp
+  ${ROOT}/lib/core/array.cpp ${ROOT}/lib/core/error.cpp ${ROOT}/lib/core/large_allocation.cpp
+  ${ROOT}/lib/core/parallel.cpp
   ${ROOT}/lib/object/object.cpp ${ROOT}/lib/object/point_object.cpp
   ${ROOT}/lib/object/line_object.cpp ${ROOT}/lib/object/polygon_object.cpp
   ${ROOT}/lib/object/structured_volume_object.cpp ${ROOT}/lib/object/unstructured_volume_object.cpp)
 target_include_directories(tsubu_io_fuzz PUBLIC ${ROOT}/include ${ROOT}/lib)
 target_link_libraries(tsubu_io_fuzz PUBLIC glm::glm ZLIB::ZLIB pugixml::pugixml
-  OpenImageIO::OpenImageIO)
+  OpenImageIO::OpenImageIO TBB::tbb)
 set(FUZZ_FLAGS -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
   -fno-omit-frame-pointer -g -O1)
 target_compile_options(tsubu_io_fuzz PUBLIC ${FUZZ_FLAGS})

@@ -3,6 +3,9 @@
 // each other, with the legacy file they came from, and with the ranges VTK wrote.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
+
 #include "io/io_test_util.hpp"
 
 namespace tsubu {
@@ -148,12 +151,76 @@ TEST(VtkXmlReader, ErrorsNameTheElementAndWhatWasExpected) {
   e = import_error(
       "d.vtu",
       "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid></UnstructuredGrid></VTKFile>");
-  EXPECT_TRUE(contains(e.what(), "expected one <Piece>, found 0")) << e.what();
+  EXPECT_TRUE(contains(e.what(), "expected a <Piece>")) << e.what();
   EXPECT_EQ(e.kind(), ErrorKind::Parse);
 
-  e = import_error("e.vtr", "<VTKFile type=\"RectilinearGrid\"></VTKFile>");
+  e = import_error("e.vtm", "<VTKFile type=\"vtkMultiBlockDataSet\"></VTKFile>");
   EXPECT_EQ(e.kind(), ErrorKind::Unsupported);
-  EXPECT_TRUE(contains(e.what(), "type 'RectilinearGrid' is not supported")) << e.what();
+  EXPECT_TRUE(contains(e.what(), "type 'vtkMultiBlockDataSet' is not supported")) << e.what();
+
+  e = import_error("f.vtr",
+                   R"(<VTKFile type="RectilinearGrid"><RectilinearGrid WholeExtent="0 1 0 0 0 0">
+<Piece Extent="0 1 0 0 0 0"><PointData><DataArray type="Float32" Name="s" format="ascii">1 2</DataArray></PointData>
+<Coordinates><DataArray type="Float32" format="ascii">1 0</DataArray>
+<DataArray type="Float32" format="ascii">0</DataArray><DataArray type="Float32" format="ascii">0</DataArray>
+</Coordinates></Piece></RectilinearGrid></VTKFile>)");
+  EXPECT_TRUE(contains(e.what(), "f.vtr:3:")) << e.what();
+  EXPECT_TRUE(contains(e.what(), "the x coordinates must be finite and increase strictly"))
+      << e.what();
+}
+
+TEST(VtkXmlReader, RectilinearAndStructuredGridsFromVtk) {
+  // Written by VTK 9.1 (make_vtk_xml.py): x 0 1 3 6, y 0 0.5 2, z -1 1; t = 0.5 i.
+  const auto r = import_file(io_data("grid_zlib.vtr"));
+  const auto& g = std::get<StructuredVolumeObject>(r.object);
+  EXPECT_EQ(g.grid, GridType::Rectilinear);
+  EXPECT_EQ(g.dims, glm::uvec3(4, 3, 2));
+  EXPECT_EQ(g.coords[0][3], 6.0f);
+  EXPECT_EQ(g.coords[1][1], 0.5f);
+  EXPECT_EQ(g.coords[2][0], -1.0f);
+  EXPECT_EQ(g.values.at(23), 11.5);
+
+  // Point (i, j, k) at (i + j/4, j + i^2/10, k), value i + 10 j + 100 k.
+  const auto s = import_file(io_data("bent_base64.vts"));
+  const auto& c = std::get<StructuredVolumeObject>(s.object);
+  EXPECT_EQ(c.grid, GridType::Curvilinear);
+  EXPECT_EQ(c.dims, glm::uvec3(3, 2, 2));
+  const std::size_t n = 2 + 3 * 1 + 6 * 1;  // (2, 1, 1)
+  EXPECT_NEAR(c.points[n].x, 2.25f, 1e-6);
+  EXPECT_NEAR(c.points[n].y, 1.4f, 1e-6);
+  EXPECT_EQ(c.points[n].z, 1.0f);
+  EXPECT_EQ(c.values.at(n), 112.0);
+}
+
+TEST(VtkXmlReader, TwoPiecesJoinIntoOneGrid) {
+  // The same tetrahedra (a wavelet image split by vtkDataSetTriangleFilter),
+  // written by VTK in one piece and in two (18 + 27 points, 20 + 40 cells).
+  const auto one = import_file(io_data("tets_one_piece.vtu"));
+  const auto two = import_file(io_data("tets_two_pieces.vtu"));
+  const auto& a = std::get<UnstructuredVolumeObject>(one.object);
+  const auto& b = std::get<UnstructuredVolumeObject>(two.object);
+  EXPECT_EQ(b.cell_count(), a.cell_count());
+  EXPECT_EQ(b.node_count(), 45u);
+  EXPECT_EQ(b.values.size(), 45u);
+  // The second piece's cells refer to its own points, after the first piece's 18.
+  for (std::size_t c = 20; c < b.cell_count(); ++c)
+    for (auto v : b.cell(c)) ASSERT_GE(v, 18u) << c;
+  // VTK splits each piece's voxels into tets on its own (the split depends on
+  // the piece's extent), so compare what must agree: the cells fill the same
+  // 3 x 2 x 2 box, which they would not with wrong point offsets.
+  auto volume = [](const UnstructuredVolumeObject& u) {
+    double sum = 0;
+    for (std::size_t c = 0; c < u.cell_count(); ++c) {
+      const auto n = u.cell(c);
+      const glm::dvec3 p0(u.positions[n[0]]), p1(u.positions[n[1]]), p2(u.positions[n[2]]),
+          p3(u.positions[n[3]]);
+      sum += std::abs(glm::dot(glm::cross(p1 - p0, p2 - p0), p3 - p0)) / 6.0;
+    }
+    return sum;
+  };
+  EXPECT_NEAR(volume(a), 12.0, 1e-9);
+  EXPECT_NEAR(volume(b), 12.0, 1e-9);
+  EXPECT_EQ(one.report.arrays[0].max, two.report.arrays[0].max);
 }
 
 TEST(VtkXmlReader, EmptyGridAndPolyDataGivePoints) {
