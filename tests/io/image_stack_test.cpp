@@ -7,6 +7,7 @@
 
 #include "io/io_test_util.hpp"
 #include "tsubu/io/image_io.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace tsubu {
 namespace {
@@ -56,12 +57,6 @@ TEST(ImageStack, ExplicitListInItsOrderWithSpacing) {
 
 class ImageStackErrors : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "tsubu_stack_errors";
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string write(const std::string& name, int w, int h, glm::vec4 colour) {
     Image img(w, h);
     for (auto& c : img.color) c = colour;
@@ -78,7 +73,8 @@ class ImageStackErrors : public ::testing::Test {
     ADD_FAILURE() << "expected an error";
     return Error(ErrorKind::InvalidArgument, "none");
   }
-  fs::path dir_;
+  test::ScratchDir scratch_;
+  const fs::path& dir_ = scratch_.path();
 };
 
 TEST_F(ImageStackErrors, SizeTypeColourAndEmptyFolder) {

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "io/io_test_util.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace tsubu {
 namespace {
@@ -34,17 +35,10 @@ TEST(KvsmlReader, UniformStructuredVolumeWithCommaSeparatedText) {
 
 class KvsmlFiles : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::path(::testing::TempDir()) / "tsubu_kvsml";
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
   std::string put(const std::string& name, const std::string& content) {
-    std::ofstream(dir_ / name, std::ios::binary) << content;
-    return (dir_ / name).string();
+    return scratch_.put(name, content);
   }
-  fs::path dir_;
+  test::ScratchDir scratch_;
 };
 
 TEST_F(KvsmlFiles, RectilinearWithExternalBigEndianBinary) {

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "io/io_test_util.hpp"
+#include "support/scratch_dir.hpp"
 
 namespace tsubu {
 namespace {
@@ -66,8 +67,8 @@ namespace {
 // Each node attribute and the marker are arrays of their own (they once shared
 // one storage, so every attribute showed the last one's values).
 TEST(TetGenReader, NodeAttributesAndMarkersAreSeparateArrays) {
-  const auto dir = std::filesystem::temp_directory_path() / "tsubu_tetgen_attrs";
-  std::filesystem::create_directories(dir);
+  const test::ScratchDir scratch;
+  const auto& dir = scratch.path();
   std::ofstream((dir / "m.node").string()) << "4 3 2 1\n"
                                               "0 0 0 0  10 -1  7\n"
                                               "1 1 0 0  11 -2  7\n"
