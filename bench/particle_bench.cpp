@@ -10,9 +10,11 @@
 // BM_GenerateTets  1.3 M tetrahedra (60^3 cubes x 6) with Marschner-Lobb
 //                  values, Metropolis.
 // BM_SplatMRI      ParticleBasedRenderer drawing the MRI particles at 512^2,
-//                  one pass: projection, binning and splatting, per frame.
-// BM_SplatLoopMRI  the same frame in parts: prepare (projection and binning)
-//                  and the splat loop alone (render_tile over every tile).
+//                  one pass, end to end (render()): prepare, the splat into
+//                  the threads' buffers, every tile's merge and the image.
+// BM_SplatLoopMRI  the same frame in parts: prepare and begin_pass (the
+//                  splat) and the tile loop alone (render_tile over every tile:
+//                  merge and colour).
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -241,9 +243,10 @@ BENCHMARK(BM_SplatMRI)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// The parts of one frame, timed apart: prepare (projection, binning, kept
-// scratch) and the splat loop alone (every tile's render_tile into a pass
-// buffer), both on `threads` threads.
+// The parts of one frame, timed apart: prepare and begin_pass (the splat into
+// the threads' kept buffers) and the tile loop alone (every tile's
+// render_tile into a pass buffer: the merge and the colours), both on
+// `threads` threads.
 void BM_SplatLoopMRI(benchmark::State& state) {
   const StructuredVolumeObject* v = mri();
   if (!v) {
@@ -273,9 +276,11 @@ void BM_SplatLoopMRI(benchmark::State& state) {
   PassBuffer buffer(512, 512);
   double prepare_ms = 0.0, splat_ms = 0.0;
   std::unique_ptr<Drawable> d = renderer.prepare(*particles, f);  // warm the scratch
+  d->begin_pass(0, f.threading);
   for (auto _ : state) {
     const auto t0 = std::chrono::steady_clock::now();
     d = renderer.prepare(*particles, f);
+    d->begin_pass(0, f.threading);
     const auto t1 = std::chrono::steady_clock::now();
     parallel_for_tiles(grid, f.threading, [&](const Tile& t) {
       buffer.clear_rect(t.x0, t.y0, t.x1, t.y1);
@@ -286,9 +291,9 @@ void BM_SplatLoopMRI(benchmark::State& state) {
     splat_ms += std::chrono::duration<double, std::milli>(t2 - t1).count();
   }
   const double it = double(state.iterations());
-  state.counters["prepare_ms"] = prepare_ms / it;
-  state.counters["splat_loop_ms"] = splat_ms / it;
-  state.counters["splat_loop_particles/s"] = double(count) / (splat_ms / it * 1e-3);
+  state.counters["prepare_splat_ms"] = prepare_ms / it;
+  state.counters["tile_loop_ms"] = splat_ms / it;
+  state.counters["prepare_splat_particles/s"] = double(count) / (prepare_ms / it * 1e-3);
   state.counters["particles/s"] =
       benchmark::Counter(double(count) * it, benchmark::Counter::kIsRate);
 }

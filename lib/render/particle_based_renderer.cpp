@@ -1,9 +1,12 @@
 #include "tsubu/render/particle_based_renderer.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <limits>
 
-#include "render/particle_bins.hpp"
+#include <tbb/task_arena.h>
+
+#include "render/particle_splat.hpp"
 #include "tsubu/core/random.hpp"
 #include "tsubu/object/packed_normal.hpp"
 #include "tsubu/object/packed_point.hpp"
@@ -15,7 +18,7 @@ namespace {
 class ParticleDrawable final : public Drawable {
  public:
   ParticleDrawable(const PointObject& points, const ParticleBasedRenderer::Params& params,
-                   const FrameContext& frame, std::shared_ptr<detail::ScratchPool> pool)
+                   const FrameContext& frame, std::shared_ptr<detail::SplatScratchPool> pool)
       : points_(points),
         params_(params),
         frame_(frame),
@@ -29,39 +32,19 @@ class ParticleDrawable final : public Drawable {
                              !points.packed_color_normals.empty();
     shaded_ = params.shading.enabled() && !lights_.empty() && has_normals;
     // The sub-pixel camera: the same view, L times the pixels.
-    sub_ = *frame.camera;
-    sub_.width *= L_;
-    sub_.height *= L_;
-    const std::size_t n = points.point_count();
-    assign_passes(n);
-    const float scale = std::cbrt(std::abs(glm::determinant(glm::mat3(m)))) * params.size_scale;
-    const glm::vec3* pos = points.positions.data();
-    const float* sizes = points.sizes.empty() ? nullptr : points.sizes.data();
-    const float size = points.size;
-    const std::uint32_t* order = order_;
-    const TileGrid grid{sub_.width, sub_.height, std::max(frame.tile_size, 1) * L_};
-    const float pixel_h = 2.0f * sub_.half_h / float(sub_.height);
-    const bool perspective = sub_.projection == Projection::Perspective;
-    bins_ = detail::bin_particles(*scratch_, grid, *ranges_, frame.threading,
-                                  [&](std::uint64_t j, detail::SplatRecord& r) {
-                                    const std::size_t i = order ? order[j] : j;
-                                    r.id = std::uint32_t(i);
-                                    const glm::vec3 p(m * glm::vec4(pos[i], 1.0f));
-                                    const glm::vec3 s = detail::project_point(sub_, p);
-                                    r.x = s.x;
-                                    r.y = s.y;
-                                    r.z = s.z;
-                                    if (!(s.z > 0.0f)) return false;
-                                    const float world = (sizes ? sizes[i] : size) * scale;
-                                    // sub_.pixel_length_at(z), inline: pixel_h * z (perspective) or
-                                    // pixel_h.
-                                    const float len = perspective ? pixel_h * s.z : pixel_h;
-                                    const float px = s.z > 0.0f ? world / len : 1.0f;
-                                    // At least one (sub-)pixel; NaN (size 0 at z 0) becomes one
-                                    // too.
-                                    r.radius = 0.5f * (px > 1.0f ? std::min(px, 4096.0f) : 1.0f);
-                                    return true;
-                                  });
+    detail::SplatFrame& f = splat_;
+    f.cam = *frame.camera;
+    f.cam.width *= L_;
+    f.cam.height *= L_;
+    f.model = m;
+    f.scale = std::cbrt(std::abs(glm::determinant(glm::mat3(m)))) * params.size_scale;
+    // sub.pixel_length_at(z) is pixel_h * z (perspective) or pixel_h.
+    f.pixel_h = 2.0f * f.cam.half_h / float(f.cam.height);
+    f.positions = points.positions.data();
+    f.sizes = points.sizes.empty() ? nullptr : points.sizes.data();
+    f.size = points.size;
+    assign_passes(points.point_count());
+    f.order = order_;
   }
 
   ~ParticleDrawable() override { pool_->release(std::move(scratch_)); }
@@ -71,36 +54,73 @@ class ParticleDrawable final : public Drawable {
     t.stochastic = ranges_->size() > 2;
     t.translucent = L_ > 1;
     t.shaded = shaded_;
-    t.empty = bins_.total == 0;
+    t.empty = ranges_->back() == 0;
     return t;
+  }
+
+  // Splats pass `pass`'s particles into the threads' key buffers (the work
+  // every tile of the pass shares; particle_splat.hpp).
+  void begin_pass(std::uint32_t pass, const Threading& threading) override {
+    const std::size_t k = pass % (ranges_->size() - 1);
+    pass_ = k;
+    detail::SplatScratch& s = *scratch_;
+    const std::size_t slots = std::size_t(std::max(thread_count(threading), 1));
+    if (s.keys.size() < slots) s.keys.resize(slots);
+    for (auto& b : s.keys)
+      if (!b) b = std::make_unique<detail::ScratchBuffer<std::uint64_t>>();
+    s.touched.assign(s.keys.size(), 0);
+    const std::size_t pixels = std::size_t(splat_.cam.width) * std::size_t(splat_.cam.height);
+    const std::uint64_t j0 = (*ranges_)[k], j1 = (*ranges_)[k + 1];
+    constexpr std::uint64_t kGrain = 1 << 16;
+    parallel_for(j1 - j0, kGrain, threading, [&](std::size_t b, std::size_t e) {
+      // The thread's slot in the loop's arena: one buffer per slot, each
+      // written by one thread at a time.
+      const int slot = tbb::this_task_arena::current_thread_index();
+      if (slot < 0 || std::size_t(slot) >= s.keys.size())
+        throw Error(ErrorKind::Unsupported,
+                    "ParticleBasedRenderer: a thread outside the pass's task arena");
+      std::uint64_t* keys = s.keys[std::size_t(slot)]->reserve(pixels);
+      if (!s.touched[std::size_t(slot)]) {
+        std::fill(keys, keys + pixels, detail::kNoParticle);
+        s.touched[std::size_t(slot)] = 1;
+      }
+      detail::splat_range(splat_, j0 + b, j0 + e, keys, isa_);
+    });
+    used_.clear();
+    for (std::size_t i = 0; i < s.keys.size(); ++i)
+      if (s.touched[i]) used_.push_back(s.keys[i]->data());
   }
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
     const std::size_t k = ctx.pass % (ranges_->size() - 1);
-    // Splat the nearest particle id into the tile's (sub-)pixels, then shade
-    // each covered one once.
+    if (k != pass_ && (*ranges_)[k + 1] > (*ranges_)[k])
+      throw Error(ErrorKind::Unsupported,
+                  "ParticleBasedRenderer: render_tile of a pass that begin_pass did not splat");
+    if (used_.empty()) return;
+    // The nearest particle of each (sub-)pixel over the threads' buffers,
+    // shaded once.
     const Tile& t = ctx.tile;
-    const Tile st{t.x0 * L_, t.y0 * L_, t.x1 * L_, t.y1 * L_, t.index};
-    const int sw = st.width(), sh = st.height();
-    constexpr float kFar = std::numeric_limits<float>::infinity();
-    std::vector<float> depth(std::size_t(sw) * sh, kFar);
-    std::vector<std::uint32_t> id(depth.size());
-    splat(st, k, [&](int x, int y, std::uint32_t i, float z) {
-      const std::size_t p = std::size_t(y - st.y0) * sw + (x - st.x0);
-      if (z < depth[p]) {
-        depth[p] = z;
-        id[p] = i;
-      }
-    });
+    const std::size_t sw = std::size_t(splat_.cam.width);
+    const std::size_t nbuf = used_.size();
+    auto nearest = [&](std::size_t p) {
+      std::uint64_t key = used_[0][p];
+      for (std::size_t b = 1; b < nbuf; ++b) key = std::min(key, used_[b][p]);
+      return key;
+    };
+    auto depth_of = [](std::uint64_t key) {
+      return std::bit_cast<float>(std::uint32_t(key >> 32));
+    };
     if (L_ == 1) {
       for (int y = t.y0; y < t.y1; ++y)
         for (int x = t.x0; x < t.x1; ++x) {
-          const std::size_t p = std::size_t(y - t.y0) * sw + (x - t.x0);
-          if (depth[p] < kFar) out.write(x, y, glm::vec4(colour(id[p]), 1.0f), depth[p]);
+          const std::uint64_t key = nearest(std::size_t(y) * sw + std::size_t(x));
+          if (key != detail::kNoParticle)
+            out.write(x, y, glm::vec4(colour(std::uint32_t(key)), 1.0f), depth_of(key));
         }
       return;
     }
     // Average each L x L block.
+    constexpr float kFar = std::numeric_limits<float>::infinity();
     const float inv = 1.0f / float(L_ * L_);
     for (int y = t.y0; y < t.y1; ++y)
       for (int x = t.x0; x < t.x1; ++x) {
@@ -109,11 +129,12 @@ class ParticleDrawable final : public Drawable {
         float zmin = kFar;
         for (int sy = 0; sy < L_; ++sy)
           for (int sx = 0; sx < L_; ++sx) {
-            const std::size_t p = std::size_t((y - t.y0) * L_ + sy) * sw + (x - t.x0) * L_ + sx;
-            if (!(depth[p] < kFar)) continue;
-            sum += colour(id[p]);
+            const std::uint64_t key =
+                nearest(std::size_t(y * L_ + sy) * sw + std::size_t(x * L_ + sx));
+            if (key == detail::kNoParticle) continue;
+            sum += colour(std::uint32_t(key));
             ++covered;
-            zmin = std::min(zmin, depth[p]);
+            zmin = std::min(zmin, depth_of(key));
           }
         if (covered > 0) out.write(x, y, glm::vec4(sum * inv, float(covered) * inv), zmin);
       }
@@ -152,22 +173,6 @@ class ParticleDrawable final : public Drawable {
     for (std::size_t i = 0; i < n; ++i) scratch_->order[cur[pass_of[i]]++] = std::uint32_t(i);
     order_ = scratch_->order.data();
     std::copy(key, key + 4, scratch_->order_key);
-  }
-
-  template <class Write>
-  void splat(const Tile& tile, std::size_t pass, Write&& write) const {
-    const TileGrid& g = bins_.grid;
-    const std::size_t tiles = std::size_t(g.count());
-    const int bx0 = tile.x0 / g.tile_size, bx1 = (tile.x1 - 1) / g.tile_size;
-    const int by0 = tile.y0 / g.tile_size, by1 = (tile.y1 - 1) / g.tile_size;
-    for (int by = by0; by <= by1; ++by)
-      for (int bx = bx0; bx <= bx1; ++bx) {
-        const std::size_t b = pass * tiles + std::size_t(by * g.tiles_x() + bx);
-        const detail::SplatRecord* first = bins_.records + bins_.offsets[b];
-        const detail::SplatRecord* last = bins_.records + bins_.offsets[b + 1];
-        for (const detail::SplatRecord* p = first; p != last; ++p)
-          detail::for_each_record_pixel(*p, tile, [&](int x, int y) { write(x, y, p->id, p->z); });
-      }
   }
 
   static std::uint32_t pack_rgba8(const glm::vec3& c) {
@@ -214,13 +219,15 @@ class ParticleDrawable final : public Drawable {
   glm::mat3 normal_matrix_{1.0f};
   bool shaded_ = false;
   int L_ = 1;
-  CameraFrame sub_;
-  std::shared_ptr<detail::ScratchPool> pool_;
-  std::unique_ptr<detail::ParticleBinScratch> scratch_;
+  detail::SplatFrame splat_;
+  detail::SplatIsa isa_ = detail::best_splat_isa();
+  std::shared_ptr<detail::SplatScratchPool> pool_;
+  std::unique_ptr<detail::SplatScratch> scratch_;
   std::vector<std::uint64_t> own_ranges_;
   const std::vector<std::uint64_t>* ranges_ = &own_ranges_;
-  const std::uint32_t* order_ = nullptr;  // drawing order -> particle, for one big set
-  detail::ParticleBins bins_;
+  const std::uint32_t* order_ = nullptr;    // drawing order -> particle, for one big set
+  std::size_t pass_ = ~std::size_t(0);      // the pass splatted by begin_pass
+  std::vector<const std::uint64_t*> used_;  // its threads' key buffers
 };
 
 }  // namespace
@@ -237,10 +244,11 @@ std::unique_ptr<Drawable> ParticleBasedRenderer::prepare(const Object& object,
     throw invalid_argument("ParticleBasedRenderer size scale must be finite and positive");
   const long long sub_w = (long long)frame.camera->width * params_.subpixel_level,
                   sub_h = (long long)frame.camera->height * params_.subpixel_level;
-  if (sub_w > 65536 || sub_h > 65536)
+  // Each thread splats into a whole-image buffer of 8 bytes per sub-pixel.
+  if (sub_w > 65536 || sub_h > 65536 || sub_w * sub_h > (1ll << 26))
     throw invalid_argument(
-        "ParticleBasedRenderer draws at most 65536 x 65536 (sub-)pixels: the image width or "
-        "height times the subpixel level is larger");
+        "ParticleBasedRenderer draws at most 65536 (sub-)pixels wide and high and 2^26 in all "
+        "(8192 x 8192): the image size times the subpixel level is larger");
   if (points->point_count() > std::numeric_limits<std::uint32_t>::max())
     throw invalid_argument("ParticleBasedRenderer draws at most 2^32 - 1 particles per object");
   return std::make_unique<ParticleDrawable>(*points, params_, frame, scratch_);
@@ -249,6 +257,6 @@ std::unique_ptr<Drawable> ParticleBasedRenderer::prepare(const Object& object,
 ParticleBasedRenderer::ParticleBasedRenderer() : ParticleBasedRenderer(Params{}) {}
 
 ParticleBasedRenderer::ParticleBasedRenderer(Params p)
-    : params_(p), scratch_(std::make_shared<detail::ScratchPool>()) {}
+    : params_(p), scratch_(std::make_shared<detail::SplatScratchPool>()) {}
 
 }  // namespace tsubu

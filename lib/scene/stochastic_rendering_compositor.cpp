@@ -235,7 +235,7 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
 
   // In the fused modes the ray-traversable drawables are composited per
   // pixel, the others render their tiles as in the stochastic mode.
-  std::vector<const Drawable*> raster;
+  std::vector<Drawable*> raster;
   std::vector<const RayTraversable*> traced;
   const auto t_begin = Clock::now();
   for (Prepared& p : drawables) {
@@ -262,6 +262,7 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
       !traced.empty() && !raster.empty() && passes > 1 ? std::size_t(w) * std::size_t(h) : 0);
   for (std::uint32_t pass = 0; pass < passes; ++pass) {
     const auto t_pass = Clock::now();
+    for (Drawable* d : raster) d->begin_pass(pass, options_.threading);
     parallel_for_tiles(grid, options_.threading, [&](const Tile& tile) {
       pass_buffer.clear_rect(tile.x0, tile.y0, tile.x1, tile.y1);
       const TileContext ctx{tile, pass};

@@ -27,12 +27,16 @@
 // (`normals` or `packed_normals`), shading is enabled and the scene has a
 // light; otherwise the particle's own colour.
 //
-// Multithreaded without a lock or atomic per pixel: particles are projected
-// and binned to (pass, tile) once per frame (render/particle_bins.hpp), then
-// each tile splats its bin on one thread, in particle order, with a strict
-// depth test: the image is the same for any thread count and tile order. The
-// bins' storage is kept by the renderer between frames (a renderer may be
-// shared by threads: taking and returning it is locked once per frame).
+// Multithreaded without a lock or atomic per pixel and without binning: in
+// begin_pass each thread splats fixed chunks of the pass's particles into its
+// own whole-image buffer of (depth, particle id) keys, keeping the nearest
+// (ties to the lowest id); each tile then takes the nearest over the threads'
+// buffers and shades it (render/particle_splat.hpp). A minimum does not depend
+// on who drew what in which order: the image is the same for any thread count
+// and tile size, and the same as drawing the pass's particles in order with a
+// strict depth test. The buffers (8 bytes per (sub-)pixel and thread) are kept
+// by the renderer between frames (a renderer may be shared by threads: taking
+// and returning them is locked once per frame).
 #pragma once
 
 #include <memory>
@@ -42,7 +46,7 @@
 namespace tsubu {
 
 namespace detail {
-class ScratchPool;
+class SplatScratchPool;
 }
 
 class ParticleBasedRenderer : public Renderer {
@@ -62,7 +66,7 @@ class ParticleBasedRenderer : public Renderer {
 
  private:
   Params params_;
-  std::shared_ptr<detail::ScratchPool> scratch_;  // per-frame bins, reused
+  std::shared_ptr<detail::SplatScratchPool> scratch_;  // per-thread key buffers, reused
 };
 
 }  // namespace tsubu

@@ -80,6 +80,15 @@ class Drawable {
     (void)passes;
     (void)threading;
   }
+  // Called before the tiles of each pass (after begin_passes, on the same
+  // drawables), with the pass number: work of one pass that its tiles share
+  // (the particle renderer splats the pass into whole-image buffers here).
+  // Every tile of that pass is rendered before the next begin_pass. The
+  // default does nothing.
+  virtual void begin_pass(std::uint32_t pass, const Threading& threading) {
+    (void)pass;
+    (void)threading;
+  }
 };
 
 class Renderer {
