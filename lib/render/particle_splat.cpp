@@ -43,13 +43,35 @@ TSUBU_SPLAT_INLINE void project_lanes(const SplatFrame& f, const glm::vec3* q, c
                                       int p, int n, ProjectedBlock& out) {
   V8f qx, qy, qz, sz;
   V8i live;
-  for (int l = 0; l < kLanes; ++l) {
-    const int k = p + l < n ? p + l : p;  // lanes past n repeat a valid particle
-    qx[l] = q[k].x;
-    qy[l] = q[k].y;
-    qz[l] = q[k].z;
-    sz[l] = kSizes ? sizes[k] : f.size;
-    live[l] = p + l < n ? -1 : 0;
+  if (p + kLanes <= n) {
+    // Eight packed vec3 as three vectors, shuffled to x, y and z lanes.
+    static_assert(sizeof(glm::vec3) == 3 * sizeof(float));
+    const auto* fq = reinterpret_cast<const unsigned char*>(q + p);
+    V8f a, b, c;
+    std::memcpy(&a, fq, sizeof a);
+    std::memcpy(&b, fq + sizeof a, sizeof b);
+    std::memcpy(&c, fq + 2 * sizeof a, sizeof c);
+    const V8f xab = __builtin_shuffle(a, b, V8i{0, 3, 6, 9, 12, 15, 0, 0});
+    const V8f yab = __builtin_shuffle(a, b, V8i{1, 4, 7, 10, 13, 0, 0, 0});
+    const V8f zab = __builtin_shuffle(a, b, V8i{2, 5, 8, 11, 14, 0, 0, 0});
+    qx = __builtin_shuffle(xab, c, V8i{0, 1, 2, 3, 4, 5, 10, 13});
+    qy = __builtin_shuffle(yab, c, V8i{0, 1, 2, 3, 4, 8, 11, 14});
+    qz = __builtin_shuffle(zab, c, V8i{0, 1, 2, 3, 4, 9, 12, 15});
+    if constexpr (kSizes) {
+      std::memcpy(&sz, sizes + p, sizeof sz);
+    } else {
+      sz = splat_of(f.size);
+    }
+    live = splat_of(-1);
+  } else {
+    for (int l = 0; l < kLanes; ++l) {
+      const int k = p + l < n ? p + l : p;  // lanes past n repeat a valid particle
+      qx[l] = q[k].x;
+      qy[l] = q[k].y;
+      qz[l] = q[k].z;
+      sz[l] = kSizes ? sizes[k] : f.size;
+      live[l] = p + l < n ? -1 : 0;
+    }
   }
   const glm::mat4& m = f.model;
   // glm's mat4 * vec4(q, 1): (m0 x + m1 y) + (m2 z + m3).
