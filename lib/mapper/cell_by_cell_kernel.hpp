@@ -132,6 +132,60 @@ std::size_t next_cell(const Source& src, std::size_t c, std::size_t e) {
   return c;
 }
 
+template <class Source>
+struct HasRowCount {
+  template <class S>
+  static auto test(int)
+      -> decltype(std::declval<const S&>().for_each_count(std::size_t{}, std::size_t{},
+                                                          [](std::size_t, double) {}),
+                  std::true_type{});
+  template <class>
+  static std::false_type test(...);
+  static constexpr bool value = decltype(test<Source>(0))::value;
+};
+
+// fn(c, expected count) for the cells of [b, e) that may hold particles, in
+// order: the source's own row loop when it has one.
+template <class Source, class Fn>
+void for_each_cell_count(const Source& src, std::size_t b, std::size_t e, Fn&& fn) {
+  if constexpr (HasRowCount<Source>::value) {
+    src.for_each_count(b, e, fn);
+  } else {
+    typename Source::Cell cell{};
+    CellInfo info;
+    double x = 0.0;
+    for (std::size_t c = next_cell(src, b, e); c < e; c = next_cell(src, c + 1, e))
+      if (cell_expected_count(src, c, cell, info, x)) fn(c, x);
+  }
+}
+
+// TransferFunction::sample_normalized's colour, inline (the same operations
+// in the same order, so the same floats): a call per particle cost more than
+// the interpolation.
+class ColorLookup {
+ public:
+  explicit ColorLookup(const TransferFunction& tf)
+      : tf_(tf),
+        table_(tf.color_table().data()),
+        size_(tf.opacity_table().size()),
+        inline_(size_ >= 2 && tf.color_table().size() == size_) {}
+  glm::vec3 operator()(float u) const {
+    if (!inline_) return glm::vec3(tf_.sample_normalized(u));
+    if (std::isnan(u)) return glm::vec3(0.0f);
+    u = std::clamp(u, 0.0f, 1.0f);
+    const float f = u * float(size_ - 1);
+    const std::size_t i = std::min(std::size_t(f), size_ - 2);
+    const float t = f - float(i);
+    return table_[i] + t * (table_[i + 1] - table_[i]);
+  }
+
+ private:
+  const TransferFunction& tf_;
+  const glm::vec3* table_;
+  std::size_t size_;
+  bool inline_;
+};
+
 // Makes n particles of one cell and one set at out[at ..].
 template <class Source>
 void fill_cell(const Source& src, const typename Source::Cell& cell, const CellInfo& info,
@@ -140,9 +194,10 @@ void fill_cell(const Source& src, const typename Source::Cell& cell, const CellI
   const ParticleDensityTable& rho = *k.density;
   const bool grad = k.params.shading;
   const int trials = std::max(k.params.max_trials, 1);
+  const ColorLookup color(*k.tf);
   auto emit = [&](std::uint64_t j, const PointSample& s) {
     pos[j] = s.position;
-    const glm::vec4 c = k.tf->sample_normalized(s.u);
+    const glm::vec3 c = color(s.u);
     const glm::u8vec3 c8(to_unorm8(c.r), to_unorm8(c.g), to_unorm8(c.b));
     if (word) {
       word[j] = pack_color_normal(c8, grad ? -s.gradient : glm::vec3(0.0f));
@@ -220,12 +275,8 @@ double expected_count(const Source& src, const Threading& threading) {
   const std::size_t cells = src.cell_count();
   std::vector<double> sums((cells + kGrain - 1) / kGrain, 0.0);
   parallel_for(cells, kGrain, threading, [&](std::size_t b, std::size_t e) {
-    typename Source::Cell cell{};
-    CellInfo info;
     double s = 0.0;
-    double x = 0.0;
-    for (std::size_t c = next_cell(src, b, e); c < e; c = next_cell(src, c + 1, e))
-      if (cell_expected_count(src, c, cell, info, x)) s += x;
+    for_each_cell_count(src, b, e, [&](std::size_t, double x) { s += x; });
     sums[b / kGrain] = s;
   });
   double total = 0.0;
@@ -252,12 +303,9 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   auto cell_count = [&](const CellInfo& info) { return double(info.mean_density) * info.volume; };
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
     std::uint64_t* cnt = counts.data() + (b / kGrain) * sets;
-    typename Source::Cell cell{};
-    CellInfo info;
-    double x = 0.0;
-    for (std::size_t c = next_cell(src, b, e); c < e; c = next_cell(src, c + 1, e)) {
-      if (!cell_expected_count(src, c, cell, info, x)) continue;
-      if (!(x > 0.0)) continue;
+    std::vector<std::uint16_t>& lv = live[b / kGrain];
+    for_each_cell_count(src, b, e, [&](std::size_t c, double x) {
+      if (!(x > 0.0)) return;
       if (!(x < 1e9))
         throw invalid_argument(
             "a cell would hold more than 1e9 particles: the step or the "
@@ -268,8 +316,8 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
         cnt[s] += n;
         any += n;
       }
-      if (any) live[b / kGrain].push_back(std::uint16_t(c - b));
-    }
+      if (any) lv.push_back(std::uint16_t(c - b));
+    });
   });
 
   // 2. Prefix sum in (set, chunk) order: set k contiguous, cells in order.

@@ -111,6 +111,57 @@ class AxisAlignedCells {
     }
   }
 
+  // Calls fn(c, count) for every cell c in [b, e) that may hold particles,
+  // in order, with load_count()'s count (the same floats and doubles): the
+  // count pass row by row, without an index division per cell, each node's
+  // density looked up once per cell row instead of twice. Only cells inside
+  // their row's live span are looked at.
+  template <class Fn>
+  void for_each_count(std::size_t b, std::size_t e, Fn&& fn) const {
+    if constexpr (!kTabulated) {
+      for (std::size_t c = next_candidate(b, e); c < e; c = next_candidate(c + 1, e)) {
+        double x = 0.0;
+        if (load_count(c, x)) fn(c, x);
+      }
+    } else {
+      const std::size_t sy = nx_, sz = nx_ * ny_;
+      const float* rho = rho_tab_.data();
+      const bool uniform = v_.grid == GridType::Uniform;
+      const double vol = double(v_.spacing.x) * v_.spacing.y * v_.spacing.z;
+      for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
+        const std::size_t row0 = r * cx_;
+        const std::size_t lo = std::max<std::size_t>(b, row0 + span_lo_[r]);
+        const std::size_t hi = std::min<std::size_t>(e, row0 + span_hi_[r]);
+        if (lo >= hi) continue;
+        const std::size_t k = r / cy_, j = r - k * cy_;
+        const T* v = values_ + (k * ny_ + j) * nx_;
+        std::size_t i = lo - row0;
+        // Densities of the left corners of cell i, in load_count's order.
+        float a0 = rho[slot(v[i])], a2 = rho[slot(v[sy + i])], a4 = rho[slot(v[sz + i])],
+              a6 = rho[slot(v[sz + sy + i])];
+        for (; i < hi - row0; ++i) {
+          const float a1 = rho[slot(v[i + 1])], a3 = rho[slot(v[sy + i + 1])],
+                      a5 = rho[slot(v[sz + i + 1])], a7 = rho[slot(v[sz + sy + i + 1])];
+          const float sum = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
+          if (sum > 0.0f) {
+            double cell_volume = vol;
+            if (!uniform) {
+              const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
+              const glm::vec3 size =
+                  glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
+              cell_volume = double(size.x) * size.y * size.z;
+            }
+            fn(row0 + i, double(0.125f * sum) * cell_volume);
+          }
+          a0 = a1;
+          a2 = a3;
+          a4 = a5;
+          a6 = a7;
+        }
+      }
+    }
+  }
+
   // The first cell at or after c (and before e) that may hold particles: cells
   // of a row outside its live span have zero density at all eight corners, the
   // same cells load() turns down, found without loading them.
