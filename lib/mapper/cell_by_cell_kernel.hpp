@@ -52,8 +52,8 @@ class CellRandom {
  public:
   CellRandom(std::uint64_t prefix, std::uint64_t cell) : h_(hash_combine(prefix, cell)) {}
   float count_uniform() const { return to_unit_float(hash_combine(h_, 0)); }
-  float next() { return to_unit_float(hash_combine(h_, ++n_)); }
-  glm::vec3 next3() {
+  [[gnu::always_inline]] float next() { return to_unit_float(hash_combine(h_, ++n_)); }
+  [[gnu::always_inline]] glm::vec3 next3() {
     const float a = next(), b = next();
     return {a, b, next()};
   }
@@ -169,7 +169,7 @@ class ColorLookup {
         table_(tf.color_table().data()),
         size_(tf.opacity_table().size()),
         inline_(size_ >= 2 && tf.color_table().size() == size_) {}
-  glm::vec3 operator()(float u) const {
+  [[gnu::always_inline]] glm::vec3 operator()(float u) const {
     if (!inline_) return glm::vec3(tf_.sample_normalized(u));
     if (std::isnan(u)) return glm::vec3(0.0f);
     u = std::clamp(u, 0.0f, 1.0f);

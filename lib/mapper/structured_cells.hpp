@@ -231,7 +231,10 @@ class AxisAlignedCells {
     return true;
   }
 
-  PointSample sample(const Cell& c, const glm::vec3& r, bool gradient) const {
+  // Inlined into the fill loop: a call per particle costs more than the
+  // interpolation.
+  [[gnu::always_inline]] PointSample sample(const Cell& c, const glm::vec3& r,
+                                            bool gradient) const {
     PointSample s;
     s.position = c.p0 + r * c.size;
     const float* u = c.u;
