@@ -12,6 +12,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <vector>
 
@@ -296,14 +297,17 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
 
   // 1. Count: counts[chunk * sets + set].
   std::vector<std::uint64_t> counts(chunks * sets, 0);
-  // The cells that hold particles, per chunk (offsets in the chunk): the fill
-  // pass visits only those.
-  std::vector<std::vector<std::uint16_t>> live(chunks);
-  static_assert(kGrain <= 65536);
+  // The cells that hold particles, one bit per cell (kGrain / 64 words per
+  // chunk): the fill pass visits only those. A bit per cell is 1/16 of the
+  // memory of a list of 16-bit offsets, and fresh pages cost more here than
+  // the bit scans.
+  constexpr std::size_t kWords = kGrain / 64;
+  static_assert(kGrain % 64 == 0);
+  std::vector<std::uint64_t> live(chunks * kWords, 0);
   auto cell_count = [&](const CellInfo& info) { return double(info.mean_density) * info.volume; };
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
     std::uint64_t* cnt = counts.data() + (b / kGrain) * sets;
-    std::vector<std::uint16_t>& lv = live[b / kGrain];
+    std::uint64_t* lv = live.data() + (b / kGrain) * kWords;
     for_each_cell_count(src, b, e, [&](std::size_t c, double x) {
       if (!(x > 0.0)) return;
       if (!(x < 1e9))
@@ -316,7 +320,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
         cnt[s] += n;
         any += n;
       }
-      if (any) lv.push_back(std::uint16_t(c - b));
+      if (any) lv[(c - b) / 64] |= std::uint64_t(1) << ((c - b) % 64);
     });
   });
 
@@ -357,20 +361,22 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
     typename Source::Cell cell{};
     CellInfo info;
-    for (const std::uint16_t o : live[b / kGrain]) {
-      const std::size_t c = b + o;
-      src.load(c, cell, info);
-      const double x = cell_count(info);
-      for (std::uint32_t s = 0; s < sets; ++s) {
-        CellRandom rng(prefix[s], c);
-        const std::uint64_t n = stochastic_round(x, rng.count_uniform());
-        if (n == 0) continue;
-        const std::uint64_t at = cur[s];
-        fill_cell(src, cell, info, rng, n, k, pos + at, col ? col + at : nullptr,
-                  nrm ? nrm + at : nullptr, word ? word + at : nullptr);
-        cur[s] = at + n;
+    const std::uint64_t* lv = live.data() + (b / kGrain) * kWords;
+    for (std::size_t wd = 0; wd < kWords; ++wd)
+      for (std::uint64_t bits = lv[wd]; bits != 0; bits &= bits - 1) {
+        const std::size_t c = b + wd * 64 + std::size_t(std::countr_zero(bits));
+        src.load(c, cell, info);
+        const double x = cell_count(info);
+        for (std::uint32_t s = 0; s < sets; ++s) {
+          CellRandom rng(prefix[s], c);
+          const std::uint64_t n = stochastic_round(x, rng.count_uniform());
+          if (n == 0) continue;
+          const std::uint64_t at = cur[s];
+          fill_cell(src, cell, info, rng, n, k, pos + at, col ? col + at : nullptr,
+                    nrm ? nrm + at : nullptr, word ? word + at : nullptr);
+          cur[s] = at + n;
+        }
       }
-    }
   });
   return out;
 }
