@@ -135,15 +135,34 @@ class AxisAlignedCells {
         if (lo >= hi) continue;
         const std::size_t k = r / cy_, j = r - k * cy_;
         const T* v = values_ + (k * ny_ + j) * nx_;
-        std::size_t i = lo - row0;
-        // Densities of the left corners of cell i, in load_count's order.
-        float a0 = rho[slot(v[i])], a2 = rho[slot(v[sy + i])], a4 = rho[slot(v[sz + i])],
-              a6 = rho[slot(v[sz + sy + i])];
-        for (; i < hi - row0; ++i) {
-          const float a1 = rho[slot(v[i + 1])], a3 = rho[slot(v[sy + i + 1])],
-                      a5 = rho[slot(v[sz + i + 1])], a7 = rho[slot(v[sz + sy + i + 1])];
-          const float sum = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
-          if (sum > 0.0f) {
+        // Blocks of the span: the sums first, then the live cells' indices
+        // gathered without a branch (whether a cell is live changes too
+        // often along a row for a branch to predict), then the live cells.
+        constexpr std::size_t kBlock = 256;
+        float sums[kBlock];
+        std::uint32_t live[kBlock];
+        for (std::size_t i0 = lo - row0; i0 < hi - row0; i0 += kBlock) {
+          const std::size_t n = std::min(kBlock, hi - row0 - i0);
+          const T* w = v + i0;
+          // Densities of the left corners of the cell, in load_count's order.
+          float a0 = rho[slot(w[0])], a2 = rho[slot(w[sy])], a4 = rho[slot(w[sz])],
+                a6 = rho[slot(w[sz + sy])];
+          for (std::size_t q = 0; q < n; ++q) {
+            const float a1 = rho[slot(w[q + 1])], a3 = rho[slot(w[sy + q + 1])],
+                        a5 = rho[slot(w[sz + q + 1])], a7 = rho[slot(w[sz + sy + q + 1])];
+            sums[q] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
+            a0 = a1;
+            a2 = a3;
+            a4 = a5;
+            a6 = a7;
+          }
+          std::size_t m = 0;
+          for (std::size_t q = 0; q < n; ++q) {
+            live[m] = std::uint32_t(q);
+            m += sums[q] > 0.0f ? 1 : 0;
+          }
+          for (std::size_t t = 0; t < m; ++t) {
+            const std::size_t q = live[t], i = i0 + q;
             double cell_volume = vol;
             if (!uniform) {
               const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
@@ -151,12 +170,8 @@ class AxisAlignedCells {
                   glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
               cell_volume = double(size.x) * size.y * size.z;
             }
-            fn(row0 + i, double(0.125f * sum) * cell_volume);
+            fn(row0 + i, double(0.125f * sums[q]) * cell_volume);
           }
-          a0 = a1;
-          a2 = a3;
-          a4 = a5;
-          a6 = a7;
         }
       }
     }

@@ -93,9 +93,13 @@ class ParticleDrawable final : public Drawable {
 
   void render_tile(const TileContext& ctx, PassBuffer& out) const override {
     const std::size_t k = ctx.pass % (ranges_->size() - 1);
-    if (k != pass_ && (*ranges_)[k + 1] > (*ranges_)[k])
-      throw Error(ErrorKind::Unsupported,
-                  "ParticleBasedRenderer: render_tile of a pass that begin_pass did not splat");
+    if (k != pass_) {
+      // An empty pass draws nothing; any other must have been splatted.
+      if ((*ranges_)[k + 1] > (*ranges_)[k])
+        throw Error(ErrorKind::Unsupported,
+                    "ParticleBasedRenderer: render_tile of a pass that begin_pass did not splat");
+      return;
+    }
     if (used_.empty()) return;
     // The nearest particle of each (sub-)pixel over the threads' buffers,
     // shaded once.

@@ -215,6 +215,33 @@ TEST(ParticleBasedRenderer, RejectsOtherObjectsAndBadParameters) {
   EXPECT_THROW(ParticleBasedRenderer(p).prepare(Object(PointObject{}), f), Error);
 }
 
+// A pass is splatted in begin_pass; its tiles then only read. A tile of a
+// pass that was not begun is an error, except for an empty pass.
+TEST(ParticleBasedRenderer, TilesOfAPassNeedItsBeginPass) {
+  PointObject p;
+  p.positions = Array<glm::vec3>({{0, 0, 0}, {0.5f, 0, 0}});
+  p.set_offsets = Array<std::uint64_t>({0, 1, 1, 2});  // set 1 is empty
+  p.size = 1e-4f;
+  const Object o(p);
+  const CameraFrame cam(front_camera(8));
+  FrameContext f;
+  f.camera = &cam;
+  f.tile_size = 8;
+  const std::unique_ptr<Drawable> d = ParticleBasedRenderer().prepare(o, f);
+  PassBuffer buffer(8, 8);
+  const Tile tile = TileGrid{8, 8, 8}.tile(0);
+  EXPECT_THROW(d->render_tile(TileContext{tile, 0}, buffer), Error);
+  d->begin_pass(0, f.threading);
+  d->render_tile(TileContext{tile, 0}, buffer);
+  int drawn = 0;
+  for (float z : buffer.depth) drawn += std::isfinite(z) ? 1 : 0;
+  EXPECT_EQ(drawn, 1);
+  PassBuffer empty(8, 8);
+  d->render_tile(TileContext{tile, 1}, empty);  // the empty set draws nothing
+  for (float z : empty.depth) EXPECT_FALSE(std::isfinite(z));
+  EXPECT_THROW(d->render_tile(TileContext{tile, 2}, buffer), Error);
+}
+
 TEST(PackedNormal, RoundTripsWithinATinyAngle) {
   for (int i = 0; i < 5000; ++i) {
     const float a = to_unit_float(mix64(2 * i)) * 2.0f - 1.0f;
