@@ -111,6 +111,72 @@ class AxisAlignedCells {
     }
   }
 
+  // Calls fn(c, count) for every cell c in [b, e) that may hold particles,
+  // in order, with load_count()'s count (the same floats and doubles): the
+  // count pass row by row, without an index division per cell, each node's
+  // density looked up once per cell row instead of twice. Only cells inside
+  // their row's live span are looked at.
+  template <class Fn>
+  void for_each_count(std::size_t b, std::size_t e, Fn&& fn) const {
+    if constexpr (!kTabulated) {
+      for (std::size_t c = next_candidate(b, e); c < e; c = next_candidate(c + 1, e)) {
+        double x = 0.0;
+        if (load_count(c, x)) fn(c, x);
+      }
+    } else {
+      const std::size_t sy = nx_, sz = nx_ * ny_;
+      const float* rho = rho_tab_.data();
+      const bool uniform = v_.grid == GridType::Uniform;
+      const double vol = double(v_.spacing.x) * v_.spacing.y * v_.spacing.z;
+      for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
+        const std::size_t row0 = r * cx_;
+        const std::size_t lo = std::max<std::size_t>(b, row0 + span_lo_[r]);
+        const std::size_t hi = std::min<std::size_t>(e, row0 + span_hi_[r]);
+        if (lo >= hi) continue;
+        const std::size_t k = r / cy_, j = r - k * cy_;
+        const T* v = values_ + (k * ny_ + j) * nx_;
+        // Blocks of the span: the sums first, then the live cells' indices
+        // gathered without a branch (whether a cell is live changes too
+        // often along a row for a branch to predict), then the live cells.
+        constexpr std::size_t kBlock = 256;
+        float sums[kBlock];
+        std::uint32_t live[kBlock];
+        for (std::size_t i0 = lo - row0; i0 < hi - row0; i0 += kBlock) {
+          const std::size_t n = std::min(kBlock, hi - row0 - i0);
+          const T* w = v + i0;
+          // Densities of the left corners of the cell, in load_count's order.
+          float a0 = rho[slot(w[0])], a2 = rho[slot(w[sy])], a4 = rho[slot(w[sz])],
+                a6 = rho[slot(w[sz + sy])];
+          for (std::size_t q = 0; q < n; ++q) {
+            const float a1 = rho[slot(w[q + 1])], a3 = rho[slot(w[sy + q + 1])],
+                        a5 = rho[slot(w[sz + q + 1])], a7 = rho[slot(w[sz + sy + q + 1])];
+            sums[q] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
+            a0 = a1;
+            a2 = a3;
+            a4 = a5;
+            a6 = a7;
+          }
+          std::size_t m = 0;
+          for (std::size_t q = 0; q < n; ++q) {
+            live[m] = std::uint32_t(q);
+            m += sums[q] > 0.0f ? 1 : 0;
+          }
+          for (std::size_t t = 0; t < m; ++t) {
+            const std::size_t q = live[t], i = i0 + q;
+            double cell_volume = vol;
+            if (!uniform) {
+              const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
+              const glm::vec3 size =
+                  glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
+              cell_volume = double(size.x) * size.y * size.z;
+            }
+            fn(row0 + i, double(0.125f * sums[q]) * cell_volume);
+          }
+        }
+      }
+    }
+  }
+
   // The first cell at or after c (and before e) that may hold particles: cells
   // of a row outside its live span have zero density at all eight corners, the
   // same cells load() turns down, found without loading them.
@@ -180,7 +246,10 @@ class AxisAlignedCells {
     return true;
   }
 
-  PointSample sample(const Cell& c, const glm::vec3& r, bool gradient) const {
+  // Inlined into the fill loop: a call per particle costs more than the
+  // interpolation.
+  [[gnu::always_inline]] PointSample sample(const Cell& c, const glm::vec3& r,
+                                            bool gradient) const {
     PointSample s;
     s.position = c.p0 + r * c.size;
     const float* u = c.u;
