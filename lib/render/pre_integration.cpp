@@ -83,42 +83,13 @@ double PreIntegration::cumulative(double u) const {
   return cum_[std::size_t(i)] + h_ * x * (t0 + 0.5 * x * (t1 - t0));
 }
 
-float PreIntegration::mean_extinction(float u0, float u1) const {
-  if (!std::isfinite(u0) || !std::isfinite(u1)) return 0.0f;
-  // Empty space first: no extinction on any table interval the segment spans
-  // (two loads of a prefix count instead of the integral).
-  {
-    const float lo = std::clamp(std::min(u0, u1), 0.0f, 1.0f) * float(n_ - 1),
-                hi = std::clamp(std::max(u0, u1), 0.0f, 1.0f) * float(n_ - 1);
-    const auto i0 = std::size_t(std::min(int(lo), n_ - 2)),
-               i1 = std::size_t(std::min(int(hi), n_ - 2));
-    if (nonzero_before_[i1 + 1] == nonzero_before_[i0]) return 0.0f;
-  }
+float PreIntegration::mean_extinction_spanning(float u0, float u1) const {
   const double du = double(u1) - double(u0);
   // Below one table step the difference of C loses digits: Simpson's rule is
   // exact for tau linear over the segment, and close when a node lies inside.
   if (std::abs(du) < h_)
     return (extinction(u0) + 4.0f * extinction(0.5f * (u0 + u1)) + extinction(u1)) * (1.0f / 6.0f);
   return float(std::max((cumulative(u1) - cumulative(u0)) / du, 0.0));
-}
-
-glm::vec3 PreIntegration::mean_color(float u0, float u1) const {
-  const float f0 = std::clamp(u0, 0.0f, 1.0f) * float(nc_ - 1),
-              f1 = std::clamp(u1, 0.0f, 1.0f) * float(nc_ - 1);
-  const int i = std::min(int(f0), nc_ - 2), j = std::min(int(f1), nc_ - 2);
-  const float x = f0 - float(i), y = f1 - float(j);
-  const glm::vec3* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
-  const glm::vec3* row1 = row0 + nc_;
-  return (1.0f - y) * ((1.0f - x) * row0[i] + x * row0[i + 1]) +
-         y * ((1.0f - x) * row1[i] + x * row1[i + 1]);
-}
-
-glm::vec4 PreIntegration::segment(float u0, float u1, float length) const {
-  const float tau = mean_extinction(u0, u1);
-  if (!(tau > 0.0f) || !(length > 0.0f)) return glm::vec4(0.0f);
-  // tau * length >= 0 and finite: exp of it is in (0, 1].
-  const float alpha = -std::expm1(-tau * length);
-  return glm::vec4(alpha * mean_color(u0, u1), alpha);
 }
 
 double PreIntegration::inverse_cumulative(double c, std::size_t lo, std::size_t hi) const {

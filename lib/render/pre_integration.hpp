@@ -27,6 +27,8 @@
 // grows with |L - L_ref| * (change of colour over the segment) * alpha.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -41,10 +43,54 @@ class PreIntegration {
 
   float extinction(float u) const;
   // The mean extinction over a linear segment from u0 to u1 (any order).
-  float mean_extinction(float u0, float u1) const;
+  // Inline: it runs once per cell step of both renderers.
+  float mean_extinction(float u0, float u1) const {
+    if (!std::isfinite(u0) || !std::isfinite(u1)) return 0.0f;
+    // Empty space first: no extinction on any table interval the segment
+    // spans (two loads of a prefix count instead of the integral).
+    const float s = float(n_ - 1);
+    const float f0 = std::clamp(u0, 0.0f, 1.0f) * s, f1 = std::clamp(u1, 0.0f, 1.0f) * s;
+    const int i0 = std::min(int(f0), n_ - 2), i1 = std::min(int(f1), n_ - 2);
+    if (nonzero_before_[std::size_t(std::max(i0, i1)) + 1] ==
+        nonzero_before_[std::size_t(std::min(i0, i1))])
+      return 0.0f;
+    // Both ends inside one table interval, where tau is linear: its mean is
+    // tau at the mean position, exact (and no difference of C losing digits).
+    if (i0 == i1 && u0 >= 0.0f && u0 <= 1.0f && u1 >= 0.0f && u1 <= 1.0f) {
+      const auto i = std::size_t(i0);
+      const float x = 0.5f * (f0 + f1) - float(i0);
+      return tau_[i] + x * (tau_[i + 1] - tau_[i]);
+    }
+    return mean_extinction_spanning(u0, u1);
+  }
+  // 1 - exp(-x) for x >= 0 (0 otherwise): a Taylor polynomial below 1/32
+  // (relative error below x^6 / 720 < 1.4e-12), 1 - expf(-x) above, where the
+  // absolute error of expf (half an ulp of 1) is below 2e-6 of the result.
+  // Half the cost of expm1f (measured 6.7 against 14.4 ns).
+  static float opacity_of_depth(float x) {
+    if (!(x > 0.0f)) return 0.0f;
+    if (x < 0.03125f)
+      return x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
+    return 1.0f - std::exp(-x);
+  }
   // Premultiplied colour (rgb) and opacity (a) of a segment of length L.
-  glm::vec4 segment(float u0, float u1, float length) const;
-  glm::vec3 mean_color(float u0, float u1) const;
+  glm::vec4 segment(float u0, float u1, float length) const {
+    const float tau = mean_extinction(u0, u1);
+    if (!(tau > 0.0f) || !(length > 0.0f)) return glm::vec4(0.0f);
+    // tau * length >= 0 and finite: the opacity is in [0, 1].
+    const float alpha = opacity_of_depth(tau * length);
+    return glm::vec4(alpha * mean_color(u0, u1), alpha);
+  }
+  glm::vec3 mean_color(float u0, float u1) const {
+    const float f0 = std::clamp(u0, 0.0f, 1.0f) * float(nc_ - 1),
+                f1 = std::clamp(u1, 0.0f, 1.0f) * float(nc_ - 1);
+    const int i = std::min(int(f0), nc_ - 2), j = std::min(int(f1), nc_ - 2);
+    const float x = f0 - float(i), y = f1 - float(j);
+    const glm::vec3* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
+    const glm::vec3* row1 = row0 + nc_;
+    return (1.0f - y) * ((1.0f - x) * row0[i] + x * row0[i + 1]) +
+           y * ((1.0f - x) * row1[i] + x * row1[i + 1]);
+  }
   // The fraction x in [0, 1] of the segment at which the optical depth from
   // its start reaches `depth` (inverse-transform sampling of the depth):
   // C inverted in closed form on its quadratic piece (a search over the table
@@ -64,6 +110,8 @@ class PreIntegration {
   float unit_distance() const { return unit_distance_; }
 
  private:
+  // mean_extinction for ends in different table intervals or outside [0, 1].
+  float mean_extinction_spanning(float u0, float u1) const;
   double cumulative(double u) const;
   // The u with C(u) = c, searching the table nodes [lo, hi] first.
   double inverse_cumulative(double c, std::size_t lo, std::size_t hi) const;

@@ -111,8 +111,12 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1), len = s.t1 - s.t0;
           const float tau = table.mean_extinction(u0, u1);
           if (!(tau > 0.0f)) return true;
-          const float alpha = -std::expm1(-tau * len);
-          if (!(rng.uniform(s.cell, 0) < alpha)) return true;
+          // alpha = 1 - exp(-tau len) <= tau len: a number not below the
+          // optical depth rejects without the exponential (same decision).
+          const float xi = rng.uniform(s.cell, 0), optical = tau * len;
+          if (!(xi < optical)) return true;
+          const float alpha = detail::PreIntegration::opacity_of_depth(optical);
+          if (!(xi < alpha)) return true;
           // Inverse transform: the optical depth D at the stopping
           // point, given it stops inside, is -ln(1 - xi alpha) in
           // [0, tau len]; 1 - xi alpha >= 2^-24, so ln is bounded.
