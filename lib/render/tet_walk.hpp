@@ -81,6 +81,7 @@ class TetWalker {
   struct Face {
     std::uint32_t g[3];
     glm::vec3 p[3];  // positions relative to the ray origin
+    float q[3];      // ray parameter of each vertex's foot on the ray: p . d / (d . d)
     float v[3];
     float s[3];  // side(g0, g1), side(g1, g2), side(g2, g0): the ray passes with all >= 0
   };
@@ -157,8 +158,10 @@ class TetWalker {
     const float sum = w0 + w1 + w2;
     if (!(sum > 0.0f)) return false;
     const float inv = 1.0f / sum;
-    const glm::vec3 p = (w0 * f.p[0] + w1 * f.p[1] + w2 * f.p[2]) * inv;
-    t = glm::dot(p, d_) * inv_dd_;
+    // t of the crossing point p = sum w_k p_k / sum w_k is p . d / (d . d),
+    // i.e. the same weights on the vertices' own ray parameters (3 products
+    // instead of the point's 9 and a dot product).
+    t = (w0 * f.q[0] + w1 * f.q[1] + w2 * f.q[2]) * inv;
     v = (w0 * f.v[0] + w1 * f.v[1] + w2 * f.v[2]) * inv;
     return true;
   }
@@ -206,6 +209,7 @@ inline TetWalker::Face TetWalker::load_face(std::uint32_t cell, int local) const
     f.g[k] = v[kTetFaceVerts[local][k]];
     const glm::vec4 n = m_.nodes[f.g[k]];
     f.p[k] = glm::vec3(n) - o_;
+    f.q[k] = glm::dot(f.p[k], d_) * inv_dd_;
     f.v[k] = n.w;
   }
   int votes = 0;
@@ -218,6 +222,7 @@ inline TetWalker::Face TetWalker::load_face(std::uint32_t cell, int local) const
     // Reverse (g0, g1, g2) to (g0, g2, g1): the sides become -s2, -s1, -s0.
     std::swap(f.g[1], f.g[2]);
     std::swap(f.p[1], f.p[2]);
+    std::swap(f.q[1], f.q[2]);
     std::swap(f.v[1], f.v[2]);
     const float s0 = f.s[0], s1 = f.s[1], s2 = f.s[2];
     f.s[0] = -s2, f.s[1] = -s1, f.s[2] = -s0;
@@ -382,11 +387,19 @@ bool TetWalker::step(Cursor& c, OnSegment& on_segment) const {
   }
   const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
   const std::uint32_t gx = face.g[k2];  // the vertex the exit face leaves out
-  Face next;
-  next.g[0] = face.g[k], next.g[1] = face.g[k1], next.g[2] = ga;
-  next.p[0] = face.p[k], next.p[1] = face.p[k1], next.p[2] = pa;
-  next.v[0] = face.v[k], next.v[1] = face.v[k1], next.v[2] = an.w;
-  next.s[0] = face.s[k], next.s[1] = ts[k1], next.s[2] = -ts[k];
+  // The exit face (g_k, g_k+1, apex) replaces the entry face in place (the
+  // walk ends anyway if emit stops it): one copy of the record per step.
+  Face& next = c.face;
+  {
+    const std::uint32_t g0 = face.g[k], g1 = face.g[k1];
+    const glm::vec3 p0 = face.p[k], p1 = face.p[k1];
+    const float q0 = face.q[k], q1 = face.q[k1], v0 = face.v[k], v1 = face.v[k1], s0 = face.s[k];
+    next.g[0] = g0, next.g[1] = g1, next.g[2] = ga;
+    next.p[0] = p0, next.p[1] = p1, next.p[2] = pa;
+    next.q[0] = q0, next.q[1] = q1, next.q[2] = glm::dot(pa, d_) * inv_dd_;
+    next.v[0] = v0, next.v[1] = v1, next.v[2] = an.w;
+    next.s[0] = s0, next.s[1] = ts[k1], next.s[2] = -ts[k];
+  }
   float t_out, v_out;
   if (!cross_face(next, t_out, v_out)) t_out = c.t_in, v_out = c.v_in;
   t_out = std::max(t_out, c.t_in);
@@ -399,7 +412,6 @@ bool TetWalker::step(Cursor& c, OnSegment& on_segment) const {
     __builtin_prefetch(&m_.neighbors[nb >> 2]);
   }
   if (!emit(c, c.cell, c.t_in, t_out, c.v_in, v_out, on_segment)) return false;
-  c.face = next;
   c.t_in = t_out;
   c.v_in = v_out;
   return leave(c, exit_local, t_out);
