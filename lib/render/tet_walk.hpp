@@ -114,7 +114,7 @@ class TetWalker {
   // Loads what the cursor's next step needs early, before the caller steps
   // other rays: the apex node of its cell (whose record the last step prefetched).
   void prefetch(const Cursor& c) const {
-    __builtin_prefetch(&m_.nodes[m_.tets[c.cell][c.apex_local]]);
+    __builtin_prefetch(&m_.nodes[at(m_.tets[c.cell], c.apex_local)]);
   }
 
  private:
@@ -128,6 +128,12 @@ class TetWalker {
   // false when the ray has left the mesh for good.
   bool leave(Cursor& c, int exit_local, float t_out) const;
 
+  // Entry i of a cell's 4 ids. glm's operator[] is a switch on i, and i
+  // (the apex, the exit face) is random along a walk: as a branch it
+  // mispredicts; an indexed load does not branch.
+  static std::uint32_t at(const glm::uvec4& v, int i) {
+    return reinterpret_cast<const std::uint32_t*>(&v)[i];
+  }
   glm::vec3 rel(std::uint32_t node) const { return glm::vec3(m_.nodes[node]) - o_; }
   float side(std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj, const glm::vec3& pj) const {
     // Canonical direction (lower id first), selected without a branch: the
@@ -206,7 +212,7 @@ inline TetWalker::Face TetWalker::load_face(std::uint32_t cell, int local) const
   Face f;
   const glm::uvec4& v = m_.tets[cell];
   for (int k = 0; k < 3; ++k) {
-    f.g[k] = v[kTetFaceVerts[local][k]];
+    f.g[k] = at(v, kTetFaceVerts[local][k]);
     const glm::vec4 n = m_.nodes[f.g[k]];
     f.p[k] = glm::vec3(n) - o_;
     f.q[k] = glm::dot(f.p[k], d_) * inv_dd_;
@@ -281,7 +287,7 @@ inline void TetWalker::enter(Cursor& c, std::uint32_t b, float t_hit, float t_fl
 }
 
 inline bool TetWalker::leave(Cursor& c, int exit_local, float t_out) const {
-  const std::uint32_t nb = m_.neighbors[c.cell][exit_local];
+  const std::uint32_t nb = at(m_.neighbors[c.cell], exit_local);
   if (nb != kNoNeighbor) {
     c.cell = nb >> 2;
     c.apex_local = int(nb & 3);
@@ -319,7 +325,7 @@ bool TetWalker::start(Cursor& c, float t_min, float t_max,
       const Face F = load_face(start_cell, f);
       float t, v;
       if (!passes(F) || !cross_face(F, t, v)) continue;
-      const glm::vec3 apex = rel(m_.tets[start_cell][f]);
+      const glm::vec3 apex = rel(at(m_.tets[start_cell], f));
       // < 0: the face's positive normal points away from the cell.
       const float out = glm::dot(glm::cross(F.p[1] - F.p[0], F.p[2] - F.p[0]), apex - F.p[0]);
       const bool better = exit_local < 0 || out < exit_score || (out == exit_score && t > t_exit);
@@ -362,7 +368,7 @@ bool TetWalker::step(Cursor& c, OnSegment& on_segment) const {
   ++c.steps;
   const Face& face = c.face;
   const glm::uvec4 tv = m_.tets[c.cell];
-  const std::uint32_t ga = tv[c.apex_local];
+  const std::uint32_t ga = at(tv, c.apex_local);
   const glm::vec4 an = m_.nodes[ga];
   const glm::vec3 pa = glm::vec3(an) - o_;
   float ts[3];
@@ -406,7 +412,7 @@ bool TetWalker::step(Cursor& c, OnSegment& on_segment) const {
   const int exit_local = (tv[1] == gx) | ((tv[2] == gx) << 1) | ((tv[3] == gx) * 3);
   // Fetch the next cell while the caller integrates this segment: the walk
   // is bound by the latency of the cell -> node chain, not by arithmetic.
-  const std::uint32_t nb = m_.neighbors[c.cell][exit_local];
+  const std::uint32_t nb = at(m_.neighbors[c.cell], exit_local);
   if (nb != kNoNeighbor) {
     __builtin_prefetch(&m_.tets[nb >> 2]);
     __builtin_prefetch(&m_.neighbors[nb >> 2]);
