@@ -1,6 +1,5 @@
 #include "tsubu/render/tetrahedra_renderer.hpp"
 
-
 #include "render/ray_segments.hpp"
 #include "render/tet_volume_frame.hpp"
 
@@ -58,8 +57,8 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
           if constexpr (Shaded) {
             // Shade the segment's mean colour at its midpoint, then premultiply again.
             const glm::vec3 p = world.origin + (0.5f * (s.t0 + s.t1)) * world.direction;
-            c = glm::vec4(
-                c.a * f_.shade_cell(table.mean_color(u0, u1), s.cell, p, world.direction), c.a);
+            c = glm::vec4(c.a * f_.shade_cell(table.mean_color(u0, u1), s.cell, p, world.direction),
+                          c.a);
           }
           if (alpha == 0.0f) t_first = s.t0;
           const float tr = 1.0f - alpha;
