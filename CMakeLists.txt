@@ -23,6 +23,9 @@ include(GNUInstallDirs)
 add_library(tsubu_warnings INTERFACE)
 target_compile_options(tsubu_warnings INTERFACE -Wall -Wextra -Wpedantic
   $<$<BOOL:${TSUBU_WERROR}>:-Werror>)
+# No contraction into fused multiply-adds either: the SIMD kernels must give
+# the scalar code's bytes (lib/render/volume_simd_march.hpp).
+add_compile_options(-ffp-contract=off)
 if(TSUBU_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)

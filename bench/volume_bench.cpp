@@ -21,6 +21,7 @@
 
 #include "render/bricked_grid.hpp"
 #include "render/volume_sampler.hpp"
+#include "render/volume_simd.hpp"
 #include "support/bench_util.hpp"
 #include "tsubu/core/parallel.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
@@ -149,18 +150,22 @@ void run_frames(benchmark::State& state, Scene scene, std::uint32_t passes, int 
   report(state, samples / double(f) * double(passes), threads);
 }
 
+// simd:0 forces the scalar march (the same bytes; detail::set_volume_simd),
+// so both paths are measured in one run.
 void BM_VolumeExact(benchmark::State& state) {
   const bool shaded = state.range(0) != 0;
   const int threads = int(state.range(1));
   const float step = 1.0f;
+  detail::set_volume_simd(state.range(2) != 0);
   run_frames(
       state,
       make_scene(ml256_object(), std::make_shared<RayCastingRenderer>(ml_params(shaded, step))), 1,
       threads, step * ml256().spacing.x);
+  detail::set_volume_simd(true);
 }
 BENCHMARK(BM_VolumeExact)
-    ->ArgsProduct({{0, 1}, {1, 2}})
-    ->ArgNames({"shaded", "threads"})
+    ->ArgsProduct({{0, 1}, {1, 2}, {1, 0}})
+    ->ArgNames({"shaded", "threads", "simd"})
     ->Iterations(kFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
@@ -212,11 +217,13 @@ void BM_MriExact(benchmark::State& state) {
   }
   VolumeRenderParams p;
   p.step_voxels = 0.5f;
+  detail::set_volume_simd(state.range(1) != 0);
   run_frames(state, make_scene(obj, std::make_shared<RayCastingRenderer>(p)), 1, threads, 0.5f);
+  detail::set_volume_simd(true);
 }
 BENCHMARK(BM_MriExact)
-    ->Arg(2)
-    ->ArgNames({"threads"})
+    ->ArgsProduct({{2}, {1, 0}})
+    ->ArgNames({"threads", "simd"})
     ->Iterations(kFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
@@ -255,8 +262,7 @@ void BM_TrilinearFetch(benchmark::State& state) {
               for (int k = 0; k < n; ++k)
                 sum += bs.value(grid.locate(o + (t0 + (float(k) + 0.5f) * ds) * d));
             else
-              for (int k = 0; k < n; ++k)
-                sum += grid.sample(o + (t0 + (float(k) + 0.5f) * ds) * d);
+              for (int k = 0; k < n; ++k) sum += grid.sample(o + (t0 + (float(k) + 0.5f) * ds) * d);
           }
           image[std::size_t(y) * kSize + x] = sum;
         }

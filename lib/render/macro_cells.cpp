@@ -127,7 +127,11 @@ MacroCellCache::Result MacroCellCache::get(const StructuredVolumeObject& volume,
   Entry& e = *entries_.back();
   if (!e.empty || e.flags_alpha != cls.alpha_table() || e.flags_lo != cls.lo() ||
       e.flags_hi != cls.hi()) {
-    e.empty = std::make_shared<const std::vector<std::uint8_t>>(empty_bricks(*e.cells, cls));
+    // Three bytes of padding past the last flag: the SIMD march reads a flag
+    // with a 32-bit gather (lib/render/volume_simd_march.hpp).
+    std::vector<std::uint8_t> flags = empty_bricks(*e.cells, cls);
+    flags.resize(flags.size() + 3, 0);
+    e.empty = std::make_shared<const std::vector<std::uint8_t>>(std::move(flags));
     e.flags_alpha = cls.alpha_table();
     e.flags_lo = cls.lo();
     e.flags_hi = cls.hi();

@@ -67,6 +67,7 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
 
   struct Result {
     std::shared_ptr<const MacroCells> cells;
+    // One flag per brick, then three zero bytes (for 32-bit gathers).
     std::shared_ptr<const std::vector<std::uint8_t>> empty;
   };
   Result get(const StructuredVolumeObject& volume, int brick_size, const VolumeClassifier& cls,

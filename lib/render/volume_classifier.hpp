@@ -104,6 +104,11 @@ class VolumeClassifier {
   }
 
   const std::vector<float>& alpha_table() const { return alpha_; }
+  // For the SIMD march: the colour table as floats (r, g, b per entry), the
+  // scale from value to table position and the last entry.
+  const float* color_floats() const { return &color_[0].x; }
+  float scale() const { return scale_; }
+  int last() const { return last_; }
   float lo() const { return lo_; }
   float hi() const { return hi_; }
 

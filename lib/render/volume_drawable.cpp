@@ -8,6 +8,8 @@
 
 #include "render/ray_segments.hpp"
 #include "render/volume_ray_integrator.hpp"
+#include "render/volume_simd.hpp"
+#include "render/volume_simd_march.hpp"
 
 namespace tsubu::detail {
 
@@ -24,6 +26,7 @@ struct VolumeFrame {
   glm::mat4 inv_model{1.0f};
   Bounds box;  // object space, single-node axes one voxel thick
   bool shaded = false;
+  bool simd = false;  // volume_simd_enabled() when prepared
 };
 
 template <class T, class Map>
@@ -46,6 +49,9 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     view_.model = f_.frame.model;
     view_.normal_matrix = glm::transpose(glm::inverse(glm::mat3(f_.frame.model)));
     owner_ = cache.weak_from_this();
+    // The SIMD march: exact, uniform grids, node indices in int32.
+    simd_ = f_.simd && f_.mode == VolumeMode::Exact && std::is_same_v<Map, UniformMap> &&
+            std::int64_t(dims.x) * dims.y * dims.z < (std::int64_t(1) << 31) - 1;
   }
 
   // Called only when the passes are drawn one by one (not when the compositor
@@ -92,6 +98,15 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     const auto write = [&](int x, int y, std::uint32_t, const glm::vec4& rgba, float z) {
       out.write(x, y, rgba, z);
     };
+    if constexpr (std::is_same_v<Map, UniformMap>) {
+      if (simd_) {
+        if (f_.shaded)
+          march_tile_simd<true>(ctx.tile, write);
+        else
+          march_tile_simd<false>(ctx.tile, write);
+        return;
+      }
+    }
     if (f_.shaded)
       march_tile<true>(ctx.tile, ctx.pass, 1, write);
     else
@@ -248,6 +263,34 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     }
   }
 
+  // The exact march in SIMD lanes (volume_simd_march.hpp): the tile's rays in
+  // the same 4x4 packet order as march_tile, each lane taking the next ray
+  // when its own ends. The same bytes as march_tile.
+  template <bool Shaded, class Emit>
+  void march_tile_simd(const Tile& tile, Emit&& emit) const {
+    const CameraFrame& cam = *f_.frame.camera;
+    const glm::mat3 inv_lin(f_.inv_model);
+    int bx = tile.x0, by = tile.y0, j = 0;  // packet corner, ray within the packet
+    const auto next = [&](RayState& r) {
+      while (by < tile.y1) {
+        const int x = bx + j % kPacket, y = by + j / kPacket;
+        if (++j == kRays) {
+          j = 0;
+          bx += kPacket;
+          if (bx >= tile.x1) bx = tile.x0, by += kPacket;
+        }
+        if (x < tile.x1 && y < tile.y1 && start_ray(cam, inv_lin, x, y, r)) return true;
+      }
+      return false;
+    };
+    const auto finish = [&](const RayState& r, const Composite& c) {
+      if (c.rgba.a > 0.0f)
+        emit(r.x, r.y, 0u, c.rgba, cam.depth_along(r.world, c.first_s / r.scale));
+    };
+    RayState st[8];
+    march_exact_simd<Shaded>(view_, f_.params.termination_alpha, st, next, finish);
+  }
+
   // The ray through pixel (x, y) in object space, clipped to the box; false
   // when it misses.
   bool start_ray(const CameraFrame& cam, const glm::mat3& inv_lin, int x, int y,
@@ -277,6 +320,7 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
   std::uint32_t shared_passes_ = 0;
   std::weak_ptr<MacroCellCache> owner_;  // takes the store back for the next frame
   std::size_t pixels_ = 0;
+  bool simd_ = false;
 };
 
 void check_params(const VolumeRenderParams& p, const std::string& name) {
@@ -314,6 +358,7 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
   f.frame = frame;
   f.lights.assign(frame.lights.begin(), frame.lights.end());
   f.shaded = params.shading.enabled() && !f.lights.empty();
+  f.simd = volume_simd_enabled();
   f.inv_model = glm::inverse(frame.model);
   for (int c = 0; c < 4; ++c)
     for (int r = 0; r < 4; ++r)

@@ -101,13 +101,7 @@ class RayMarch {
       const int sh = vol.cells->shift;
       const glm::ivec3 b(c.i.x >> sh, c.i.y >> sh, c.i.z >> sh);
       if (vol.empty[vol.cells->index(b)]) {
-        glm::ivec3 lo, hi;
-        vol.cells->node_range(b, vol.grid.dims, lo, hi);
-        const float exit = r_.exit(lo, hi);
-        // The first sample past the far face (no NaN: exit is finite or +inf).
-        const double next = std::floor(double(exit - s0_) / double(ds_) - 0.5) + 1.0;
-        const std::int64_t kn = next < double(n_full_) ? std::int64_t(next) : n_full_;
-        k_ = std::max(k_ + 1, kn);
+        k_ = past_brick(vol, b);
         return Empty;
       }
     }
@@ -123,6 +117,29 @@ class RayMarch {
     out = VolumeSample{k, s, a, p, c, look};
     return Hit;
   }
+
+  // The index of the first sample past the far face of brick b (which holds
+  // the current sample k), at least k + 1: where the march goes on after
+  // skipping the brick.
+  std::int64_t past_brick(const VolumeView<T, Map>& vol, const glm::ivec3& b) const {
+    glm::ivec3 lo, hi;
+    vol.cells->node_range(b, vol.grid.dims, lo, hi);
+    const float exit = r_.exit(lo, hi);
+    // The first sample past the far face (no NaN: exit is finite or +inf).
+    const double next = std::floor(double(exit - s0_) / double(ds_) - 0.5) + 1.0;
+    const std::int64_t kn = next < double(n_full_) ? std::int64_t(next) : n_full_;
+    return std::max(k_ + 1, kn);
+  }
+
+  // The state, for the SIMD march (volume_simd_march.hpp), which runs the
+  // same arithmetic in lanes and comes back here for the rare cases.
+  std::int64_t k() const { return k_; }
+  void set_k(std::int64_t k) { k_ = k; }
+  std::int64_t count() const { return n_; }
+  std::int64_t full_steps() const { return n_full_; }
+  float s0() const { return s0_; }
+  float remainder() const { return rem_; }
+  const typename Map::Ray& map_ray() const { return r_; }
 
  private:
   typename Map::Ray r_{};
@@ -144,6 +161,10 @@ inline void march(const VolumeView<T, Map>& vol, const VolumeRay& ray, Visit&& v
   }
 }
 
+template <class T, class Map>
+glm::vec3 shade_sample(const VolumeView<T, Map>& vol, const VolumeRay& ray, float s,
+                       const glm::vec3& c, const glm::vec3& g_index, const glm::ivec3& cell);
+
 // The sample's colour (not premultiplied), shaded when Shaded: the normal is
 // the negated gradient; where the gradient is zero there is no normal and the
 // colour stays unshaded.
@@ -154,13 +175,22 @@ inline glm::vec3 sample_color(const VolumeView<T, Map>& vol, const VolumeRay& ra
   if constexpr (!Shaded) {
     return c;
   } else {
-    const glm::vec3 g = cell_gradient(vol.grid, smp.cell, smp.p) * vol.map.inv_width(smp.cell.i);
-    const glm::vec3 n = vol.normal_matrix * -g;
-    const float nl = glm::length(n);
-    if (!(nl > 0.0f) || !std::isfinite(nl)) return c;
-    const glm::vec3 pw = glm::vec3(vol.model * glm::vec4(ray.origin + smp.s * ray.direction, 1.0f));
-    return shade(*vol.shading, c, n / nl, pw, ray.view_dir, vol.lights, vol.light_count);
+    return shade_sample(vol, ray, smp.s, c, cell_gradient(vol.grid, smp.cell, smp.p), smp.cell.i);
   }
+}
+
+// The shaded colour of a sample at distance s of colour c, from its gradient
+// g in index units (cell_gradient) in cell `cell`.
+template <class T, class Map>
+inline glm::vec3 shade_sample(const VolumeView<T, Map>& vol, const VolumeRay& ray, float s,
+                              const glm::vec3& c, const glm::vec3& g_index,
+                              const glm::ivec3& cell) {
+  const glm::vec3 g = g_index * vol.map.inv_width(cell);
+  const glm::vec3 n = vol.normal_matrix * -g;
+  const float nl = glm::length(n);
+  if (!(nl > 0.0f) || !std::isfinite(nl)) return c;
+  const glm::vec3 pw = glm::vec3(vol.model * glm::vec4(ray.origin + s * ray.direction, 1.0f));
+  return shade(*vol.shading, c, n / nl, pw, ray.view_dir, vol.lights, vol.light_count);
 }
 
 // Emission-absorption, front to back: C += (1 - A) α' c, A += (1 - A) α'

@@ -1,0 +1,315 @@
+// The exact march of volume_ray_integrator.hpp (RayMarch::step and the
+// compositing of integrate_exact) for a uniform grid, run for 8 rays at once
+// in the lanes of AVX2 registers: trilinear fetch by gathers, the transfer
+// function by gathers from its tables, compositing and termination per lane.
+// A lane whose ray ends takes the next ray of the tile, so the lanes stay
+// full while rays end at different depths. Internal to the library.
+//
+// Same bytes as the scalar march. Every lane runs the scalar code's float
+// operations in the scalar code's order (no reassociation; the target is
+// "avx2" without "fma", so nothing can be contracted into a fused
+// multiply-add, and the project builds with -ffp-contract=off as well); the
+// rare cases call the scalar code itself: a skipped macro-cell
+// (RayMarch::past_brick), the partial last step
+// (VolumeClassifier::partial_opacity), a gradient near a face
+// (GridSampler::gradient) and the shading of a sample (shade_sample).
+// VolumeSimd.* in tests/render/volume_simd_test.cpp compare the two paths
+// byte for byte.
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+#include <type_traits>
+
+#include "render/volume_ray_integrator.hpp"
+
+#define TSUBU_AVX2 __attribute__((target("avx2")))
+#define TSUBU_AVX2_INLINE __attribute__((target("avx2"), always_inline)) inline
+
+namespace tsubu::detail {
+
+// Per-lane state of the 8 rays in flight.
+struct alignas(32) SimdLanes {
+  float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];  // index-space ray
+  float s0[8], rem[8];
+  std::int32_t k[8], n[8], nf[8];  // sample, samples, full steps
+  float r[8], g[8], b[8], a[8], first[8];
+  // Scratch for the lanes that go back to scalar code.
+  float s[8], px[8], py[8], pz[8], fx[8], fy[8], fz[8], t[8], alpha[8];
+  std::int32_t ix[8], iy[8], iz[8], ti[8];
+  float cr[8], cg[8], cb[8], gx[8], gy[8], gz[8];
+};
+
+// Node values at 8 indices; lanes outside `mask` (all ones: every lane) are
+// not read and come back 0.
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_load(const T* v, __m256i idx, __m256i mask) {
+  if constexpr (std::is_same_v<T, float>) {
+    return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), v, idx, _mm256_castsi256_ps(mask), 4);
+  } else {
+    alignas(32) std::int32_t i[8], m[8];
+    alignas(32) float f[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(i), idx);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(m), mask);
+    for (int l = 0; l < 8; ++l) f[l] = m[l] ? float(v[i[l]]) : 0.0f;
+    return _mm256_load_ps(f);
+  }
+}
+
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_load_all(const T* v, __m256i idx) {
+  if constexpr (std::is_same_v<T, float>) {
+    return _mm256_i32gather_ps(v, idx, 4);
+  } else {
+    return simd_load(v, idx, _mm256_set1_epi32(-1));
+  }
+}
+
+// a + t (b - a), as the scalar lerps write it.
+TSUBU_AVX2_INLINE __m256 simd_lerp(__m256 a, __m256 b, __m256 t) {
+  return _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a)));
+}
+
+// GridSampler::value for 8 cells whose first nodes are at `base`, corner
+// offsets ox, oy, oz, fractions f.
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_trilinear(const T* v, __m256i base, __m256i mask, __m256i ox,
+                                        __m256i oy, __m256i oz, __m256 fx, __m256 fy, __m256 fz,
+                                        bool all) {
+  const __m256i oxy = _mm256_add_epi32(ox, oy), oxz = _mm256_add_epi32(ox, oz);
+  const __m256i oyz = _mm256_add_epi32(oy, oz), oxyz = _mm256_add_epi32(oxy, oz);
+#define TSUBU_SIMD_AT(off)                             \
+  (all ? simd_load_all(v, _mm256_add_epi32(base, off)) \
+       : simd_load(v, _mm256_add_epi32(base, off), mask))
+  const __m256 v000 = all ? simd_load_all(v, base) : simd_load(v, base, mask);
+  const __m256 v100 = TSUBU_SIMD_AT(ox), v010 = TSUBU_SIMD_AT(oy), v110 = TSUBU_SIMD_AT(oxy);
+  const __m256 v001 = TSUBU_SIMD_AT(oz), v101 = TSUBU_SIMD_AT(oxz), v011 = TSUBU_SIMD_AT(oyz);
+  const __m256 v111 = TSUBU_SIMD_AT(oxyz);
+#undef TSUBU_SIMD_AT
+  const __m256 x00 = simd_lerp(v000, v100, fx), x10 = simd_lerp(v010, v110, fx);
+  const __m256 x01 = simd_lerp(v001, v101, fx), x11 = simd_lerp(v011, v111, fx);
+  const __m256 y0 = simd_lerp(x00, x10, fy), y1 = simd_lerp(x01, x11, fy);
+  return simd_lerp(y0, y1, fz);
+}
+
+TSUBU_AVX2_INLINE __m256 simd_ldf(const float* p) {
+  return _mm256_load_ps(p);
+}
+TSUBU_AVX2_INLINE __m256i simd_ldi(const std::int32_t* p) {
+  return _mm256_load_si256(reinterpret_cast<const __m256i*>(p));
+}
+TSUBU_AVX2_INLINE void simd_sti(std::int32_t* p, __m256i v) {
+  _mm256_store_si256(reinterpret_cast<__m256i*>(p), v);
+}
+TSUBU_AVX2_INLINE int simd_bits(__m256i m) {
+  return _mm256_movemask_ps(_mm256_castsi256_ps(m));
+}
+
+// Marches every ray `next` gives (next(State&) starts the next ray of the
+// tile into the state and returns false when there is none) and hands each
+// ray's composite to finish(State&, const Composite&). State has `march`
+// (a RayMarch<T, UniformMap> begun on the ray) and `ray` (its VolumeRay).
+// The grid's node count must fit in int32 (the caller checks).
+template <bool Shaded, class T, class State, class Next, class Finish>
+TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float termination, State* st,
+                                 Next&& next, Finish&& finish) {
+  SimdLanes L{};
+  const auto reset = [&](int l) {
+    L.k[l] = L.n[l] = L.nf[l] = 0;
+    L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
+    L.first[l] = -1.0f;
+  };
+  // Fills lane l with the next ray that has samples (rays too long for an
+  // int32 sample count run the scalar march here).
+  const auto load = [&](int l) {
+    reset(l);
+    while (next(st[l])) {
+      const auto& m = st[l].march;
+      if (m.count() == 0) {
+        finish(st[l], Composite{});
+        continue;
+      }
+      if (m.count() >= (std::int64_t(1) << 30)) {
+        finish(st[l], integrate_exact<Shaded>(vol, st[l].ray, termination));
+        continue;
+      }
+      const auto& r = m.map_ray();
+      L.ox[l] = r.o.x, L.oy[l] = r.o.y, L.oz[l] = r.o.z;
+      L.dx[l] = r.d.x, L.dy[l] = r.d.y, L.dz[l] = r.d.z;
+      L.s0[l] = m.s0();
+      L.rem[l] = m.remainder();
+      L.k[l] = std::int32_t(m.k());
+      L.n[l] = std::int32_t(m.count());
+      L.nf[l] = std::int32_t(m.full_steps());
+      return;
+    }
+  };
+  for (int l = 0; l < 8; ++l) load(l);
+
+  const GridSampler<T>& g = vol.grid;
+  const VolumeClassifier& cls = *vol.cls;
+  const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
+  const __m256 ds = _mm256_set1_ps(vol.ds);
+  const __m256 hix = _mm256_set1_ps(g.hi.x), hiy = _mm256_set1_ps(g.hi.y),
+               hiz = _mm256_set1_ps(g.hi.z);
+  const __m256i cmx = _mm256_set1_epi32(g.cell_max.x), cmy = _mm256_set1_epi32(g.cell_max.y),
+                cmz = _mm256_set1_epi32(g.cell_max.z);
+  const __m256i sy = _mm256_set1_epi32(std::int32_t(g.stride_y)),
+                sz = _mm256_set1_epi32(std::int32_t(g.stride_z));
+  const __m256i gox = _mm256_set1_epi32(std::int32_t(g.ox)),
+                goy = _mm256_set1_epi32(std::int32_t(g.oy)),
+                goz = _mm256_set1_epi32(std::int32_t(g.oz));
+  const __m256i ones = _mm256_set1_epi32(-1), izero = _mm256_setzero_si256();
+  const __m256 vlo = _mm256_set1_ps(cls.lo()), vhi = _mm256_set1_ps(cls.hi());
+  const __m256 vscale = _mm256_set1_ps(cls.scale());
+  const __m256i vlast = _mm256_set1_epi32(cls.last() - 1), ione = _mm256_set1_epi32(1);
+  const float* alpha_tab = cls.alpha_table().data();
+  const float* color_tab = cls.color_floats();
+  const __m256 vterm = _mm256_set1_ps(termination);
+  const int sh = vol.cells ? vol.cells->shift : 0;
+  const __m256i nbx = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.x : 0),
+                nby = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.y : 0);
+  const __m256i byte = _mm256_set1_epi32(0xff);
+  const int* empty = reinterpret_cast<const int*>(vol.empty);
+
+  for (;;) {
+    const __m256i k = simd_ldi(L.k), n = simd_ldi(L.n);
+    const __m256i active = _mm256_cmpgt_epi32(n, k);
+    if (simd_bits(active) == 0) break;
+    // RayMarch::step: the sample's distance and index-space position.
+    const __m256i tail = _mm256_cmpeq_epi32(k, simd_ldi(L.nf));
+    const __m256 kf = _mm256_blendv_ps(
+        _mm256_add_ps(_mm256_cvtepi32_ps(k), half),
+        _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(L.nf)), _mm256_mul_ps(half, simd_ldf(L.rem))),
+        _mm256_castsi256_ps(tail));
+    const __m256 s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, ds));
+    const __m256 px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(s, simd_ldf(L.dx)));
+    const __m256 py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(s, simd_ldf(L.dy)));
+    const __m256 pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(s, simd_ldf(L.dz)));
+    // GridSampler::locate: min(max(p, 0), hi) is (hi < max) ? hi : max.
+    const __m256 cx = _mm256_min_ps(hix, _mm256_max_ps(zero, px));
+    const __m256 cy = _mm256_min_ps(hiy, _mm256_max_ps(zero, py));
+    const __m256 cz = _mm256_min_ps(hiz, _mm256_max_ps(zero, pz));
+    const __m256i ix = _mm256_min_epi32(_mm256_cvttps_epi32(cx), cmx);
+    const __m256i iy = _mm256_min_epi32(_mm256_cvttps_epi32(cy), cmy);
+    const __m256i iz = _mm256_min_epi32(_mm256_cvttps_epi32(cz), cmz);
+    const __m256 fx = _mm256_sub_ps(cx, _mm256_cvtepi32_ps(ix));
+    const __m256 fy = _mm256_sub_ps(cy, _mm256_cvtepi32_ps(iy));
+    const __m256 fz = _mm256_sub_ps(cz, _mm256_cvtepi32_ps(iz));
+    // Empty macro-cells.
+    __m256i skip = izero;
+    if (empty) {
+      const __m256i b = _mm256_add_epi32(
+          _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(iz, sh), nby),
+                                              _mm256_srai_epi32(iy, sh)),
+                             nbx),
+          _mm256_srai_epi32(ix, sh));
+      const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(empty, b, 1), byte);
+      skip = _mm256_andnot_si256(_mm256_cmpeq_epi32(e, izero), active);
+    }
+    const __m256i sampling = _mm256_andnot_si256(skip, active);
+    simd_sti(L.k, _mm256_sub_epi32(k, sampling));
+    // The value and its opacity.
+    const __m256i base = _mm256_add_epi32(
+        ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
+    const __m256 v = simd_trilinear(g.values, base, ones, gox, goy, goz, fx, fy, fz, true);
+    __m256i cand = sampling;
+    if constexpr (std::is_floating_point_v<T>)
+      cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
+    // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
+    const __m256 vc = _mm256_min_ps(vhi, _mm256_max_ps(vlo, v));
+    const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
+    const __m256i ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
+    const __m256 tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
+    const __m256i ti1 = _mm256_add_epi32(ti, ione);
+    const __m256 a0 = _mm256_i32gather_ps(alpha_tab, ti, 4);
+    __m256 a = simd_lerp(a0, _mm256_i32gather_ps(alpha_tab, ti1, 4), tt);
+    const __m256i hit =
+        _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
+    const int hm = simd_bits(hit);
+    __m256i term = izero;
+    if (hm) {
+      if (const int th = hm & simd_bits(tail)) {
+        _mm256_store_ps(L.alpha, a);
+        simd_sti(L.ti, ti);
+        _mm256_store_ps(L.t, tt);
+        for (int l = 0; l < 8; ++l)
+          if (th >> l & 1)
+            L.alpha[l] = cls.partial_opacity(VolumeClassifier::Lookup{L.ti[l], L.t[l]}, L.rem[l]);
+        a = simd_ldf(L.alpha);
+      }
+      // VolumeClassifier::color.
+      const __m256i c0 = _mm256_mullo_epi32(ti, _mm256_set1_epi32(3));
+      const __m256i c1 = _mm256_add_epi32(c0, _mm256_set1_epi32(3));
+      __m256 cr = simd_lerp(_mm256_i32gather_ps(color_tab, c0, 4),
+                            _mm256_i32gather_ps(color_tab, c1, 4), tt);
+      __m256 cg = simd_lerp(_mm256_i32gather_ps(color_tab + 1, c0, 4),
+                            _mm256_i32gather_ps(color_tab + 1, c1, 4), tt);
+      __m256 cb = simd_lerp(_mm256_i32gather_ps(color_tab + 2, c0, 4),
+                            _mm256_i32gather_ps(color_tab + 2, c1, 4), tt);
+      if constexpr (Shaded) {
+        _mm256_store_ps(L.cr, cr);
+        _mm256_store_ps(L.cg, cg);
+        _mm256_store_ps(L.cb, cb);
+        _mm256_store_ps(L.s, s);
+        _mm256_store_ps(L.px, px), _mm256_store_ps(L.py, py), _mm256_store_ps(L.pz, pz);
+        _mm256_store_ps(L.fx, fx), _mm256_store_ps(L.fy, fy), _mm256_store_ps(L.fz, fz);
+        simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
+        for (int l = 0; l < 8; ++l) {
+          if (!(hm >> l & 1)) continue;
+          const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
+          const glm::vec3 grad = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
+          const glm::vec3 c = shade_sample(vol, st[l].ray, L.s[l],
+                                           glm::vec3(L.cr[l], L.cg[l], L.cb[l]), grad, cell.i);
+          L.cr[l] = c.r, L.cg[l] = c.g, L.cb[l] = c.b;
+        }
+        cr = simd_ldf(L.cr), cg = simd_ldf(L.cg), cb = simd_ldf(L.cb);
+      }
+      // integrate_exact: w = (1 - A) α', C += w c, A += w.
+      const __m256 hmask = _mm256_castsi256_ps(hit);
+      const __m256 A = simd_ldf(L.a);
+      const __m256 w = _mm256_mul_ps(_mm256_sub_ps(one, A), a);
+      _mm256_store_ps(
+          L.r, _mm256_blendv_ps(simd_ldf(L.r), _mm256_add_ps(simd_ldf(L.r), _mm256_mul_ps(w, cr)),
+                                hmask));
+      _mm256_store_ps(
+          L.g, _mm256_blendv_ps(simd_ldf(L.g), _mm256_add_ps(simd_ldf(L.g), _mm256_mul_ps(w, cg)),
+                                hmask));
+      _mm256_store_ps(
+          L.b, _mm256_blendv_ps(simd_ldf(L.b), _mm256_add_ps(simd_ldf(L.b), _mm256_mul_ps(w, cb)),
+                                hmask));
+      const __m256 An = _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
+      _mm256_store_ps(L.a, An);
+      const __m256 first = simd_ldf(L.first);
+      _mm256_store_ps(
+          L.first,
+          _mm256_blendv_ps(first, s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, zero, _CMP_LT_OQ))));
+      term = _mm256_and_si256(hit, _mm256_castps_si256(_mm256_cmp_ps(An, vterm, _CMP_GE_OQ)));
+    }
+    if (const int sm = simd_bits(skip)) {
+      simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
+      for (int l = 0; l < 8; ++l) {
+        if (!(sm >> l & 1)) continue;
+        auto& m = st[l].march;
+        m.set_k(L.k[l]);
+        const glm::ivec3 b(L.ix[l] >> sh, L.iy[l] >> sh, L.iz[l] >> sh);
+        L.k[l] = std::int32_t(m.past_brick(vol, b));
+      }
+    }
+    // Rays done: terminated, or no sample left.
+    const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
+    const int dm =
+        simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
+    for (int l = 0; l < 8; ++l) {
+      if (!(dm >> l & 1)) continue;
+      Composite c;
+      c.rgba = glm::vec4(L.r[l], L.g[l], L.b[l], L.a[l]);
+      c.first_s = L.first[l];
+      finish(st[l], c);
+      load(l);
+    }
+  }
+}
+
+}  // namespace tsubu::detail
