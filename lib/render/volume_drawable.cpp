@@ -287,8 +287,9 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
       if (c.rgba.a > 0.0f)
         emit(r.x, r.y, 0u, c.rgba, cam.depth_along(r.world, c.first_s / r.scale));
     };
-    RayState st[8];
-    march_exact_simd<Shaded>(view_, f_.params.termination_alpha, st, next, finish);
+    RayState st[16];
+    march_exact_simd<Shaded>(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st,
+                             next, finish);
   }
 
   // The ray through pixel (x, y) in object space, clipped to the box; false

@@ -27,4 +27,14 @@ void set_volume_simd(bool on) {
   g_forced_off.store(!on, std::memory_order_relaxed);
 }
 
+int volume_simd_prefetch_steps() {
+  static const int steps = [] {
+    const char* e = std::getenv("TSUBU_VOLUME_PREFETCH");
+    if (e == nullptr) return 8;
+    const long v = std::strtol(e, nullptr, 10);
+    return int(v < 0 ? 0 : v > 64 ? 64 : v);
+  }();
+  return steps;
+}
+
 }  // namespace tsubu::detail

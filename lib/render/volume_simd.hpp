@@ -19,4 +19,9 @@ bool volume_simd_enabled();
 // default above.
 void set_volume_simd(bool on);
 
+// How many steps ahead the SIMD march prefetches each lane's cells:
+// TSUBU_VOLUME_PREFETCH (read once, 0 to 64), else 8. A tuning knob for
+// benchmarks; it never changes the image.
+int volume_simd_prefetch_steps();
+
 }  // namespace tsubu::detail

@@ -19,7 +19,9 @@
 
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cstdint>
+#include <limits>
 #include <type_traits>
 
 #include "render/volume_ray_integrator.hpp"
@@ -32,12 +34,13 @@ namespace tsubu::detail {
 // Per-lane state of the 8 rays in flight.
 struct alignas(32) SimdLanes {
   float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];  // index-space ray
+  float ivx[8], ivy[8], ivz[8];                    // 1 / d per axis
   float s0[8], rem[8];
   std::int32_t k[8], n[8], nf[8];  // sample, samples, full steps
   float r[8], g[8], b[8], a[8], first[8];
   // Scratch for the lanes that go back to scalar code.
   float s[8], px[8], py[8], pz[8], fx[8], fy[8], fz[8], t[8], alpha[8];
-  std::int32_t ix[8], iy[8], iz[8], ti[8];
+  std::int32_t ix[8], iy[8], iz[8], ti[8], pf[8];
   float cr[8], cg[8], cb[8], gx[8], gy[8], gz[8];
 };
 
@@ -106,24 +109,60 @@ TSUBU_AVX2_INLINE int simd_bits(__m256i m) {
   return _mm256_movemask_ps(_mm256_castsi256_ps(m));
 }
 
+// slab_exit for one axis that bounds, in lanes: the brick of cell i spans
+// nodes [lo, hi]; the ray leaves it at ((inv_d > 0 ? hi : lo) - o) inv_d,
+// and `exit` keeps std::min(exit, far) = far < exit ? far : exit where inv_d
+// is finite.
+TSUBU_AVX2_INLINE __m256 simd_slab_exit(__m256 exit, __m256i i, const float* o, const float* inv,
+                                        int sh, __m256i size, __m256i node_max) {
+  const __m256i lo = _mm256_slli_epi32(_mm256_srai_epi32(i, sh), sh);
+  const __m256i hi = _mm256_min_epi32(_mm256_add_epi32(lo, size), node_max);
+  const __m256 id = simd_ldf(inv);
+  const __m256 pos = _mm256_cmp_ps(id, _mm256_setzero_ps(), _CMP_GT_OQ);
+  const __m256 face = _mm256_blendv_ps(_mm256_cvtepi32_ps(lo), _mm256_cvtepi32_ps(hi), pos);
+  const __m256 far = _mm256_mul_ps(_mm256_sub_ps(face, simd_ldf(o)), id);
+  const __m256 fin =
+      _mm256_cmp_ps(_mm256_andnot_ps(_mm256_set1_ps(-0.0f), id),
+                    _mm256_set1_ps(std::numeric_limits<float>::infinity()), _CMP_LT_OQ);
+  return _mm256_blendv_ps(exit, far, _mm256_and_ps(fin, _mm256_cmp_ps(far, exit, _CMP_LT_OQ)));
+}
+
+// RayMarch::past_brick's next sample for 4 lanes: floor((exit - s0) / ds -
+// 0.5) + 1 in double, n_full where that is not below n_full (or is +inf);
+// otherwise it is below an int32 and truncates as the scalar conversion does.
+TSUBU_AVX2_INLINE __m128i simd_next_k(__m256d ds, __m128 rel, __m128i nf) {
+  const __m256d next = _mm256_add_pd(
+      _mm256_floor_pd(_mm256_sub_pd(_mm256_div_pd(_mm256_cvtps_pd(rel), ds), _mm256_set1_pd(0.5))),
+      _mm256_set1_pd(1.0));
+  const __m256d nfd = _mm256_cvtepi32_pd(nf);
+  return _mm256_cvttpd_epi32(_mm256_blendv_pd(nfd, next, _mm256_cmp_pd(next, nfd, _CMP_LT_OQ)));
+}
+
 // Marches every ray `next` gives (next(State&) starts the next ray of the
 // tile into the state and returns false when there is none) and hands each
 // ray's composite to finish(State&, const Composite&). State has `march`
-// (a RayMarch<T, UniformMap> begun on the ray) and `ray` (its VolumeRay).
+// (a RayMarch<T, UniformMap> begun on the ray) and `ray` (its VolumeRay);
+// st_all has 16 of them, one per lane.
 // The grid's node count must fit in int32 (the caller checks).
+// prefetch_steps: how many steps ahead of each lane's sample its cells are
+// prefetched (0: none).
 template <bool Shaded, class T, class State, class Next, class Finish>
-TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float termination, State* st,
-                                 Next&& next, Finish&& finish) {
-  SimdLanes L{};
-  const auto reset = [&](int l) {
+TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float termination,
+                                 int prefetch_steps, State* st_all, Next&& next, Finish&& finish) {
+  // Two groups of 8 lanes, stepped one after the other in each round: their
+  // gathers are independent, so the core overlaps one group's memory
+  // latency with the other's work (one group alone waits on its gathers).
+  constexpr int kGroups = 2;
+  SimdLanes lanes[kGroups]{};
+  const auto reset = [&](SimdLanes& L, int l) {
     L.k[l] = L.n[l] = L.nf[l] = 0;
     L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
     L.first[l] = -1.0f;
   };
   // Fills lane l with the next ray that has samples (rays too long for an
   // int32 sample count run the scalar march here).
-  const auto load = [&](int l) {
-    reset(l);
+  const auto load = [&](SimdLanes& L, State* st, int l) {
+    reset(L, l);
     while (next(st[l])) {
       const auto& m = st[l].march;
       if (m.count() == 0) {
@@ -137,6 +176,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       const auto& r = m.map_ray();
       L.ox[l] = r.o.x, L.oy[l] = r.o.y, L.oz[l] = r.o.z;
       L.dx[l] = r.d.x, L.dy[l] = r.d.y, L.dz[l] = r.d.z;
+      L.ivx[l] = r.inv_d.x, L.ivy[l] = r.inv_d.y, L.ivz[l] = r.inv_d.z;
       L.s0[l] = m.s0();
       L.rem[l] = m.remainder();
       L.k[l] = std::int32_t(m.k());
@@ -145,7 +185,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       return;
     }
   };
-  for (int l = 0; l < 8; ++l) load(l);
+  for (int grp = 0; grp < kGroups; ++grp)
+    for (int l = 0; l < 8; ++l) load(lanes[grp], st_all + 8 * grp, l);
 
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
@@ -172,142 +213,195 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
                 nby = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.y : 0);
   const __m256i byte = _mm256_set1_epi32(0xff);
   const int* empty = reinterpret_cast<const int*>(vol.empty);
+  const __m256i vsize = _mm256_set1_epi32(vol.cells ? vol.cells->size : 0);
+  const __m256i vnode_max[3] = {_mm256_set1_epi32(std::max(g.dims.x - 1, 0)),
+                                _mm256_set1_epi32(std::max(g.dims.y - 1, 0)),
+                                _mm256_set1_epi32(std::max(g.dims.z - 1, 0))};
+  const __m256d dds = _mm256_set1_pd(double(vol.ds));
+  const float ahead = float(prefetch_steps) * vol.ds;
+  const __m256 vahead = _mm256_set1_ps(ahead);
+  const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
+                       line_z = g.oz * std::ptrdiff_t(sizeof(T)), line_yz = line_y + line_z;
 
-  for (;;) {
-    const __m256i k = simd_ldi(L.k), n = simd_ldi(L.n);
-    const __m256i active = _mm256_cmpgt_epi32(n, k);
-    if (simd_bits(active) == 0) break;
-    // RayMarch::step: the sample's distance and index-space position.
-    const __m256i tail = _mm256_cmpeq_epi32(k, simd_ldi(L.nf));
-    const __m256 kf = _mm256_blendv_ps(
-        _mm256_add_ps(_mm256_cvtepi32_ps(k), half),
-        _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(L.nf)), _mm256_mul_ps(half, simd_ldf(L.rem))),
-        _mm256_castsi256_ps(tail));
-    const __m256 s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, ds));
-    const __m256 px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(s, simd_ldf(L.dx)));
-    const __m256 py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(s, simd_ldf(L.dy)));
-    const __m256 pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(s, simd_ldf(L.dz)));
-    // GridSampler::locate: min(max(p, 0), hi) is (hi < max) ? hi : max.
-    const __m256 cx = _mm256_min_ps(hix, _mm256_max_ps(zero, px));
-    const __m256 cy = _mm256_min_ps(hiy, _mm256_max_ps(zero, py));
-    const __m256 cz = _mm256_min_ps(hiz, _mm256_max_ps(zero, pz));
-    const __m256i ix = _mm256_min_epi32(_mm256_cvttps_epi32(cx), cmx);
-    const __m256i iy = _mm256_min_epi32(_mm256_cvttps_epi32(cy), cmy);
-    const __m256i iz = _mm256_min_epi32(_mm256_cvttps_epi32(cz), cmz);
-    const __m256 fx = _mm256_sub_ps(cx, _mm256_cvtepi32_ps(ix));
-    const __m256 fy = _mm256_sub_ps(cy, _mm256_cvtepi32_ps(iy));
-    const __m256 fz = _mm256_sub_ps(cz, _mm256_cvtepi32_ps(iz));
-    // Empty macro-cells.
-    __m256i skip = izero;
-    if (empty) {
-      const __m256i b = _mm256_add_epi32(
-          _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(iz, sh), nby),
-                                              _mm256_srai_epi32(iy, sh)),
-                             nbx),
-          _mm256_srai_epi32(ix, sh));
-      const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(empty, b, 1), byte);
-      skip = _mm256_andnot_si256(_mm256_cmpeq_epi32(e, izero), active);
-    }
-    const __m256i sampling = _mm256_andnot_si256(skip, active);
-    simd_sti(L.k, _mm256_sub_epi32(k, sampling));
-    // The value and its opacity.
-    const __m256i base = _mm256_add_epi32(
-        ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
-    const __m256 v = simd_trilinear(g.values, base, ones, gox, goy, goz, fx, fy, fz, true);
-    __m256i cand = sampling;
-    if constexpr (std::is_floating_point_v<T>)
-      cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
-    // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
-    const __m256 vc = _mm256_min_ps(vhi, _mm256_max_ps(vlo, v));
-    const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
-    const __m256i ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
-    const __m256 tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
-    const __m256i ti1 = _mm256_add_epi32(ti, ione);
-    const __m256 a0 = _mm256_i32gather_ps(alpha_tab, ti, 4);
-    __m256 a = simd_lerp(a0, _mm256_i32gather_ps(alpha_tab, ti1, 4), tt);
-    const __m256i hit =
-        _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
-    const int hm = simd_bits(hit);
-    __m256i term = izero;
-    if (hm) {
-      if (const int th = hm & simd_bits(tail)) {
-        _mm256_store_ps(L.alpha, a);
-        simd_sti(L.ti, ti);
-        _mm256_store_ps(L.t, tt);
-        for (int l = 0; l < 8; ++l)
-          if (th >> l & 1)
-            L.alpha[l] = cls.partial_opacity(VolumeClassifier::Lookup{L.ti[l], L.t[l]}, L.rem[l]);
-        a = simd_ldf(L.alpha);
-      }
-      // VolumeClassifier::color.
-      const __m256i c0 = _mm256_mullo_epi32(ti, _mm256_set1_epi32(3));
-      const __m256i c1 = _mm256_add_epi32(c0, _mm256_set1_epi32(3));
-      __m256 cr = simd_lerp(_mm256_i32gather_ps(color_tab, c0, 4),
-                            _mm256_i32gather_ps(color_tab, c1, 4), tt);
-      __m256 cg = simd_lerp(_mm256_i32gather_ps(color_tab + 1, c0, 4),
-                            _mm256_i32gather_ps(color_tab + 1, c1, 4), tt);
-      __m256 cb = simd_lerp(_mm256_i32gather_ps(color_tab + 2, c0, 4),
-                            _mm256_i32gather_ps(color_tab + 2, c1, 4), tt);
-      if constexpr (Shaded) {
-        _mm256_store_ps(L.cr, cr);
-        _mm256_store_ps(L.cg, cg);
-        _mm256_store_ps(L.cb, cb);
-        _mm256_store_ps(L.s, s);
-        _mm256_store_ps(L.px, px), _mm256_store_ps(L.py, py), _mm256_store_ps(L.pz, pz);
-        _mm256_store_ps(L.fx, fx), _mm256_store_ps(L.fy, fy), _mm256_store_ps(L.fz, fz);
-        simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
+  for (int live = kGroups; live > 0;) {
+    live = 0;
+    for (int grp = 0; grp < kGroups; ++grp) {
+      SimdLanes& L = lanes[grp];
+      State* st = st_all + 8 * grp;
+      const __m256i k = simd_ldi(L.k), n = simd_ldi(L.n);
+      const __m256i active = _mm256_cmpgt_epi32(n, k);
+      if (simd_bits(active) == 0) continue;
+      ++live;
+      // RayMarch::step: the sample's distance and index-space position.
+      const __m256i tail = _mm256_cmpeq_epi32(k, simd_ldi(L.nf));
+      const __m256 kf = _mm256_blendv_ps(
+          _mm256_add_ps(_mm256_cvtepi32_ps(k), half),
+          _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(L.nf)), _mm256_mul_ps(half, simd_ldf(L.rem))),
+          _mm256_castsi256_ps(tail));
+      const __m256 s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, ds));
+      const __m256 px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(s, simd_ldf(L.dx)));
+      const __m256 py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(s, simd_ldf(L.dy)));
+      const __m256 pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(s, simd_ldf(L.dz)));
+      // Prefetch the cells `ahead` steps on: the gathers of a round wait on
+      // memory otherwise (a 256³ float volume is far larger than the caches,
+      // and one round's gathers leave the core little else to do). Touches
+      // no value: the image does not depend on it.
+      if (ahead > 0.0f) {
+        const __m256 sa = _mm256_add_ps(s, vahead);
+        const __m256i qx = _mm256_min_epi32(
+            _mm256_cvttps_epi32(_mm256_min_ps(
+                hix, _mm256_max_ps(
+                         zero, _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(sa, simd_ldf(L.dx)))))),
+            cmx);
+        const __m256i qy = _mm256_min_epi32(
+            _mm256_cvttps_epi32(_mm256_min_ps(
+                hiy, _mm256_max_ps(
+                         zero, _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(sa, simd_ldf(L.dy)))))),
+            cmy);
+        const __m256i qz = _mm256_min_epi32(
+            _mm256_cvttps_epi32(_mm256_min_ps(
+                hiz, _mm256_max_ps(
+                         zero, _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(sa, simd_ldf(L.dz)))))),
+            cmz);
+        simd_sti(L.pf, _mm256_add_epi32(qx, _mm256_add_epi32(_mm256_mullo_epi32(qy, sy),
+                                                             _mm256_mullo_epi32(qz, sz))));
         for (int l = 0; l < 8; ++l) {
-          if (!(hm >> l & 1)) continue;
-          const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
-          const glm::vec3 grad = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
-          const glm::vec3 c = shade_sample(vol, st[l].ray, L.s[l],
-                                           glm::vec3(L.cr[l], L.cg[l], L.cb[l]), grad, cell.i);
-          L.cr[l] = c.r, L.cg[l] = c.g, L.cb[l] = c.b;
+          const char* q = reinterpret_cast<const char*>(g.values + L.pf[l]);
+          _mm_prefetch(q, _MM_HINT_T0);
+          _mm_prefetch(q + line_y, _MM_HINT_T0);
+          _mm_prefetch(q + line_z, _MM_HINT_T0);
+          _mm_prefetch(q + line_yz, _MM_HINT_T0);
         }
-        cr = simd_ldf(L.cr), cg = simd_ldf(L.cg), cb = simd_ldf(L.cb);
       }
-      // integrate_exact: w = (1 - A) α', C += w c, A += w.
-      const __m256 hmask = _mm256_castsi256_ps(hit);
-      const __m256 A = simd_ldf(L.a);
-      const __m256 w = _mm256_mul_ps(_mm256_sub_ps(one, A), a);
-      _mm256_store_ps(
-          L.r, _mm256_blendv_ps(simd_ldf(L.r), _mm256_add_ps(simd_ldf(L.r), _mm256_mul_ps(w, cr)),
-                                hmask));
-      _mm256_store_ps(
-          L.g, _mm256_blendv_ps(simd_ldf(L.g), _mm256_add_ps(simd_ldf(L.g), _mm256_mul_ps(w, cg)),
-                                hmask));
-      _mm256_store_ps(
-          L.b, _mm256_blendv_ps(simd_ldf(L.b), _mm256_add_ps(simd_ldf(L.b), _mm256_mul_ps(w, cb)),
-                                hmask));
-      const __m256 An = _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
-      _mm256_store_ps(L.a, An);
-      const __m256 first = simd_ldf(L.first);
-      _mm256_store_ps(
-          L.first,
-          _mm256_blendv_ps(first, s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, zero, _CMP_LT_OQ))));
-      term = _mm256_and_si256(hit, _mm256_castps_si256(_mm256_cmp_ps(An, vterm, _CMP_GE_OQ)));
-    }
-    if (const int sm = simd_bits(skip)) {
-      simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
+      // GridSampler::locate: min(max(p, 0), hi) is (hi < max) ? hi : max.
+      const __m256 cx = _mm256_min_ps(hix, _mm256_max_ps(zero, px));
+      const __m256 cy = _mm256_min_ps(hiy, _mm256_max_ps(zero, py));
+      const __m256 cz = _mm256_min_ps(hiz, _mm256_max_ps(zero, pz));
+      const __m256i ix = _mm256_min_epi32(_mm256_cvttps_epi32(cx), cmx);
+      const __m256i iy = _mm256_min_epi32(_mm256_cvttps_epi32(cy), cmy);
+      const __m256i iz = _mm256_min_epi32(_mm256_cvttps_epi32(cz), cmz);
+      const __m256 fx = _mm256_sub_ps(cx, _mm256_cvtepi32_ps(ix));
+      const __m256 fy = _mm256_sub_ps(cy, _mm256_cvtepi32_ps(iy));
+      const __m256 fz = _mm256_sub_ps(cz, _mm256_cvtepi32_ps(iz));
+      // Empty macro-cells.
+      __m256i skip = izero;
+      if (empty) {
+        const __m256i b = _mm256_add_epi32(
+            _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(iz, sh), nby),
+                                                _mm256_srai_epi32(iy, sh)),
+                               nbx),
+            _mm256_srai_epi32(ix, sh));
+        const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(empty, b, 1), byte);
+        skip = _mm256_andnot_si256(_mm256_cmpeq_epi32(e, izero), active);
+      }
+      const __m256i sampling = _mm256_andnot_si256(skip, active);
+      simd_sti(L.k, _mm256_sub_epi32(k, sampling));
+      // The value and its opacity.
+      const __m256i base = _mm256_add_epi32(
+          ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
+      const __m256 v = simd_trilinear(g.values, base, ones, gox, goy, goz, fx, fy, fz, true);
+      __m256i cand = sampling;
+      if constexpr (std::is_floating_point_v<T>)
+        cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
+      // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
+      const __m256 vc = _mm256_min_ps(vhi, _mm256_max_ps(vlo, v));
+      const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
+      const __m256i ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
+      const __m256 tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
+      const __m256i ti1 = _mm256_add_epi32(ti, ione);
+      const __m256 a0 = _mm256_i32gather_ps(alpha_tab, ti, 4);
+      __m256 a = simd_lerp(a0, _mm256_i32gather_ps(alpha_tab, ti1, 4), tt);
+      const __m256i hit =
+          _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
+      const int hm = simd_bits(hit);
+      __m256i term = izero;
+      if (hm) {
+        if (const int th = hm & simd_bits(tail)) {
+          _mm256_store_ps(L.alpha, a);
+          simd_sti(L.ti, ti);
+          _mm256_store_ps(L.t, tt);
+          for (int l = 0; l < 8; ++l)
+            if (th >> l & 1)
+              L.alpha[l] = cls.partial_opacity(VolumeClassifier::Lookup{L.ti[l], L.t[l]}, L.rem[l]);
+          a = simd_ldf(L.alpha);
+        }
+        // VolumeClassifier::color.
+        const __m256i c0 = _mm256_mullo_epi32(ti, _mm256_set1_epi32(3));
+        const __m256i c1 = _mm256_add_epi32(c0, _mm256_set1_epi32(3));
+        __m256 cr = simd_lerp(_mm256_i32gather_ps(color_tab, c0, 4),
+                              _mm256_i32gather_ps(color_tab, c1, 4), tt);
+        __m256 cg = simd_lerp(_mm256_i32gather_ps(color_tab + 1, c0, 4),
+                              _mm256_i32gather_ps(color_tab + 1, c1, 4), tt);
+        __m256 cb = simd_lerp(_mm256_i32gather_ps(color_tab + 2, c0, 4),
+                              _mm256_i32gather_ps(color_tab + 2, c1, 4), tt);
+        if constexpr (Shaded) {
+          _mm256_store_ps(L.cr, cr);
+          _mm256_store_ps(L.cg, cg);
+          _mm256_store_ps(L.cb, cb);
+          _mm256_store_ps(L.s, s);
+          _mm256_store_ps(L.px, px), _mm256_store_ps(L.py, py), _mm256_store_ps(L.pz, pz);
+          _mm256_store_ps(L.fx, fx), _mm256_store_ps(L.fy, fy), _mm256_store_ps(L.fz, fz);
+          simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
+          for (int l = 0; l < 8; ++l) {
+            if (!(hm >> l & 1)) continue;
+            const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
+            const glm::vec3 grad = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
+            const glm::vec3 c = shade_sample(vol, st[l].ray, L.s[l],
+                                             glm::vec3(L.cr[l], L.cg[l], L.cb[l]), grad, cell.i);
+            L.cr[l] = c.r, L.cg[l] = c.g, L.cb[l] = c.b;
+          }
+          cr = simd_ldf(L.cr), cg = simd_ldf(L.cg), cb = simd_ldf(L.cb);
+        }
+        // integrate_exact: w = (1 - A) α', C += w c, A += w.
+        const __m256 hmask = _mm256_castsi256_ps(hit);
+        const __m256 A = simd_ldf(L.a);
+        const __m256 w = _mm256_mul_ps(_mm256_sub_ps(one, A), a);
+        _mm256_store_ps(
+            L.r, _mm256_blendv_ps(simd_ldf(L.r), _mm256_add_ps(simd_ldf(L.r), _mm256_mul_ps(w, cr)),
+                                  hmask));
+        _mm256_store_ps(
+            L.g, _mm256_blendv_ps(simd_ldf(L.g), _mm256_add_ps(simd_ldf(L.g), _mm256_mul_ps(w, cg)),
+                                  hmask));
+        _mm256_store_ps(
+            L.b, _mm256_blendv_ps(simd_ldf(L.b), _mm256_add_ps(simd_ldf(L.b), _mm256_mul_ps(w, cb)),
+                                  hmask));
+        const __m256 An = _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
+        _mm256_store_ps(L.a, An);
+        const __m256 first = simd_ldf(L.first);
+        _mm256_store_ps(
+            L.first, _mm256_blendv_ps(
+                         first, s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, zero, _CMP_LT_OQ))));
+        term = _mm256_and_si256(hit, _mm256_castps_si256(_mm256_cmp_ps(An, vterm, _CMP_GE_OQ)));
+      }
+      if (simd_bits(skip)) {
+        // RayMarch::past_brick in lanes: where the ray leaves the brick's
+        // node box (slab_exit), then the first sample past it.
+        __m256 exit = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+        if (g.dims.x > 1) exit = simd_slab_exit(exit, ix, L.ox, L.ivx, sh, vsize, vnode_max[0]);
+        if (g.dims.y > 1) exit = simd_slab_exit(exit, iy, L.oy, L.ivy, sh, vsize, vnode_max[1]);
+        if (g.dims.z > 1) exit = simd_slab_exit(exit, iz, L.oz, L.ivz, sh, vsize, vnode_max[2]);
+        const __m256 rel = _mm256_sub_ps(exit, simd_ldf(L.s0));
+        const __m256i nfull = simd_ldi(L.nf);
+        const __m128i k_lo =
+            simd_next_k(dds, _mm256_castps256_ps128(rel), _mm256_castsi256_si128(nfull));
+        const __m128i k_hi =
+            simd_next_k(dds, _mm256_extractf128_ps(rel, 1), _mm256_extracti128_si256(nfull, 1));
+        const __m256i kn = _mm256_inserti128_si256(_mm256_castsi128_si256(k_lo), k_hi, 1);
+        const __m256i kmax = _mm256_max_epi32(_mm256_add_epi32(k, ione), kn);
+        simd_sti(L.k, _mm256_blendv_epi8(simd_ldi(L.k), kmax, skip));
+      }
+      // Rays done: terminated, or no sample left.
+      const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
+      const int dm =
+          simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
       for (int l = 0; l < 8; ++l) {
-        if (!(sm >> l & 1)) continue;
-        auto& m = st[l].march;
-        m.set_k(L.k[l]);
-        const glm::ivec3 b(L.ix[l] >> sh, L.iy[l] >> sh, L.iz[l] >> sh);
-        L.k[l] = std::int32_t(m.past_brick(vol, b));
+        if (!(dm >> l & 1)) continue;
+        Composite c;
+        c.rgba = glm::vec4(L.r[l], L.g[l], L.b[l], L.a[l]);
+        c.first_s = L.first[l];
+        finish(st[l], c);
+        load(L, st, l);
       }
-    }
-    // Rays done: terminated, or no sample left.
-    const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
-    const int dm =
-        simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
-    for (int l = 0; l < 8; ++l) {
-      if (!(dm >> l & 1)) continue;
-      Composite c;
-      c.rgba = glm::vec4(L.r[l], L.g[l], L.b[l], L.a[l]);
-      c.first_s = L.first[l];
-      finish(st[l], c);
-      load(l);
     }
   }
 }
