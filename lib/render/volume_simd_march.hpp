@@ -25,9 +25,9 @@
 #include <type_traits>
 
 #include "render/volume_ray_integrator.hpp"
+#include "render/volume_simd_shade.hpp"
 
 #define TSUBU_AVX2 __attribute__((target("avx2")))
-#define TSUBU_AVX2_INLINE __attribute__((target("avx2"), always_inline)) inline
 
 namespace tsubu::detail {
 
@@ -42,6 +42,8 @@ struct alignas(32) SimdLanes {
   float s[8], px[8], py[8], pz[8], fx[8], fy[8], fz[8], t[8], alpha[8];
   std::int32_t ix[8], iy[8], iz[8], ti[8], pf[8];
   float cr[8], cg[8], cb[8], gx[8], gy[8], gz[8];
+  // Shading: the object-space ray and the world view direction.
+  float rox[8], roy[8], roz[8], rdx[8], rdy[8], rdz[8], vdx[8], vdy[8], vdz[8];
 };
 
 // Node values at 8 indices; lanes outside `mask` (all ones: every lane) are
@@ -107,6 +109,21 @@ TSUBU_AVX2_INLINE void simd_sti(std::int32_t* p, __m256i v) {
 }
 TSUBU_AVX2_INLINE int simd_bits(__m256i m) {
   return _mm256_movemask_ps(_mm256_castsi256_ps(m));
+}
+
+// cell_gradient's interior difference along one axis: (at(off) - at(-off))
+// / 2, both interpolations with the sample's fractions (corner offsets 1, sy,
+// sz: every axis has at least 4 nodes there). Lanes outside `mask` read nothing.
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_central_difference(const T* v, __m256i base, __m256i off,
+                                                 __m256i mask, __m256i sy, __m256i sz, __m256 fx,
+                                                 __m256 fy, __m256 fz) {
+  const __m256i one = _mm256_set1_epi32(1);
+  const __m256 up =
+      simd_trilinear(v, _mm256_add_epi32(base, off), mask, one, sy, sz, fx, fy, fz, false);
+  const __m256 dn =
+      simd_trilinear(v, _mm256_sub_epi32(base, off), mask, one, sy, sz, fx, fy, fz, false);
+  return _mm256_mul_ps(_mm256_sub_ps(up, dn), _mm256_set1_ps(0.5f));
 }
 
 // slab_exit for one axis that bounds, in lanes: the brick of cell i spans
@@ -177,6 +194,10 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       L.ox[l] = r.o.x, L.oy[l] = r.o.y, L.oz[l] = r.o.z;
       L.dx[l] = r.d.x, L.dy[l] = r.d.y, L.dz[l] = r.d.z;
       L.ivx[l] = r.inv_d.x, L.ivy[l] = r.inv_d.y, L.ivz[l] = r.inv_d.z;
+      const VolumeRay& vr = st[l].ray;
+      L.rox[l] = vr.origin.x, L.roy[l] = vr.origin.y, L.roz[l] = vr.origin.z;
+      L.rdx[l] = vr.direction.x, L.rdy[l] = vr.direction.y, L.rdz[l] = vr.direction.z;
+      L.vdx[l] = vr.view_dir.x, L.vdy[l] = vr.view_dir.y, L.vdz[l] = vr.view_dir.z;
       L.s0[l] = m.s0();
       L.rem[l] = m.remainder();
       L.k[l] = std::int32_t(m.k());
@@ -213,6 +234,9 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
                 nby = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.y : 0);
   const __m256i byte = _mm256_set1_epi32(0xff);
   const int* empty = reinterpret_cast<const int*>(vol.empty);
+  // cell_gradient's interior: 1 <= i and i + 3 <= n, i.e. i < n - 2.
+  const __m256i vin_max[3] = {_mm256_set1_epi32(g.dims.x - 2), _mm256_set1_epi32(g.dims.y - 2),
+                              _mm256_set1_epi32(g.dims.z - 2)};
   const __m256i vsize = _mm256_set1_epi32(vol.cells ? vol.cells->size : 0);
   const __m256i vnode_max[3] = {_mm256_set1_epi32(std::max(g.dims.x - 1, 0)),
                                 _mm256_set1_epi32(std::max(g.dims.y - 1, 0)),
@@ -342,15 +366,75 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
           _mm256_store_ps(L.px, px), _mm256_store_ps(L.py, py), _mm256_store_ps(L.pz, pz);
           _mm256_store_ps(L.fx, fx), _mm256_store_ps(L.fy, fy), _mm256_store_ps(L.fz, fz);
           simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
-          for (int l = 0; l < 8; ++l) {
-            if (!(hm >> l & 1)) continue;
-            const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
-            const glm::vec3 grad = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
-            const glm::vec3 c = shade_sample(vol, st[l].ray, L.s[l],
-                                             glm::vec3(L.cr[l], L.cg[l], L.cb[l]), grad, cell.i);
-            L.cr[l] = c.r, L.cg[l] = c.g, L.cb[l] = c.b;
+          // cell_gradient in lanes where the cell is at least one cell from
+          // every face (the six interpolations share the cell's fractions).
+          const __m256i inside = _mm256_and_si256(
+              hit, _mm256_and_si256(
+                       _mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
+                                        _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
+                                                         _mm256_cmpgt_epi32(iz, izero))),
+                       _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
+                                        _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
+                                                         _mm256_cmpgt_epi32(vin_max[2], iz)))));
+          const int im = simd_bits(inside);
+          if (im) {
+            _mm256_store_ps(
+                L.gx, simd_central_difference(g.values, base, ione, inside, sy, sz, fx, fy, fz));
+            _mm256_store_ps(
+                L.gy, simd_central_difference(g.values, base, sy, inside, sy, sz, fx, fy, fz));
+            _mm256_store_ps(
+                L.gz, simd_central_difference(g.values, base, sz, inside, sy, sz, fx, fy, fz));
           }
-          cr = simd_ldf(L.cr), cg = simd_ldf(L.cg), cb = simd_ldf(L.cb);
+          // Near a face: the scalar one-sided gradient.
+          for (int l = 0; l < 8; ++l) {
+            if (!((hm & ~im) >> l & 1)) continue;
+            const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
+            const glm::vec3 gr = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
+            L.gx[l] = gr.x, L.gy[l] = gr.y, L.gz[l] = gr.z;
+          }
+          // shade_sample: the normal, the world position, shade().
+          const glm::mat3& nm = vol.normal_matrix;
+          const glm::mat4& mm = vol.model;
+          const glm::vec3 iw = vol.map.inv_spacing;
+          const __m256 sgn = _mm256_set1_ps(-0.0f);
+          const __m256 ngx =
+              _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gx), _mm256_set1_ps(iw.x)), sgn);
+          const __m256 ngy =
+              _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gy), _mm256_set1_ps(iw.y)), sgn);
+          const __m256 ngz =
+              _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gz), _mm256_set1_ps(iw.z)), sgn);
+          SimdVec3 nv;
+          __m256* nvc[3] = {&nv.x, &nv.y, &nv.z};
+          for (int r = 0; r < 3; ++r)
+            *nvc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(nm[0][r]), ngx),
+                                                  _mm256_mul_ps(_mm256_set1_ps(nm[1][r]), ngy)),
+                                    _mm256_mul_ps(_mm256_set1_ps(nm[2][r]), ngz));
+          const __m256 nl = _mm256_sqrt_ps(simd_dot(nv, nv));
+          const __m256 ok = _mm256_and_ps(
+              _mm256_castsi256_ps(hit),
+              _mm256_and_ps(
+                  _mm256_cmp_ps(nl, zero, _CMP_GT_OQ),
+                  _mm256_cmp_ps(nl, _mm256_set1_ps(std::numeric_limits<float>::infinity()),
+                                _CMP_LT_OQ)));
+          if (_mm256_movemask_ps(ok)) {
+            const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl),
+                              _mm256_div_ps(nv.z, nl)};
+            const __m256 qx = _mm256_add_ps(simd_ldf(L.rox), _mm256_mul_ps(s, simd_ldf(L.rdx)));
+            const __m256 qy = _mm256_add_ps(simd_ldf(L.roy), _mm256_mul_ps(s, simd_ldf(L.rdy)));
+            const __m256 qz = _mm256_add_ps(simd_ldf(L.roz), _mm256_mul_ps(s, simd_ldf(L.rdz)));
+            // glm's mat4 * vec4(q, 1): (m0 q.x + m1 q.y) + (m2 q.z + m3).
+            SimdVec3 pw;
+            __m256* pwc[3] = {&pw.x, &pw.y, &pw.z};
+            for (int r = 0; r < 3; ++r)
+              *pwc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
+                                                    _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
+                                      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz),
+                                                    _mm256_set1_ps(mm[3][r])));
+            const SimdVec3 vd{simd_ldf(L.vdx), simd_ldf(L.vdy), simd_ldf(L.vdz)};
+            const SimdVec3 c =
+                simd_shade(*vol.shading, {cr, cg, cb}, nn, pw, vd, vol.lights, vol.light_count, ok);
+            cr = c.x, cg = c.y, cb = c.z;
+          }
         }
         // integrate_exact: w = (1 - A) α', C += w c, A += w.
         const __m256 hmask = _mm256_castsi256_ps(hit);

@@ -93,6 +93,19 @@ TEST(VolumeSimd, MarschnerLobbUnshadedAndShaded) {
     }
 }
 
+TEST(VolumeSimd, EveryShadingModel) {
+  const StructuredVolumeObject v = marschner_lobb(24);
+  for (ShadingModel m : {ShadingModel::Lambert, ShadingModel::Phong, ShadingModel::BlinnPhong})
+    for (bool two_sided : {true, false}) {
+      SCOPED_TRACE(testing::Message() << "model " << int(m) << " two-sided " << two_sided);
+      VolumeRenderParams p = params(0.6f, true);
+      p.shading.model = m;
+      p.shading.two_sided = two_sided;
+      p.shading.shininess = m == ShadingModel::Phong ? 7.5f : 20.0f;
+      expect_same_bytes(scene_of(v, p, oblique(v.bounds(), 32)));
+    }
+}
+
 TEST(VolumeSimd, NoSkippingNoTerminationAndThreads) {
   const StructuredVolumeObject v = marschner_lobb(24);
   expect_same_bytes(scene_of(v, params(0.8f, false, false, 1.0f), oblique(v.bounds(), 40)));
