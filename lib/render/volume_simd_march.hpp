@@ -76,28 +76,6 @@ TSUBU_AVX2_INLINE __m256 simd_lerp(__m256 a, __m256 b, __m256 t) {
   return _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a)));
 }
 
-// GridSampler::value for 8 cells whose first nodes are at `base`, corner
-// offsets ox, oy, oz, fractions f.
-template <class T>
-TSUBU_AVX2_INLINE __m256 simd_trilinear(const T* v, __m256i base, __m256i mask, __m256i ox,
-                                        __m256i oy, __m256i oz, __m256 fx, __m256 fy, __m256 fz,
-                                        bool all) {
-  const __m256i oxy = _mm256_add_epi32(ox, oy), oxz = _mm256_add_epi32(ox, oz);
-  const __m256i oyz = _mm256_add_epi32(oy, oz), oxyz = _mm256_add_epi32(oxy, oz);
-#define TSUBU_SIMD_AT(off)                             \
-  (all ? simd_load_all(v, _mm256_add_epi32(base, off)) \
-       : simd_load(v, _mm256_add_epi32(base, off), mask))
-  const __m256 v000 = all ? simd_load_all(v, base) : simd_load(v, base, mask);
-  const __m256 v100 = TSUBU_SIMD_AT(ox), v010 = TSUBU_SIMD_AT(oy), v110 = TSUBU_SIMD_AT(oxy);
-  const __m256 v001 = TSUBU_SIMD_AT(oz), v101 = TSUBU_SIMD_AT(oxz), v011 = TSUBU_SIMD_AT(oyz);
-  const __m256 v111 = TSUBU_SIMD_AT(oxyz);
-#undef TSUBU_SIMD_AT
-  const __m256 x00 = simd_lerp(v000, v100, fx), x10 = simd_lerp(v010, v110, fx);
-  const __m256 x01 = simd_lerp(v001, v101, fx), x11 = simd_lerp(v011, v111, fx);
-  const __m256 y0 = simd_lerp(x00, x10, fy), y1 = simd_lerp(x01, x11, fy);
-  return simd_lerp(y0, y1, fz);
-}
-
 TSUBU_AVX2_INLINE __m256 simd_ldf(const float* p) {
   return _mm256_load_ps(p);
 }
@@ -111,19 +89,85 @@ TSUBU_AVX2_INLINE int simd_bits(__m256i m) {
   return _mm256_movemask_ps(_mm256_castsi256_ps(m));
 }
 
-// cell_gradient's interior difference along one axis: (at(off) - at(-off))
-// / 2, both interpolations with the sample's fractions (corner offsets 1, sy,
-// sz: every axis has at least 4 nodes there). Lanes outside `mask` read nothing.
+// The 8 corner values of 8 cells, c[x][y][z].
+struct SimdCell {
+  __m256 c[2][2][2];
+};
+
+// The corners of the cells whose first nodes are at `base`, corner offsets
+// ox, oy, oz; `all`: every lane, else only the lanes in `mask`.
 template <class T>
-TSUBU_AVX2_INLINE __m256 simd_central_difference(const T* v, __m256i base, __m256i off,
-                                                 __m256i mask, __m256i sy, __m256i sz, __m256 fx,
-                                                 __m256 fy, __m256 fz) {
-  const __m256i one = _mm256_set1_epi32(1);
-  const __m256 up =
-      simd_trilinear(v, _mm256_add_epi32(base, off), mask, one, sy, sz, fx, fy, fz, false);
-  const __m256 dn =
-      simd_trilinear(v, _mm256_sub_epi32(base, off), mask, one, sy, sz, fx, fy, fz, false);
-  return _mm256_mul_ps(_mm256_sub_ps(up, dn), _mm256_set1_ps(0.5f));
+TSUBU_AVX2_INLINE SimdCell simd_fetch_cell(const T* v, __m256i base, __m256i mask, __m256i ox,
+                                           __m256i oy, __m256i oz, bool all) {
+  SimdCell c;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) {
+        __m256i at = base;
+        if (i) at = _mm256_add_epi32(at, ox);
+        if (j) at = _mm256_add_epi32(at, oy);
+        if (k) at = _mm256_add_epi32(at, oz);
+        c.c[i][j][k] = all ? simd_load_all(v, at) : simd_load(v, at, mask);
+      }
+  return c;
+}
+
+// GridSampler::value's lerps: x, then y, then z.
+TSUBU_AVX2_INLINE __m256 simd_interpolate(const SimdCell& c, __m256 fx, __m256 fy, __m256 fz) {
+  const __m256 x00 = simd_lerp(c.c[0][0][0], c.c[1][0][0], fx);
+  const __m256 x10 = simd_lerp(c.c[0][1][0], c.c[1][1][0], fx);
+  const __m256 x01 = simd_lerp(c.c[0][0][1], c.c[1][0][1], fx);
+  const __m256 x11 = simd_lerp(c.c[0][1][1], c.c[1][1][1], fx);
+  const __m256 y0 = simd_lerp(x00, x10, fy), y1 = simd_lerp(x01, x11, fy);
+  return simd_lerp(y0, y1, fz);
+}
+
+// Node q (each coordinate in -1 ... 2) of the stencil around the cells at
+// `base`: from `mid` when inside the cell, else fetched.
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_stencil_node(const T* v, __m256i base, __m256i mask,
+                                           const SimdCell& mid, const int* q, const __m256i* off) {
+  if (q[0] >= 0 && q[0] <= 1 && q[1] >= 0 && q[1] <= 1 && q[2] >= 0 && q[2] <= 1)
+    return mid.c[q[0]][q[1]][q[2]];
+  __m256i at = base;
+  for (int d = 0; d < 3; ++d) {
+    if (q[d] < 0) at = _mm256_sub_epi32(at, off[d]);
+    for (int r = 0; r < q[d]; ++r) at = _mm256_add_epi32(at, off[d]);
+  }
+  return simd_load(v, at, mask);
+}
+
+// cell_gradient's interior case in lanes: per axis (at(+off) - at(-off)) / 2,
+// the interpolations at the neighbouring cells with the sample's fractions.
+// Their corners are the sample's cell `mid` (already fetched) and one layer
+// of nodes beyond it on each side: 24 new values instead of 48. Lanes outside
+// `mask` read nothing.
+template <class T>
+TSUBU_AVX2_INLINE void simd_cell_gradient(const T* v, __m256i base, __m256i mask, __m256i sy,
+                                          __m256i sz, const SimdCell& mid, __m256 fx, __m256 fy,
+                                          __m256 fz, __m256& gx, __m256& gy, __m256& gz) {
+  const __m256i off[3] = {_mm256_set1_epi32(1), sy, sz};
+  const __m256 half = _mm256_set1_ps(0.5f);
+  __m256* out[3] = {&gx, &gy, &gz};
+  for (int a = 0; a < 3; ++a) {
+    SimdCell lo, hi;
+    for (int k = 0; k < 2; ++k)
+      for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+          // Corner (i, j, k) of the cell -off and +off along axis a: the
+          // node at -1 / +2 along a where that corner lies outside `mid`.
+          const int e[3] = {i, j, k};
+          const int u = e[(a + 1) % 3], w = e[(a + 2) % 3];  // the other axes
+          int pm[3], pp[3];
+          pm[a] = e[a] - 1, pp[a] = e[a] + 1;
+          pm[(a + 1) % 3] = pp[(a + 1) % 3] = u;
+          pm[(a + 2) % 3] = pp[(a + 2) % 3] = w;
+          lo.c[i][j][k] = simd_stencil_node(v, base, mask, mid, pm, off);
+          hi.c[i][j][k] = simd_stencil_node(v, base, mask, mid, pp, off);
+        }
+    *out[a] = _mm256_mul_ps(
+        _mm256_sub_ps(simd_interpolate(hi, fx, fy, fz), simd_interpolate(lo, fx, fy, fz)), half);
+  }
 }
 
 // slab_exit for one axis that bounds, in lanes: the brick of cell i spans
@@ -323,7 +367,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       // The value and its opacity.
       const __m256i base = _mm256_add_epi32(
           ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
-      const __m256 v = simd_trilinear(g.values, base, ones, gox, goy, goz, fx, fy, fz, true);
+      const SimdCell cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
+      const __m256 v = simd_interpolate(cell, fx, fy, fz);
       __m256i cand = sampling;
       if constexpr (std::is_floating_point_v<T>)
         cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
@@ -378,12 +423,9 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
                                                          _mm256_cmpgt_epi32(vin_max[2], iz)))));
           const int im = simd_bits(inside);
           if (im) {
-            _mm256_store_ps(
-                L.gx, simd_central_difference(g.values, base, ione, inside, sy, sz, fx, fy, fz));
-            _mm256_store_ps(
-                L.gy, simd_central_difference(g.values, base, sy, inside, sy, sz, fx, fy, fz));
-            _mm256_store_ps(
-                L.gz, simd_central_difference(g.values, base, sz, inside, sy, sz, fx, fy, fz));
+            __m256 gx, gy, gz;
+            simd_cell_gradient(g.values, base, inside, sy, sz, cell, fx, fy, fz, gx, gy, gz);
+            _mm256_store_ps(L.gx, gx), _mm256_store_ps(L.gy, gy), _mm256_store_ps(L.gz, gz);
           }
           // Near a face: the scalar one-sided gradient.
           for (int l = 0; l < 8; ++l) {
