@@ -12,7 +12,7 @@
 
 #include "tsubu/render/light.hpp"
 
-#define TSUBU_AVX2_INLINE __attribute__((target("avx2"), always_inline)) inline
+#include "render/volume_simd_ops.hpp"
 
 namespace tsubu::detail {
 

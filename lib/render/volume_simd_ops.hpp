@@ -1,0 +1,172 @@
+// AVX2 building blocks of the SIMD volume march (volume_simd_march.hpp):
+// node fetches by gathers, the trilinear lerps in GridSampler::value's order,
+// cell_gradient's interior case from a one-node stencil, and the arithmetic
+// of RayMarch::past_brick. Each repeats the scalar code's float operations in
+// its order, so a lane gets the scalar bytes. Internal to the library.
+#pragma once
+
+#include <immintrin.h>
+
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#define TSUBU_AVX2 __attribute__((target("avx2")))
+#define TSUBU_AVX2_INLINE __attribute__((target("avx2"), always_inline)) inline
+
+namespace tsubu::detail {
+
+// Node values at 8 indices; lanes outside `mask` (all ones: every lane) are
+// not read and come back 0.
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_load(const T* v, __m256i idx, __m256i mask) {
+  if constexpr (std::is_same_v<T, float>) {
+    return _mm256_mask_i32gather_ps(_mm256_setzero_ps(), v, idx, _mm256_castsi256_ps(mask), 4);
+  } else {
+    alignas(32) std::int32_t i[8], m[8];
+    alignas(32) float f[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(i), idx);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(m), mask);
+    for (int l = 0; l < 8; ++l) f[l] = m[l] ? float(v[i[l]]) : 0.0f;
+    return _mm256_load_ps(f);
+  }
+}
+
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_load_all(const T* v, __m256i idx) {
+  if constexpr (std::is_same_v<T, float>) {
+    return _mm256_i32gather_ps(v, idx, 4);
+  } else {
+    return simd_load(v, idx, _mm256_set1_epi32(-1));
+  }
+}
+
+// a + t (b - a), as the scalar lerps write it.
+TSUBU_AVX2_INLINE __m256 simd_lerp(__m256 a, __m256 b, __m256 t) {
+  return _mm256_add_ps(a, _mm256_mul_ps(t, _mm256_sub_ps(b, a)));
+}
+
+TSUBU_AVX2_INLINE __m256 simd_ldf(const float* p) {
+  return _mm256_load_ps(p);
+}
+TSUBU_AVX2_INLINE __m256i simd_ldi(const std::int32_t* p) {
+  return _mm256_load_si256(reinterpret_cast<const __m256i*>(p));
+}
+TSUBU_AVX2_INLINE void simd_sti(std::int32_t* p, __m256i v) {
+  _mm256_store_si256(reinterpret_cast<__m256i*>(p), v);
+}
+TSUBU_AVX2_INLINE int simd_bits(__m256i m) {
+  return _mm256_movemask_ps(_mm256_castsi256_ps(m));
+}
+
+// The 8 corner values of 8 cells, c[x][y][z].
+struct SimdCell {
+  __m256 c[2][2][2];
+};
+
+// The corners of the cells whose first nodes are at `base`, corner offsets
+// ox, oy, oz; `all`: every lane, else only the lanes in `mask`.
+template <class T>
+TSUBU_AVX2_INLINE SimdCell simd_fetch_cell(const T* v, __m256i base, __m256i mask, __m256i ox,
+                                           __m256i oy, __m256i oz, bool all) {
+  SimdCell c;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) {
+        __m256i at = base;
+        if (i) at = _mm256_add_epi32(at, ox);
+        if (j) at = _mm256_add_epi32(at, oy);
+        if (k) at = _mm256_add_epi32(at, oz);
+        c.c[i][j][k] = all ? simd_load_all(v, at) : simd_load(v, at, mask);
+      }
+  return c;
+}
+
+// GridSampler::value's lerps: x, then y, then z.
+TSUBU_AVX2_INLINE __m256 simd_interpolate(const SimdCell& c, __m256 fx, __m256 fy, __m256 fz) {
+  const __m256 x00 = simd_lerp(c.c[0][0][0], c.c[1][0][0], fx);
+  const __m256 x10 = simd_lerp(c.c[0][1][0], c.c[1][1][0], fx);
+  const __m256 x01 = simd_lerp(c.c[0][0][1], c.c[1][0][1], fx);
+  const __m256 x11 = simd_lerp(c.c[0][1][1], c.c[1][1][1], fx);
+  const __m256 y0 = simd_lerp(x00, x10, fy), y1 = simd_lerp(x01, x11, fy);
+  return simd_lerp(y0, y1, fz);
+}
+
+// Node q (each coordinate in -1 ... 2) of the stencil around the cells at
+// `base`: from `mid` when inside the cell, else fetched.
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_stencil_node(const T* v, __m256i base, __m256i mask,
+                                           const SimdCell& mid, const int* q, const __m256i* off) {
+  if (q[0] >= 0 && q[0] <= 1 && q[1] >= 0 && q[1] <= 1 && q[2] >= 0 && q[2] <= 1)
+    return mid.c[q[0]][q[1]][q[2]];
+  __m256i at = base;
+  for (int d = 0; d < 3; ++d) {
+    if (q[d] < 0) at = _mm256_sub_epi32(at, off[d]);
+    for (int r = 0; r < q[d]; ++r) at = _mm256_add_epi32(at, off[d]);
+  }
+  return simd_load(v, at, mask);
+}
+
+// cell_gradient's interior case in lanes: per axis (at(+off) - at(-off)) / 2,
+// the interpolations at the neighbouring cells with the sample's fractions.
+// Their corners are the sample's cell `mid` (already fetched) and one layer
+// of nodes beyond it on each side: 24 new values instead of 48. Lanes outside
+// `mask` read nothing.
+template <class T>
+TSUBU_AVX2_INLINE void simd_cell_gradient(const T* v, __m256i base, __m256i mask, __m256i sy,
+                                          __m256i sz, const SimdCell& mid, __m256 fx, __m256 fy,
+                                          __m256 fz, __m256& gx, __m256& gy, __m256& gz) {
+  const __m256i off[3] = {_mm256_set1_epi32(1), sy, sz};
+  const __m256 half = _mm256_set1_ps(0.5f);
+  __m256* out[3] = {&gx, &gy, &gz};
+  for (int a = 0; a < 3; ++a) {
+    SimdCell lo, hi;
+    for (int k = 0; k < 2; ++k)
+      for (int j = 0; j < 2; ++j)
+        for (int i = 0; i < 2; ++i) {
+          // Corner (i, j, k) of the cell -off and +off along axis a: the
+          // node at -1 / +2 along a where that corner lies outside `mid`.
+          const int e[3] = {i, j, k};
+          const int u = e[(a + 1) % 3], w = e[(a + 2) % 3];  // the other axes
+          int pm[3], pp[3];
+          pm[a] = e[a] - 1, pp[a] = e[a] + 1;
+          pm[(a + 1) % 3] = pp[(a + 1) % 3] = u;
+          pm[(a + 2) % 3] = pp[(a + 2) % 3] = w;
+          lo.c[i][j][k] = simd_stencil_node(v, base, mask, mid, pm, off);
+          hi.c[i][j][k] = simd_stencil_node(v, base, mask, mid, pp, off);
+        }
+    *out[a] = _mm256_mul_ps(
+        _mm256_sub_ps(simd_interpolate(hi, fx, fy, fz), simd_interpolate(lo, fx, fy, fz)), half);
+  }
+}
+
+// slab_exit for one axis that bounds, in lanes: the brick of cell i spans
+// nodes [lo, hi]; the ray leaves it at ((inv_d > 0 ? hi : lo) - o) inv_d,
+// and `exit` keeps std::min(exit, far) = far < exit ? far : exit where inv_d
+// is finite.
+TSUBU_AVX2_INLINE __m256 simd_slab_exit(__m256 exit, __m256i i, const float* o, const float* inv,
+                                        int sh, __m256i size, __m256i node_max) {
+  const __m256i lo = _mm256_slli_epi32(_mm256_srai_epi32(i, sh), sh);
+  const __m256i hi = _mm256_min_epi32(_mm256_add_epi32(lo, size), node_max);
+  const __m256 id = simd_ldf(inv);
+  const __m256 pos = _mm256_cmp_ps(id, _mm256_setzero_ps(), _CMP_GT_OQ);
+  const __m256 face = _mm256_blendv_ps(_mm256_cvtepi32_ps(lo), _mm256_cvtepi32_ps(hi), pos);
+  const __m256 far = _mm256_mul_ps(_mm256_sub_ps(face, simd_ldf(o)), id);
+  const __m256 fin =
+      _mm256_cmp_ps(_mm256_andnot_ps(_mm256_set1_ps(-0.0f), id),
+                    _mm256_set1_ps(std::numeric_limits<float>::infinity()), _CMP_LT_OQ);
+  return _mm256_blendv_ps(exit, far, _mm256_and_ps(fin, _mm256_cmp_ps(far, exit, _CMP_LT_OQ)));
+}
+
+// RayMarch::past_brick's next sample for 4 lanes: floor((exit - s0) / ds -
+// 0.5) + 1 in double, n_full where that is not below n_full (or is +inf);
+// otherwise it is below an int32 and truncates as the scalar conversion does.
+TSUBU_AVX2_INLINE __m128i simd_next_k(__m256d ds, __m128 rel, __m128i nf) {
+  const __m256d next = _mm256_add_pd(
+      _mm256_floor_pd(_mm256_sub_pd(_mm256_div_pd(_mm256_cvtps_pd(rel), ds), _mm256_set1_pd(0.5))),
+      _mm256_set1_pd(1.0));
+  const __m256d nfd = _mm256_cvtepi32_pd(nf);
+  return _mm256_cvttpd_epi32(_mm256_blendv_pd(nfd, next, _mm256_cmp_pd(next, nfd, _CMP_LT_OQ)));
+}
+
+}  // namespace tsubu::detail
