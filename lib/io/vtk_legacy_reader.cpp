@@ -165,22 +165,40 @@ CellBlock VtkLegacyReader::read_cells(std::string_view what) {
       in_.require(a, size_of(ko), "offsets");
     b.offsets.resize(std::size_t(a));
     read_scalars(in_, enc_, ko, b.offsets.data(), std::size_t(a), "OFFSETS");
+    if (b.offsets[0] != 0) fail(w + ": OFFSETS must start at 0");
+    bool all_triangles = true;
+    for (std::size_t c = 1; c < b.offsets.size(); ++c) {
+      if (b.offsets[c] < b.offsets[c - 1] || b.offsets[c] > size)
+        fail(w + ": OFFSETS[" + std::to_string(c) + "] = " + std::to_string(b.offsets[c]) +
+             " is out of order or beyond the " + std::to_string(size) + " connectivity entries");
+      all_triangles = all_triangles && b.offsets[c] == 3 * std::uint64_t(c);
+    }
+    if (b.offsets.back() != size)
+      fail(w + ": the last offset is " + std::to_string(b.offsets.back()) + ", expected " +
+           std::to_string(size));
     if (!next_keyword() || key_ != "CONNECTIVITY") fail("expected CONNECTIVITY after OFFSETS");
     const ScalarKind kc = kind_arg(1);
     if (enc_ == Encoding::Ascii)
       in_.require_tokens(size, "connectivity");
     else
       in_.require(size, size_of(kc), "connectivity");
+    if (w == "POLYGONS" && all_triangles && !g_.polys_streamed &&
+        a - 1 <= std::numeric_limits<std::uint32_t>::max()) {
+      // Triangles only (the usual mesh): the connectivity is read straight
+      // into the triangle list, and the offsets are dropped first, so the
+      // import holds one copy of the mesh (docs/io.md).
+      static_assert(sizeof(glm::uvec3) == 3 * sizeof(std::uint32_t));
+      b.offsets = ArrayStorage<std::uint64_t>{0};  // frees the offsets (= {0} would keep them)
+      g_.poly_tris.resize(std::size_t(size / 3));
+      read_scalars(in_, enc_, kc, reinterpret_cast<std::uint32_t*>(g_.poly_tris.data()),
+                   std::size_t(size), "CONNECTIVITY");
+      g_.polys_streamed = true;
+      g_.streamed_polys = std::size_t(a - 1);
+      g_.polys_where = b.where;
+      return b;
+    }
     b.conn.resize(std::size_t(size));
     read_scalars(in_, enc_, kc, b.conn.data(), std::size_t(size), "CONNECTIVITY");
-    if (b.offsets[0] != 0) fail(w + ": OFFSETS must start at 0");
-    for (std::size_t c = 1; c < b.offsets.size(); ++c)
-      if (b.offsets[c] < b.offsets[c - 1] || b.offsets[c] > size)
-        fail(w + ": OFFSETS[" + std::to_string(c) + "] = " + std::to_string(b.offsets[c]) +
-             " is out of order or beyond the " + std::to_string(size) + " connectivity entries");
-    if (b.offsets.back() != size)
-      fail(w + ": the last offset is " + std::to_string(b.offsets.back()) + ", expected " +
-           std::to_string(size));
     return b;
   }
   // Classic: n cells, each "k i0 .. ik-1", size numbers in all, as 32-bit ints.

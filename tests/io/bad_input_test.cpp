@@ -48,7 +48,7 @@ const BadCase kCases[] = {
     {"vtk_cell_types_mismatch.vtk", ErrorKind::Parse,
      ":10:", "CELL_TYPES lists 2 cells, expected 1"},
     {"vtk_wrong_node_count.vtk", ErrorKind::Parse, ":10:", "has 3 nodes, expected 4"},
-    {"vtk_offsets_decreasing.vtk", ErrorKind::Parse, ":13:", "OFFSETS[2] = 2 is out of order"},
+    {"vtk_offsets_decreasing.vtk", ErrorKind::Parse, ":11:", "OFFSETS[2] = 2 is out of order"},
     {"vtk_point_data_count.vtk", ErrorKind::Parse, ":14:", "POINT_DATA has 5 tuples, POINTS has 4"},
     {"vtk_missing_lookup_table.vtk", ErrorKind::Parse,
      ":12:", "expected 'LOOKUP_TABLE name' after SCALARS"},
