@@ -22,19 +22,15 @@ Validation check_optional_count(const Array<T>& a, std::size_t n, const char* wh
   return std::nullopt;
 }
 
-inline Validation check_finite_positions(const Array<glm::vec3>& p, const char* what) {
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const auto& v = p[i];
-    if (!std::isfinite(v.x) || !std::isfinite(v.y) || !std::isfinite(v.z))
-      return invalid_object(std::string(what) + "[" + std::to_string(i) + "] is not finite");
-  }
-  return std::nullopt;
-}
-
-inline Bounds bounds_of_points(const Array<glm::vec3>& p, const glm::mat4& xform) {
-  Bounds b;
-  for (const auto& v : p) b.extend(v);
-  return b.transformed(xform);
-}
+// The first position with a NaN or infinite coordinate, as an error. Both
+// sweeps below run over blocks of points in parallel (the caller's task
+// arena), branch-free inside a block so that the compiler vectorises them:
+// every frame validates and bounds every object, and a serial sweep over the
+// 100 MB of a large particle set cost about 10 ms each (docs/particles.md).
+// The results do not depend on the blocks or threads: the first bad index,
+// and the minima and maxima Bounds::extend gives (up to the sign of a zero).
+Validation check_finite_positions(const Array<glm::vec3>& p, const char* what);
+// The bounds of the finite positions (empty when there are none), transformed.
+Bounds bounds_of_points(const Array<glm::vec3>& p, const glm::mat4& xform);
 
 }  // namespace tsubu::detail

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+#include <string>
+
 #include "tsubu/object/object.hpp"
 
 namespace tsubu {
@@ -147,3 +150,45 @@ TEST(Object, VariantHelpers) {
 
 }  // namespace
 }  // namespace tsubu
+
+// PointObject's bounds and finite check sweep blocks of points in parallel
+// and vectorised: the same answers as one plain loop, at sizes around the
+// block and vector edges, with NaN and infinite coordinates anywhere.
+TEST(ObjectSweeps, BoundsAndFiniteCheckMatchAPlainLoop) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  for (std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(3), std::size_t(4),
+                        std::size_t(5), std::size_t(32767), std::size_t(32768),
+                        std::size_t(32769), std::size_t(100003)}) {
+    tsubu::PointObject o;
+    o.positions = tsubu::Array<glm::vec3>(n);
+    std::uint32_t s = 12345;
+    auto next = [&] {
+      s = s * 1664525u + 1013904223u;
+      return float(s >> 8) / float(1 << 24) * 200.0f - 100.0f;
+    };
+    for (auto& v : o.positions) v = {next(), next(), next()};
+    tsubu::Bounds plain;
+    for (const auto& v : o.positions) plain.extend(v);
+    tsubu::Bounds b = o.bounds();
+    EXPECT_EQ(b.min, plain.min) << n;
+    EXPECT_EQ(b.max, plain.max) << n;
+    EXPECT_FALSE(o.validate()) << n;
+    if (n < 5) continue;
+    // A NaN y and an infinite z late in the array: bounds skip the NaN and
+    // take the infinity (as Bounds::extend), validation names the first.
+    const std::size_t a = n - 2, c = n / 2;
+    o.positions[a].y = nan;
+    o.positions[c].z = -inf;
+    plain = tsubu::Bounds{};
+    for (const auto& v : o.positions) plain.extend(v);
+    b = o.bounds();
+    EXPECT_EQ(b.min, plain.min) << n;
+    EXPECT_EQ(b.max, plain.max) << n;
+    EXPECT_EQ(b.min.z, -inf) << n;
+    const auto e = o.validate();
+    ASSERT_TRUE(e) << n;
+    EXPECT_NE(e->message().find("positions[" + std::to_string(c) + "]"), std::string::npos)
+        << e->message();
+  }
+}
