@@ -28,7 +28,8 @@ add_library(tsubu_io_fuzz STATIC ${IO_SOURCES}
   ${ROOT}/lib/core/parallel.cpp
   ${ROOT}/lib/object/object.cpp ${ROOT}/lib/object/point_object.cpp
   ${ROOT}/lib/object/line_object.cpp ${ROOT}/lib/object/polygon_object.cpp
-  ${ROOT}/lib/object/structured_volume_object.cpp ${ROOT}/lib/object/unstructured_volume_object.cpp)
+  ${ROOT}/lib/object/structured_volume_object.cpp ${ROOT}/lib/object/unstructured_volume_object.cpp
+  ${ROOT}/lib/object/validate_util.cpp)
 target_include_directories(tsubu_io_fuzz PUBLIC ${ROOT}/include ${ROOT}/lib)
 target_link_libraries(tsubu_io_fuzz PUBLIC glm::glm ZLIB::ZLIB pugixml::pugixml
   OpenImageIO::OpenImageIO TBB::tbb)
