@@ -88,14 +88,7 @@ const Image& reference() {
   return ref;
 }
 
-double rmse(const Image& a, const Image& b) {
-  double s = 0.0;
-  for (std::size_t i = 0; i < a.color.size(); ++i) {
-    const glm::vec4 d = a.color[i] - b.color[i];
-    s += double(d.r) * d.r + double(d.g) * d.g + double(d.b) * d.b;
-  }
-  return std::sqrt(s / (3.0 * double(a.color.size())));
-}
+double rmse(const Image& a, const Image& b) { return std::sqrt(mse_rgb(a, b)); }
 
 void BM_Convergence(benchmark::State& state) {
   const auto sampler = ParticleSampler(state.range(0));

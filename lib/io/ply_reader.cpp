@@ -84,11 +84,11 @@ class PlyReader {
   void read_vertices(const Element& e);
   void decode_vertices(const Element& e, std::size_t n, std::size_t record,
                        const std::vector<std::size_t>& offs, const std::vector<int>& slot,
-                       Array<float>& normals, Array<glm::u8vec3>& colours,
+                       Array<float>& normals, Array<std::uint8_t>& colours,
                        std::vector<Array<float>>& extras);
   void decode_vertices_f32_u8(const Element& e, std::size_t n, std::size_t record,
                               const std::vector<std::size_t>& offs, const std::vector<int>& slot,
-                              Array<float>& normals, Array<glm::u8vec3>& colours,
+                              Array<float>& normals, Array<std::uint8_t>& colours,
                               std::vector<Array<float>>& extras);
   void read_faces(const Element& e);
   void skip_element(const Element& e);
@@ -209,8 +209,8 @@ void PlyReader::read_vertices(const Element& e) {
   const bool has_c = rgb[0] >= 0 && rgb[1] >= 0 && rgb[2] >= 0;
   Array<float> normals;
   if (has_n) normals = Array<float>(3 * n, Uninitialized{});
-  Array<glm::u8vec3> colours;
-  if (has_c) colours = Array<glm::u8vec3>(n, Uninitialized{});
+  Array<std::uint8_t> colours;  // r, g, b per vertex: the colour array itself
+  if (has_c) colours = Array<std::uint8_t>(3 * n, Uninitialized{});
   std::vector<Array<float>> extras;
   for (std::size_t k = 0; k < extra.size(); ++k) extras.emplace_back(n, Uninitialized{});
   std::vector<int> slot(e.props.size(), -1);  // 0..2 xyz, 3..5 normal, 6..8 colour, 9+ extra
@@ -243,9 +243,7 @@ void PlyReader::read_vertices(const Element& e) {
     a.role = ArrayRole::Colors;
     a.components = 3;
     a.file_type = std::string(to_string(e.props[std::size_t(rgb[0])].type));
-    Array<std::uint8_t> bytes(n * 3);
-    if (n > 0) std::memcpy(bytes.data(), colours.data(), n * 3);
-    a.values = bytes;
+    a.values = colours;
     arrays_.push_back(std::move(a));
   }
   for (std::size_t k = 0; k < extra.size(); ++k) {
@@ -268,7 +266,7 @@ void PlyReader::read_vertices(const Element& e) {
 
 void PlyReader::decode_vertices(const Element& e, std::size_t n, std::size_t record,
                                 const std::vector<std::size_t>& offs, const std::vector<int>& slot,
-                                Array<float>& normals, Array<glm::u8vec3>& colours,
+                                Array<float>& normals, Array<std::uint8_t>& colours,
                                 std::vector<Array<float>>& extras) {
   for (std::size_t v = 0; v < n; ++v) {
     const unsigned char* rec = nullptr;
@@ -292,7 +290,7 @@ void PlyReader::decode_vertices(const Element& e, std::size_t n, std::size_t rec
         // Colours are bytes, or floats in [0, 1] in some writers.
         double c = is_integer(t) ? d : d * 255.0;
         c = std::isfinite(c) ? std::clamp(c, 0.0, 255.0) : 0.0;
-        colours[v][s - 6] = std::uint8_t(std::lround(c));
+        colours[3 * v + std::size_t(s - 6)] = std::uint8_t(std::lround(c));
       } else {
         extras[std::size_t(s - 9)][v] = f;
       }
@@ -307,7 +305,7 @@ void PlyReader::decode_vertices(const Element& e, std::size_t n, std::size_t rec
 void PlyReader::decode_vertices_f32_u8(const Element& e, std::size_t n, std::size_t record,
                                        const std::vector<std::size_t>& offs,
                                        const std::vector<int>& slot, Array<float>& normals,
-                                       Array<glm::u8vec3>& colours,
+                                       Array<std::uint8_t>& colours,
                                        std::vector<Array<float>>& extras) {
   const std::size_t np = e.props.size();
   std::vector<unsigned char> is_f32(np);
@@ -328,9 +326,9 @@ void PlyReader::decode_vertices_f32_u8(const Element& e, std::size_t n, std::siz
         if (is_f32[i]) {  // floats in [0, 1], as the general path converts them
           double c = double(f) * 255.0;
           c = std::isfinite(c) ? std::clamp(c, 0.0, 255.0) : 0.0;
-          colours[v][s - 6] = std::uint8_t(std::lround(c));
+          colours[3 * v + std::size_t(s - 6)] = std::uint8_t(std::lround(c));
         } else {
-          colours[v][s - 6] = *q;
+          colours[3 * v + std::size_t(s - 6)] = *q;
         }
       } else {
         extras[std::size_t(s - 9)][v] = f;

@@ -95,16 +95,20 @@ RenderMode parse_render_mode(const std::string& name) {
                          "': expected auto, stochastic, exact or hybrid");
 }
 
-double psnr_db(const Image& image, const Image& reference) {
+double mse_rgb(const Image& image, const Image& reference) {
   if (image.width != reference.width || image.height != reference.height)
-    throw invalid_argument("psnr_db: the images differ in size");
+    throw invalid_argument("the images differ in size");
   double total = 0.0;
   for (std::size_t i = 0; i < image.color.size(); ++i)
     for (int c = 0; c < 3; ++c) {
       const double d = double(image.color[i][c]) - double(reference.color[i][c]);
       total += d * d;
     }
-  return mse_to_psnr(image.color.empty() ? 0.0 : total / double(image.color.size() * 3));
+  return image.color.empty() ? 0.0 : total / double(image.color.size() * 3);
+}
+
+double psnr_db(const Image& image, const Image& reference) {
+  return mse_to_psnr(mse_rgb(image, reference));
 }
 
 RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {

@@ -63,13 +63,7 @@ TEST(AvsFieldReader, NativeXdrIrregularIsCurvilinear) {
   EXPECT_EQ(s.values.at(1), 2.0);
 }
 
-class AvsFieldFiles : public ::testing::Test {
- protected:
-  std::string put(const std::string& name, const std::string& content) {
-    return scratch_.put(name, content);
-  }
-  test::ScratchDir scratch_;
-};
+using AvsFieldFiles = test::ScratchDirTest;
 
 TEST_F(AvsFieldFiles, ExternalBinaryWithSkipOffsetStrideAndTwoVariables) {
   // 8 header bytes, then (a, b) pairs of shorts for 4 nodes.

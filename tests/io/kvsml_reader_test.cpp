@@ -33,13 +33,7 @@ TEST(KvsmlReader, UniformStructuredVolumeWithCommaSeparatedText) {
   EXPECT_EQ(r.report.selected_array, "density");
 }
 
-class KvsmlFiles : public ::testing::Test {
- protected:
-  std::string put(const std::string& name, const std::string& content) {
-    return scratch_.put(name, content);
-  }
-  test::ScratchDir scratch_;
-};
+using KvsmlFiles = test::ScratchDirTest;
 
 TEST_F(KvsmlFiles, RectilinearWithExternalBigEndianBinary) {
   std::string be;

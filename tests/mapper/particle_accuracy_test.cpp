@@ -22,14 +22,7 @@ Image render_particles(PointObject p, const Camera& cam, std::uint32_t passes) {
   return render(s, o).image;
 }
 
-double rmse(const Image& a, const Image& b) {
-  double s = 0.0;
-  for (std::size_t i = 0; i < a.color.size(); ++i) {
-    const glm::vec4 d = a.color[i] - b.color[i];
-    s += double(d.r) * d.r + double(d.g) * d.g + double(d.b) * d.b;
-  }
-  return std::sqrt(s / (3.0 * double(a.color.size())));
-}
+double rmse(const Image& a, const Image& b) { return std::sqrt(mse_rgb(a, b)); }
 
 // A slab of constant opacity alpha, thickness T, seen face-on: a ray-caster
 // with step dt composites 1 - (1 - alpha)^(T / dt). The particles must too.

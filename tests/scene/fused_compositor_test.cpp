@@ -28,17 +28,6 @@ std::string all_decisions(const RenderStats& s) {
   return out;
 }
 
-// Mean squared error over RGB of two float images.
-double mse(const Image& a, const Image& b) {
-  double t = 0.0;
-  for (std::size_t i = 0; i < a.color.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const double d = double(a.color[i][c]) - double(b.color[i][c]);
-      t += d * d;
-    }
-  return t / double(a.color.size() * 3);
-}
-
 RenderOptions with_mode(RenderMode m, std::uint32_t passes = 16) {
   RenderOptions o;
   o.mode = m;
@@ -88,7 +77,7 @@ TEST(FusedDecision, ForcedStochasticRunsEveryPass) {
   EXPECT_TRUE(decided(r.stats, "mode stochastic (asked for)"));
   // Noisy: not the exact image.
   const RenderResult e = render(fused_scene(), with_mode(RenderMode::Exact));
-  EXPECT_GT(mse(r.image, e.image), 0.0);
+  EXPECT_GT(mse_rgb(r.image, e.image), 0.0);
 }
 
 TEST(FusedDecision, ForcedExactWithParticlesIsAnError) {
@@ -118,7 +107,7 @@ TEST(FusedDecision, ShadingOnlyWithALightAndWhenAsked) {
   o.grid_shading = false;
   r = render(fused_scene(o), with_mode(RenderMode::Exact));
   EXPECT_TRUE(decided(r.stats, "'grid': unshaded (the renderer does not ask for shading)"));
-  EXPECT_GT(mse(shaded, r.image), 0.0);  // the light changed the grid's colours
+  EXPECT_GT(mse_rgb(shaded, r.image), 0.0);  // the light changed the grid's colours
 }
 
 TEST(FusedDecision, ObjectOutOfViewIsNotPrepared) {

@@ -19,15 +19,6 @@ namespace {
 using test::fused_scene;
 using test::FusedSceneOptions;
 
-double mse(const Image& a, const Image& b) {
-  double t = 0.0;
-  for (std::size_t i = 0; i < a.color.size(); ++i)
-    for (int c = 0; c < 3; ++c) {
-      const double d = double(a.color[i][c]) - double(b.color[i][c]);
-      t += d * d;
-    }
-  return t / double(a.color.size() * 3);
-}
 double max_abs(const Image& a, const Image& b) {
   double m = 0.0;
   for (std::size_t i = 0; i < a.color.size(); ++i)
@@ -52,7 +43,7 @@ TEST(FusedConvergence, StochasticMeanConvergesToExactAsInverseSqrtN) {
   std::map<std::uint32_t, double> rms;
   RenderOptions o = with_mode(RenderMode::Stochastic, 256);
   o.preview = [&](const Image& img, std::uint32_t n) {
-    if (n == 4 || n == 16 || n == 64 || n == 256) rms[n] = std::sqrt(mse(img, exact));
+    if (n == 4 || n == 16 || n == 64 || n == 256) rms[n] = std::sqrt(mse_rgb(img, exact));
     return true;
   };
   const RenderResult r = render(s, o);
@@ -84,8 +75,8 @@ TEST(FusedConvergence, HybridAndStochasticConvergeToTheSameImage) {
   const double ref_mse = est_mse(ref.stats);
   // Unbiased: the squared difference of two independent means is their
   // noise (the sum of their variances), not more.
-  EXPECT_LT(mse(st.image, ref.image), 1.5 * (est_mse(st.stats) + ref_mse));
-  EXPECT_LT(mse(hy.image, ref.image), 1.5 * (est_mse(hy.stats) + ref_mse));
+  EXPECT_LT(mse_rgb(st.image, ref.image), 1.5 * (est_mse(st.stats) + ref_mse));
+  EXPECT_LT(mse_rgb(hy.image, ref.image), 1.5 * (est_mse(hy.stats) + ref_mse));
   // The noise of hybrid comes from the particles alone: 32 hybrid passes are
   // less noisy than 256 stochastic ones here.
   EXPECT_LT(est_mse(hy.stats), est_mse(st.stats));

@@ -46,4 +46,13 @@ class ScratchDir {
   std::filesystem::path path_;
 };
 
+// A test fixture with a ScratchDir and its put().
+class ScratchDirTest : public ::testing::Test {
+ protected:
+  std::string put(const std::string& name, const std::string& content) const {
+    return scratch_.put(name, content);
+  }
+  ScratchDir scratch_;
+};
+
 }  // namespace tsubu::test

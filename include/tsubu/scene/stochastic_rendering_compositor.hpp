@@ -71,6 +71,8 @@ struct RenderStats {
   double true_psnr_db = 0.0;
 };
 
+// Mean squared error of `image` against `reference` over RGB (0 for empty images).
+double mse_rgb(const Image& image, const Image& reference);
 // PSNR in dB of `image` against `reference` over RGB, peak 1 (infinity when equal).
 double psnr_db(const Image& image, const Image& reference);
 
