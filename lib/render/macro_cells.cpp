@@ -157,6 +157,32 @@ ValueRange MacroCellCache::range(const StructuredVolumeObject& volume) {
   return ranges_.back()->range;
 }
 
+std::shared_ptr<const NodeGradients> MacroCellCache::node_gradients(
+    const StructuredVolumeObject& volume, const Threading& threading) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = std::find_if(gradients_.begin(), gradients_.end(),
+                         [&](const std::unique_ptr<GradientEntry>& e) {
+                           return e->pin.identity() == volume.values.identity() &&
+                                  e->dims == volume.dims && e->pin.type() == volume.values.type();
+                         });
+  if (it == gradients_.end()) {
+    // Drop the least recently used first: it may be hundreds of megabytes.
+    if (gradients_.size() >= 2) gradients_.erase(gradients_.begin());
+    gradients_.push_back(std::make_unique<GradientEntry>(
+        GradientEntry{volume.values, volume.dims,
+                      std::make_shared<const NodeGradients>(build_node_gradients(volume, threading))}));
+    ++gradient_builds_;
+  } else {
+    std::rotate(it, it + 1, gradients_.end());
+  }
+  return gradients_.back()->gradients;
+}
+
+std::size_t MacroCellCache::gradient_builds() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return gradient_builds_;
+}
+
 MacroCellCache::Store MacroCellCache::take_store(std::size_t n) {
   {
     std::lock_guard<std::mutex> lock(mutex_);

@@ -19,6 +19,7 @@
 #include <mutex>
 #include <vector>
 
+#include "render/node_gradients.hpp"
 #include "render/volume_classifier.hpp"
 #include "tsubu/core/parallel.hpp"
 #include "tsubu/object/structured_volume_object.hpp"
@@ -76,10 +77,16 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
   // data, computed once per data (a sweep of the whole volume, 100 ms for the
   // 35 MB MRI volume, was a quarter of a 16-pass frame when done per frame).
   ValueRange range(const StructuredVolumeObject& volume);
+  // The volume's per-node gradients (VolumeGradient::NodeDifferences), built
+  // once per data (same key and rule as the macro-cells); the two most
+  // recently used volumes are kept (16 bytes per node each).
+  std::shared_ptr<const NodeGradients> node_gradients(const StructuredVolumeObject& volume,
+                                                      const Threading& threading);
   // How many times min/max and flags were built (for tests of the cache).
   std::size_t cell_builds() const;
   std::size_t flag_builds() const;
   std::size_t range_builds() const;
+  std::size_t gradient_builds() const;
 
  private:
   struct Entry {
@@ -100,8 +107,14 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
     ValueRange range;
   };
   std::vector<std::unique_ptr<RangeEntry>> ranges_;
+  struct GradientEntry {
+    ValueArray pin;
+    glm::uvec3 dims{0};
+    std::shared_ptr<const NodeGradients> gradients;
+  };
+  std::vector<std::unique_ptr<GradientEntry>> gradients_;  // most recently used last
   Store spare_;  // most recently used last, a few at most
-  std::size_t cell_builds_ = 0, flag_builds_ = 0, range_builds_ = 0;
+  std::size_t cell_builds_ = 0, flag_builds_ = 0, range_builds_ = 0, gradient_builds_ = 0;
 };
 
 }  // namespace tsubu::detail

@@ -23,6 +23,7 @@ struct VolumeFrame {
   std::vector<Light> lights;
   VolumeClassifier cls;
   MacroCellCache::Result cells;
+  std::shared_ptr<const NodeGradients> gradients;  // shaded, VolumeGradient::NodeDifferences
   glm::mat4 inv_model{1.0f};
   Bounds box;  // object space, single-node axes one voxel thick
   bool shaded = false;
@@ -48,6 +49,7 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     view_.light_count = f_.lights.size();
     view_.model = f_.frame.model;
     view_.normal_matrix = glm::transpose(glm::inverse(glm::mat3(f_.frame.model)));
+    view_.node_gradients = f_.gradients.get();
     owner_ = cache.weak_from_this();
     // The SIMD march: exact, uniform grids, node indices in int32.
     simd_ = f_.simd && f_.mode == VolumeMode::Exact && std::is_same_v<Map, UniformMap> &&
@@ -330,6 +332,9 @@ void check_params(const VolumeRenderParams& p, const std::string& name) {
                            std::to_string(p.step_voxels));
   if (!(p.termination_alpha > 0.0f && p.termination_alpha <= 1.0f))
     throw invalid_argument(name + ": termination_alpha must be in (0, 1]");
+  if (p.gradient != VolumeGradient::SampleDifferences &&
+      p.gradient != VolumeGradient::NodeDifferences)
+    throw invalid_argument(name + ": unknown VolumeGradient " + std::to_string(int(p.gradient)));
   if (auto e = p.transfer_function.validate()) throw *e;
 }
 
@@ -399,6 +404,8 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
 
   if (params.empty_space_skipping)
     f.cells = cache.get(*vol, params.macro_cell_voxels, f.cls, frame.threading);
+  if (f.shaded && params.gradient == VolumeGradient::NodeDifferences && !f.cls.all_transparent())
+    f.gradients = cache.node_gradients(*vol, frame.threading);
 
   return std::visit(
       [&](const auto& arr) -> std::unique_ptr<Drawable> {

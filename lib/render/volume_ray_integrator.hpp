@@ -24,6 +24,7 @@
 #include <type_traits>
 
 #include "render/macro_cells.hpp"
+#include "render/node_gradients.hpp"
 #include "render/volume_classifier.hpp"
 #include "render/volume_sampler.hpp"
 #include "tsubu/core/random.hpp"
@@ -46,6 +47,9 @@ struct VolumeView {
   std::size_t light_count = 0;
   glm::mat4 model{1.0f};          // object to world
   glm::mat3 normal_matrix{1.0f};  // inverse transpose of the model's linear part
+  // VolumeGradient::NodeDifferences: the cached node gradients; null: the
+  // central differences of the field at the sample (cell_gradient).
+  const NodeGradients* node_gradients = nullptr;
 };
 
 // One ray interval in object space.
@@ -166,8 +170,9 @@ glm::vec3 shade_sample(const VolumeView<T, Map>& vol, const VolumeRay& ray, floa
                        const glm::vec3& c, const glm::vec3& g_index, const glm::ivec3& cell);
 
 // The sample's colour (not premultiplied), shaded when Shaded: the normal is
-// the negated gradient; where the gradient is zero there is no normal and the
-// colour stays unshaded.
+// the negated gradient (interpolated from the nodes' with node_gradients, else
+// the central differences at the sample); where the gradient is zero there is
+// no normal and the colour stays unshaded.
 template <bool Shaded, class T, class Map>
 inline glm::vec3 sample_color(const VolumeView<T, Map>& vol, const VolumeRay& ray,
                               const VolumeSample& smp) {
@@ -175,7 +180,9 @@ inline glm::vec3 sample_color(const VolumeView<T, Map>& vol, const VolumeRay& ra
   if constexpr (!Shaded) {
     return c;
   } else {
-    return shade_sample(vol, ray, smp.s, c, cell_gradient(vol.grid, smp.cell, smp.p), smp.cell.i);
+    const glm::vec3 g = vol.node_gradients ? interpolate_gradient(*vol.node_gradients, smp.cell)
+                                           : cell_gradient(vol.grid, smp.cell, smp.p);
+    return shade_sample(vol, ray, smp.s, c, g, smp.cell.i);
   }
 }
 

@@ -11,8 +11,10 @@
 // multiply-add, and the project builds with -ffp-contract=off as well); the
 // rare cases call the scalar code itself: a skipped macro-cell
 // (RayMarch::past_brick), the partial last step
-// (VolumeClassifier::partial_opacity), a gradient near a face
-// (GridSampler::gradient) and the shading of a sample (shade_sample).
+// (VolumeClassifier::partial_opacity) and a gradient near a face
+// (GridSampler::gradient). With VolumeGradient::NodeDifferences the gradient
+// comes from the cached node gradients (simd_node_gradient, the operations
+// of interpolate_gradient) in every cell.
 // VolumeSimd.* in tests/render/volume_simd_test.cpp compare the two paths
 // byte for byte.
 #pragma once
@@ -136,6 +138,10 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   const __m256 vahead = _mm256_set1_ps(ahead);
   const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
                        line_z = g.oz * std::ptrdiff_t(sizeof(T)), line_yz = line_y + line_z;
+  const NodeGradients* ng = Shaded ? vol.node_gradients : nullptr;
+  const glm::vec4* grad_base = ng && g.dims.x > 1 ? ng->g.data() : nullptr;
+  const std::ptrdiff_t grad_y = ng ? ng->oy * std::ptrdiff_t(sizeof(glm::vec4)) : 0,
+                       grad_z = ng ? ng->oz * std::ptrdiff_t(sizeof(glm::vec4)) : 0;
 
   for (int live = kGroups; live > 0;) {
     live = 0;
@@ -185,6 +191,17 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
           _mm_prefetch(q + line_y, _MM_HINT_T0);
           _mm_prefetch(q + line_z, _MM_HINT_T0);
           _mm_prefetch(q + line_yz, _MM_HINT_T0);
+        }
+        // The node gradients of the same cells (same node index when x has
+        // two nodes or more): shaded samples read them.
+        if (grad_base) {
+          for (int l = 0; l < 8; ++l) {
+            const char* q = reinterpret_cast<const char*>(grad_base + L.pf[l]);
+            _mm_prefetch(q, _MM_HINT_T0);
+            _mm_prefetch(q + grad_y, _MM_HINT_T0);
+            _mm_prefetch(q + grad_z, _MM_HINT_T0);
+            _mm_prefetch(q + grad_y + grad_z, _MM_HINT_T0);
+          }
         }
       }
       // GridSampler::locate: min(max(p, 0), hi) is (hi < max) ? hi : max.
@@ -257,28 +274,34 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
           _mm256_store_ps(L.px, px), _mm256_store_ps(L.py, py), _mm256_store_ps(L.pz, pz);
           _mm256_store_ps(L.fx, fx), _mm256_store_ps(L.fy, fy), _mm256_store_ps(L.fz, fz);
           simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
-          // cell_gradient in lanes where the cell is at least one cell from
-          // every face (the six interpolations share the cell's fractions).
-          const __m256i inside = _mm256_and_si256(
-              hit, _mm256_and_si256(
-                       _mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
-                                        _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
-                                                         _mm256_cmpgt_epi32(iz, izero))),
-                       _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
-                                        _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
-                                                         _mm256_cmpgt_epi32(vin_max[2], iz)))));
-          const int im = simd_bits(inside);
-          if (im) {
-            __m256 gx, gy, gz;
-            simd_cell_gradient(g.values, base, inside, sy, sz, cell, fx, fy, fz, gx, gy, gz);
-            _mm256_store_ps(L.gx, gx), _mm256_store_ps(L.gy, gy), _mm256_store_ps(L.gz, gz);
-          }
-          // Near a face: the scalar one-sided gradient.
-          for (int l = 0; l < 8; ++l) {
-            if (!((hm & ~im) >> l & 1)) continue;
-            const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
-            const glm::vec3 gr = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
-            L.gx[l] = gr.x, L.gy[l] = gr.y, L.gz[l] = gr.z;
+          if (vol.node_gradients) {
+            // VolumeGradient::NodeDifferences: interpolated node gradients.
+            simd_node_gradient(*vol.node_gradients, hm, L.ix, L.iy, L.iz, L.fx, L.fy, L.fz, L.gx,
+                               L.gy, L.gz);
+          } else {
+            // cell_gradient in lanes where the cell is at least one cell from
+            // every face (the six interpolations share the cell's fractions).
+            const __m256i inside = _mm256_and_si256(
+                hit, _mm256_and_si256(
+                         _mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
+                                          _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
+                                                           _mm256_cmpgt_epi32(iz, izero))),
+                         _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
+                                          _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
+                                                           _mm256_cmpgt_epi32(vin_max[2], iz)))));
+            const int im = simd_bits(inside);
+            if (im) {
+              __m256 gx, gy, gz;
+              simd_cell_gradient(g.values, base, inside, sy, sz, cell, fx, fy, fz, gx, gy, gz);
+              _mm256_store_ps(L.gx, gx), _mm256_store_ps(L.gy, gy), _mm256_store_ps(L.gz, gz);
+            }
+            // Near a face: the scalar one-sided gradient.
+            for (int l = 0; l < 8; ++l) {
+              if (!((hm & ~im) >> l & 1)) continue;
+              const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
+              const glm::vec3 gr = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
+              L.gx[l] = gr.x, L.gy[l] = gr.y, L.gz[l] = gr.z;
+            }
           }
           // shade_sample: the normal, the world position, shade().
           const glm::mat3& nm = vol.normal_matrix;

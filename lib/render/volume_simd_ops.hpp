@@ -11,6 +11,8 @@
 #include <limits>
 #include <type_traits>
 
+#include "render/node_gradients.hpp"
+
 #define TSUBU_AVX2 __attribute__((target("avx2")))
 #define TSUBU_AVX2_INLINE __attribute__((target("avx2"), always_inline)) inline
 
@@ -137,6 +139,33 @@ TSUBU_AVX2_INLINE void simd_cell_gradient(const T* v, __m256i base, __m256i mask
         }
     *out[a] = _mm256_mul_ps(
         _mm256_sub_ps(simd_interpolate(hi, fx, fy, fz), simd_interpolate(lo, fx, fy, fz)), half);
+  }
+}
+
+// interpolate_gradient for the lanes in `lanes` (a bit per lane), cells
+// (ix, iy, iz) with fractions (fx, fy, fz): per lane, the corner pairs
+// (x, x + 1) at the four (y, z) corners are one 32-byte load each (gradients
+// of x in the low half, of x + 1 in the high half), lerped along y, then z,
+// then the halves along x: interpolate_gradient's operations in its order.
+// Writes gx, gy, gz of those lanes.
+TSUBU_AVX2_INLINE void simd_node_gradient(const NodeGradients& ng, int lanes,
+                                          const std::int32_t* ix, const std::int32_t* iy,
+                                          const std::int32_t* iz, const float* fx,
+                                          const float* fy, const float* fz, float* gx, float* gy,
+                                          float* gz) {
+  const std::ptrdiff_t oy = ng.oy * 4, oz = ng.oz * 4;
+  for (int l = 0; l < 8; ++l) {
+    if (!(lanes >> l & 1)) continue;
+    const float* p =
+        &ng.g.data()[ix[l] + iy[l] * ng.stride_y + std::ptrdiff_t(iz[l]) * ng.stride_z].x;
+    const __m256 ty = _mm256_broadcast_ss(fy + l), tz = _mm256_broadcast_ss(fz + l);
+    const __m256 y0 = simd_lerp(_mm256_loadu_ps(p), _mm256_loadu_ps(p + oy), ty);
+    const __m256 y1 = simd_lerp(_mm256_loadu_ps(p + oz), _mm256_loadu_ps(p + oy + oz), ty);
+    const __m256 z = simd_lerp(y0, y1, tz);
+    const __m128 lo = _mm256_castps256_ps128(z), hi = _mm256_extractf128_ps(z, 1);
+    alignas(16) float g[4];
+    _mm_store_ps(g, _mm_add_ps(lo, _mm_mul_ps(_mm_set1_ps(fx[l]), _mm_sub_ps(hi, lo))));
+    gx[l] = g[0], gy[l] = g[1], gz[l] = g[2];
   }
 }
 

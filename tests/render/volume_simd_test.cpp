@@ -42,6 +42,14 @@ VolumeRenderParams params(float step, bool shaded, bool skip = true, float term 
   return p;
 }
 
+// Shaded cases run with both gradients (VolumeGradient).
+constexpr VolumeGradient kGradients[] = {VolumeGradient::SampleDifferences,
+                                         VolumeGradient::NodeDifferences};
+VolumeRenderParams with_gradient(VolumeRenderParams p, VolumeGradient g) {
+  p.gradient = g;
+  return p;
+}
+
 Scene scene_of(const StructuredVolumeObject& v, const VolumeRenderParams& p, const Camera& cam,
                const glm::mat4& xform = glm::mat4(1.0f)) {
   Scene s = test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), cam);
@@ -87,29 +95,37 @@ void expect_same_bytes(const Scene& s, int threads = 1, int tile = 16) {
 TEST(VolumeSimd, MarschnerLobbUnshadedAndShaded) {
   const StructuredVolumeObject v = marschner_lobb(33);
   for (bool shaded : {false, true})
-    for (float step : {1.0f, 0.37f}) {
-      SCOPED_TRACE(testing::Message() << "shaded " << shaded << " step " << step);
-      expect_same_bytes(scene_of(v, params(step, shaded), oblique(v.bounds(), 48)));
-    }
+    for (float step : {1.0f, 0.37f})
+      for (VolumeGradient g : kGradients) {
+        if (!shaded && g != kGradients[0]) continue;
+        SCOPED_TRACE(testing::Message() << "shaded " << shaded << " step " << step << " gradient "
+                                        << int(g));
+        expect_same_bytes(scene_of(v, with_gradient(params(step, shaded), g), oblique(v.bounds(), 48)));
+      }
 }
 
 TEST(VolumeSimd, EveryShadingModel) {
   const StructuredVolumeObject v = marschner_lobb(24);
   for (ShadingModel m : {ShadingModel::Lambert, ShadingModel::Phong, ShadingModel::BlinnPhong})
-    for (bool two_sided : {true, false}) {
-      SCOPED_TRACE(testing::Message() << "model " << int(m) << " two-sided " << two_sided);
-      VolumeRenderParams p = params(0.6f, true);
-      p.shading.model = m;
-      p.shading.two_sided = two_sided;
-      p.shading.shininess = m == ShadingModel::Phong ? 7.5f : 20.0f;
-      expect_same_bytes(scene_of(v, p, oblique(v.bounds(), 32)));
-    }
+    for (bool two_sided : {true, false})
+      for (VolumeGradient g : kGradients) {
+        SCOPED_TRACE(testing::Message() << "model " << int(m) << " two-sided " << two_sided
+                                        << " gradient " << int(g));
+        VolumeRenderParams p = with_gradient(params(0.6f, true), g);
+        p.shading.model = m;
+        p.shading.two_sided = two_sided;
+        p.shading.shininess = m == ShadingModel::Phong ? 7.5f : 20.0f;
+        expect_same_bytes(scene_of(v, p, oblique(v.bounds(), 32)));
+      }
 }
 
 TEST(VolumeSimd, NoSkippingNoTerminationAndThreads) {
   const StructuredVolumeObject v = marschner_lobb(24);
   expect_same_bytes(scene_of(v, params(0.8f, false, false, 1.0f), oblique(v.bounds(), 40)));
-  expect_same_bytes(scene_of(v, params(0.5f, true, true, 0.9f), oblique(v.bounds(), 40)), 2, 7);
+  for (VolumeGradient g : kGradients)
+    expect_same_bytes(
+        scene_of(v, with_gradient(params(0.5f, true, true, 0.9f), g), oblique(v.bounds(), 40)), 2,
+        7);
 }
 
 TEST(VolumeSimd, IntegerAndDoubleValues) {
@@ -117,14 +133,15 @@ TEST(VolumeSimd, IntegerAndDoubleValues) {
     return 100.0 + 80.0 * std::sin(0.5 * i) * std::cos(0.4 * j) + 10.0 * std::sin(0.7 * k);
   };
   const glm::uvec3 d(17, 13, 21);
-  for (bool shaded : {false, true}) {
-    expect_same_bytes(scene_of(make_volume<std::uint8_t>(d, fn), params(0.6f, shaded),
-                               oblique({{0, 0, 0}, {16, 12, 20}}, 32)));
-    expect_same_bytes(scene_of(make_volume<std::int16_t>(d, fn), params(0.6f, shaded),
-                               oblique({{0, 0, 0}, {16, 12, 20}}, 32)));
-    expect_same_bytes(scene_of(make_volume<double>(d, fn), params(0.6f, shaded),
-                               oblique({{0, 0, 0}, {16, 12, 20}}, 32)));
-  }
+  for (bool shaded : {false, true})
+    for (VolumeGradient g : kGradients) {
+      if (!shaded && g != kGradients[0]) continue;
+      const VolumeRenderParams p = with_gradient(params(0.6f, shaded), g);
+      const Camera c = oblique({{0, 0, 0}, {16, 12, 20}}, 32);
+      expect_same_bytes(scene_of(make_volume<std::uint8_t>(d, fn), p, c));
+      expect_same_bytes(scene_of(make_volume<std::int16_t>(d, fn), p, c));
+      expect_same_bytes(scene_of(make_volume<double>(d, fn), p, c));
+    }
 }
 
 TEST(VolumeSimd, NanAndInfiniteVoxels) {
@@ -137,7 +154,8 @@ TEST(VolumeSimd, NanAndInfiniteVoxels) {
     return 0.1 * (i + j + k);
   });
   for (bool shaded : {false, true})
-    expect_same_bytes(scene_of(v, params(0.5f, shaded), oblique(v.bounds(), 32)));
+    for (VolumeGradient g : kGradients)
+      expect_same_bytes(scene_of(v, with_gradient(params(0.5f, shaded), g), oblique(v.bounds(), 32)));
 }
 
 TEST(VolumeSimd, TinyVolumesAndSingleNodeAxes) {
@@ -149,7 +167,8 @@ TEST(VolumeSimd, TinyVolumesAndSingleNodeAxes) {
     b.min -= glm::vec3(0.5f);
     b.max += glm::vec3(0.5f);
     for (bool shaded : {false, true})
-      expect_same_bytes(scene_of(v, params(0.3f, shaded), oblique(b, 24)));
+      for (VolumeGradient g : kGradients)
+        expect_same_bytes(scene_of(v, with_gradient(params(0.3f, shaded), g), oblique(b, 24)));
   }
 }
 
@@ -157,11 +176,13 @@ TEST(VolumeSimd, CameraInsideAndATransformedNode) {
   const StructuredVolumeObject v = marschner_lobb(20);
   Camera c = oblique(v.bounds(), 32);
   c.eye = v.bounds().center() + glm::vec3(0.05f, -0.1f, 0.02f);
-  expect_same_bytes(scene_of(v, params(0.5f, true), c));
   const glm::mat4 m = glm::scale(glm::rotate(glm::mat4(1.0f), 0.6f, glm::vec3(0.3f, 1.0f, 0.2f)),
                                  glm::vec3(1.0f, 0.5f, 2.0f));
   const Camera far = oblique({{-2, -2, -2}, {2, 2, 2}}, 32);
-  expect_same_bytes(scene_of(v, params(0.7f, true), far, m));
+  for (VolumeGradient g : kGradients) {
+    expect_same_bytes(scene_of(v, with_gradient(params(0.5f, true), g), c));
+    expect_same_bytes(scene_of(v, with_gradient(params(0.7f, true), g), far, m));
+  }
 }
 
 }  // namespace

@@ -10,10 +10,25 @@
 // See docs/structured_volumes.md.
 #pragma once
 
+#include <cstdint>
+
 #include "tsubu/render/light.hpp"
 #include "tsubu/render/transfer_function.hpp"
 
 namespace tsubu {
+
+// Where a shaded sample's gradient comes from (docs/structured_volumes.md,
+// "Shading", for the error and the time each costs).
+enum class VolumeGradient : std::uint8_t {
+  // Central differences of the trilinear field one voxel either side of the
+  // sample (one-sided at the faces): six more interpolations, 24 more node
+  // reads per shaded sample, no memory.
+  SampleDifferences,
+  // Central differences at the nodes (one-sided at the faces), computed once
+  // per data and cached with the renderer (16 bytes per node: 268 MB for a
+  // 256³ grid), trilinearly interpolated at the sample: 8 reads of 16 bytes.
+  NodeDifferences,
+};
 
 struct VolumeRenderParams {
   // Distance between samples along a ray, in voxels (see above); in [1e-3, 1e4].
@@ -27,6 +42,8 @@ struct VolumeRenderParams {
   // Shading happens only when a model is set here AND the scene has a light;
   // otherwise no gradient is computed.
   Shading shading;
+  // The gradient of shaded samples (unused unshaded).
+  VolumeGradient gradient = VolumeGradient::SampleDifferences;
   // Skip macro-cells (bricks of macro_cell_voxels³ cells) whose value range
   // maps to zero opacity. Never changes the image, only the time.
   bool empty_space_skipping = true;
