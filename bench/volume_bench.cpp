@@ -1,11 +1,9 @@
 // Structured-volume ray casting: the VTK peer's scene (bench/peers/vtk_volume.py)
 // and the KVS peer's MRI volume, with a roofline of bare trilinear fetches.
 //
-// Scene: Marschner-Lobb 256³ float, 512x512, step 1 voxel, the peer's transfer
-// function, the oblique view (1, -1.6, 0.9) with +z up at VTK's 30° view angle
-// framing the bounding sphere, 10 frames each turned 36° about +z through the
-// centre (one untimed frame first, as the peer). Unshaded and shaded
-// (Blinn-Phong 0.3/0.7/0.2, one light at the eye), 1 and 2 threads; a
+// Scene (support/volume_scene.hpp): Marschner-Lobb 256³ float, 512x512, step 1
+// voxel, the peer's transfer function and view, 10 frames each turned 36° about
+// +z (one untimed frame first, as the peer). Unshaded and shaded, 1 and 2 threads; a
 // stochastic pass against an exact frame; the MRI volume (301x370x316 u8 at
 // unit spacing, step 0.5, KVS's default transfer function) at 16 stochastic
 // passes. See docs/structured_volumes.md for the figures and the commands.
@@ -23,6 +21,7 @@
 #include "render/volume_sampler.hpp"
 #include "render/volume_simd.hpp"
 #include "support/bench_util.hpp"
+#include "support/volume_scene.hpp"
 #include "tsubu/core/parallel.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
 #include "tsubu/render/ray_casting_renderer.hpp"
@@ -32,19 +31,10 @@
 namespace {
 
 using namespace tsubu;
+using namespace tsubu::bench;
 
-constexpr int kSize = 512;
+constexpr int kSize = kVolumeImageSize;
 constexpr int kFrames = 10;
-constexpr float kAzimuthDeg = 36.0f;
-
-const StructuredVolumeObject& ml256() {
-  static const StructuredVolumeObject v = marschner_lobb(256);
-  return v;
-}
-std::shared_ptr<const Object> ml256_object() {
-  static const auto o = make_object(ml256());
-  return o;
-}
 
 // The MRI volume, or null when the file is absent.
 std::shared_ptr<const Object> mri_object() {
@@ -62,33 +52,8 @@ std::shared_ptr<const Object> mri_object() {
   return o;
 }
 
-TransferFunction peer_tf() {
-  return TransferFunction(
-      {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
-      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
-}
-
-// The camera of frame f: the oblique start view turned f * 36° about +z.
-Camera frame_camera(const Bounds& box, int f) {
-  Camera c = Camera::look_at_bounds(box, {1.0f, -1.6f, 0.9f}, kSize, kSize, 30.0f);
-  c.up = {0, 0, 1};
-  const glm::mat4 rot =
-      glm::rotate(glm::mat4(1.0f), glm::radians(kAzimuthDeg * float(f)), glm::vec3(0, 0, 1));
-  c.eye = c.center + glm::vec3(rot * glm::vec4(c.eye - c.center, 0.0f));
-  return c;
-}
-
 Scene make_scene(std::shared_ptr<const Object> obj, std::shared_ptr<const Renderer> r) {
-  Scene s;
-  s.add(std::move(obj), std::move(r));
-  s.background = {0.1f, 0.1f, 0.15f, 1.0f};
-  s.lights.push_back(Light{});  // a headlight, set per frame
-  return s;
-}
-
-void set_frame(Scene& s, int f) {
-  s.camera = frame_camera(s.bounds(), f);
-  s.lights[0].direction = glm::normalize(s.camera.center - s.camera.eye);
+  return make_volume_scene(std::move(obj), std::move(r));
 }
 
 // Nominal samples of a frame: ceil(path length / step) for every pixel's ray.
@@ -102,19 +67,6 @@ double nominal_samples(const Bounds& box, const Camera& cam, float step_world) {
         n += std::ceil((t1 - t0) / step_world);
     }
   return n;
-}
-
-VolumeRenderParams ml_params(bool shaded, float step) {
-  VolumeRenderParams p;
-  p.transfer_function = peer_tf();
-  p.step_voxels = step;
-  if (shaded) {
-    p.shading.model = ShadingModel::BlinnPhong;
-    p.shading.ambient = 0.3f;
-    p.shading.diffuse = 0.7f;
-    p.shading.specular = 0.2f;
-  }
-  return p;
 }
 
 void report(benchmark::State& state, double samples_per_frame, int threads) {
@@ -166,6 +118,22 @@ void BM_VolumeExact(benchmark::State& state) {
 BENCHMARK(BM_VolumeExact)
     ->ArgsProduct({{0, 1}, {1, 2}, {1, 0}})
     ->ArgNames({"shaded", "threads", "simd"})
+    ->Iterations(kFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Shaded exact frames with each VolumeGradient, SIMD march (the node
+// gradients are built in the untimed first frame).
+void BM_VolumeShadedGradient(benchmark::State& state) {
+  VolumeRenderParams p = ml_params(true, 1.0f);
+  p.gradient = state.range(0) != 0 ? VolumeGradient::NodeDifferences
+                                   : VolumeGradient::SampleDifferences;
+  run_frames(state, make_scene(ml256_object(), std::make_shared<RayCastingRenderer>(p)), 1,
+             int(state.range(1)), ml256().spacing.x);
+}
+BENCHMARK(BM_VolumeShadedGradient)
+    ->ArgsProduct({{0, 1}, {1, 2}})
+    ->ArgNames({"node_gradients", "threads"})
     ->Iterations(kFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

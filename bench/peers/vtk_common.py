@@ -95,7 +95,17 @@ def volume_property(lo=0.0, hi=1.0, shade=False):
         prop.SetAmbient(0.3)
         prop.SetDiffuse(0.7)
         prop.SetSpecular(0.2)
+        # tsubu's Shading::shininess (bench/support/volume_scene.hpp); VTK's default is 10.
+        prop.SetSpecularPower(20.0)
     return prop
+
+
+def headlight():
+    """A light at the camera (VTK's default one) whose ambient colour is white."""
+    light = vtk.vtkLight()
+    light.SetLightTypeToHeadlight()
+    light.SetAmbientColor(1.0, 1.0, 1.0)
+    return light
 
 
 def time_frames(ren, win, name, frames=10, azimuth_deg=36.0):
