@@ -332,10 +332,17 @@ void check_params(const VolumeRenderParams& p, const std::string& name) {
                            std::to_string(p.step_voxels));
   if (!(p.termination_alpha > 0.0f && p.termination_alpha <= 1.0f))
     throw invalid_argument(name + ": termination_alpha must be in (0, 1]");
-  if (p.gradient != VolumeGradient::SampleDifferences &&
+  if (p.gradient != VolumeGradient::Auto && p.gradient != VolumeGradient::SampleDifferences &&
       p.gradient != VolumeGradient::NodeDifferences)
     throw invalid_argument(name + ": unknown VolumeGradient " + std::to_string(int(p.gradient)));
   if (auto e = p.transfer_function.validate()) throw *e;
+}
+
+// Auto: node gradients while their cache (16 bytes per node) stays within
+// 1 GiB.
+bool node_gradients_for(VolumeGradient g, const StructuredVolumeObject& v) {
+  if (g == VolumeGradient::Auto) return v.node_count() <= (std::size_t(1) << 26);
+  return g == VolumeGradient::NodeDifferences;
 }
 
 }  // namespace
@@ -404,7 +411,7 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
 
   if (params.empty_space_skipping)
     f.cells = cache.get(*vol, params.macro_cell_voxels, f.cls, frame.threading);
-  if (f.shaded && params.gradient == VolumeGradient::NodeDifferences && !f.cls.all_transparent())
+  if (f.shaded && !f.cls.all_transparent() && node_gradients_for(params.gradient, *vol))
     f.gradients = cache.node_gradients(*vol, frame.threading);
 
   return std::visit(

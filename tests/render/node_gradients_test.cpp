@@ -105,6 +105,8 @@ TEST(NodeGradients, ShadeLikeTheSampleDifferences) {
   const double rmse = std::sqrt(mse_rgb(a, b));
   EXPECT_GT(rmse, 0.0);
   EXPECT_LT(rmse, 0.03);
+  // Auto takes the node gradients for a volume this small.
+  EXPECT_EQ(image(VolumeGradient::Auto).color, b.color);
 }
 
 }  // namespace

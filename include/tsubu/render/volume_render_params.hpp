@@ -20,6 +20,10 @@ namespace tsubu {
 // Where a shaded sample's gradient comes from (docs/structured_volumes.md,
 // "Shading", for the error and the time each costs).
 enum class VolumeGradient : std::uint8_t {
+  // NodeDifferences for volumes of at most 2^26 nodes (a cache of 1 GiB at
+  // most), else SampleDifferences: about the same image error, a shaded frame
+  // ~1.4x faster, memory bounded.
+  Auto,
   // Central differences of the trilinear field one voxel either side of the
   // sample (one-sided at the faces): six more interpolations, 24 more node
   // reads per shaded sample, no memory.
@@ -43,7 +47,7 @@ struct VolumeRenderParams {
   // otherwise no gradient is computed.
   Shading shading;
   // The gradient of shaded samples (unused unshaded).
-  VolumeGradient gradient = VolumeGradient::SampleDifferences;
+  VolumeGradient gradient = VolumeGradient::Auto;
   // Skip macro-cells (bricks of macro_cell_voxels³ cells) whose value range
   // maps to zero opacity. Never changes the image, only the time.
   bool empty_space_skipping = true;
