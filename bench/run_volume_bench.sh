@@ -8,7 +8,7 @@ HERE=$(cd "$(dirname "$0")" && pwd)
 XVFB=(xvfb-run -a -s "-screen 0 1024x768x24")
 echo "== $(date -u) $(uptime)"
 grep -m1 'model name' /proc/cpuinfo
-"$BUILD/bench/tsubu_volume_bench" --benchmark_filter='VolumeExact|VolumeStochastic|Trilinear' "${@:2}"
+"$BUILD/bench/tsubu_volume_bench" --benchmark_filter='VolumeExact|VolumeShadedGradient|VolumeStochastic|Trilinear' "${@:2}"
 if command -v xvfb-run >/dev/null && /usr/bin/python3 -c 'import vtk' 2>/dev/null; then
   "${XVFB[@]}" /usr/bin/python3 "$HERE/peers/vtk_volume.py" --threads 2
   "${XVFB[@]}" /usr/bin/python3 "$HERE/peers/vtk_volume.py" --threads 2 --shade
