@@ -4,8 +4,8 @@
 // transfer function, the oblique view (1, -1.6, 0.9) with +z up at VTK's 30°
 // view angle framing the bounding sphere; frame f is that view turned f * 36°
 // about +z through the centre (VTK's Azimuth(36) per frame). Shaded: Blinn-Phong
-// 0.3/0.7/0.2, shininess 20 (the peer sets SpecularPower 20 to match), one
-// directional light at the eye (VTK's headlight).
+// 0.3/0.7/0.2, shininess 20, one directional light at the eye (the peer sets
+// SpecularPower 20 and a headlight of ambient colour 1 to match).
 #pragma once
 
 #include <memory>
