@@ -4,6 +4,8 @@
 // BM_GenerateMRI   the 301x370x316 u8 MRI volume (unit spacing), step 0.5,
 //                  512^2 camera, KVS's default linear opacity ramp; the three
 //                  samplers. Skipped when bench/data (bench/fetch_data.sh) has no MRI volume.
+// BM_BareFill      the floor under BM_GenerateMRI: 8.48 M particles written
+//                  once into fresh arrays, with 0, 1 or 3 hashes per particle.
 // BM_GenerateML    a 256^3 float Marschner-Lobb grid, uniform sampling.
 // BM_GenerateDense a 64^3 Marschner-Lobb grid at subpixel level 4: tens of
 //                  particles per cell, so the per-particle cost shows.
@@ -17,10 +19,12 @@
 //                  merge and colour).
 #include <chrono>
 #include <cstdio>
+#include <cstring>
 #include <fstream>
 
 #include "support/bench_util.hpp"
 #include "tsubu/core/parallel.hpp"
+#include "tsubu/core/random.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
 #include "tsubu/render/particle_based_renderer.hpp"
@@ -60,7 +64,30 @@ double bytes_per_particle(const PointObject& p) {
          n;
 }
 
+// A hash of the output's bytes, so that two libraries timed one after the
+// other can be seen to make the same particles (outside the timed loop).
+template <class T>
+std::uint64_t hash_bytes(std::uint64_t h, const Array<T>& a) {
+  const auto* b = reinterpret_cast<const unsigned char*>(a.data());
+  const std::size_t n = a.size() * sizeof(T);
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, b + i, 8);
+    h = (h ^ w) * 0x100000001b3ULL;
+  }
+  for (; i < n; ++i) h = (h ^ b[i]) * 0x100000001b3ULL;
+  return h;
+}
+
 void report(benchmark::State& state, const PointObject& p) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  h = hash_bytes(h, p.positions);
+  h = hash_bytes(h, p.colors);
+  h = hash_bytes(h, p.packed_normals);
+  h = hash_bytes(h, p.packed_color_normals);
+  h = hash_bytes(h, p.set_offsets);
+  state.counters["bytes_hash"] = double((h ^ (h >> 32)) & 0xffffffu);
   state.counters["particles"] = double(p.point_count());
   state.counters["particles/s"] = benchmark::Counter(
       double(p.point_count()) * double(state.iterations()), benchmark::Counter::kIsRate);
@@ -92,6 +119,50 @@ BENCHMARK(BM_GenerateMRI)
                    {0, 1, 2},
                    {1, 2}})
     ->ArgNames({"sampler", "shading", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The floor under BM_GenerateMRI uniform: 8.48 M particles (the MRI's count)
+// written once into fresh output arrays at 15 B each, as the generator
+// allocates them, in chunks of 2048 on `threads` threads. Per particle: no
+// random number (hashes 0: the write alone), one 64-bit hash split into three
+// 21-bit uniforms (1), or three hashes, one per coordinate, after a hash of
+// the particle's key as the generator's cells take (3).
+void BM_BareFill(benchmark::State& state) {
+  constexpr std::size_t kCount = 8'480'000;
+  const int hashes = int(state.range(0));
+  Threading threading;
+  threading.threads = int(state.range(1));
+  const RandomStream stream(1, 0, 0, 0);
+  for (auto _ : state) {
+    Array<glm::vec3> pos(kCount, Uninitialized{});
+    Array<glm::u8vec3> col(kCount, Uninitialized{});
+    glm::vec3* p = pos.data();
+    glm::u8vec3* c = col.data();
+    parallel_for(kCount, 2048, threading, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        glm::vec3 r(0.5f);
+        if (hashes == 1) {
+          const std::uint64_t h = stream.hash(i, 1);
+          r = glm::vec3(float(h >> 43), float((h >> 22) & 0x1fffff), float((h >> 1) & 0x1fffff)) *
+              (1.0f / 2097152.0f);
+        } else if (hashes == 3) {
+          r = {stream.uniform(i, 1), stream.uniform(i, 2), stream.uniform(i, 3)};
+        }
+        p[i] = glm::vec3(float(i % 301), float(i / 301 % 370), 0.0f) + r;
+        c[i] = glm::u8vec3(std::uint8_t(i), std::uint8_t(r.x * 255.0f), 255);
+      }
+    });
+    benchmark::DoNotOptimize(p);
+    benchmark::DoNotOptimize(c);
+    benchmark::ClobberMemory();
+  }
+  state.counters["particles/s"] =
+      benchmark::Counter(double(kCount) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_BareFill)
+    ->ArgsProduct({{0, 1, 3}, {1, 2}})
+    ->ArgNames({"hashes", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

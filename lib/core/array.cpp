@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace tsubu {
 
@@ -42,6 +43,21 @@ std::size_t size_of(DataType type) {
 std::pair<double, double> ValueArray::finite_range() const {
   return std::visit(
       [](const auto& a) {
+        using T = typename std::decay_t<decltype(a)>::value_type;
+        if constexpr (std::is_integral_v<T>) {
+          // Every integer is finite: a plain min/max the compiler vectorises
+          // (the double loop below ran at about a value per cycle, 35 ms for
+          // a 35 M-voxel u8 volume, on every range() of a volume without a
+          // value_range).
+          if (a.empty()) return std::pair{0.0, 0.0};
+          const T* p = a.data();
+          T lo = p[0], hi = p[0];
+          for (std::size_t i = 1; i < a.size(); ++i) {
+            lo = p[i] < lo ? p[i] : lo;
+            hi = p[i] > hi ? p[i] : hi;
+          }
+          return std::pair{static_cast<double>(lo), static_cast<double>(hi)};
+        }
         double lo = std::numeric_limits<double>::infinity();
         double hi = -lo;
         for (const auto v : a) {

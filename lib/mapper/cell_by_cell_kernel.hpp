@@ -67,8 +67,22 @@ class CellRandom {
 // floor(x), plus one with probability frac(x): unbiased, E[n] = x.
 inline std::uint64_t stochastic_round(double x, float r) {
   if (!(x > 0.0)) return 0;
+  if (x < 9007199254740992.0) {
+    // Below 2^53 the truncation is floor(x), exactly, without a call to
+    // floor (x86-64's baseline has no rounding instruction).
+    const std::uint64_t f = std::uint64_t(std::int64_t(x));
+    return f + (double(r) < x - double(std::int64_t(f)) ? 1u : 0u);
+  }
   const double f = std::floor(x);
   return std::uint64_t(f) + (double(r) < x - f ? 1u : 0u);
+}
+
+// to_unorm8 without branches (the same bytes: a NaN or a value <= 0 gives 0,
+// >= 1 gives 255): a rainbow colour's channels sit at 0 and 1 as often as
+// between, which a branch cannot predict.
+[[gnu::always_inline]] inline std::uint8_t unorm8(float v) {
+  const float t = std::min(v > 0.0f ? v : 0.0f, 1.0f);
+  return std::uint8_t(int(t * 255.0f + 0.5f));
 }
 
 struct KernelSettings {
@@ -162,22 +176,29 @@ void for_each_cell_count(const Source& src, std::size_t b, std::size_t e, Fn&& f
 
 // TransferFunction::sample_normalized's colour, inline (the same operations
 // in the same order, so the same floats): a call per particle cost more than
-// the interpolation.
+// the interpolation. The differences between neighbouring entries are
+// tabulated once (the same subtractions sample_normalized does per call).
 class ColorLookup {
  public:
   explicit ColorLookup(const TransferFunction& tf)
       : tf_(tf),
         table_(tf.color_table().data()),
         size_(tf.opacity_table().size()),
-        inline_(size_ >= 2 && tf.color_table().size() == size_) {}
+        inline_(size_ >= 2 && tf.color_table().size() == size_) {
+    if (!inline_) return;
+    diff_.resize(size_ - 1);
+    for (std::size_t i = 0; i + 1 < size_; ++i) diff_[i] = table_[i + 1] - table_[i];
+  }
   [[gnu::always_inline]] glm::vec3 operator()(float u) const {
     if (!inline_) return glm::vec3(tf_.sample_normalized(u));
     if (std::isnan(u)) return glm::vec3(0.0f);
     u = std::clamp(u, 0.0f, 1.0f);
-    const float f = u * float(size_ - 1);
-    const std::size_t i = std::min(std::size_t(f), size_ - 2);
+    const float f = u * scale_;
+    // int, not size_t: the same values (0 <= f < 2^31) without the unsigned
+    // conversions' extra instructions.
+    const int i = std::min(int(f), last_);
     const float t = f - float(i);
-    return table_[i] + t * (table_[i + 1] - table_[i]);
+    return table_[i] + t * diff_[std::size_t(i)];
   }
 
  private:
@@ -185,32 +206,61 @@ class ColorLookup {
   const glm::vec3* table_;
   std::size_t size_;
   bool inline_;
+  int last_ = int(size_) - 2;
+  float scale_ = float(size_ - 1);
+  std::vector<glm::vec3> diff_;
 };
 
-// Makes n particles of one cell and one set at out[at ..].
+// What fill_cell needs that does not change from cell to cell, set up once
+// per chunk instead of once per cell and set.
+struct FillContext {
+  FillContext(const KernelSettings& k, const ColorLookup& color_, glm::vec3* pos_,
+              glm::u8vec3* col_, std::uint32_t* nrm_, std::uint32_t* word_)
+      : rho(*k.density),
+        color(color_),
+        sampler(k.sampler),
+        grad(k.params.shading),
+        trials(std::max(k.params.max_trials, 1)),
+        pos(pos_),
+        col(col_),
+        nrm(nrm_),
+        word(word_) {}
+  const ParticleDensityTable& rho;
+  const ColorLookup& color;
+  ParticleSampler sampler;
+  bool grad;
+  int trials;
+  glm::vec3* pos;
+  glm::u8vec3* col;
+  std::uint32_t* nrm;
+  std::uint32_t* word;
+};
+
+// Makes n particles of one cell and one set at the outputs' index `at`.
 template <class Source>
-void fill_cell(const Source& src, const typename Source::Cell& cell, const CellInfo& info,
-               CellRandom& rng, std::uint64_t n, const KernelSettings& k, glm::vec3* pos,
-               glm::u8vec3* col, std::uint32_t* nrm, std::uint32_t* word) {
-  const ParticleDensityTable& rho = *k.density;
-  const bool grad = k.params.shading;
-  const int trials = std::max(k.params.max_trials, 1);
-  const ColorLookup color(*k.tf);
+[[gnu::always_inline]] inline void fill_cell(const Source& src, const typename Source::Cell& cell,
+                                             const CellInfo& info, CellRandom& rng,
+                                             std::uint64_t n, const FillContext& f,
+                                             std::uint64_t at) {
+  const ParticleDensityTable& rho = f.rho;
+  const bool grad = f.grad;
+  const int trials = f.trials;
+  glm::vec3* pos = f.pos + at;
   auto emit = [&](std::uint64_t j, const PointSample& s) {
     pos[j] = s.position;
-    const glm::vec3 c = color(s.u);
-    const glm::u8vec3 c8(to_unorm8(c.r), to_unorm8(c.g), to_unorm8(c.b));
-    if (word) {
-      word[j] = pack_color_normal(c8, grad ? -s.gradient : glm::vec3(0.0f));
+    const glm::vec3 c = f.color(s.u);
+    const glm::u8vec3 c8(unorm8(c.r), unorm8(c.g), unorm8(c.b));
+    if (f.word) {
+      f.word[at + j] = pack_color_normal(c8, grad ? -s.gradient : glm::vec3(0.0f));
       return;
     }
-    col[j] = c8;
-    if (grad) nrm[j] = pack_normal(-s.gradient);
+    f.col[at + j] = c8;
+    if (grad) f.nrm[at + j] = pack_normal(-s.gradient);
   };
   // The target density of a proposal, times the Jacobian weight that makes
   // uniform reference points uniform in space on a curved cell.
   auto target = [&](const PointSample& s) { return rho.at(s.u) * (info.affine ? 1.0f : s.weight); };
-  switch (k.sampler) {
+  switch (f.sampler) {
     case ParticleSampler::Uniform:
       for (std::uint64_t j = 0; j < n; ++j) {
         PointSample s = src.sample(cell, rng.next3(), grad);
@@ -261,6 +311,54 @@ void fill_cell(const Source& src, const typename Source::Cell& cell, const CellI
   }
 }
 
+// fn(q, code) for every cell q of a word of marks (kBits bits per cell, q
+// counted from the word's first cell) whose code is not 0 and whose bits are
+// in `keep`, in order.
+template <int kBits, class Fn>
+[[gnu::always_inline]] inline void for_each_code(std::uint64_t word, std::uint64_t keep, Fn&& fn) {
+  static_assert(kBits == 1 || kBits == 2);
+  constexpr std::uint64_t kLow = kBits == 1 ? ~std::uint64_t(0) : 0x5555555555555555ULL;
+  for (std::uint64_t m = (kBits == 1 ? word : word | (word >> 1)) & kLow & keep; m != 0;
+       m &= m - 1) {
+    const unsigned bit = unsigned(std::countr_zero(m));
+    fn(std::size_t(bit / kBits), kBits == 1 ? 1u : unsigned(word >> bit) & 3u);
+  }
+}
+
+template <class Source>
+struct HasMarked {
+  template <class S>
+  static auto test(int)
+      -> decltype(std::declval<const S&>().template for_each_marked<1>(
+                      std::size_t{}, std::size_t{}, static_cast<const std::uint64_t*>(nullptr),
+                      false,
+                      [](std::size_t, const typename S::Cell&, const CellInfo&, unsigned) {}),
+                  std::true_type{});
+  template <class>
+  static std::false_type test(...);
+  static constexpr bool value = decltype(test<Source>(0))::value;
+};
+
+// fn(c, cell, info, code) for the cells of [b, e) whose code in `marks`
+// (kBits bits per cell, run_cell_by_cell) is not 0, in order: the source's own
+// row loop when it has one. `bound`: the sampler needs info.max_density.
+template <int kBits, class Source, class Fn>
+void for_each_marked_cell(const Source& src, std::size_t b, std::size_t e,
+                          const std::uint64_t* marks, bool bound, Fn&& fn) {
+  if constexpr (HasMarked<Source>::value) {
+    src.template for_each_marked<kBits>(b, e, marks, bound, fn);
+  } else {
+    constexpr std::size_t kPerWord = 64 / kBits;
+    typename Source::Cell cell{};
+    CellInfo info;
+    for (std::size_t w = 0; w * kPerWord < e - b; ++w)
+      for_each_code<kBits>(marks[w], ~std::uint64_t(0), [&](std::size_t q, unsigned code) {
+        const std::size_t c = b + w * kPerWord + q;
+        if (src.load(c, cell, info)) fn(c, cell, info, code);
+      });
+  }
+}
+
 // An output array of n elements, uninitialised and on huge pages where the
 // system has them (Array's storage): the first touch of hundreds of megabytes
 // of fresh 4 KiB pages costs more than generating the particles on a VM
@@ -295,33 +393,67 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   for (std::uint32_t s = 0; s < sets; ++s)
     prefix[s] = set_prefix(k.params.seed, s, k.params.object);
 
-  // 1. Count: counts[chunk * sets + set].
-  std::vector<std::uint64_t> counts(chunks * sets, 0);
-  // The cells that hold particles, one bit per cell (kGrain / 64 words per
-  // chunk): the fill pass visits only those. A bit per cell is 1/16 of the
-  // memory of a list of 16-bit offsets, and fresh pages cost more here than
-  // the bit scans.
-  constexpr std::size_t kWords = kGrain / 64;
+  // 1. Count: counts[chunk * sets + set], and marks for the fill pass, which
+  // visits only the marked cells. One set: two bits per cell, its count (1
+  // or 2; 3 for 3 or more, recomputed by the fill), so that the fill needs
+  // neither the cell's density nor its count's hash. Several sets: one bit,
+  // set when some set has particles in the cell. (A bit or two per cell is
+  // a sixteenth or an eighth of the memory of a list of 16-bit offsets, and
+  // fresh pages cost more than the bit scans.)
+  const bool one_set = sets == 1;
+  const int mark_bits = one_set ? 2 : 1;
   static_assert(kGrain % 64 == 0);
-  std::vector<std::uint64_t> live(chunks * kWords, 0);
+  const std::size_t mark_words = kGrain / 64 * std::size_t(mark_bits);
+  std::vector<std::uint64_t> counts(chunks * sets, 0);
+  std::vector<std::uint64_t> marks(chunks * mark_words, 0);
   auto cell_count = [&](const CellInfo& info) { return double(info.mean_density) * info.volume; };
-  parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
+  // One set (the common case) keeps its running count, cursor and mark word
+  // in registers: through memory, each live cell would wait on the last
+  // one's store.
+  auto count_chunk = [&](auto one, std::size_t b, std::size_t e) {
+    constexpr bool kOneSet = decltype(one)::value;
+    constexpr std::size_t kPerWord = kOneSet ? 32 : 64;
     std::uint64_t* cnt = counts.data() + (b / kGrain) * sets;
-    std::uint64_t* lv = live.data() + (b / kGrain) * kWords;
+    std::uint64_t* mk = marks.data() + (b / kGrain) * mark_words;
+    [[maybe_unused]] std::uint64_t total0 = 0;
+    std::uint64_t word = 0;
+    std::size_t word_at = 0;
     for_each_cell_count(src, b, e, [&](std::size_t c, double x) {
       if (!(x > 0.0)) return;
       if (!(x < 1e9))
         throw invalid_argument(
             "a cell would hold more than 1e9 particles: the step or the "
             "particle length is far too small for this volume");
-      std::uint64_t any = 0;
-      for (std::uint32_t s = 0; s < sets; ++s) {
-        const std::uint64_t n = stochastic_round(x, CellRandom(prefix[s], c).count_uniform());
-        cnt[s] += n;
-        any += n;
+      std::uint64_t code = 0;
+      if constexpr (kOneSet) {
+        const std::uint64_t n = stochastic_round(x, CellRandom(prefix[0], c).count_uniform());
+        total0 += n;
+        code = std::min<std::uint64_t>(n, 3);
+      } else {
+        for (std::uint32_t s = 0; s < sets; ++s) {
+          const std::uint64_t n = stochastic_round(x, CellRandom(prefix[s], c).count_uniform());
+          cnt[s] += n;
+          code |= n;
+        }
+        code = code != 0;
       }
-      if (any) lv[(c - b) / 64] |= std::uint64_t(1) << ((c - b) % 64);
+      // Cells come in order, so each word of marks is done when the next begins.
+      const std::size_t w = (c - b) / kPerWord;
+      if (w != word_at) {
+        mk[word_at] = word;
+        word_at = w;
+        word = 0;
+      }
+      word |= code << ((64 / kPerWord) * ((c - b) % kPerWord));
     });
+    mk[word_at] = word;
+    if constexpr (kOneSet) cnt[0] = total0;
+  };
+  parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
+    if (one_set)
+      count_chunk(std::true_type{}, b, e);
+    else
+      count_chunk(std::false_type{}, b, e);
   });
 
   // 2. Prefix sum in (set, chunk) order: set k contiguous, cells in order.
@@ -357,26 +489,40 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   std::uint32_t* word = out.packed_color_normals.data();
 
   // 3. Fill: the same cells, the same counts, each at its own cursor.
-  parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t) {
+  const bool bound = k.sampler != ParticleSampler::Uniform;
+  const ColorLookup color(*k.tf);
+  auto fill_chunk = [&](auto one, std::size_t b, std::size_t e) {
+    constexpr bool kOneSet = decltype(one)::value;
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
-    typename Source::Cell cell{};
-    CellInfo info;
-    const std::uint64_t* lv = live.data() + (b / kGrain) * kWords;
-    for (std::size_t wd = 0; wd < kWords; ++wd)
-      for (std::uint64_t bits = lv[wd]; bits != 0; bits &= bits - 1) {
-        const std::size_t c = b + wd * 64 + std::size_t(std::countr_zero(bits));
-        src.load(c, cell, info);
-        const double x = cell_count(info);
-        for (std::uint32_t s = 0; s < sets; ++s) {
-          CellRandom rng(prefix[s], c);
-          const std::uint64_t n = stochastic_round(x, rng.count_uniform());
-          if (n == 0) continue;
-          const std::uint64_t at = cur[s];
-          fill_cell(src, cell, info, rng, n, k, pos + at, col ? col + at : nullptr,
-                    nrm ? nrm + at : nullptr, word ? word + at : nullptr);
-          cur[s] = at + n;
-        }
-      }
+    [[maybe_unused]] std::uint64_t at0 = cur[0];
+    const FillContext f(k, color, pos, col, nrm, word);
+    for_each_marked_cell<kOneSet ? 2 : 1>(
+        src, b, e, marks.data() + (b / kGrain) * mark_words, bound,
+        [&](std::size_t c, const typename Source::Cell& cell, const CellInfo& info,
+            unsigned code) {
+          if constexpr (kOneSet) {
+            CellRandom rng(prefix[0], c);
+            const std::uint64_t n =
+                code < 3 ? code : stochastic_round(cell_count(info), rng.count_uniform());
+            fill_cell(src, cell, info, rng, n, f, at0);
+            at0 += n;
+          } else {
+            const double x = cell_count(info);
+            for (std::uint32_t s = 0; s < sets; ++s) {
+              CellRandom rng(prefix[s], c);
+              const std::uint64_t n = stochastic_round(x, rng.count_uniform());
+              if (n == 0) continue;
+              fill_cell(src, cell, info, rng, n, f, cur[s]);
+              cur[s] += n;
+            }
+          }
+        });
+  };
+  parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
+    if (one_set)
+      fill_chunk(std::true_type{}, b, e);
+    else
+      fill_chunk(std::false_type{}, b, e);
   });
   return out;
 }

@@ -3,6 +3,7 @@
 // and the hexahedra of curvilinear grids (isoparametric). Internal.
 #pragma once
 
+#include <bit>
 #include <limits>
 #include <type_traits>
 #include <vector>
@@ -197,6 +198,44 @@ class AxisAlignedCells {
   bool load(std::size_t c, Cell& cell, CellInfo& info) const {
     const std::size_t k = div_xy_(c), r = c - k * cx_ * cy_;
     const std::size_t j = div_x_(r), i = r - j * cx_;
+    return load_at(i, j, k, cell, info, true);
+  }
+
+  // Calls fn(c, cell, info, code) for every cell c of [b, e) whose code in
+  // `marks` (kBits bits per cell, cell c - b at bit kBits * (c - b)) is not
+  // 0, in order, loaded as load() loads it but row by row, with no index
+  // division per cell. The density bound only when `bound` (the uniform
+  // sampler does not use it); the mean density (info.mean_density) only for
+  // kBits = 1 and for code 3: codes 1 and 2 of kBits = 2 are the cell's
+  // count already (cell_by_cell_kernel.hpp).
+  template <int kBits, class Fn>
+  void for_each_marked(std::size_t b, std::size_t e, const std::uint64_t* marks, bool bound,
+                       Fn&& fn) const {
+    constexpr std::size_t kPerWord = 64 / kBits;
+    Cell cell{};
+    CellInfo info;
+    for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
+      const std::size_t row0 = r * cx_;
+      const std::size_t lo = std::max(b, row0) - b, hi = std::min(e, row0 + cx_) - b;
+      const std::size_t k = r / cy_, j = r - k * cy_;
+      for (std::size_t w = lo / kPerWord; w * kPerWord < hi; ++w) {
+        // The bits of this row's cells only.
+        std::uint64_t keep = ~std::uint64_t(0);
+        if (w * kPerWord < lo) keep <<= kBits * (lo % kPerWord);
+        if (hi < (w + 1) * kPerWord) keep &= (std::uint64_t(1) << (kBits * (hi % kPerWord))) - 1;
+        for_each_code<kBits>(marks[w], keep, [&](std::size_t q, unsigned code) {
+          const std::size_t c = b + w * kPerWord + q;
+          if (load_at(c - row0, j, k, cell, info, bound, kBits == 1 || code == 3))
+            fn(c, cell, info, code);
+        });
+      }
+    }
+  }
+
+  // load() of cell (i, j, k). Without `density` the cell is taken to be live
+  // and info.mean_density is left alone.
+  [[gnu::always_inline]] bool load_at(std::size_t i, std::size_t j, std::size_t k, Cell& cell,
+                                      CellInfo& info, bool bound, bool density = true) const {
     const std::size_t base = (k * ny_ + j) * nx_ + i, sx = 1, sy = nx_, sz = nx_ * ny_;
     const std::size_t off[8] = {0, sx, sy, sx + sy, sz, sz + sx, sz + sy, sz + sx + sy};
     if constexpr (kTabulated) {
@@ -205,20 +244,22 @@ class AxisAlignedCells {
       // (its count is their mean): that test comes first and is all most
       // cells of a real volume need.
       T raw[8];
-      float sum = 0.0f;
-      for (int n = 0; n < 8; ++n) {
-        raw[n] = values_[base + off[n]];
-        sum += rho_tab_[slot(raw[n])];
+      for (int n = 0; n < 8; ++n) raw[n] = values_[base + off[n]];
+      if (density) {
+        float sum = 0.0f;
+        for (int n = 0; n < 8; ++n) sum += rho_tab_[slot(raw[n])];
+        if (!(sum > 0.0f)) return false;
+        info.mean_density = 0.125f * sum;
       }
-      if (!(sum > 0.0f)) return false;
-      info.mean_density = 0.125f * sum;
-      T lo = raw[0], hi = raw[0];
-      for (int n = 0; n < 8; ++n) {
-        lo = std::min(lo, raw[n]);
-        hi = std::max(hi, raw[n]);
-        cell.u[n] = u_tab_[slot(raw[n])];
+      for (int n = 0; n < 8; ++n) cell.u[n] = u_tab_[slot(raw[n])];
+      if (bound) {
+        T lo = raw[0], hi = raw[0];
+        for (int n = 0; n < 8; ++n) {
+          lo = std::min(lo, raw[n]);
+          hi = std::max(hi, raw[n]);
+        }
+        info.max_density = rho_.max_over_entries(first_tab_[slot(lo)], last_tab_[slot(hi)]);
       }
-      info.max_density = rho_.max_over_entries(first_tab_[slot(lo)], last_tab_[slot(hi)]);
     } else {
       float lo = 2.0f, hi = -2.0f;
       for (int n = 0; n < 8; ++n) {
@@ -231,7 +272,7 @@ class AxisAlignedCells {
       for (int n = 0; n < 8; ++n) sum += rho_.at(cell.u[n]);
       if (!(sum > 0.0f)) return false;
       info.mean_density = 0.125f * sum;
-      info.max_density = rho_.max_over(lo, hi);
+      if (bound) info.max_density = rho_.max_over(lo, hi);
     }
     if (v_.grid == GridType::Uniform) {
       cell.p0 = v_.origin + v_.spacing * glm::vec3(float(i), float(j), float(k));

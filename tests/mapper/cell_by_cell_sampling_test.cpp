@@ -1,7 +1,10 @@
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -233,6 +236,55 @@ TEST(CellByCellSampling, EmptyCellSkippingKeepsEveryLiveCell) {
     const PointObject a = cell_by_cell_sampling(s, v, tf, cam, p);
     EXPECT_GT(a.point_count(), 0u);
     EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, f, tf, cam, p))) << int(s);
+  }
+}
+
+// One set is generated apart from several (the count pass keeps each cell's
+// count, 1, 2 or "3 or more", for the fill instead of a bit per cell); its
+// particles are those of set 0 of a run with more sets, the same keys. Cells
+// hold 0 to about 10 particles here, so every code is used, on a u8 volume
+// (tabulated densities) and a float one.
+TEST(CellByCellSampling, OneSetIsTheFirstSetOfSeveral) {
+  const StructuredVolumeObject f = marschner_lobb(18);
+  StructuredVolumeObject b = f;
+  const Array<float>& fv = *f.values.get_if<float>();
+  Array<std::uint8_t> raw(fv.size());
+  for (std::size_t n = 0; n < raw.size(); ++n)
+    raw[n] = std::uint8_t(std::lround(std::clamp(fv[n], 0.0f, 1.0f) * 255.0f));
+  b.values = raw;
+  b.value_range = ValueRange{0.0, 255.0};
+  const TransferFunction tf = ramp_tf();
+  for (const StructuredVolumeObject* v : {&f, static_cast<const StructuredVolumeObject*>(&b)}) {
+    ParticleSamplingParams p;
+    p.subpixel_level = 3.0f;
+    p.shading = true;
+    p.seed = 5;
+    const Camera cam = view_of(*v, 64);
+    for (ParticleSampler s : kSamplers) {
+      const PointObject one = cell_by_cell_sampling(s, *v, tf, cam, p);
+      p.repetitions = 3;
+      const PointObject three = cell_by_cell_sampling(s, *v, tf, cam, p);
+      p.repetitions = 1;
+      const std::size_t n = one.point_count();
+      ASSERT_GT(n, 5000u);
+      ASSERT_EQ(three.set_offsets[1], n) << int(s);
+      // Particles per cell: 1, 2 and 3 or more all occur.
+      std::map<glm::ivec3, int, bool (*)(const glm::ivec3&, const glm::ivec3&)> per_cell(
+          [](const glm::ivec3& a, const glm::ivec3& c) {
+            return std::tie(a.x, a.y, a.z) < std::tie(c.x, c.y, c.z);
+          });
+      for (const glm::vec3& q : one.positions)
+        ++per_cell[glm::ivec3(glm::floor((q - v->origin) / v->spacing))];
+      int seen[4] = {0, 0, 0, 0};
+      for (const auto& [cell, count] : per_cell) ++seen[std::min(count, 3)];
+      EXPECT_GT(seen[1], 0);
+      EXPECT_GT(seen[2], 0);
+      EXPECT_GT(seen[3], 0);
+      EXPECT_EQ(std::memcmp(one.positions.data(), three.positions.data(), n * 12), 0) << int(s);
+      EXPECT_EQ(std::memcmp(one.colors.data(), three.colors.data(), n * 3), 0) << int(s);
+      EXPECT_EQ(std::memcmp(one.packed_normals.data(), three.packed_normals.data(), n * 4), 0)
+          << int(s);
+    }
   }
 }
 
