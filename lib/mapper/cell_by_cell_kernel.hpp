@@ -16,6 +16,10 @@
 #include <cmath>
 #include <vector>
 
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
 #include "core/scratch_buffer.hpp"
 #include "tsubu/core/error.hpp"
 #include "tsubu/core/random.hpp"
@@ -81,8 +85,15 @@ inline std::uint64_t stochastic_round(double x, float r) {
 // >= 1 gives 255): a rainbow colour's channels sit at 0 and 1 as often as
 // between, which a branch cannot predict.
 [[gnu::always_inline]] inline std::uint8_t unorm8(float v) {
+#if defined(__SSE__)
+  // maxss(v, 0) is v > 0 ? v : 0 and minss(t, 1) is t < 1 ? t : 1, in one
+  // instruction each (written as ?:, the compiler makes branches again).
+  const __m128 t = _mm_min_ss(_mm_max_ss(_mm_set_ss(v), _mm_setzero_ps()), _mm_set_ss(1.0f));
+  return std::uint8_t(_mm_cvttss_si32(_mm_add_ss(_mm_mul_ss(t, _mm_set_ss(255.0f)), _mm_set_ss(0.5f))));
+#else
   const float t = std::min(v > 0.0f ? v : 0.0f, 1.0f);
   return std::uint8_t(int(t * 255.0f + 0.5f));
+#endif
 }
 
 struct KernelSettings {
@@ -236,30 +247,77 @@ struct FillContext {
   std::uint32_t* word;
 };
 
+// The colours and normals of a chunk's particles, written in batches after
+// their positions. One particle's chain from its hash to its colour is long
+// (hash, trilinear value, table index, lookup, conversion), and with one
+// particle per cell the processor overlapped little of two cells' chains; a
+// loop over a batch of values has independent iterations.
+class ColorBatch {
+ public:
+  explicit ColorBatch(const FillContext& f) : f_(f) {}
+  ColorBatch(const ColorBatch&) = delete;
+  ColorBatch& operator=(const ColorBatch&) = delete;
+  ~ColorBatch() { flush(); }
+
+  [[gnu::always_inline]] void push(std::uint64_t at, float u, const glm::vec3& gradient) {
+    at_[n_] = at;
+    u_[n_] = u;
+    if (f_.grad) g_[n_] = gradient;
+    if (++n_ == kSize) flush();
+  }
+
+  void flush() {
+    const bool grad = f_.grad;
+    for (int t = 0; t < n_; ++t) {
+      const std::uint64_t at = at_[t];
+      const glm::vec3 c = f_.color(u_[t]);
+      const glm::u8vec3 c8(unorm8(c.r), unorm8(c.g), unorm8(c.b));
+      if (f_.word) {
+        f_.word[at] = pack_color_normal(c8, grad ? -g_[t] : glm::vec3(0.0f));
+        continue;
+      }
+      // Three byte stores: a u8vec3 built on the stack and copied as a word
+      // and a byte waited for its bytes' stores (a store-to-load forwarding
+      // stall, 13% of the uniform sampler's profile).
+      auto* out = reinterpret_cast<std::uint8_t*>(f_.col + at);
+      out[0] = c8.r;
+      out[1] = c8.g;
+      out[2] = c8.b;
+      if (grad) f_.nrm[at] = pack_normal(-g_[t]);
+    }
+    n_ = 0;
+  }
+
+ private:
+  static constexpr int kSize = 256;
+  const FillContext& f_;
+  int n_ = 0;
+  std::uint64_t at_[kSize];
+  float u_[kSize];
+  glm::vec3 g_[kSize];
+};
+
 // Makes n particles of one cell and one set at the outputs' index `at`.
 template <class Source>
 [[gnu::always_inline]] inline void fill_cell(const Source& src, const typename Source::Cell& cell,
                                              const CellInfo& info, CellRandom& rng,
                                              std::uint64_t n, const FillContext& f,
-                                             std::uint64_t at) {
+                                             ColorBatch& colors, std::uint64_t at) {
   const ParticleDensityTable& rho = f.rho;
   const bool grad = f.grad;
   const int trials = f.trials;
   glm::vec3* pos = f.pos + at;
-  auto emit = [&](std::uint64_t j, const PointSample& s) {
+  // Inlined: as an out-of-line function of the shared library it is called
+  // through the PLT, once per particle.
+  auto emit = [&](std::uint64_t j, const PointSample& s) __attribute__((always_inline)) {
     pos[j] = s.position;
-    const glm::vec3 c = f.color(s.u);
-    const glm::u8vec3 c8(unorm8(c.r), unorm8(c.g), unorm8(c.b));
-    if (f.word) {
-      f.word[at + j] = pack_color_normal(c8, grad ? -s.gradient : glm::vec3(0.0f));
-      return;
-    }
-    f.col[at + j] = c8;
-    if (grad) f.nrm[at + j] = pack_normal(-s.gradient);
+    colors.push(at + j, s.u, s.gradient);
   };
   // The target density of a proposal, times the Jacobian weight that makes
   // uniform reference points uniform in space on a curved cell.
-  auto target = [&](const PointSample& s) { return rho.at(s.u) * (info.affine ? 1.0f : s.weight); };
+  auto target = [&](const PointSample& s) __attribute__((always_inline)) {
+    return rho.at(s.u) * (info.affine ? 1.0f : s.weight);
+  };
   switch (f.sampler) {
     case ParticleSampler::Uniform:
       for (std::uint64_t j = 0; j < n; ++j) {
@@ -496,6 +554,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
     [[maybe_unused]] std::uint64_t at0 = cur[0];
     const FillContext f(k, color, pos, col, nrm, word);
+    ColorBatch colors(f);
     for_each_marked_cell<kOneSet ? 2 : 1>(
         src, b, e, marks.data() + (b / kGrain) * mark_words, bound,
         [&](std::size_t c, const typename Source::Cell& cell, const CellInfo& info,
@@ -504,7 +563,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
             CellRandom rng(prefix[0], c);
             const std::uint64_t n =
                 code < 3 ? code : stochastic_round(cell_count(info), rng.count_uniform());
-            fill_cell(src, cell, info, rng, n, f, at0);
+            fill_cell(src, cell, info, rng, n, f, colors, at0);
             at0 += n;
           } else {
             const double x = cell_count(info);
@@ -512,7 +571,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
               CellRandom rng(prefix[s], c);
               const std::uint64_t n = stochastic_round(x, rng.count_uniform());
               if (n == 0) continue;
-              fill_cell(src, cell, info, rng, n, f, cur[s]);
+              fill_cell(src, cell, info, rng, n, f, colors, cur[s]);
               cur[s] += n;
             }
           }
