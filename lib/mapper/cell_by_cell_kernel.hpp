@@ -21,6 +21,7 @@
 #endif
 
 #include "core/scratch_buffer.hpp"
+#include "mapper/count_rounding.hpp"
 #include "tsubu/core/error.hpp"
 #include "tsubu/core/random.hpp"
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
@@ -51,16 +52,26 @@ inline std::uint64_t set_prefix(std::uint64_t seed, std::uint32_t set, std::uint
   return hash_combine(h, 0);
 }
 
-// One cell's random numbers in one set: RandomKey{..., primitive = cell,
-// dimension = n} for n = 0 (the count), then 1, 2, 3, ... in the order drawn.
+// One cell's random numbers in one set. The cell's key
+// H = hash_combine(prefix, cell) (RandomKey{seed, pass = set, pixel = 0,
+// object, primitive = cell} without its dimension field) gives the count's
+// number itself, its top 24 bits; draw n = 1, 2, 3, ... in the order the cell
+// draws them is RandomKey{..., primitive = cell, dimension = n}.hash(): one
+// 24-bit uniform (next) or three 21-bit uniforms from the 64 bits (next3, a
+// position's three coordinates). One hash per cell and per particle instead
+// of two and three: docs/particles.md has the measurements.
 class CellRandom {
  public:
   CellRandom(std::uint64_t prefix, std::uint64_t cell) : h_(hash_combine(prefix, cell)) {}
-  float count_uniform() const { return to_unit_float(hash_combine(h_, 0)); }
+  float count_uniform() const { return to_unit_float(h_); }
   [[gnu::always_inline]] float next() { return to_unit_float(hash_combine(h_, ++n_)); }
   [[gnu::always_inline]] glm::vec3 next3() {
-    const float a = next(), b = next();
-    return {a, b, next()};
+    const std::uint64_t h = hash_combine(h_, ++n_);
+    // Bits 63-43, 42-22 and 21-1, each exact in a float.
+    constexpr float kUnit = 1.0f / 2097152.0f;
+    return glm::vec3(float(std::int64_t(h >> 43)), float(std::int64_t((h >> 22) & 0x1fffff)),
+                     float(std::int64_t((h >> 1) & 0x1fffff))) *
+           kUnit;
   }
 
  private:
@@ -157,6 +168,26 @@ std::size_t next_cell(const Source& src, std::size_t c, std::size_t e) {
   if constexpr (HasSkip<Source>::value) return src.next_candidate(c, e);
   return c;
 }
+
+// The longest run for_each_count_run hands over.
+constexpr std::size_t kMaxCountRun = 256;
+
+// Sources with for_each_count_run(b, e, fn(c0, const double* x, n)): the
+// counts of runs of consecutive cells, 0 for cells without particles.
+template <class Source>
+struct CountsByRuns {
+  template <class S>
+  static constexpr bool test(int)
+    requires requires { S::kCountsByRuns; }
+  {
+    return S::kCountsByRuns;
+  }
+  template <class>
+  static constexpr bool test(...) {
+    return false;
+  }
+  static constexpr bool value = test<Source>(0);
+};
 
 template <class Source>
 struct HasRowCount {
@@ -468,6 +499,12 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   // One set (the common case) keeps its running count, cursor and mark word
   // in registers: through memory, each live cell would wait on the last
   // one's store.
+  const CountIsa isa = best_count_isa();
+  auto too_many = [] {
+    throw invalid_argument(
+        "a cell would hold more than 1e9 particles: the step or the "
+        "particle length is far too small for this volume");
+  };
   auto count_chunk = [&](auto one, std::size_t b, std::size_t e) {
     constexpr bool kOneSet = decltype(one)::value;
     constexpr std::size_t kPerWord = kOneSet ? 32 : 64;
@@ -476,12 +513,34 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     [[maybe_unused]] std::uint64_t total0 = 0;
     std::uint64_t word = 0;
     std::size_t word_at = 0;
+    // Cells come in order, so each word of marks is done when the next begins.
+    auto put = [&](std::size_t c, std::uint64_t code) __attribute__((always_inline)) {
+      const std::size_t w = (c - b) / kPerWord;
+      if (w != word_at) {
+        mk[word_at] = word;
+        word_at = w;
+        word = 0;
+      }
+      word |= code << ((64 / kPerWord) * ((c - b) % kPerWord));
+    };
+    if constexpr (kOneSet && CountsByRuns<Source>::value) {
+      // Four cells' hashes and roundings at a time (count_rounding.hpp).
+      src.for_each_count_run(b, e, [&](std::size_t c0, const double* x, std::size_t n) {
+        std::uint32_t ns[kMaxCountRun];
+        stochastic_round_run(prefix[0], c0, x, n, ns, isa);
+        for (std::size_t q = 0; q < n; ++q) {
+          if (x[q] >= 1e9) too_many();
+          total0 += ns[q];
+          put(c0 + q, std::min<std::uint64_t>(ns[q], 3));
+        }
+      });
+      mk[word_at] = word;
+      cnt[0] = total0;
+      return;
+    }
     for_each_cell_count(src, b, e, [&](std::size_t c, double x) {
       if (!(x > 0.0)) return;
-      if (!(x < 1e9))
-        throw invalid_argument(
-            "a cell would hold more than 1e9 particles: the step or the "
-            "particle length is far too small for this volume");
+      if (!(x < 1e9)) too_many();
       std::uint64_t code = 0;
       if constexpr (kOneSet) {
         const std::uint64_t n = stochastic_round(x, CellRandom(prefix[0], c).count_uniform());
@@ -495,14 +554,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
         }
         code = code != 0;
       }
-      // Cells come in order, so each word of marks is done when the next begins.
-      const std::size_t w = (c - b) / kPerWord;
-      if (w != word_at) {
-        mk[word_at] = word;
-        word_at = w;
-        word = 0;
-      }
-      word |= code << ((64 / kPerWord) * ((c - b) % kPerWord));
+      put(c, code);
     });
     mk[word_at] = word;
     if constexpr (kOneSet) cnt[0] = total0;

@@ -50,6 +50,10 @@ class AxisAlignedCells {
     float u[8];  // corner i + 2j + 4k
     glm::vec3 p0, size;
   };
+  // Small integer types: densities and values tabulated by raw value.
+  static constexpr bool kTabulated = std::is_integral_v<T> && sizeof(T) <= 2;
+  // for_each_count_run is there (cell_by_cell_kernel.hpp).
+  static constexpr bool kCountsByRuns = kTabulated;
 
   AxisAlignedCells(const StructuredVolumeObject& v, const T* values, ValueMap map,
                    const ParticleDensityTable& rho, const Threading& threading)
@@ -125,55 +129,58 @@ class AxisAlignedCells {
         if (load_count(c, x)) fn(c, x);
       }
     } else {
-      const std::size_t sy = nx_, sz = nx_ * ny_;
-      const float* rho = rho_tab_.data();
-      const bool uniform = v_.grid == GridType::Uniform;
-      const double vol = double(v_.spacing.x) * v_.spacing.y * v_.spacing.z;
-      for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
-        const std::size_t row0 = r * cx_;
-        const std::size_t lo = std::max<std::size_t>(b, row0 + span_lo_[r]);
-        const std::size_t hi = std::min<std::size_t>(e, row0 + span_hi_[r]);
-        if (lo >= hi) continue;
-        const std::size_t k = r / cy_, j = r - k * cy_;
-        const T* v = values_ + (k * ny_ + j) * nx_;
-        // Blocks of the span: the sums first, then the live cells' indices
-        // gathered without a branch (whether a cell is live changes too
-        // often along a row for a branch to predict), then the live cells.
-        constexpr std::size_t kBlock = 256;
-        float sums[kBlock];
-        std::uint32_t live[kBlock];
-        for (std::size_t i0 = lo - row0; i0 < hi - row0; i0 += kBlock) {
-          const std::size_t n = std::min(kBlock, hi - row0 - i0);
-          const T* w = v + i0;
-          // Densities of the left corners of the cell, in load_count's order.
-          float a0 = rho[slot(w[0])], a2 = rho[slot(w[sy])], a4 = rho[slot(w[sz])],
-                a6 = rho[slot(w[sz + sy])];
-          for (std::size_t q = 0; q < n; ++q) {
-            const float a1 = rho[slot(w[q + 1])], a3 = rho[slot(w[sy + q + 1])],
-                        a5 = rho[slot(w[sz + q + 1])], a7 = rho[slot(w[sz + sy + q + 1])];
-            sums[q] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
-            a0 = a1;
-            a2 = a3;
-            a4 = a5;
-            a6 = a7;
+      for_each_count_run(b, e, [&](std::size_t c0, const double* x, std::size_t n) {
+        for (std::size_t q = 0; q < n; ++q)
+          if (x[q] > 0.0) fn(c0 + q, x[q]);
+      });
+    }
+  }
+
+  // The same counts by runs of consecutive cells (parts of rows' live
+  // spans): fn(c0, x, n) with x[q] the count of cell c0 + q, 0 for a cell
+  // that load() turns down. 8- and 16-bit values only (kTabulated).
+  template <class Fn>
+  void for_each_count_run(std::size_t b, std::size_t e, Fn&& fn) const {
+    static_assert(kTabulated);
+    const std::size_t sy = nx_, sz = nx_ * ny_;
+    const float* rho = rho_tab_.data();
+    const bool uniform = v_.grid == GridType::Uniform;
+    const double vol = double(v_.spacing.x) * v_.spacing.y * v_.spacing.z;
+    for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
+      const std::size_t row0 = r * cx_;
+      const std::size_t lo = std::max<std::size_t>(b, row0 + span_lo_[r]);
+      const std::size_t hi = std::min<std::size_t>(e, row0 + span_hi_[r]);
+      if (lo >= hi) continue;
+      const std::size_t k = r / cy_, j = r - k * cy_;
+      const T* v = values_ + (k * ny_ + j) * nx_;
+      constexpr std::size_t kBlock = kMaxCountRun;
+      alignas(32) double xs[kBlock];
+      for (std::size_t i0 = lo - row0; i0 < hi - row0; i0 += kBlock) {
+        const std::size_t n = std::min(kBlock, hi - row0 - i0);
+        const T* w = v + i0;
+        // Densities of the left corners of the cell, in load_count's order.
+        float a0 = rho[slot(w[0])], a2 = rho[slot(w[sy])], a4 = rho[slot(w[sz])],
+              a6 = rho[slot(w[sz + sy])];
+        for (std::size_t q = 0; q < n; ++q) {
+          const float a1 = rho[slot(w[q + 1])], a3 = rho[slot(w[sy + q + 1])],
+                      a5 = rho[slot(w[sz + q + 1])], a7 = rho[slot(w[sz + sy + q + 1])];
+          const float sum = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
+          double cell_volume = vol;
+          if (!uniform) {
+            const std::size_t i = i0 + q;
+            const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
+            const glm::vec3 size =
+                glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
+            cell_volume = double(size.x) * size.y * size.z;
           }
-          std::size_t m = 0;
-          for (std::size_t q = 0; q < n; ++q) {
-            live[m] = std::uint32_t(q);
-            m += sums[q] > 0.0f ? 1 : 0;
-          }
-          for (std::size_t t = 0; t < m; ++t) {
-            const std::size_t q = live[t], i = i0 + q;
-            double cell_volume = vol;
-            if (!uniform) {
-              const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
-              const glm::vec3 size =
-                  glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
-              cell_volume = double(size.x) * size.y * size.z;
-            }
-            fn(row0 + i, double(0.125f * sums[q]) * cell_volume);
-          }
+          // A cell with no positive corner density gets 0 (and load() says no).
+          xs[q] = sum > 0.0f ? double(0.125f * sum) * cell_volume : 0.0;
+          a0 = a1;
+          a2 = a3;
+          a4 = a5;
+          a6 = a7;
         }
+        fn(row0 + i0, static_cast<const double*>(xs), n);
       }
     }
   }
@@ -314,7 +321,6 @@ class AxisAlignedCells {
   const T* values_;
   ValueMap map_;
   const ParticleDensityTable& rho_;
-  static constexpr bool kTabulated = std::is_integral_v<T> && sizeof(T) <= 2;
   static std::size_t slot(T raw) {
     return std::size_t(std::int64_t(raw) - std::int64_t(std::numeric_limits<T>::min()));
   }

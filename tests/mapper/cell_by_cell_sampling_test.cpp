@@ -232,11 +232,13 @@ TEST(CellByCellSampling, EmptyCellSkippingKeepsEveryLiveCell) {
   Array<float> as_float(v.node_count());
   for (std::size_t n = 0; n < as_float.size(); ++n) as_float[n] = float(raw[n]);
   f.values = as_float;
-  for (ParticleSampler s : kSamplers) {
-    const PointObject a = cell_by_cell_sampling(s, v, tf, cam, p);
-    EXPECT_GT(a.point_count(), 0u);
-    EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, f, tf, cam, p))) << int(s);
-  }
+  for (std::uint32_t sets : {4u, 1u})  // one set: the u8 count pass goes by runs of cells
+    for (ParticleSampler s : kSamplers) {
+      p.repetitions = sets;
+      const PointObject a = cell_by_cell_sampling(s, v, tf, cam, p);
+      EXPECT_GT(a.point_count(), 0u);
+      EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, f, tf, cam, p))) << int(s);
+    }
 }
 
 // One set is generated apart from several (the count pass keeps each cell's

@@ -1,10 +1,13 @@
 #include "tsubu/mapper/particle_density.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "mapper/cell_by_cell_kernel.hpp"
+#include "mapper/count_rounding.hpp"
 #include "tsubu/core/random.hpp"
 
 namespace tsubu {
@@ -83,15 +86,58 @@ TEST(ParticleDensity, LengthIsOnePixelAtTheBoxCentre) {
   EXPECT_GT(particle_length(behind, glm::mat4(1.0f), cam), 0.0f);
 }
 
+// The keys of cell_by_cell_sampling.hpp: the count's number is the top 24 bits
+// of the cell's hash (RandomKey's hash before its dimension field), draw n the
+// RandomKey of dimension n, a position's three coordinates the three 21-bit
+// fields of one such hash.
 TEST(ParticleDensity, CellRandomIsTheDocumentedRandomKey) {
   const detail::CellRandom base(detail::set_prefix(42, 3, 7), 123456789);
   detail::CellRandom r = base;
+  const std::uint64_t cell_hash = hash_combine(
+      hash_combine(hash_combine(mix64(42 ^ 0x243f6a8885a308d3ULL), (std::uint64_t{3} << 32) | 7), 0),
+      123456789);
+  EXPECT_EQ(base.count_uniform(), to_unit_float(cell_hash));
   RandomKey k{42, 3, 0, 7, 123456789, 0};
-  EXPECT_EQ(base.count_uniform(), k.uniform());
-  for (std::uint32_t d = 1; d < 10; ++d) {
+  for (std::uint32_t d = 1; d < 10; d += 2) {
     k.dimension = d;
+    const std::uint64_t h = k.hash();
+    const glm::vec3 q = r.next3();
+    EXPECT_EQ(q.x, float(h >> 43) / 2097152.0f);
+    EXPECT_EQ(q.y, float((h >> 22) & 0x1fffff) / 2097152.0f);
+    EXPECT_EQ(q.z, float((h >> 1) & 0x1fffff) / 2097152.0f);
+    EXPECT_LT(q.x, 1.0f);
+    k.dimension = d + 1;
     EXPECT_EQ(r.next(), k.uniform());
   }
+}
+
+// The count pass's four-lane rounding (SSE2 pairs, and AVX2 where the CPU has
+// it) gives the cell-by-cell counts, for counts at and around integers, tiny,
+// large, zero, negative and NaN, and runs whose length is not a multiple of 4.
+TEST(ParticleDensity, LaneRoundingMatchesTheCellByCellCounts) {
+  std::vector<double> x;
+  for (double base : {0.0, 1.0, 2.0, 7.0, 1000.0, 123456789.0})
+    for (double d : {0.0, 1e-300, 1e-9, 0.25, 0.5, 0.75, 1.0 - 1e-12, -1e-12})
+      x.push_back(base + d);
+  x.push_back(-1.0);
+  x.push_back(std::nan(""));
+  for (int i = 0; i < 400; ++i) x.push_back(double(mix64(i) >> 40) / 4096.0);  // 0 .. 4096
+  const std::uint64_t prefix = detail::set_prefix(3, 0, 1);
+  std::vector<std::uint32_t> want(x.size()), got(x.size());
+  detail::stochastic_round_run(prefix, 77, x.data(), x.size(), want.data(),
+                               detail::CountIsa::Scalar);
+  for (std::size_t q = 0; q < x.size(); ++q)
+    ASSERT_EQ(want[q], std::uint32_t(detail::stochastic_round(
+                           x[q], detail::CellRandom(prefix, 77 + q).count_uniform())));
+  std::vector<detail::CountIsa> isas{detail::CountIsa::Lanes};
+  if (detail::best_count_isa() == detail::CountIsa::Avx2) isas.push_back(detail::CountIsa::Avx2);
+  for (detail::CountIsa isa : isas)
+    for (std::size_t len : {x.size(), x.size() - 1, std::size_t(3), std::size_t(0)}) {
+      std::fill(got.begin(), got.end(), 12345u);
+      detail::stochastic_round_run(prefix, 77, x.data(), len, got.data(), isa);
+      for (std::size_t q = 0; q < len; ++q) ASSERT_EQ(got[q], want[q]) << q << " x " << x[q];
+      for (std::size_t q = len; q < x.size(); ++q) ASSERT_EQ(got[q], 12345u);
+    }
 }
 
 TEST(ParticleDensity, StochasticRoundingIsUnbiased) {

@@ -19,9 +19,11 @@
 //
 // The output holds exactly the particles generated, set k being the points
 // [set_offsets[k], set_offsets[k+1]), within a set in cell order. It is
-// identical for any thread count: every random number is
+// identical for any thread count: every random number is a hash of
 // RandomKey{seed, pass = set, pixel = 0, object, primitive = cell,
-// dimension = n}, n counting the numbers the cell has used (0 is the count's).
+// dimension = n}, n = 1, 2, ... counting the draws of the cell (a position's
+// three coordinates are the three 21-bit fields of one draw); the count's
+// number is the top 24 bits of the same key's hash without its dimension.
 // Positions are in the volume's object space, xform copied; colours come from
 // the transfer function at each particle's value; packed normals (the unit
 // gradient, pointing down the gradient) only when `shading` is set; `size` is
