@@ -494,7 +494,10 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   static_assert(kGrain % 64 == 0);
   const std::size_t mark_words = kGrain / 64 * std::size_t(mark_bits);
   std::vector<std::uint64_t> counts(chunks * sets, 0);
-  std::vector<std::uint64_t> marks(chunks * mark_words, 0);
+  // Uninitialised (on huge pages when large): each chunk clears its own words
+  // in the parallel count pass, instead of one thread zeroing all of them
+  // first (8.7 MB on the MRI).
+  Array<std::uint64_t> marks(chunks * mark_words, Uninitialized{});
   auto cell_count = [&](const CellInfo& info) { return double(info.mean_density) * info.volume; };
   // One set (the common case) keeps its running count, cursor and mark word
   // in registers: through memory, each live cell would wait on the last
@@ -510,6 +513,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     constexpr std::size_t kPerWord = kOneSet ? 32 : 64;
     std::uint64_t* cnt = counts.data() + (b / kGrain) * sets;
     std::uint64_t* mk = marks.data() + (b / kGrain) * mark_words;
+    std::fill(mk, mk + mark_words, std::uint64_t(0));
     [[maybe_unused]] std::uint64_t total0 = 0;
     std::uint64_t word = 0;
     std::size_t word_at = 0;
@@ -610,7 +614,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     for_each_marked_cell<kOneSet ? 2 : 1>(
         src, b, e, marks.data() + (b / kGrain) * mark_words, bound,
         [&](std::size_t c, const typename Source::Cell& cell, const CellInfo& info,
-            unsigned code) {
+            unsigned code) __attribute__((always_inline)) {
           if constexpr (kOneSet) {
             CellRandom rng(prefix[0], c);
             const std::uint64_t n =

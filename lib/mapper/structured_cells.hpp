@@ -230,7 +230,8 @@ class AxisAlignedCells {
         std::uint64_t keep = ~std::uint64_t(0);
         if (w * kPerWord < lo) keep <<= kBits * (lo % kPerWord);
         if (hi < (w + 1) * kPerWord) keep &= (std::uint64_t(1) << (kBits * (hi % kPerWord))) - 1;
-        for_each_code<kBits>(marks[w], keep, [&](std::size_t q, unsigned code) {
+        for_each_code<kBits>(marks[w], keep, [&](std::size_t q, unsigned code)
+                                                 __attribute__((always_inline)) {
           const std::size_t c = b + w * kPerWord + q;
           if (load_at(c - row0, j, k, cell, info, bound, kBits == 1 || code == 3))
             fn(c, cell, info, code);
