@@ -161,24 +161,30 @@ class AxisAlignedCells {
         // Densities of the left corners of the cell, in load_count's order.
         float a0 = rho[slot(w[0])], a2 = rho[slot(w[sy])], a4 = rho[slot(w[sz])],
               a6 = rho[slot(w[sz + sy])];
+        alignas(32) float sums[kBlock];
         for (std::size_t q = 0; q < n; ++q) {
           const float a1 = rho[slot(w[q + 1])], a3 = rho[slot(w[sy + q + 1])],
                       a5 = rho[slot(w[sz + q + 1])], a7 = rho[slot(w[sz + sy + q + 1])];
-          const float sum = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
-          double cell_volume = vol;
-          if (!uniform) {
-            const std::size_t i = i0 + q;
-            const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
-            const glm::vec3 size =
-                glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
-            cell_volume = double(size.x) * size.y * size.z;
-          }
-          // A cell with no positive corner density gets 0 (and load() says no).
-          xs[q] = sum > 0.0f ? double(0.125f * sum) * cell_volume : 0.0;
+          sums[q] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
           a0 = a1;
           a2 = a3;
           a4 = a5;
           a6 = a7;
+        }
+        // A cell with no positive corner density gets 0 (and load() says no).
+        // Apart from the lookups, so that the compiler vectorises it.
+        if (uniform) {
+          for (std::size_t q = 0; q < n; ++q)
+            xs[q] = sums[q] > 0.0f ? double(0.125f * sums[q]) * vol : 0.0;
+        } else {
+          for (std::size_t q = 0; q < n; ++q) {
+            const std::size_t i = i0 + q;
+            const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
+            const glm::vec3 size =
+                glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
+            xs[q] = sums[q] > 0.0f ? double(0.125f * sums[q]) * (double(size.x) * size.y * size.z)
+                                   : 0.0;
+          }
         }
         fn(row0 + i0, static_cast<const double*>(xs), n);
       }
@@ -290,7 +296,7 @@ class AxisAlignedCells {
       cell.size =
           glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - cell.p0;
     }
-    info.volume = double(cell.size.x) * cell.size.y * cell.size.z;
+    if (density) info.volume = double(cell.size.x) * cell.size.y * cell.size.z;
     info.affine = true;
     return true;
   }

@@ -239,6 +239,23 @@ TEST(CellByCellSampling, EmptyCellSkippingKeepsEveryLiveCell) {
       EXPECT_GT(a.point_count(), 0u);
       EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, f, tf, cam, p))) << int(s);
     }
+  // The same on a rectilinear grid with uneven spacing (cell volumes per cell).
+  StructuredVolumeObject vr = v, fr = f;
+  for (StructuredVolumeObject* r : {&vr, &fr}) {
+    r->grid = GridType::Rectilinear;
+    for (int a = 0; a < 3; ++a) {
+      r->coords[a] = Array<float>(v.dims[a]);
+      for (unsigned i = 0; i < v.dims[a]; ++i)
+        r->coords[a][i] = v.spacing[a] * (float(i) + 0.3f * float(i % 3));
+    }
+  }
+  for (std::uint32_t sets : {4u, 1u})
+    for (ParticleSampler s : kSamplers) {
+      p.repetitions = sets;
+      const PointObject a = cell_by_cell_sampling(s, vr, tf, cam, p);
+      EXPECT_GT(a.point_count(), 0u);
+      EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, fr, tf, cam, p))) << int(s);
+    }
 }
 
 // One set is generated apart from several (the count pass keeps each cell's
