@@ -247,7 +247,7 @@ class AxisAlignedCells {
   }
 
   // load() of cell (i, j, k). Without `density` the cell is taken to be live
-  // and info.mean_density is left alone.
+  // and info.mean_density and info.volume are left alone.
   [[gnu::always_inline]] bool load_at(std::size_t i, std::size_t j, std::size_t k, Cell& cell,
                                       CellInfo& info, bool bound, bool density = true) const {
     const std::size_t base = (k * ny_ + j) * nx_ + i, sx = 1, sy = nx_, sz = nx_ * ny_;
