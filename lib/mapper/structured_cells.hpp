@@ -3,6 +3,7 @@
 // and the hexahedra of curvilinear grids (isoparametric). Internal.
 #pragma once
 
+#include <bit>
 #include <limits>
 #include <type_traits>
 #include <vector>
@@ -49,6 +50,10 @@ class AxisAlignedCells {
     float u[8];  // corner i + 2j + 4k
     glm::vec3 p0, size;
   };
+  // Small integer types: densities and values tabulated by raw value.
+  static constexpr bool kTabulated = std::is_integral_v<T> && sizeof(T) <= 2;
+  // for_each_count_run is there (cell_by_cell_kernel.hpp).
+  static constexpr bool kCountsByRuns = kTabulated;
 
   AxisAlignedCells(const StructuredVolumeObject& v, const T* values, ValueMap map,
                    const ParticleDensityTable& rho, const Threading& threading)
@@ -124,55 +129,64 @@ class AxisAlignedCells {
         if (load_count(c, x)) fn(c, x);
       }
     } else {
-      const std::size_t sy = nx_, sz = nx_ * ny_;
-      const float* rho = rho_tab_.data();
-      const bool uniform = v_.grid == GridType::Uniform;
-      const double vol = double(v_.spacing.x) * v_.spacing.y * v_.spacing.z;
-      for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
-        const std::size_t row0 = r * cx_;
-        const std::size_t lo = std::max<std::size_t>(b, row0 + span_lo_[r]);
-        const std::size_t hi = std::min<std::size_t>(e, row0 + span_hi_[r]);
-        if (lo >= hi) continue;
-        const std::size_t k = r / cy_, j = r - k * cy_;
-        const T* v = values_ + (k * ny_ + j) * nx_;
-        // Blocks of the span: the sums first, then the live cells' indices
-        // gathered without a branch (whether a cell is live changes too
-        // often along a row for a branch to predict), then the live cells.
-        constexpr std::size_t kBlock = 256;
-        float sums[kBlock];
-        std::uint32_t live[kBlock];
-        for (std::size_t i0 = lo - row0; i0 < hi - row0; i0 += kBlock) {
-          const std::size_t n = std::min(kBlock, hi - row0 - i0);
-          const T* w = v + i0;
-          // Densities of the left corners of the cell, in load_count's order.
-          float a0 = rho[slot(w[0])], a2 = rho[slot(w[sy])], a4 = rho[slot(w[sz])],
-                a6 = rho[slot(w[sz + sy])];
+      for_each_count_run(b, e, [&](std::size_t c0, const double* x, std::size_t n) {
+        for (std::size_t q = 0; q < n; ++q)
+          if (x[q] > 0.0) fn(c0 + q, x[q]);
+      });
+    }
+  }
+
+  // The same counts by runs of consecutive cells (parts of rows' live
+  // spans): fn(c0, x, n) with x[q] the count of cell c0 + q, 0 for a cell
+  // that load() turns down. 8- and 16-bit values only (kTabulated).
+  template <class Fn>
+  void for_each_count_run(std::size_t b, std::size_t e, Fn&& fn) const {
+    static_assert(kTabulated);
+    const std::size_t sy = nx_, sz = nx_ * ny_;
+    const float* rho = rho_tab_.data();
+    const bool uniform = v_.grid == GridType::Uniform;
+    const double vol = double(v_.spacing.x) * v_.spacing.y * v_.spacing.z;
+    for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
+      const std::size_t row0 = r * cx_;
+      const std::size_t lo = std::max<std::size_t>(b, row0 + span_lo_[r]);
+      const std::size_t hi = std::min<std::size_t>(e, row0 + span_hi_[r]);
+      if (lo >= hi) continue;
+      const std::size_t k = r / cy_, j = r - k * cy_;
+      const T* v = values_ + (k * ny_ + j) * nx_;
+      constexpr std::size_t kBlock = kMaxCountRun;
+      alignas(32) double xs[kBlock];
+      for (std::size_t i0 = lo - row0; i0 < hi - row0; i0 += kBlock) {
+        const std::size_t n = std::min(kBlock, hi - row0 - i0);
+        const T* w = v + i0;
+        // Densities of the left corners of the cell, in load_count's order.
+        float a0 = rho[slot(w[0])], a2 = rho[slot(w[sy])], a4 = rho[slot(w[sz])],
+              a6 = rho[slot(w[sz + sy])];
+        alignas(32) float sums[kBlock];
+        for (std::size_t q = 0; q < n; ++q) {
+          const float a1 = rho[slot(w[q + 1])], a3 = rho[slot(w[sy + q + 1])],
+                      a5 = rho[slot(w[sz + q + 1])], a7 = rho[slot(w[sz + sy + q + 1])];
+          sums[q] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
+          a0 = a1;
+          a2 = a3;
+          a4 = a5;
+          a6 = a7;
+        }
+        // A cell with no positive corner density gets 0 (and load() says no).
+        // Apart from the lookups, so that the compiler vectorises it.
+        if (uniform) {
+          for (std::size_t q = 0; q < n; ++q)
+            xs[q] = sums[q] > 0.0f ? double(0.125f * sums[q]) * vol : 0.0;
+        } else {
           for (std::size_t q = 0; q < n; ++q) {
-            const float a1 = rho[slot(w[q + 1])], a3 = rho[slot(w[sy + q + 1])],
-                        a5 = rho[slot(w[sz + q + 1])], a7 = rho[slot(w[sz + sy + q + 1])];
-            sums[q] = a0 + a1 + a2 + a3 + a4 + a5 + a6 + a7;
-            a0 = a1;
-            a2 = a3;
-            a4 = a5;
-            a6 = a7;
-          }
-          std::size_t m = 0;
-          for (std::size_t q = 0; q < n; ++q) {
-            live[m] = std::uint32_t(q);
-            m += sums[q] > 0.0f ? 1 : 0;
-          }
-          for (std::size_t t = 0; t < m; ++t) {
-            const std::size_t q = live[t], i = i0 + q;
-            double cell_volume = vol;
-            if (!uniform) {
-              const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
-              const glm::vec3 size =
-                  glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
-              cell_volume = double(size.x) * size.y * size.z;
-            }
-            fn(row0 + i, double(0.125f * sums[q]) * cell_volume);
+            const std::size_t i = i0 + q;
+            const glm::vec3 p0{v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
+            const glm::vec3 size =
+                glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - p0;
+            xs[q] = sums[q] > 0.0f ? double(0.125f * sums[q]) * (double(size.x) * size.y * size.z)
+                                   : 0.0;
           }
         }
+        fn(row0 + i0, static_cast<const double*>(xs), n);
       }
     }
   }
@@ -197,6 +211,45 @@ class AxisAlignedCells {
   bool load(std::size_t c, Cell& cell, CellInfo& info) const {
     const std::size_t k = div_xy_(c), r = c - k * cx_ * cy_;
     const std::size_t j = div_x_(r), i = r - j * cx_;
+    return load_at(i, j, k, cell, info, true);
+  }
+
+  // Calls fn(c, cell, info, code) for every cell c of [b, e) whose code in
+  // `marks` (kBits bits per cell, cell c - b at bit kBits * (c - b)) is not
+  // 0, in order, loaded as load() loads it but row by row, with no index
+  // division per cell. The density bound only when `bound` (the uniform
+  // sampler does not use it); the mean density (info.mean_density) only for
+  // kBits = 1 and for code 3: codes 1 and 2 of kBits = 2 are the cell's
+  // count already (cell_by_cell_kernel.hpp).
+  template <int kBits, class Fn>
+  void for_each_marked(std::size_t b, std::size_t e, const std::uint64_t* marks, bool bound,
+                       Fn&& fn) const {
+    constexpr std::size_t kPerWord = 64 / kBits;
+    Cell cell{};
+    CellInfo info;
+    for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
+      const std::size_t row0 = r * cx_;
+      const std::size_t lo = std::max(b, row0) - b, hi = std::min(e, row0 + cx_) - b;
+      const std::size_t k = r / cy_, j = r - k * cy_;
+      for (std::size_t w = lo / kPerWord; w * kPerWord < hi; ++w) {
+        // The bits of this row's cells only.
+        std::uint64_t keep = ~std::uint64_t(0);
+        if (w * kPerWord < lo) keep <<= kBits * (lo % kPerWord);
+        if (hi < (w + 1) * kPerWord) keep &= (std::uint64_t(1) << (kBits * (hi % kPerWord))) - 1;
+        for_each_code<kBits>(marks[w], keep, [&](std::size_t q, unsigned code)
+                                                 __attribute__((always_inline)) {
+          const std::size_t c = b + w * kPerWord + q;
+          if (load_at(c - row0, j, k, cell, info, bound, kBits == 1 || code == 3))
+            fn(c, cell, info, code);
+        });
+      }
+    }
+  }
+
+  // load() of cell (i, j, k). Without `density` the cell is taken to be live
+  // and info.mean_density and info.volume are left alone.
+  [[gnu::always_inline]] bool load_at(std::size_t i, std::size_t j, std::size_t k, Cell& cell,
+                                      CellInfo& info, bool bound, bool density = true) const {
     const std::size_t base = (k * ny_ + j) * nx_ + i, sx = 1, sy = nx_, sz = nx_ * ny_;
     const std::size_t off[8] = {0, sx, sy, sx + sy, sz, sz + sx, sz + sy, sz + sx + sy};
     if constexpr (kTabulated) {
@@ -205,20 +258,22 @@ class AxisAlignedCells {
       // (its count is their mean): that test comes first and is all most
       // cells of a real volume need.
       T raw[8];
-      float sum = 0.0f;
-      for (int n = 0; n < 8; ++n) {
-        raw[n] = values_[base + off[n]];
-        sum += rho_tab_[slot(raw[n])];
+      for (int n = 0; n < 8; ++n) raw[n] = values_[base + off[n]];
+      if (density) {
+        float sum = 0.0f;
+        for (int n = 0; n < 8; ++n) sum += rho_tab_[slot(raw[n])];
+        if (!(sum > 0.0f)) return false;
+        info.mean_density = 0.125f * sum;
       }
-      if (!(sum > 0.0f)) return false;
-      info.mean_density = 0.125f * sum;
-      T lo = raw[0], hi = raw[0];
-      for (int n = 0; n < 8; ++n) {
-        lo = std::min(lo, raw[n]);
-        hi = std::max(hi, raw[n]);
-        cell.u[n] = u_tab_[slot(raw[n])];
+      for (int n = 0; n < 8; ++n) cell.u[n] = u_tab_[slot(raw[n])];
+      if (bound) {
+        T lo = raw[0], hi = raw[0];
+        for (int n = 0; n < 8; ++n) {
+          lo = std::min(lo, raw[n]);
+          hi = std::max(hi, raw[n]);
+        }
+        info.max_density = rho_.max_over_entries(first_tab_[slot(lo)], last_tab_[slot(hi)]);
       }
-      info.max_density = rho_.max_over_entries(first_tab_[slot(lo)], last_tab_[slot(hi)]);
     } else {
       float lo = 2.0f, hi = -2.0f;
       for (int n = 0; n < 8; ++n) {
@@ -231,7 +286,7 @@ class AxisAlignedCells {
       for (int n = 0; n < 8; ++n) sum += rho_.at(cell.u[n]);
       if (!(sum > 0.0f)) return false;
       info.mean_density = 0.125f * sum;
-      info.max_density = rho_.max_over(lo, hi);
+      if (bound) info.max_density = rho_.max_over(lo, hi);
     }
     if (v_.grid == GridType::Uniform) {
       cell.p0 = v_.origin + v_.spacing * glm::vec3(float(i), float(j), float(k));
@@ -241,7 +296,7 @@ class AxisAlignedCells {
       cell.size =
           glm::vec3(v_.coords[0][i + 1], v_.coords[1][j + 1], v_.coords[2][k + 1]) - cell.p0;
     }
-    info.volume = double(cell.size.x) * cell.size.y * cell.size.z;
+    if (density) info.volume = double(cell.size.x) * cell.size.y * cell.size.z;
     info.affine = true;
     return true;
   }
@@ -273,7 +328,6 @@ class AxisAlignedCells {
   const T* values_;
   ValueMap map_;
   const ParticleDensityTable& rho_;
-  static constexpr bool kTabulated = std::is_integral_v<T> && sizeof(T) <= 2;
   static std::size_t slot(T raw) {
     return std::size_t(std::int64_t(raw) - std::int64_t(std::numeric_limits<T>::min()));
   }
