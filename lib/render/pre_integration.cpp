@@ -60,7 +60,7 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
         mean = weighted / tau_sum;  // the thin limit
       else
         mean = glm::dvec3(glm::vec3(tf.sample_normalized(float(0.5 * (u0 + u1)))));
-      color_[std::size_t(j) * std::size_t(nc_) + std::size_t(i)] = glm::vec3(mean);
+      color_[std::size_t(j) * std::size_t(nc_) + std::size_t(i)] = glm::vec4(glm::vec3(mean), 0.0f);
     }
 }
 
@@ -71,25 +71,6 @@ float PreIntegration::extinction(float u) const {
   const int i = std::min(int(f), n_ - 2);
   const float x = f - float(i);
   return tau_[std::size_t(i)] + x * (tau_[std::size_t(i) + 1] - tau_[std::size_t(i)]);
-}
-
-double PreIntegration::cumulative(double u) const {
-  if (!(u > 0.0)) return u * tau_.front();  // linear below 0 (u <= 0; NaN gives NaN, never used)
-  if (u >= 1.0) return cum_.back() + (u - 1.0) * tau_.back();
-  const double f = u * (n_ - 1);
-  const int i = std::min(int(f), n_ - 2);
-  const double x = f - i;
-  const double t0 = tau_[std::size_t(i)], t1 = tau_[std::size_t(i) + 1];
-  return cum_[std::size_t(i)] + h_ * x * (t0 + 0.5 * x * (t1 - t0));
-}
-
-float PreIntegration::mean_extinction_spanning(float u0, float u1) const {
-  const double du = double(u1) - double(u0);
-  // Below one table step the difference of C loses digits: Simpson's rule is
-  // exact for tau linear over the segment, and close when a node lies inside.
-  if (std::abs(du) < h_)
-    return (extinction(u0) + 4.0f * extinction(0.5f * (u0 + u1)) + extinction(u1)) * (1.0f / 6.0f);
-  return float(std::max((cumulative(u1) - cumulative(u0)) / du, 0.0));
 }
 
 double PreIntegration::inverse_cumulative(double c, std::size_t lo, std::size_t hi) const {

@@ -28,6 +28,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -42,27 +43,93 @@ class PreIntegration {
                  int color_resolution = 128);
 
   float extinction(float u) const;
+
+  // One end of a segment on the table: what mean_extinction derives from its
+  // value u alone. A walk's consecutive segments share an end (the exit of
+  // one is the entry of the next), so Sweep keeps the last one.
+  struct End {
+    float u = 0.0f;
+    float f = 0.0f;  // clamp(u, 0, 1) (n - 1)
+    int i = 0;       // the table interval min(int(f), n - 2)
+    bool finite = false, inside = false;  // inside: 0 <= u <= 1
+    bool has_c = false;
+    double c = 0.0;  // C(u), once a difference of C needed it
+  };
+  // Written field by field in place: a copy of a freshly built End was read
+  // as one 16-byte load of several smaller stores, which the CPU cannot
+  // forward (13% of an exact frame's time stalled there).
+  void set_end(End& e, float u) const {
+    e.u = u;
+    e.has_c = false;
+    e.finite = std::isfinite(u);
+    if (!e.finite) return;  // int(f) of a NaN would be undefined
+    e.f = std::clamp(u, 0.0f, 1.0f) * float(n_ - 1);
+    e.i = std::min(int(e.f), n_ - 2);
+    e.inside = u >= 0.0f && u <= 1.0f;
+  }
   // The mean extinction over a linear segment from u0 to u1 (any order).
   // Inline: it runs once per cell step of both renderers.
   float mean_extinction(float u0, float u1) const {
-    if (!std::isfinite(u0) || !std::isfinite(u1)) return 0.0f;
+    End e0, e1;
+    set_end(e0, u0);
+    set_end(e1, u1);
+    return mean_extinction(e0, e1);
+  }
+  // The same from the two ends (which keep C(u) if it was needed).
+  float mean_extinction(End& e0, End& e1) const {
+    if (!e0.finite || !e1.finite) return 0.0f;
     // Empty space first: no extinction on any table interval the segment
     // spans (two loads of a prefix count instead of the integral).
-    const float s = float(n_ - 1);
-    const float f0 = std::clamp(u0, 0.0f, 1.0f) * s, f1 = std::clamp(u1, 0.0f, 1.0f) * s;
-    const int i0 = std::min(int(f0), n_ - 2), i1 = std::min(int(f1), n_ - 2);
-    if (nonzero_before_[std::size_t(std::max(i0, i1)) + 1] ==
-        nonzero_before_[std::size_t(std::min(i0, i1))])
+    if (nonzero_before_[std::size_t(std::max(e0.i, e1.i)) + 1] ==
+        nonzero_before_[std::size_t(std::min(e0.i, e1.i))])
       return 0.0f;
     // Both ends inside one table interval, where tau is linear: its mean is
     // tau at the mean position, exact (and no difference of C losing digits).
-    if (i0 == i1 && u0 >= 0.0f && u0 <= 1.0f && u1 >= 0.0f && u1 <= 1.0f) {
-      const auto i = std::size_t(i0);
-      const float x = 0.5f * (f0 + f1) - float(i0);
+    if (e0.i == e1.i && e0.inside && e1.inside) {
+      const auto i = std::size_t(e0.i);
+      const float x = 0.5f * (e0.f + e1.f) - float(e0.i);
       return tau_[i] + x * (tau_[i + 1] - tau_[i]);
     }
-    return mean_extinction_spanning(u0, u1);
+    const double du = double(e1.u) - double(e0.u);
+    // Below one table step the difference of C loses digits: Simpson's rule is
+    // exact for tau linear over the segment, and close when a node lies inside.
+    if (std::abs(du) < h_)
+      return (extinction(e0.u) + 4.0f * extinction(0.5f * (e0.u + e1.u)) + extinction(e1.u)) *
+             (1.0f / 6.0f);
+    if (!e0.has_c) e0.c = cumulative(e0.u), e0.has_c = true;
+    if (!e1.has_c) e1.c = cumulative(e1.u), e1.has_c = true;
+    return float(std::max((e1.c - e0.c) / du, 0.0));
   }
+
+  // The segments of one ray, in order: the end of one segment's u1 serves
+  // the next segment's u0 when the two values have the same bits (the walk's
+  // segments join), so each step evaluates one new end. The same results as
+  // PreIntegration's own functions.
+  class Sweep {
+   public:
+    explicit Sweep(const PreIntegration& table) : t_(&table) {}
+    float mean_extinction(float u0, float u1) {
+      End& e0 = ends_[last_];
+      End& e1 = ends_[last_ ^ 1];
+      if (!has_last_ || std::bit_cast<std::uint32_t>(u0) != std::bit_cast<std::uint32_t>(e0.u))
+        t_->set_end(e0, u0);
+      t_->set_end(e1, u1);
+      const float tau = t_->mean_extinction(e0, e1);
+      last_ ^= 1;
+      has_last_ = true;
+      return tau;
+    }
+    glm::vec4 segment(float u0, float u1, float length) {
+      return t_->segment_of(mean_extinction(u0, u1), u0, u1, length);
+    }
+
+   private:
+    const PreIntegration* t_;
+    End ends_[2];    // the last segment's u1 end, and room for the next one
+    int last_ = 0;   // which of ends_ is the last u1
+    bool has_last_ = false;
+  };
+
   // 1 - exp(-x) for x >= 0 (0 otherwise): a Taylor polynomial below 1/32
   // (relative error below x^6 / 720 < 1.4e-12), 1 - expf(-x) above, where the
   // absolute error of expf (half an ulp of 1) is below 2e-6 of the result.
@@ -75,19 +142,27 @@ class PreIntegration {
   }
   // Premultiplied colour (rgb) and opacity (a) of a segment of length L.
   glm::vec4 segment(float u0, float u1, float length) const {
-    const float tau = mean_extinction(u0, u1);
+    return segment_of(mean_extinction(u0, u1), u0, u1, length);
+  }
+  // ... whose mean extinction is tau.
+  glm::vec4 segment_of(float tau, float u0, float u1, float length) const {
     if (!(tau > 0.0f) || !(length > 0.0f)) return glm::vec4(0.0f);
     // tau * length >= 0 and finite: the opacity is in [0, 1].
     const float alpha = opacity_of_depth(tau * length);
-    return glm::vec4(alpha * mean_color(u0, u1), alpha);
+    glm::vec4 c = alpha * mean_color4(u0, u1);
+    c.a = alpha;
+    return c;
   }
-  glm::vec3 mean_color(float u0, float u1) const {
+  glm::vec3 mean_color(float u0, float u1) const { return glm::vec3(mean_color4(u0, u1)); }
+  // The same in the first three of four lanes (the table rows are 16 B, so
+  // that the compiler can do the four channels at once; the fourth is 0).
+  glm::vec4 mean_color4(float u0, float u1) const {
     const float f0 = std::clamp(u0, 0.0f, 1.0f) * float(nc_ - 1),
                 f1 = std::clamp(u1, 0.0f, 1.0f) * float(nc_ - 1);
     const int i = std::min(int(f0), nc_ - 2), j = std::min(int(f1), nc_ - 2);
     const float x = f0 - float(i), y = f1 - float(j);
-    const glm::vec3* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
-    const glm::vec3* row1 = row0 + nc_;
+    const glm::vec4* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
+    const glm::vec4* row1 = row0 + nc_;
     return (1.0f - y) * ((1.0f - x) * row0[i] + x * row0[i + 1]) +
            y * ((1.0f - x) * row1[i] + x * row1[i + 1]);
   }
@@ -110,9 +185,16 @@ class PreIntegration {
   float unit_distance() const { return unit_distance_; }
 
  private:
-  // mean_extinction for ends in different table intervals or outside [0, 1].
-  float mean_extinction_spanning(float u0, float u1) const;
-  double cumulative(double u) const;
+  // C(u), the integral of tau from 0 (linear beyond [0, 1], where tau clamps).
+  double cumulative(double u) const {
+    if (!(u > 0.0)) return u * tau_.front();  // u <= 0; NaN gives NaN, never used
+    if (u >= 1.0) return cum_.back() + (u - 1.0) * tau_.back();
+    const double f = u * (n_ - 1);
+    const int i = std::min(int(f), n_ - 2);
+    const double x = f - i;
+    const double t0 = tau_[std::size_t(i)], t1 = tau_[std::size_t(i) + 1];
+    return cum_[std::size_t(i)] + h_ * x * (t0 + 0.5 * x * (t1 - t0));
+  }
   // The u with C(u) = c, searching the table nodes [lo, hi] first.
   double inverse_cumulative(double c, std::size_t lo, std::size_t hi) const;
 
@@ -123,7 +205,7 @@ class PreIntegration {
   std::vector<double> cum_;
   std::vector<std::uint32_t> nonzero_before_;
   int nc_;
-  std::vector<glm::vec3> color_;
+  std::vector<glm::vec4> color_;
 };
 
 }  // namespace tsubu::detail

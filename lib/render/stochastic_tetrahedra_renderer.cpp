@@ -91,6 +91,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
   template <bool Shaded>
   void render_walk(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
+    detail::EntryHint hint;  // the previous pixel's entry face
     for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
       for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
         Ray world;
@@ -107,9 +108,10 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
         const RandomStream rng(seed_, ctx.pass,
                                std::uint32_t(y) * std::uint32_t(f_.cam.width) + std::uint32_t(x),
                                object_id_);
+        detail::PreIntegration::Sweep sweep(table);
         f_.walk_pixel(o, d, t_max, [&](const detail::TetSegment& s) {
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1), len = s.t1 - s.t0;
-          const float tau = table.mean_extinction(u0, u1);
+          const float tau = sweep.mean_extinction(u0, u1);
           if (!(tau > 0.0f)) return true;
           // alpha = 1 - exp(-tau len) <= tau len: a number not below the
           // optical depth rejects without the exponential (same decision).
@@ -128,7 +130,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
             c = f_.shade_cell(c, s.cell, world.origin + t * world.direction, world.direction);
           out.write(x, y, glm::vec4(c, 1.0f), f_.depth(world, t));
           return false;
-        });
+        }, nullptr, &hint);
       }
   }
 

@@ -1,6 +1,8 @@
 #include "render/tet_mesh.hpp"
 
 #include <algorithm>
+#include <array>
+#include <atomic>
 #include <chrono>
 #include <numeric>
 
@@ -185,6 +187,73 @@ void build_boundary(TetMesh& m) {
   rtcCommitScene(m.bvh->scene);
 }
 
+// True when the mesh fills one convex region: no tetrahedron is flat, every
+// edge of the boundary belongs to exactly two boundary faces, the boundary
+// is connected through its edges, and at every boundary edge the far vertex
+// of each face lies on or behind the other face's plane (a convex dihedral).
+// A closed, connected, locally convex set is convex (Tietze-Nakajima), so a
+// straight ray leaves it once and the walk needs no search for a re-entry.
+// The signs are taken in double; a coplanar pair (a grid's side) gives an
+// exact 0, and any doubt answers "not convex", which only costs the search.
+bool fills_convex_region(const TetMesh& m) {
+  const std::size_t nf = m.boundary_codes.size();
+  if (nf < 4) return false;
+  auto pos = [&](std::uint32_t n) { return glm::dvec3(glm::vec3(m.nodes[n])); };
+  std::atomic<bool> flat{false};
+  parallel_for(m.tets.size(), 16384, Threading{}, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t t = begin; t < end && !flat.load(std::memory_order_relaxed); ++t) {
+      const glm::uvec4& v = m.tets[t];
+      const glm::dvec3 a = pos(v[0]);
+      if (glm::dot(glm::cross(pos(v[1]) - a, pos(v[2]) - a), pos(v[3]) - a) == 0.0)
+        flat.store(true, std::memory_order_relaxed);
+    }
+  });
+  if (flat) return false;
+  struct Edge {
+    std::uint32_t lo, hi, face, far;
+  };
+  std::vector<Edge> edges;
+  edges.reserve(3 * nf);
+  std::vector<std::array<std::uint32_t, 3>> verts(nf);
+  std::vector<glm::dvec3> normals(nf);  // outward, from the cell's fourth vertex
+  for (std::size_t b = 0; b < nf; ++b) {
+    const std::uint32_t code = m.boundary_codes[b];
+    const glm::uvec4& v = m.tets[code >> 2];
+    for (int k = 0; k < 3; ++k) verts[b][std::size_t(k)] = v[kFaceVerts[code & 3][k]];
+    const glm::dvec3 a = pos(verts[b][0]);
+    glm::dvec3 n = glm::cross(pos(verts[b][1]) - a, pos(verts[b][2]) - a);
+    if (glm::dot(n, pos(v[code & 3]) - a) > 0.0) n = -n;
+    normals[b] = n;
+    for (int k = 0; k < 3; ++k) {
+      const std::uint32_t i = verts[b][std::size_t(k)], j = verts[b][std::size_t((k + 1) % 3)];
+      edges.push_back({std::min(i, j), std::max(i, j), std::uint32_t(b),
+                       verts[b][std::size_t((k + 2) % 3)]});
+    }
+  }
+  std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+    return x.lo != y.lo ? x.lo < y.lo : x.hi != y.hi ? x.hi < y.hi : x.face < y.face;
+  });
+  std::vector<std::uint32_t> parent(nf);
+  std::iota(parent.begin(), parent.end(), 0u);
+  auto root = [&](std::uint32_t x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  auto behind = [&](std::uint32_t face, std::uint32_t node) {
+    return glm::dot(normals[face], pos(node) - pos(verts[face][0])) <= 0.0;
+  };
+  std::size_t components = nf;
+  for (std::size_t i = 0; i < edges.size(); i += 2) {
+    const Edge &e = edges[i], &f = edges[i + 1];
+    const bool pair = i + 1 < edges.size() && f.lo == e.lo && f.hi == e.hi;
+    const bool third = i + 2 < edges.size() && edges[i + 2].lo == e.lo && edges[i + 2].hi == e.hi;
+    if (!pair || third || !behind(e.face, f.far) || !behind(f.face, e.far)) return false;
+    const std::uint32_t r0 = root(e.face), r1 = root(f.face);
+    if (r0 != r1) parent[r0] = r1, --components;
+  }
+  return components == 1;
+}
+
 }  // namespace
 
 TetMesh::TetMesh() = default;
@@ -363,6 +432,7 @@ std::shared_ptr<const TetMesh> prepare_tet_mesh(const UnstructuredVolumeObject& 
   build_adjacency(m, m.nodes.size(), Threading{});
   const auto t4 = Clock::now();
   build_boundary(m);
+  m.convex = fills_convex_region(m);
   const auto t5 = Clock::now();
 
   // Value range and a typical edge length (sampled: it only sizes a table).

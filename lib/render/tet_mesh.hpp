@@ -58,6 +58,11 @@ struct TetMesh {
   std::vector<std::uint32_t> boundary_star_offsets;
   std::vector<std::uint32_t> boundary_star;
   std::unique_ptr<BoundaryBvh> bvh;
+  // The mesh fills one convex region (no flat cell, a closed, connected,
+  // convex boundary): a ray that leaves it does not come back, so the walk
+  // does not ask Embree for a re-entry, and an entry face found by a
+  // neighbouring ray can be tested before asking Embree.
+  bool convex = false;
 
   std::size_t source_cells = 0;
   std::size_t welded_nodes = 0;  // nodes merged into an identical one

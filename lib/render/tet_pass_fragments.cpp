@@ -25,6 +25,7 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
   const std::size_t pixels = out.pixels;
   parallel_for(std::size_t(h), 4, threading, [&](std::size_t y0, std::size_t y1) {
     std::vector<std::uint32_t> order(passes);
+    EntryHint hint;  // the previous pixel's entry face
     for (std::size_t y = y0; y < y1; ++y)
       for (int x = 0; x < w; ++x) {
         const std::size_t pixel = y * std::size_t(w) + std::size_t(x);
@@ -38,7 +39,8 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
                                     const std::size_t i = std::size_t(p) * pixels + pixel;
                                     frags[i] = TetFragment{t, u};
                                     if (cells) cells[i] = cell;
-                                  });
+                                  },
+                                  &hint);
         // The passes the light went through: order[found, passes) after the walk.
         for (std::uint32_t k = found; k < passes; ++k)
           frags[std::size_t(order[k]) * pixels + pixel] = TetFragment{INFINITY, 0.0f};

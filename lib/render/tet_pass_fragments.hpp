@@ -41,11 +41,12 @@ struct TetFragment {
 // light stops inside the volume along this pixel's ray (mesh-space o, d),
 // passes in random order, and returns how many did. `order` holds at least
 // `passes` entries; after the call order[0, found) are the passes with a
-// fragment, order[found, passes) those without.
+// fragment, order[found, passes) those without. hint: see EntryHint.
 template <class OnFragment>
 std::uint32_t sample_pass_fragments(const TetVolumeFrame& f, const RandomStream& rng,
                                     std::uint32_t passes, const glm::vec3& o, const glm::vec3& d,
-                                    std::uint32_t* order, OnFragment&& on_fragment) {
+                                    std::uint32_t* order, OnFragment&& on_fragment,
+                                    EntryHint* hint = nullptr) {
   if (passes == 0) return 0;
   const PreIntegration& table = *f.table;
   auto exp1 = [&](std::uint32_t k) {  // 1 - u >= 2^-53: a bounded logarithm
@@ -55,9 +56,10 @@ std::uint32_t sample_pass_fragments(const TetVolumeFrame& f, const RandomStream&
   std::uint32_t k = 0;                     // fragments found so far
   double next = exp1(0) / double(passes);  // the (k+1)-th smallest D
   double reached = 0.0;                    // optical depth from the eye so far
+  PreIntegration::Sweep sweep(table);
   f.walk_pixel(o, d, INFINITY, [&](const TetSegment& s) {
     const float u0 = f.normalize(s.v0), u1 = f.normalize(s.v1), len = s.t1 - s.t0;
-    const float tau = table.mean_extinction(u0, u1);
+    const float tau = sweep.mean_extinction(u0, u1);
     if (!(tau > 0.0f)) return true;
     const double end = reached + double(tau) * double(len);
     if (!(next <= end)) {
@@ -78,7 +80,7 @@ std::uint32_t sample_pass_fragments(const TetVolumeFrame& f, const RandomStream&
     }
     reached = end;
     return true;
-  });
+  }, nullptr, hint);
   return k;
 }
 

@@ -92,11 +92,12 @@ struct TetVolumeFrame {
   // segments in world t, front to back, as TetWalker::walk. A perspective ray
   // starts in the eye's cells; an orthographic ray whose origin lies inside
   // the mesh's bounds starts behind the mesh and is cut at the view plane.
+  // hint: the entry face of the caller's previous pixel (see EntryHint).
   template <class OnSegment>
   void walk_pixel(const glm::vec3& o, const glm::vec3& d, float t_max, OnSegment&& on_segment,
-                  WalkCounters* counters = nullptr) const {
+                  WalkCounters* counters = nullptr, EntryHint* hint = nullptr) const {
     if (perspective || !inside_bounds(o)) {
-      TetWalker(*mesh, o, d).walk(0.0f, t_max, start_cells(), on_segment, counters);
+      TetWalker(*mesh, o, d).walk(0.0f, t_max, start_cells(), on_segment, counters, hint);
       return;
     }
     const float back = ortho_back;
@@ -113,7 +114,7 @@ struct TetVolumeFrame {
               c.t0 -= back, c.t1 -= back;
               return !(c.t1 > c.t0) || on_segment(c);
             },
-            counters);
+            counters, hint);
   }
   bool inside_bounds(const glm::vec3& p) const {
     const Bounds& b = mesh->bounds;

@@ -12,7 +12,12 @@
 // negated for the other direction, so every cell around an edge sees the same
 // value. A cell's exit face is then a function of the signs on the edges it
 // shares with its neighbours, the next cell's entry face is exactly this exit
-// face, and the ray cannot slip through a crack between two cells.
+// face, and the ray cannot slip through a crack between two cells. The
+// canonical direction costs nothing: without FMA contraction, p_j x p_i is
+// computed from the same two products per component as p_i x p_j, subtracted
+// the other way round, so it is exactly the negation (up to the sign of a
+// zero), and so is its dot product with d; the walk therefore computes
+// d . (p_i x p_j) in whatever order the face holds the two ends.
 //
 // Ties: a side product that is exactly 0 (the ray meets the edge line: a ray
 // through a vertex, along a face or an edge) takes the sign the ray would have
@@ -29,14 +34,18 @@
 // linearly on the face; t never decreases along the walk. On a boundary face
 // the walk asks Embree for the next front-facing boundary face (non-convex
 // meshes, holes). Cost per step: one cell, one node and one neighbour load,
-// three cross and dot products.
+// three cross and dot products, done as one in the lanes of the face's three
+// vertices (tet_lanes.hpp: SSE2, or its scalar twin with the same bytes).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <utility>
 
+#include "render/tet_lanes.hpp"
 #include "render/tet_mesh.hpp"
 
 namespace tsubu::detail {
@@ -50,15 +59,59 @@ struct TetSegment {
 struct WalkCounters {
   std::uint64_t steps = 0;    // cells visited
   std::uint64_t entries = 0;  // times the ray entered the mesh
+  std::uint64_t hinted = 0;   // entries found by the EntryHint, without Embree
   bool truncated = false;     // stopped by the step limit (a degenerate cycle)
 };
 
-class TetWalker {
+inline constexpr int kTetFaceVerts[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+
+// For the signs of three side products as bits (p: lanes > 0, n: lanes < 0;
+// a zero lane in neither), the k with s_{k+1} > 0 and s_k < 0 (at most one
+// exists), or -1. Index p | n << 3.
+inline constexpr auto kExitBySigns = [] {
+  std::array<std::int8_t, 64> t{};
+  for (int i = 0; i < 64; ++i) {
+    int s[3];
+    for (int l = 0; l < 3; ++l) s[l] = ((i >> l) & 1) - ((i >> (l + 3)) & 1);
+    t[std::size_t(i)] = -1;
+    for (int k = 0; k < 3; ++k)
+      if (s[(k + 1) % 3] > 0 && s[k] < 0) t[std::size_t(i)] = std::int8_t(k);
+  }
+  return t;
+}();
+inline constexpr int kNextLane[3] = {1, 2, 0};
+inline constexpr int kPrevLane[3] = {2, 0, 1};
+// The same table giving the lane the exit face leaves out, k + 2 (mod 3), or
+// -1: what the next cell depends on, one load after the signs.
+inline constexpr auto kLeftOutBySigns = [] {
+  std::array<std::int8_t, 64> t{};
+  for (std::size_t i = 0; i < 64; ++i)
+    t[i] = kExitBySigns[i] < 0 ? std::int8_t(-1) : std::int8_t(kNextLane[kNextLane[kExitBySigns[i]]]);
+  return t;
+}();
+
+// The boundary face a neighbouring ray entered through (kept per tile by a
+// caller walking pixel after pixel): on a convex mesh it is tested before
+// Embree is asked, which gives the same face when the ray crosses it.
+struct EntryHint {
+  std::uint32_t boundary = kNoNeighbor;  // index into TetMesh::boundary_codes
+};
+
+template <class Lanes>
+class BasicTetWalker {
  public:
   // A mesh-space ray; d need not be unit length, t is in units of d.
-  TetWalker(const TetMesh& mesh, const glm::vec3& o, const glm::vec3& d) : m_(mesh), o_(o), d_(d) {
+  BasicTetWalker(const TetMesh& mesh, const glm::vec3& o, const glm::vec3& d)
+      : m_(mesh),
+        o_(o),
+        d_(d),
+        o4_(Lanes::set(o.x, o.y, o.z, 0.0f)),
+        dx_(Lanes::splat(d.x)),
+        dy_(Lanes::splat(d.y)),
+        dz_(Lanes::splat(d.z)) {
     const float dd = glm::dot(d, d);
     inv_dd_ = dd > 0.0f ? 1.0f / dd : 0.0f;
+    inv_dd4_ = Lanes::splat(inv_dd_);
     const glm::vec3 a = glm::abs(d);
     const glm::vec3 axis = a.x <= a.y && a.x <= a.z ? glm::vec3(1, 0, 0)
                            : a.y <= a.z             ? glm::vec3(0, 1, 0)
@@ -73,60 +126,80 @@ class TetWalker {
   // TetMesh::locate_all), tried in order until the (perturbed) ray crosses
   // one; when empty or none is crossed, the walk starts at the first
   // boundary entry.
+  // hint: see EntryHint (null: always ask Embree).
   template <class OnSegment>
   void walk(float t_min, float t_max, std::span<const std::uint32_t> start_cells,
-            OnSegment&& on_segment, WalkCounters* counters = nullptr) const;
+            OnSegment&& on_segment, WalkCounters* counters = nullptr,
+            EntryHint* hint = nullptr) const;
 
  private:
+  // A face as the ray sees it: vertex k in lane k (lane 3 unused), ordered so
+  // that the ray passes with every side >= 0.
   struct Face {
+    Lanes x, y, z;  // positions relative to the ray origin
+    Lanes q;        // ray parameter of each vertex's foot on the ray: p . d / (d . d)
+    Lanes v;        // values
+    Lanes s;        // side(g0, g1), side(g1, g2), side(g2, g0)
+    // Node ids. Indexed by the exit lane, which is random along a walk: an
+    // array load and store, not a branch (three scalars chosen by `?:`
+    // compiled to two mispredicted branches per step: 10% slower).
     std::uint32_t g[3];
-    glm::vec3 p[3];  // positions relative to the ray origin
-    float q[3];      // ray parameter of each vertex's foot on the ray: p . d / (d . d)
-    float v[3];
-    float s[3];  // side(g0, g1), side(g1, g2), side(g2, g0): the ray passes with all >= 0
+    glm::vec3 p(int k) const { return {x.get(k), y.get(k), z.get(k)}; }
   };
 
  public:
-  // The same walk one cell at a time, so that a caller can interleave several
-  // rays and overlap their memory loads (a step is bound by the latency of
-  // the cell -> node chain): walk() is start() then step() until it returns
-  // false, then finish().
+  // The same walk one cell at a time: walk() is start() then step() until it
+  // returns false, then finish().
   struct Cursor {
     std::uint32_t cell = kNoCell;
     int apex_local = 0;
     Face face{};
     float t_in = 0.0f, v_in = 0.0f, t_min = 0.0f, t_max = 0.0f;
-    std::uint64_t steps_left = 0, steps = 0, entries = 0;
+    std::uint64_t steps_left = 0, steps = 0, entries = 0, hinted = 0;
     bool cell_data = false, truncated = false;
   };
   // false when the ray has nothing to walk (then finish() still counts).
   template <class OnSegment>
   bool start(Cursor& c, float t_min, float t_max, std::span<const std::uint32_t> start_cells,
-             OnSegment& on_segment) const;
+             OnSegment& on_segment, EntryHint* hint = nullptr) const;
   // One cell; false when the walk is over.
   template <class OnSegment>
-  bool step(Cursor& c, OnSegment& on_segment) const;
+  [[gnu::always_inline]] bool step(Cursor& c, OnSegment& on_segment) const;
   static void finish(const Cursor& c, WalkCounters* counters) {
     if (!counters) return;
-    counters->steps += c.steps, counters->entries += c.entries;
+    counters->steps += c.steps, counters->entries += c.entries, counters->hinted += c.hinted;
     counters->truncated = counters->truncated || c.truncated;
-  }
-  // Loads what the cursor's next step needs early, before the caller steps
-  // other rays: the apex node of its cell (whose record the last step prefetched).
-  void prefetch(const Cursor& c) const {
-    __builtin_prefetch(&m_.nodes[at(m_.tets[c.cell], c.apex_local)]);
   }
 
  private:
+  // Where the walk goes on after entering through a boundary face.
+  struct Entry {
+    Face face;
+    std::uint32_t cell;
+    int apex_local;
+    float t_in, v_in;
+    std::uint32_t boundary;  // the face's index in TetMesh::boundary_codes
+  };
   // Emits [t0, t1] clipped to [t_min, t_max]; false when the walk should stop.
   template <class OnSegment>
   bool emit(const Cursor& c, std::uint32_t cell, float t0, float t1, float v0, float v1,
             OnSegment& on_segment) const;
-  // Enters through boundary face b found by Embree at t_hit.
-  void enter(Cursor& c, std::uint32_t b, float t_hit, float t_floor) const;
+  // Enters through boundary face b found by Embree at t_hit. Returned by
+  // value (not written through the cursor) so that the cursor can stay in
+  // registers in the step loop.
+  Entry enter(std::uint32_t b, float t_hit, float t_floor) const;
+  // Enters through boundary face b if the (perturbed) ray goes into the mesh
+  // through it, well inside [t_min, t_max]: on a convex mesh, the face Embree
+  // would lead to (the one front-facing face the ray's line crosses).
+  bool enter_by_hint(std::uint32_t b, float t_min, float t_max, Entry& e) const;
   // Leaves the cursor's cell through its local face `exit_local` at t_out;
   // false when the ray has left the mesh for good.
-  bool leave(Cursor& c, int exit_local, float t_out) const;
+  [[gnu::always_inline]] bool leave(Cursor& c, int exit_local, float t_out) const;
+  // The boundary case of leave: the next entry after leaving `cell` through
+  // its boundary face `exit_local` (not inlined, and not given the cursor,
+  // which then stays in registers).
+  [[gnu::noinline]] bool reenter(std::uint32_t cell, int exit_local, float t_out, float t_max,
+                                 Entry& e) const;
 
   // Entry i of a cell's 4 ids. glm's operator[] is a switch on i, and i
   // (the apex, the exit face) is random along a walk: as a branch it
@@ -135,13 +208,10 @@ class TetWalker {
     return reinterpret_cast<const std::uint32_t*>(&v)[i];
   }
   glm::vec3 rel(std::uint32_t node) const { return glm::vec3(m_.nodes[node]) - o_; }
-  float side(std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj, const glm::vec3& pj) const {
-    // Canonical direction (lower id first), selected without a branch: the
-    // order of the two ids is random along a walk, a branch would mispredict.
-    const bool flip = gi > gj;
-    const glm::vec3 a = flip ? pj : pi, b = flip ? pi : pj;
-    const float v = glm::dot(d_, glm::cross(a, b));
-    return flip ? -v : v;
+  // side(i, j) from the ends' positions relative to the origin (see the top:
+  // side(j, i) is exactly -side(i, j), no canonical order is needed).
+  float side(const glm::vec3& pi, const glm::vec3& pj) const {
+    return glm::dot(d_, glm::cross(pi, pj));
   }
   // The sign of side(i, j) for the perturbed ray.
   int sign(float s, std::uint32_t gi, const glm::vec3& pi, std::uint32_t gj,
@@ -157,18 +227,19 @@ class TetWalker {
     return flip ? -sg : sg;
   }
   // The point where the ray crosses a face, as t and value; false if the
-  // weights vanish (a face seen edge-on).
+  // weights vanish (a face seen edge-on). The weight of vertex k is the side
+  // of the opposite edge, clamped at 0 (NaN counts 0).
   bool cross_face(const Face& f, float& t, float& v) const {
-    const float w0 = std::max(f.s[1], 0.0f), w1 = std::max(f.s[2], 0.0f),
-                w2 = std::max(f.s[0], 0.0f);
-    const float sum = w0 + w1 + w2;
-    if (!(sum > 0.0f)) return false;
-    const float inv = 1.0f / sum;
+    const Lanes w = f.s.rot().positive_part();
     // t of the crossing point p = sum w_k p_k / sum w_k is p . d / (d . d),
     // i.e. the same weights on the vertices' own ray parameters (3 products
     // instead of the point's 9 and a dot product).
-    t = (w0 * f.q[0] + w1 * f.q[1] + w2 * f.q[2]) * inv;
-    v = (w0 * f.v[0] + w1 * f.v[1] + w2 * f.v[2]) * inv;
+    float tw, vw, sum;
+    Lanes::sum3(w * f.q, w * f.v, w, tw, vw, sum);
+    if (!(sum > 0.0f)) return false;
+    const float inv = 1.0f / sum;
+    t = tw * inv;
+    v = vw * inv;
     return true;
   }
   // Loads face `local` of `cell` and orients it so the ray passes positively.
@@ -176,69 +247,75 @@ class TetWalker {
   // The perturbed ray passes through the (oriented) face.
   bool passes(const Face& f) const {
     for (int k = 0; k < 3; ++k) {
-      const int j = (k + 1) % 3;
-      if (sign(f.s[k], f.g[k], f.p[k], f.g[j], f.p[j]) <= 0) return false;
+      const int j = kNextLane[k];
+      if (sign(f.s.get(k), f.g[k], f.p(k), f.g[j], f.p(j)) <= 0) return false;
     }
     return true;
   }
   // ... and goes into the mesh through boundary face b: a positively
   // oriented face's normal (p1 - p0) x (p2 - p0) points along d.
   bool enters(const Face& f, std::uint32_t b) const {
+    const glm::vec3 p0 = f.p(0);
     return passes(f) &&
-           glm::dot(m_.boundary_normals[b], glm::cross(f.p[1] - f.p[0], f.p[2] - f.p[0])) < 0.0f;
+           glm::dot(m_.boundary_normals[b], glm::cross(f.p(1) - p0, f.p(2) - p0)) < 0.0f;
   }
+  // The exit k of a step whose signs have a zero (ties: the perturbed ray's
+  // signs) or fit no face (a degenerate cell: the largest smallest margin).
+  int exit_of_ties(const Face& f, const Lanes& ts, std::uint32_t ga, const glm::vec3& pa,
+                   int pos, int neg) const;
 
   const TetMesh& m_;
   glm::vec3 o_, d_, u_, w_;
   float inv_dd_;
+  Lanes o4_, dx_, dy_, dz_, inv_dd4_;
 };
 
-inline constexpr int kTetFaceVerts[4][3] = {{1, 2, 3}, {0, 2, 3}, {0, 1, 3}, {0, 1, 2}};
+using TetWalker = BasicTetWalker<WalkLanes>;
 
-// For each pattern of the signs (s0, s1, s2) in {-1, 0, 1}^3, the k with
-// s_{k+1} > 0 and s_k < 0 (at most one exists), or -1.
-inline constexpr auto kExitByPattern = [] {
-  std::array<int, 27> t{};
-  for (int i = 0; i < 27; ++i) {
-    const int s[3] = {i / 9 - 1, (i / 3) % 3 - 1, i % 3 - 1};
-    t[std::size_t(i)] = -1;
-    for (int k = 0; k < 3; ++k)
-      if (s[(k + 1) % 3] > 0 && s[k] < 0) t[std::size_t(i)] = k;
-  }
-  return t;
-}();
-
-inline TetWalker::Face TetWalker::load_face(std::uint32_t cell, int local) const {
-  Face f;
-  const glm::uvec4& v = m_.tets[cell];
+template <class Lanes>
+typename BasicTetWalker<Lanes>::Face BasicTetWalker<Lanes>::load_face(std::uint32_t cell,
+                                                                      int local) const {
+  std::uint32_t g[3];
+  glm::vec3 p[3];
+  float q[3], v[3], s[3];
+  const glm::uvec4& t = m_.tets[cell];
   for (int k = 0; k < 3; ++k) {
-    f.g[k] = at(v, kTetFaceVerts[local][k]);
-    const glm::vec4 n = m_.nodes[f.g[k]];
-    f.p[k] = glm::vec3(n) - o_;
-    f.q[k] = glm::dot(f.p[k], d_) * inv_dd_;
-    f.v[k] = n.w;
+    g[k] = at(t, kTetFaceVerts[local][k]);
+    const glm::vec4 n = m_.nodes[g[k]];
+    p[k] = glm::vec3(n) - o_;
+    q[k] = glm::dot(p[k], d_) * inv_dd_;
+    v[k] = n.w;
   }
   int votes = 0;
   for (int k = 0; k < 3; ++k) {
-    const int j = (k + 1) % 3;
-    f.s[k] = side(f.g[k], f.p[k], f.g[j], f.p[j]);
-    votes += sign(f.s[k], f.g[k], f.p[k], f.g[j], f.p[j]);
+    const int j = kNextLane[k];
+    s[k] = side(p[k], p[j]);
+    votes += sign(s[k], g[k], p[k], g[j], p[j]);
   }
-  if (votes < 0 || (votes == 0 && f.s[0] + f.s[1] + f.s[2] < 0.0f)) {
+  if (votes < 0 || (votes == 0 && s[0] + s[1] + s[2] < 0.0f)) {
     // Reverse (g0, g1, g2) to (g0, g2, g1): the sides become -s2, -s1, -s0.
-    std::swap(f.g[1], f.g[2]);
-    std::swap(f.p[1], f.p[2]);
-    std::swap(f.q[1], f.q[2]);
-    std::swap(f.v[1], f.v[2]);
-    const float s0 = f.s[0], s1 = f.s[1], s2 = f.s[2];
-    f.s[0] = -s2, f.s[1] = -s1, f.s[2] = -s0;
+    std::swap(g[1], g[2]);
+    std::swap(p[1], p[2]);
+    std::swap(q[1], q[2]);
+    std::swap(v[1], v[2]);
+    const float s0 = s[0], s1 = s[1], s2 = s[2];
+    s[0] = -s2, s[1] = -s1, s[2] = -s0;
   }
+  Face f;
+  f.x = Lanes::set(p[0].x, p[1].x, p[2].x, 0.0f);
+  f.y = Lanes::set(p[0].y, p[1].y, p[2].y, 0.0f);
+  f.z = Lanes::set(p[0].z, p[1].z, p[2].z, 0.0f);
+  f.q = Lanes::set(q[0], q[1], q[2], 0.0f);
+  f.v = Lanes::set(v[0], v[1], v[2], 0.0f);
+  f.s = Lanes::set(s[0], s[1], s[2], 0.0f);
+  f.g[0] = g[0], f.g[1] = g[1], f.g[2] = g[2];
   return f;
 }
 
+template <class Lanes>
 template <class OnSegment>
-bool TetWalker::emit(const Cursor& c, std::uint32_t cell, float t0, float t1, float v0, float v1,
-                     OnSegment& on_segment) const {
+bool BasicTetWalker<Lanes>::emit(const Cursor& c, std::uint32_t cell, float t0, float t1, float v0,
+                                 float v1, OnSegment& on_segment) const {
   if (c.cell_data) v0 = v1 = m_.cell_values[cell];
   if (t1 <= c.t_min) return true;
   if (t0 >= c.t_max) return false;
@@ -258,52 +335,70 @@ bool TetWalker::emit(const Cursor& c, std::uint32_t cell, float t0, float t1, fl
 // Embree's choice among faces meeting at an edge or a node need not be the
 // one the perturbed ray crosses; then the faces around the hit face's nodes
 // are searched for the one it does cross.
-inline void TetWalker::enter(Cursor& c, std::uint32_t b, float t_hit, float t_floor) const {
+template <class Lanes>
+typename BasicTetWalker<Lanes>::Entry BasicTetWalker<Lanes>::enter(std::uint32_t b, float t_hit,
+                                                                   float t_floor) const {
   std::uint32_t code = m_.boundary_codes[b];
-  c.face = load_face(code >> 2, int(code & 3));
-  if (!enters(c.face, b)) {
+  Entry e;
+  e.face = load_face(code >> 2, int(code & 3));
+  if (!enters(e.face, b)) {
     bool found = false;
     for (int k = 0; k < 3 && !found; ++k) {
-      const std::uint32_t n = c.face.g[k];
+      const std::uint32_t n = e.face.g[k];
       for (std::uint32_t i = m_.boundary_star_offsets[n];
            i < m_.boundary_star_offsets[n + 1] && !found; ++i) {
         const std::uint32_t b2 = m_.boundary_star[i];
         if (b2 == b) continue;
         const std::uint32_t c2 = m_.boundary_codes[b2];
         const Face f2 = load_face(c2 >> 2, int(c2 & 3));
-        if (enters(f2, b2)) c.face = f2, code = c2, found = true;
+        if (enters(f2, b2)) e.face = f2, code = c2, b = b2, found = true;
       }
     }
-    if (!found) c.face = load_face(code >> 2, int(code & 3));
+    if (!found) e.face = load_face(code >> 2, int(code & 3));
   }
-  c.cell = code >> 2;
-  c.apex_local = int(code & 3);
+  e.boundary = b;
+  e.cell = code >> 2;
+  e.apex_local = int(code & 3);
   float v = 0.0f;
-  if (!cross_face(c.face, c.t_in, v))
-    c.t_in = t_hit, v = (c.face.v[0] + c.face.v[1] + c.face.v[2]) / 3.0f;
-  c.t_in = std::max(c.t_in, t_floor);
-  c.v_in = v;
-  ++c.entries;
+  if (!cross_face(e.face, e.t_in, v))
+    e.t_in = t_hit, v = (e.face.v.get(0) + e.face.v.get(1) + e.face.v.get(2)) / 3.0f;
+  e.t_in = std::max(e.t_in, t_floor);
+  e.v_in = v;
+  return e;
 }
 
-inline bool TetWalker::leave(Cursor& c, int exit_local, float t_out) const {
+template <class Lanes>
+inline bool BasicTetWalker<Lanes>::leave(Cursor& c, int exit_local, float t_out) const {
   const std::uint32_t nb = at(m_.neighbors[c.cell], exit_local);
-  if (nb != kNoNeighbor) {
+  if (nb != kNoNeighbor) [[likely]] {
     c.cell = nb >> 2;
     c.apex_local = int(nb & 3);
     return true;
   }
-  std::uint32_t code;
-  float t_hit;
-  if (!m_.next_entry(o_, d_, t_out, c.t_max, c.cell * 4 + std::uint32_t(exit_local), code, t_hit))
-    return false;
-  enter(c, code, t_hit, t_out);
+  Entry e;
+  if (!reenter(c.cell, exit_local, t_out, c.t_max, e)) return false;
+  c.face = e.face, c.cell = e.cell, c.apex_local = e.apex_local, c.t_in = e.t_in, c.v_in = e.v_in;
+  ++c.entries;
   return true;
 }
 
+template <class Lanes>
+bool BasicTetWalker<Lanes>::reenter(std::uint32_t cell, int exit_local, float t_out, float t_max,
+                                    Entry& e) const {
+  if (m_.convex) return false;  // a ray leaves a convex region once
+  std::uint32_t code;
+  float t_hit;
+  if (!m_.next_entry(o_, d_, t_out, t_max, cell * 4 + std::uint32_t(exit_local), code, t_hit))
+    return false;
+  e = enter(code, t_hit, t_out);
+  return true;
+}
+
+template <class Lanes>
 template <class OnSegment>
-bool TetWalker::start(Cursor& c, float t_min, float t_max,
-                      std::span<const std::uint32_t> start_cells, OnSegment& on_segment) const {
+bool BasicTetWalker<Lanes>::start(Cursor& c, float t_min, float t_max,
+                                  std::span<const std::uint32_t> start_cells,
+                                  OnSegment& on_segment, EntryHint* hint) const {
   c = Cursor{};
   c.t_min = t_min, c.t_max = t_max, c.t_in = t_min;
   if (!(t_min < t_max) || m_.tets.empty()) return false;
@@ -326,8 +421,9 @@ bool TetWalker::start(Cursor& c, float t_min, float t_max,
       float t, v;
       if (!passes(F) || !cross_face(F, t, v)) continue;
       const glm::vec3 apex = rel(at(m_.tets[start_cell], f));
+      const glm::vec3 p0 = F.p(0);
       // < 0: the face's positive normal points away from the cell.
-      const float out = glm::dot(glm::cross(F.p[1] - F.p[0], F.p[2] - F.p[0]), apex - F.p[0]);
+      const float out = glm::dot(glm::cross(F.p(1) - p0, F.p(2) - p0), apex - p0);
       const bool better = exit_local < 0 || out < exit_score || (out == exit_score && t > t_exit);
       if (better) {
         if (exit_local >= 0) has_back = true, t_back = t_exit, v_back = v_exit;
@@ -352,67 +448,118 @@ bool TetWalker::start(Cursor& c, float t_min, float t_max,
              leave(c, exit_local, t_out);
     }
   }
-  std::uint32_t code;
-  float t_hit;
-  if (!m_.next_entry(o_, d_, t_min, t_max, kNoNeighbor, code, t_hit)) return false;
-  enter(c, code, t_hit, t_min);
+  Entry e;
+  if (hint && m_.convex && hint->boundary < m_.boundary_codes.size() &&
+      enter_by_hint(hint->boundary, t_min, t_max, e)) {
+    ++c.hinted;
+  } else {
+    std::uint32_t code;
+    float t_hit;
+    if (!m_.next_entry(o_, d_, t_min, t_max, kNoNeighbor, code, t_hit)) return false;
+    e = enter(code, t_hit, t_min);
+  }
+  if (hint) hint->boundary = e.boundary;
+  c.face = e.face, c.cell = e.cell, c.apex_local = e.apex_local, c.t_in = e.t_in, c.v_in = e.v_in;
+  ++c.entries;
   return true;
 }
 
+template <class Lanes>
+bool BasicTetWalker<Lanes>::enter_by_hint(std::uint32_t b, float t_min, float t_max,
+                                          Entry& e) const {
+  const std::uint32_t code = m_.boundary_codes[b];
+  e.face = load_face(code >> 2, int(code & 3));
+  if (!enters(e.face, b) || !cross_face(e.face, e.t_in, e.v_in)) return false;
+  // Far from the ends of [t_min, t_max] (a 1e-4 of the mesh's size), where
+  // Embree's t and this one could fall on different sides of an end.
+  const float margin = 1e-4f * m_.bounds.diagonal() * std::sqrt(inv_dd_);
+  if (!(e.t_in >= t_min + margin && e.t_in <= t_max - margin)) return false;
+  e.cell = code >> 2;
+  e.apex_local = int(code & 3);
+  e.boundary = b;
+  return true;
+}
+
+template <class Lanes>
+int BasicTetWalker<Lanes>::exit_of_ties(const Face& f, const Lanes& ts, std::uint32_t ga,
+                                        const glm::vec3& pa, int pos, int neg) const {
+  if ((pos | neg) != 7) {
+    pos = neg = 0;
+    for (int l = 0; l < 3; ++l) {
+      const int sg = sign(ts.get(l), f.g[l], f.p(l), ga, pa);
+      pos |= int(sg > 0) << l, neg |= int(sg < 0) << l;
+    }
+  }
+  int k = kExitBySigns[std::size_t(pos | neg << 3)];
+  if (k < 0) {
+    float best = -INFINITY;
+    for (int j = 0; j < 3; ++j) {
+      const float score = std::min(ts.get(kNextLane[j]), -ts.get(j));
+      if (score > best) best = score, k = j;
+    }
+    if (k < 0) k = 0;  // NaN scores: cannot happen for finite input, but never index -1
+  }
+  return k;
+}
+
+template <class Lanes>
 template <class OnSegment>
-bool TetWalker::step(Cursor& c, OnSegment& on_segment) const {
+inline bool BasicTetWalker<Lanes>::step(Cursor& c, OnSegment& on_segment) const {
   if (c.steps_left-- == 0) {
     c.truncated = true;
     return false;
   }
   ++c.steps;
-  const Face& face = c.face;
+  Face& f = c.face;
   const glm::uvec4 tv = m_.tets[c.cell];
-  const std::uint32_t ga = at(tv, c.apex_local);
-  const glm::vec4 an = m_.nodes[ga];
-  const glm::vec3 pa = glm::vec3(an) - o_;
-  float ts[3];
-  int sg[3];
-  for (int k = 0; k < 3; ++k) {
-    ts[k] = side(face.g[k], face.p[k], ga, pa);
-    sg[k] = sign(ts[k], face.g[k], face.p[k], ga, pa);
-  }
+  const std::uint32_t ga = at(m_.tets[c.cell], c.apex_local);  // a load, not a copy's element
+  const Lanes an = Lanes::load(&m_.nodes[ga].x);
+  const Lanes pa = an - o4_;  // lanes x, y, z relative to the origin, and the value
+  const Lanes ax = pa.b0(), ay = pa.b1(), az = pa.b2();
+  // The three sides side(g_k, apex) = d . (p_k x p_apex), lane k, as glm's
+  // cross and dot products compute them.
+  const Lanes ts =
+      dx_ * (f.y * az - ay * f.z) + dy_ * (f.z * ax - az * f.x) + dz_ * (f.x * ay - ax * f.y);
   // Exit through face (g_k, g_k+1, apex) when the ray passes left of
   // g_k+1 -> apex and of apex -> g_k, i.e. side(g_k+1, apex) > 0 and
-  // side(g_k, apex) < 0. At most one k can hold.
-  // The exit face from the three signs, by table (no data-dependent branch
-  // in the common case): index = 9 (sg0 + 1) + 3 (sg1 + 1) + (sg2 + 1).
-  int k = kExitByPattern[9 * (sg[0] + 1) + 3 * (sg[1] + 1) + (sg[2] + 1)];
-  if (k < 0) {
-    float best = -INFINITY;
-    for (int j = 0; j < 3; ++j) {
-      const float score = std::min(ts[(j + 1) % 3], -ts[j]);
-      if (score > best) best = score, k = j;
-    }
-    if (k < 0) k = 0;  // NaN scores: cannot happen for finite input, but never index -1
+  // side(g_k, apex) < 0. At most one k can hold. The exit face from the
+  // signs, by table (no data-dependent branch in the common case).
+  // Off the critical path (while the node loads): for each lane, the local
+  // index of its vertex in the cell and the neighbour across the face that
+  // leaves it out, so that the next cell is one load after the signs.
+  const glm::uvec4 nv = m_.neighbors[c.cell];
+  int loc[3];
+  std::uint32_t nbl[3];
+  for (int l = 0; l < 3; ++l) {
+    const std::uint32_t gl = f.g[l];
+    loc[l] = (tv[1] == gl) | ((tv[2] == gl) << 1) | ((tv[3] == gl) * 3);
+    nbl[l] = at(nv, loc[l]);
   }
-  const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-  const std::uint32_t gx = face.g[k2];  // the vertex the exit face leaves out
-  // The exit face (g_k, g_k+1, apex) replaces the entry face in place (the
-  // walk ends anyway if emit stops it): one copy of the record per step.
-  Face& next = c.face;
-  {
-    const std::uint32_t g0 = face.g[k], g1 = face.g[k1];
-    const glm::vec3 p0 = face.p[k], p1 = face.p[k1];
-    const float q0 = face.q[k], q1 = face.q[k1], v0 = face.v[k], v1 = face.v[k1], s0 = face.s[k];
-    next.g[0] = g0, next.g[1] = g1, next.g[2] = ga;
-    next.p[0] = p0, next.p[1] = p1, next.p[2] = pa;
-    next.q[0] = q0, next.q[1] = q1, next.q[2] = glm::dot(pa, d_) * inv_dd_;
-    next.v[0] = v0, next.v[1] = v1, next.v[2] = an.w;
-    next.s[0] = s0, next.s[1] = ts[k1], next.s[2] = -ts[k];
-  }
+  const int pos = ts.positive_bits() & 7, neg = ts.negative_bits() & 7;
+  int k2 = kLeftOutBySigns[std::size_t(pos | neg << 3)];
+  if ((pos | neg) != 7 || k2 < 0) [[unlikely]]
+    k2 = kPrevLane[exit_of_ties(f, ts, ga, glm::vec3(pa.get(0), pa.get(1), pa.get(2)), pos, neg)];
+  const int k1 = kPrevLane[k2];
+  const int exit_local = loc[k2];  // the face opposite the vertex the exit face leaves out
+  const std::uint32_t nb = nbl[k2];
+  // The exit face (g_k, g_k+1, apex) replaces the entry face in place: the
+  // apex takes lane k2, which keeps the lanes' cyclic order, so the sides
+  // become s_k (kept), side(g_k+1, apex) in lane k1 and side(apex, g_k) =
+  // -side(g_k, apex) in lane k2.
+  const std::uint32_t* m1 = kLaneMasks[k1];
+  const std::uint32_t* m2 = kLaneMasks[k2];
+  f.g[k2] = ga;
+  f.x = Lanes::select(m2, ax, f.x);
+  f.y = Lanes::select(m2, ay, f.y);
+  f.z = Lanes::select(m2, az, f.z);
+  f.q = Lanes::select(m2, (ax * dx_ + ay * dy_ + az * dz_) * inv_dd4_, f.q);
+  f.v = Lanes::select(m2, an.b3(), f.v);
+  f.s = Lanes::select(m1, ts, Lanes::select(m2, -ts.rot(), f.s));
   float t_out, v_out;
-  if (!cross_face(next, t_out, v_out)) t_out = c.t_in, v_out = c.v_in;
+  if (!cross_face(f, t_out, v_out)) t_out = c.t_in, v_out = c.v_in;
   t_out = std::max(t_out, c.t_in);
-  const int exit_local = (tv[1] == gx) | ((tv[2] == gx) << 1) | ((tv[3] == gx) * 3);
   // Fetch the next cell while the caller integrates this segment: the walk
   // is bound by the latency of the cell -> node chain, not by arithmetic.
-  const std::uint32_t nb = at(m_.neighbors[c.cell], exit_local);
   if (nb != kNoNeighbor) {
     __builtin_prefetch(&m_.tets[nb >> 2]);
     __builtin_prefetch(&m_.neighbors[nb >> 2]);
@@ -423,11 +570,14 @@ bool TetWalker::step(Cursor& c, OnSegment& on_segment) const {
   return leave(c, exit_local, t_out);
 }
 
+template <class Lanes>
 template <class OnSegment>
-void TetWalker::walk(float t_min, float t_max, std::span<const std::uint32_t> start_cells,
-                     OnSegment&& on_segment, WalkCounters* counters) const {
+void BasicTetWalker<Lanes>::walk(float t_min, float t_max,
+                                 std::span<const std::uint32_t> start_cells,
+                                 OnSegment&& on_segment, WalkCounters* counters,
+                                 EntryHint* hint) const {
   Cursor c;
-  if (start(c, t_min, t_max, start_cells, on_segment))
+  if (start(c, t_min, t_max, start_cells, on_segment, hint))
     while (step(c, on_segment)) {
     }
   finish(c, counters);

@@ -42,17 +42,20 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   template <bool Shaded>
   void render(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
+    detail::EntryHint hint;  // the previous pixel's entry face
     for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
       for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
         Ray world;
         glm::vec3 o, d;
         f_.pixel_ray(x, y, world, o, d);
-        glm::vec3 color(0.0f);
-        float alpha = 0.0f, t_first = 0.0f;
-        // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i.
+        glm::vec4 acc(0.0f);  // premultiplied colour and alpha
+        float t_first = 0.0f;
+        detail::PreIntegration::Sweep sweep(table);
+        // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i (the four
+        // lanes at once).
         f_.walk_pixel(o, d, INFINITY, [&](const detail::TetSegment& s) {
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1);
-          glm::vec4 c = table.segment(u0, u1, s.t1 - s.t0);
+          glm::vec4 c = sweep.segment(u0, u1, s.t1 - s.t0);
           if (!(c.a > 0.0f)) return true;
           if constexpr (Shaded) {
             // Shade the segment's mean colour at its midpoint, then premultiply again.
@@ -60,13 +63,11 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
             c = glm::vec4(c.a * f_.shade_cell(table.mean_color(u0, u1), s.cell, p, world.direction),
                           c.a);
           }
-          if (alpha == 0.0f) t_first = s.t0;
-          const float tr = 1.0f - alpha;
-          color += tr * glm::vec3(c);
-          alpha += tr * c.a;
-          return alpha < early_;
-        });
-        if (alpha > 0.0f) out.write(x, y, glm::vec4(color, alpha), f_.depth(world, t_first));
+          if (acc.a == 0.0f) t_first = s.t0;
+          acc += (1.0f - acc.a) * c;
+          return acc.a < early_;
+        }, nullptr, &hint);
+        if (acc.a > 0.0f) out.write(x, y, acc, f_.depth(world, t_first));
       }
   }
 

@@ -1,6 +1,9 @@
 // The per-ray walk through tetrahedra: the hard cases of the issue, each a
 // named test, and the no-lost-ray test. The oracle is geometry: the summed
 // segment lengths must equal the chord through the mesh.
+#include <cstring>
+#include <span>
+
 #include <gtest/gtest.h>
 
 #include "render/tet_walk.hpp"
@@ -303,6 +306,143 @@ TEST(TetWalk, MixedCellTypes) {
   EXPECT_EQ(m->boundary_codes.size(), 2u + 8u + 8u + 2u);
   for (std::uint64_t i = 0; i < 300; ++i)
     expect_chord(*m, glm::vec3(0.5f, 0.4f, 0.45f), test::random_direction(i + 3), 2e-5, false);
+}
+
+// The walk's lanes (SSE2 on x86-64) against their scalar twin: every
+// segment the same, bit for bit, on hashed rays through a mesh with a
+// non-linear field, on rays through nodes, along edges and in face planes
+// (where the tie-break decides), and from a start cell inside the mesh.
+template <class Lanes>
+std::vector<detail::TetSegment> walk_with(const detail::TetMesh& m, glm::vec3 o, glm::vec3 d,
+                                          std::span<const std::uint32_t> start = {}) {
+  std::vector<detail::TetSegment> out;
+  detail::BasicTetWalker<Lanes>(m, glm::vec3(glm::dvec3(o) - m.origin), d)
+      .walk(0.0f, INFINITY, start, [&](const detail::TetSegment& s) {
+        out.push_back(s);
+        return true;
+      });
+  return out;
+}
+
+TEST(TetWalk, SseAndScalarLanesGiveTheSameSegments) {
+  UnstructuredVolumeObject v = test::cube_of_tets(7);
+  Array<float> values(v.values.size());
+  for (std::size_t i = 0; i < values.size(); ++i)
+    values[i] = std::sin(0.37f * float(i)) + 0.01f * float(i % 13);
+  v.values = values;
+  const auto m = prepare_tet_mesh(v);
+  std::size_t rays = 0, segments = 0, differing = 0;
+  auto compare = [&](glm::vec3 o, glm::vec3 d, std::span<const std::uint32_t> start = {}) {
+    const auto a = walk_with<detail::WalkLanes>(*m, o, d, start);
+    const auto b = walk_with<detail::ScalarLanes>(*m, o, d, start);
+    ++rays;
+    segments += a.size();
+    bool same = a.size() == b.size();
+    for (std::size_t i = 0; same && i < a.size(); ++i)
+      same = a[i].cell == b[i].cell &&
+             std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;  // t0, t1, v0, v1
+    differing += !same;
+  };
+  for (std::uint64_t i = 0; i < 20000; ++i) {
+    const glm::vec3 d = test::random_direction(i);
+    const glm::vec3 p(to_unit_float(mix64(3 * i + 7)), to_unit_float(mix64(3 * i + 8)),
+                      to_unit_float(mix64(3 * i + 9)));
+    compare(1.2f * p - 0.1f - 2.0f * d, d);
+  }
+  // Grid lines, face diagonals and body diagonals through nodes (spacing 1/6).
+  for (int i = 0; i <= 6; ++i)
+    for (int j = 0; j <= 6; ++j) {
+      const float a = float(i) / 6.0f, b = float(j) / 6.0f;
+      compare({a, b, -1.0f}, {0, 0, 1});
+      compare({a, -1.0f, b}, {0, 1, 0});
+      compare({-1.0f, a, b}, {1, 0, 0});
+      compare({a, -1.0f, b - 1.0f}, {0, 1, 1});
+      compare({a - 1.0f, b - 1.0f, -1.0f}, {1, 1, 1});
+    }
+  const glm::vec3 eye(0.3f, 0.6f, 0.45f);
+  const std::vector<std::uint32_t> cells = m->locate_all(glm::vec3(glm::dvec3(eye) - m->origin));
+  ASSERT_FALSE(cells.empty());
+  for (std::uint64_t i = 0; i < 500; ++i) compare(eye, test::random_direction(i + 5), cells);
+  EXPECT_GT(segments, 10u * rays);
+  EXPECT_EQ(differing, 0u) << "of " << rays << " rays";
+}
+
+// Two meshes in one object (the second's node ids shifted).
+UnstructuredVolumeObject merged(const UnstructuredVolumeObject& a, const UnstructuredVolumeObject& b) {
+  UnstructuredVolumeObject m = a.clone();
+  std::vector<glm::vec3> p(a.positions.begin(), a.positions.end());
+  p.insert(p.end(), b.positions.begin(), b.positions.end());
+  std::vector<std::uint32_t> c(a.connectivity.begin(), a.connectivity.end());
+  for (std::uint32_t i : b.connectivity) c.push_back(i + std::uint32_t(a.positions.size()));
+  std::vector<float> v;
+  for (std::size_t i = 0; i < a.values.size(); ++i) v.push_back(float(a.values.at(i)));
+  for (std::size_t i = 0; i < b.values.size(); ++i) v.push_back(float(b.values.at(i)));
+  m.positions = Array<glm::vec3>(p);
+  m.connectivity = Array<std::uint32_t>(c);
+  m.values = Array<float>(v);
+  return m;
+}
+
+TEST(TetWalk, ConvexMeshesAreRecognised) {
+  // Only a mesh filling one convex region skips the search for a re-entry.
+  EXPECT_TRUE(prepare_tet_mesh(test::cube_of_tets(5))->convex);
+  EXPECT_TRUE(prepare_tet_mesh(test::cube_of_tets(4, TetrahedraSplit::Six))->convex);
+  EXPECT_FALSE(prepare_tet_mesh(octahedron_with_flat_tet(0.0f))->convex);  // a flat cell
+  EXPECT_FALSE(prepare_tet_mesh(holed_cube().volume)->convex);             // a tunnel, a notch
+  const UnstructuredVolumeObject a = test::cube_of_tets(3);
+  const UnstructuredVolumeObject b =
+      test::cube_of_tets(3, TetrahedraSplit::Five, {1, 2, 3}, 0.5f, glm::vec3(2.0f));
+  EXPECT_FALSE(prepare_tet_mesh(merged(a, b))->convex);  // two convex pieces
+  const auto two = prepare_tet_mesh(merged(a, b));
+  // ... so a ray through both enters twice.
+  // through (0.5, 0.6, 0.7) in the first cube and (2.5, 2.6, 2.7) in the second
+  const auto r = test::walk_ray(*two, glm::vec3(-1.0f, -0.9f, -0.8f), glm::normalize(glm::vec3(1.0f)));
+  EXPECT_EQ(r.counters.entries, 2u);
+}
+
+TEST(TetWalk, EntryHintGivesTheSameWalk) {
+  // Rays of a small perspective image, walked pixel after pixel with the
+  // previous pixel's entry face as the hint, and without: the same segments,
+  // bit for bit, and most entries found without Embree.
+  const auto m = prepare_tet_mesh(test::cube_of_tets(5));
+  ASSERT_TRUE(m->convex);
+  const glm::vec3 eye(2.5f, -1.7f, 1.9f);
+  const glm::vec3 fwd = glm::normalize(glm::vec3(0.5f) - eye);
+  const glm::vec3 right = glm::normalize(glm::cross(fwd, glm::vec3(0, 0, 1)));
+  const glm::vec3 up = glm::cross(right, fwd);
+  const glm::vec3 o(glm::dvec3(eye) - m->origin);
+  detail::EntryHint hint;
+  detail::WalkCounters with, without;
+  std::size_t differing = 0;
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 96; ++x) {
+      const glm::vec3 d = fwd + (float(x) / 48.0f - 1.0f) * 0.45f * right +
+                          (float(y) / 48.0f - 1.0f) * 0.45f * up;
+      std::vector<detail::TetSegment> a, b;
+      detail::TetWalker(*m, o, d).walk(
+          0.0f, INFINITY, {},
+          [&](const detail::TetSegment& s) {
+            a.push_back(s);
+            return true;
+          },
+          &with, &hint);
+      detail::TetWalker(*m, o, d).walk(
+          0.0f, INFINITY, {},
+          [&](const detail::TetSegment& s) {
+            b.push_back(s);
+            return true;
+          },
+          &without);
+      bool same = a.size() == b.size();
+      for (std::size_t i = 0; same && i < a.size(); ++i)
+        same = a[i].cell == b[i].cell && std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;
+      differing += !same;
+    }
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(with.entries, without.entries);
+  EXPECT_GT(with.entries, 1500u);
+  EXPECT_GT(with.hinted, with.entries / 2);
+  EXPECT_EQ(without.hinted, 0u);
 }
 
 TEST(TetWalk, NoLostRay) {
