@@ -79,9 +79,9 @@ class ParticleDrawable final : public Drawable {
       if (slot < 0 || std::size_t(slot) >= s.keys.size())
         throw Error(ErrorKind::Unsupported,
                     "ParticleBasedRenderer: a thread outside the pass's task arena");
-      std::uint64_t* keys = s.keys[std::size_t(slot)]->reserve(pixels);
+      std::uint64_t* keys = s.keys[std::size_t(slot)]->reserve(pixels + detail::kKeyPad);
       if (!s.touched[std::size_t(slot)]) {
-        std::fill(keys, keys + pixels, detail::kNoParticle);
+        std::fill(keys, keys + pixels + detail::kKeyPad, detail::kNoParticle);
         s.touched[std::size_t(slot)] = 1;
       }
       detail::splat_range(splat_, j0 + b, j0 + e, keys, isa_);

@@ -1,6 +1,9 @@
 #include "render/particle_splat.hpp"
 
+#include <array>
+#include <bit>
 #include <cstring>
+#include <utility>
 
 namespace tsubu::detail {
 
@@ -20,11 +23,14 @@ constexpr int kLanes = 8;
 
 #define TSUBU_SPLAT_INLINE __attribute__((always_inline)) inline
 
+// Broadcasts as integer additions to zero (exact: the bits of v in every
+// lane). GCC 12 builds V8f{v, v, ...} from eight lane inserts inside the AVX2
+// function; this is one vpbroadcastd (pshufd on the baseline).
 TSUBU_SPLAT_INLINE V8f splat_of(float v) {
-  return V8f{v, v, v, v, v, v, v, v};
+  return (V8f)(V8u{} + std::bit_cast<std::uint32_t>(v));
 }
 TSUBU_SPLAT_INLINE V8i splat_of(std::int32_t v) {
-  return V8i{v, v, v, v, v, v, v, v};
+  return V8i{} + v;
 }
 // floor_coord per lane: std::max then std::min as written there, truncation,
 // minus one where that rounded up.
@@ -35,12 +41,17 @@ TSUBU_SPLAT_INLINE V8i floor_lanes(V8f v) {
   return i + (__builtin_convertvector(i, V8f) > v);  // a true comparison is -1
 }
 
-// Eight particles from p: every lane computed; lanes past n and invalid
-// particles get mask 0. The arithmetic is CameraFrame::project's (and glm's
+// Eight particles from p: every lane computed; lanes past n and particles not
+// drawn get the pad slots only. The arithmetic is CameraFrame::project's (and glm's
 // mat4 * vec4), in the same order.
-template <bool kSizes, bool kPerspective>
+// The variants a frame picks from: per-particle sizes or one size,
+// perspective or orthographic, an identity model matrix or not.
+constexpr int kVarSizes = 1, kVarPerspective = 2, kVarIdentity = 4, kVariants = 8;
+
+template <int kVariant>
 TSUBU_SPLAT_INLINE void project_lanes(const SplatFrame& f, const glm::vec3* q, const float* sizes,
                                       int p, int n, ProjectedBlock& out) {
+  constexpr bool kSizes = kVariant & kVarSizes, kPerspective = kVariant & kVarPerspective;
   V8f qx, qy, qz, sz;
   V8i live;
   if (p + kLanes <= n) {
@@ -74,13 +85,21 @@ TSUBU_SPLAT_INLINE void project_lanes(const SplatFrame& f, const glm::vec3* q, c
     }
   }
   const glm::mat4& m = f.model;
-  // glm's mat4 * vec4(q, 1): (m0 x + m1 y) + (m2 z + m3).
-  const V8f px = (splat_of(m[0][0]) * qx + splat_of(m[1][0]) * qy) +
-                 (splat_of(m[2][0]) * qz + splat_of(m[3][0]));
-  const V8f py = (splat_of(m[0][1]) * qx + splat_of(m[1][1]) * qy) +
-                 (splat_of(m[2][1]) * qz + splat_of(m[3][1]));
-  const V8f pz = (splat_of(m[0][2]) * qx + splat_of(m[1][2]) * qy) +
-                 (splat_of(m[2][2]) * qz + splat_of(m[3][2]));
+  // glm's mat4 * vec4(q, 1): (m0 x + m1 y) + (m2 z + m3). With the identity
+  // that is q itself except that a -0 coordinate becomes +0 and a
+  // coordinate beside an infinite one becomes NaN (0 * inf): neither
+  // changes what is drawn (a zero's sign only shows in a sum that is zero,
+  // and then the depth is 0 or the +1 of the pixel mapping absorbs it; a
+  // non-finite coordinate makes the depth non-finite either way).
+  V8f px = qx, py = qy, pz = qz;
+  if constexpr (!(kVariant & kVarIdentity)) {
+    px = (splat_of(m[0][0]) * qx + splat_of(m[1][0]) * qy) +
+         (splat_of(m[2][0]) * qz + splat_of(m[3][0]));
+    py = (splat_of(m[0][1]) * qx + splat_of(m[1][1]) * qy) +
+         (splat_of(m[2][1]) * qz + splat_of(m[3][1]));
+    pz = (splat_of(m[0][2]) * qx + splat_of(m[1][2]) * qy) +
+         (splat_of(m[2][2]) * qz + splat_of(m[3][2]));
+  }
   // CameraFrame::project: d = p - eye, dot products summed as glm::dot does.
   const CameraFrame& c = f.cam;
   const V8f dx = px - splat_of(c.eye.x), dy = py - splat_of(c.eye.y), dz = pz - splat_of(c.eye.z);
@@ -110,54 +129,154 @@ TSUBU_SPLAT_INLINE void project_lanes(const SplatFrame& f, const glm::vec3* q, c
   const V8f r = splat_of(0.5f) * (d > splat_of(1.0f) ? dc : splat_of(1.0f));
   const V8f r2 = r * r;
   const V8i cx = floor_lanes(xs), cy = floor_lanes(ys);
-  const V8i ux0 = floor_lanes(xs - r), ux1 = floor_lanes(xs + r);
-  const V8i uy0 = floor_lanes(ys - r), uy1 = floor_lanes(ys + r);
-  const V8i one = splat_of(1), zero = splat_of(0);
-  const V8i small = (ux1 - ux0 <= one) & (uy1 - uy0 <= one);
-  // The 2 x 2 candidates (ux0 + a, uy0 + b), tested as splat_large tests them.
-  const V8i ux0p = ux0 + one, uy0p = uy0 + one;
   const V8f half = splat_of(0.5f);
+  // The 2 x 2 pixels around the centre (kNearRadius): from column cx - 1
+  // when the centre is in the left half of its pixel (a true comparison is
+  // -1), else from cx; rows alike.
+  const V8i left = xs < __builtin_convertvector(cx, V8f) + half;
+  const V8i top = ys < __builtin_convertvector(cy, V8f) + half;
+  const V8i one = splat_of(1), zero = splat_of(0);
+  const V8i ux0 = cx + left, uy0 = cy + top;
+  const V8i ux0p = ux0 + one, uy0p = uy0 + one;
+  // The four candidates (ux0 + a, uy0 + b), tested as splat_disc tests them.
   const V8f ddx0 = __builtin_convertvector(ux0, V8f) + half - xs;
   const V8f ddx1 = __builtin_convertvector(ux0p, V8f) + half - xs;
   const V8f ddy0 = __builtin_convertvector(uy0, V8f) + half - ys;
   const V8f ddy1 = __builtin_convertvector(uy0p, V8f) + half - ys;
   const V8i wm1 = splat_of(c.width - 1), hm1 = splat_of(c.height - 1);
   const V8i inx0 = (ux0 >= zero) & (ux0 <= wm1);
-  const V8i inx1 = (ux0p >= zero) & (ux0p <= wm1) & (ux0p <= ux1);
+  const V8i inx1 = (ux0p >= zero) & (ux0p <= wm1);
   const V8i iny0 = (uy0 >= zero) & (uy0 <= hm1);
-  const V8i iny1 = (uy0p >= zero) & (uy0p <= hm1) & (uy0p <= uy1);
-  const V8i cx0 = ux0 == cx, cx1 = ux0p == cx, cy0 = uy0 == cy, cy1 = uy0p == cy;
+  const V8i iny1 = (uy0p >= zero) & (uy0p <= hm1);
+  // Which candidate holds the centre: (ux0, .) unless the centre is in the
+  // left half, (ux0 + 1, .) if it is.
+  const V8i cx0 = ~left, cx1 = left, cy0 = ~top, cy1 = top;
   const V8i c00 = inx0 & iny0 & ((ddx0 * ddx0 + ddy0 * ddy0 <= r2) | (cx0 & cy0));
   const V8i c10 = inx1 & iny0 & ((ddx1 * ddx1 + ddy0 * ddy0 <= r2) | (cx1 & cy0));
   const V8i c01 = inx0 & iny1 & ((ddx0 * ddx0 + ddy1 * ddy1 <= r2) | (cx0 & cy1));
   const V8i c11 = inx1 & iny1 & ((ddx1 * ddx1 + ddy1 * ddy1 <= r2) | (cx1 & cy1));
-  const V8u bits = ((V8u)c00 & 1u) | ((V8u)c10 & 2u) | ((V8u)c01 & 4u) | ((V8u)c11 & 8u);
-  const V8u mask = (V8u)valid & (small ? bits : V8u{} + kLargeDisc);
+  // The first two covered pixels of the box as slots, the pad slots where
+  // there are fewer (splat_range writes both slots of every particle).
+  const V8i covered = -(c00 + c10 + c01 + c11);  // a true comparison is -1
+  const V8i near = r < splat_of(kNearRadius);
+  const V8i drawn = valid & near;
+  const V8u w = V8u{} + std::uint32_t(c.width), w1 = w + 1u;
+  const V8u one_u = V8u{} + 1u, zero_u = V8u{};
+  const V8u first = c00 ? zero_u : c10 ? one_u : c01 ? w : w1;
+  const V8u second = c00 ? (c10 ? one_u : c01 ? w : w1) : c10 ? (c01 ? w : w1) : w1;
   const V8u base = (V8u)uy0 * std::uint32_t(c.width) + (V8u)ux0;
-  std::memcpy(out.mask + p, &mask, sizeof mask);
-  std::memcpy(out.base + p, &base, sizeof base);
+  const std::uint32_t pixels = std::uint32_t(c.width) * std::uint32_t(c.height);
+  const V8u pad0 = pixels + V8u{0, 1, 2, 3, 4, 5, 6, 7}, pad1 = pad0 + 8u;
+  const V8u slot0 = (drawn & (covered >= one)) ? base + first : pad0;
+  const V8u slot1 = (drawn & (covered >= splat_of(2))) ? base + second : pad1;
+  // A larger disc, or three or four pixels: splat_disc (which covers the
+  // same pixels as the tests above, so writing the first two again changes
+  // nothing).
+  const V8u general = (V8u)(valid & ~(near & (covered <= splat_of(2)))) & 1u;
+  std::memcpy(out.slot0 + p, &slot0, sizeof slot0);
+  std::memcpy(out.slot1 + p, &slot1, sizeof slot1);
+  std::memcpy(out.general + p, &general, sizeof general);
   std::memcpy(out.zbits + p, &z, sizeof z);
   std::memcpy(out.x + p, &xs, sizeof xs);
   std::memcpy(out.y + p, &ys, sizeof ys);
   std::memcpy(out.r + p, &r, sizeof r);
 }
 
-template <bool kSizes, bool kPerspective>
+template <int kVariant>
 TSUBU_SPLAT_INLINE void project_loop(const SplatFrame& f, const glm::vec3* q, const float* sizes,
                                      int n, ProjectedBlock& out) {
-  for (int p = 0; p < n; p += kLanes) project_lanes<kSizes, kPerspective>(f, q, sizes, p, n, out);
+  // A local copy: the stores into `out` cannot alias it, so its fields need
+  // not be loaded again for every eight particles.
+  const SplatFrame local = f;
+  for (int p = 0; p < n; p += kLanes) project_lanes<kVariant>(local, q, sizes, p, n, out);
 }
 
-template <bool kSizes, bool kPerspective>
+template <int kVariant>
 void project_default(const SplatFrame& f, const glm::vec3* q, const float* sizes, int n,
                      ProjectedBlock& out) {
-  project_loop<kSizes, kPerspective>(f, q, sizes, n, out);
+  project_loop<kVariant>(f, q, sizes, n, out);
 }
 
-template <bool kSizes, bool kPerspective>
+template <int kVariant>
 __attribute__((target("avx2"))) void project_avx2(const SplatFrame& f, const glm::vec3* q,
                                                   const float* sizes, int n, ProjectedBlock& out) {
-  project_loop<kSizes, kPerspective>(f, q, sizes, n, out);
+  project_loop<kVariant>(f, q, sizes, n, out);
+}
+
+// The splat of drawing positions [j0, j1): blocks of particles (gathered in
+// drawing order for one big set), each eight projected and then written at
+// once, so that the vector arithmetic of the next eight and the key writes
+// of these overlap in the processor (projecting a whole block first left
+// each phase waiting on its own kind of execution unit).
+template <int kVariant>
+TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::uint64_t j1,
+                                   std::uint64_t* keys) {
+  constexpr int kBlock = ProjectedBlock::kSize;
+  constexpr bool kSizes = kVariant & kVarSizes;
+  const SplatFrame local = f;  // as in project_loop
+  ProjectedBlock b;
+  glm::vec3 q[kBlock];
+  float sz[kBlock];
+  alignas(32) std::uint32_t id[kBlock] = {};
+  for (std::uint64_t j = j0; j < j1; j += kBlock) {
+    const int n = int(std::min<std::uint64_t>(kBlock, j1 - j));
+    const glm::vec3* qp = local.positions + j;
+    const float* sp = kSizes ? local.sizes + j : nullptr;
+    for (int p = 0; p < n; ++p) id[p] = std::uint32_t(j) + std::uint32_t(p);
+    if (local.order) {
+      // One big set: this pass's particles gathered in drawing order.
+      for (int p = 0; p < n; ++p) {
+        id[p] = local.order[j + std::uint64_t(p)];
+        q[p] = local.positions[id[p]];
+        if constexpr (kSizes) sz[p] = local.sizes[id[p]];
+      }
+      qp = q;
+      sp = kSizes ? sz : nullptr;
+    }
+    for (int p = 0; p < n; p += kLanes) {
+      project_lanes<kVariant>(local, qp, sp, p, n, b);
+      // The eight keys (depth bits << 32) | id, built in two vectors.
+      V8u zv, iv, gv;
+      std::memcpy(&zv, b.zbits + p, sizeof zv);
+      std::memcpy(&iv, id + p, sizeof iv);  // lanes past n: whatever id holds (never drawn)
+      const V8u klo = __builtin_shuffle(iv, zv, V8u{0, 8, 1, 9, 2, 10, 3, 11});
+      const V8u khi = __builtin_shuffle(iv, zv, V8u{4, 12, 5, 13, 6, 14, 7, 15});
+      std::uint64_t key[kLanes];
+      std::memcpy(key, &klo, sizeof klo);
+      std::memcpy(key + 4, &khi, sizeof khi);
+      // Two key writes per particle whatever it covers (the pad slots take
+      // what is missing): no branch on the pixel count. Lanes past n write
+      // only pad slots.
+#pragma GCC unroll 8
+      for (int l = 0; l < kLanes; ++l) {
+        std::uint64_t& k0 = keys[b.slot0[p + l]];
+        k0 = key[l] < k0 ? key[l] : k0;
+        std::uint64_t& k1 = keys[b.slot1[p + l]];
+        k1 = key[l] < k1 ? key[l] : k1;
+      }
+      // A disc of three or four pixels, or a larger one, is rare: one
+      // branch for the eight.
+      std::memcpy(&gv, b.general + p, sizeof gv);
+      gv |= __builtin_shuffle(gv, V8u{4, 5, 6, 7, 0, 1, 2, 3});
+      gv |= __builtin_shuffle(gv, V8u{2, 3, 0, 1, 6, 7, 4, 5});
+      gv |= __builtin_shuffle(gv, V8u{1, 0, 3, 2, 5, 4, 7, 6});
+      if (gv[0]) [[unlikely]]
+        for (int l = p; l < std::min(p + kLanes, n); ++l)
+          if (b.general[l])
+            splat_disc(b.x[l], b.y[l], b.r[l], key[l - p], local.cam.width, local.cam.height, keys);
+    }
+  }
+}
+
+template <int kVariant>
+void splat_default(const SplatFrame& f, std::uint64_t j0, std::uint64_t j1, std::uint64_t* keys) {
+  splat_loop<kVariant>(f, j0, j1, keys);
+}
+
+template <int kVariant>
+__attribute__((target("avx2"))) void splat_avx2(const SplatFrame& f, std::uint64_t j0,
+                                                std::uint64_t j1, std::uint64_t* keys) {
+  splat_loop<kVariant>(f, j0, j1, keys);
 }
 
 #undef TSUBU_SPLAT_INLINE
@@ -169,59 +288,45 @@ SplatIsa best_splat_isa() {
   return isa;
 }
 
+namespace {
+
+int variant_of(const SplatFrame& f, bool sizes) {
+  return (sizes ? kVarSizes : 0) |
+         (f.cam.projection == Projection::Perspective ? kVarPerspective : 0) |
+         (f.model == glm::mat4(1.0f) ? kVarIdentity : 0);
+}
+
+using ProjectFn = void (*)(const SplatFrame&, const glm::vec3*, const float*, int, ProjectedBlock&);
+using SplatFn = void (*)(const SplatFrame&, std::uint64_t, std::uint64_t, std::uint64_t*);
+
+// Every variant's kernels for one instruction set, indexed by variant.
+template <int... v>
+constexpr std::array<ProjectFn, kVariants> project_table(bool avx2,
+                                                         std::integer_sequence<int, v...>) {
+  return {(avx2 ? project_avx2<v> : project_default<v>)...};
+}
+template <int... v>
+constexpr std::array<SplatFn, kVariants> splat_table(bool avx2, std::integer_sequence<int, v...>) {
+  return {(avx2 ? splat_avx2<v> : splat_default<v>)...};
+}
+constexpr auto kEveryVariant = std::make_integer_sequence<int, kVariants>{};
+
+}  // namespace
+
 void project_block(const SplatFrame& f, const glm::vec3* q, const float* sizes, int n,
                    ProjectedBlock& out, SplatIsa isa) {
-  const bool persp = f.cam.projection == Projection::Perspective;
-  using Fn = void (*)(const SplatFrame&, const glm::vec3*, const float*, int, ProjectedBlock&);
-  static constexpr Fn kDefault[4] = {project_default<false, false>, project_default<false, true>,
-                                     project_default<true, false>, project_default<true, true>};
-  static constexpr Fn kAvx2[4] = {project_avx2<false, false>, project_avx2<false, true>,
-                                  project_avx2<true, false>, project_avx2<true, true>};
-  const int v = (sizes ? 2 : 0) + (persp ? 1 : 0);
-  (isa == SplatIsa::Avx2 ? kAvx2 : kDefault)[v](f, q, sizes, n, out);
+  static constexpr auto kDefault = project_table(false, kEveryVariant);
+  static constexpr auto kAvx2 = project_table(true, kEveryVariant);
+  const auto& fns = isa == SplatIsa::Avx2 ? kAvx2 : kDefault;
+  fns[std::size_t(variant_of(f, sizes != nullptr))](f, q, sizes, n, out);
 }
 
 void splat_range(const SplatFrame& f, std::uint64_t j0, std::uint64_t j1, std::uint64_t* keys,
                  SplatIsa isa) {
-  constexpr int kBlock = ProjectedBlock::kSize;
-  ProjectedBlock b;
-  glm::vec3 q[kBlock];
-  float sz[kBlock];
-  std::uint32_t id[kBlock];
-  const std::uint32_t w = std::uint32_t(f.cam.width);
-  const std::uint32_t off[4] = {0, 1, w, w + 1};
-  for (std::uint64_t j = j0; j < j1; j += kBlock) {
-    const int n = int(std::min<std::uint64_t>(kBlock, j1 - j));
-    const glm::vec3* qp = f.positions + j;
-    const float* sp = f.sizes ? f.sizes + j : nullptr;
-    for (int p = 0; p < n; ++p) id[p] = std::uint32_t(j) + std::uint32_t(p);
-    if (f.order) {
-      // One big set: this pass's particles gathered in drawing order.
-      for (int p = 0; p < n; ++p) {
-        id[p] = f.order[j + std::uint64_t(p)];
-        q[p] = f.positions[id[p]];
-        if (f.sizes) sz[p] = f.sizes[id[p]];
-      }
-      qp = q;
-      sp = f.sizes ? sz : nullptr;
-    }
-    project_block(f, qp, sp, n, b, isa);
-    for (int p = 0; p < n; ++p) {
-      std::uint32_t m = b.mask[p];
-      if (m == 0) continue;
-      const std::uint64_t key = std::uint64_t(b.zbits[p]) << 32 | id[p];
-      if (m == kLargeDisc) {
-        splat_large(b.x[p], b.y[p], b.r[p], key, f.cam.width, f.cam.height, keys);
-        continue;
-      }
-      const std::uint32_t base = b.base[p];
-      do {
-        std::uint64_t& k = keys[base + off[std::countr_zero(m)]];
-        k = key < k ? key : k;
-        m &= m - 1;
-      } while (m);
-    }
-  }
+  static constexpr auto kDefault = splat_table(false, kEveryVariant);
+  static constexpr auto kAvx2 = splat_table(true, kEveryVariant);
+  const auto& fns = isa == SplatIsa::Avx2 ? kAvx2 : kDefault;
+  fns[std::size_t(variant_of(f, f.sizes != nullptr))](f, j0, j1, keys);
 }
 
 }  // namespace tsubu::detail

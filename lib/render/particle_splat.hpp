@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <memory>
@@ -57,20 +58,38 @@ inline int floor_coord(float v) {
   return i - (float(i) > v ? 1 : 0);
 }
 
+// Key slots past the image's pixels that a key buffer must also hold: the
+// splat loop writes every particle's key into two slots, and a particle that
+// covers fewer than two pixels writes the rest into these (never read). Lane l
+// of a block's eight uses slots pixels + l and pixels + 8 + l, so two
+// neighbouring particles never wait for each other's write to the same slot.
+inline constexpr std::size_t kKeyPad = 16;
+
 // A block of particles projected (particle_splat.cpp), structure of arrays:
 // what the scalar splat loop needs of each.
 struct ProjectedBlock {
   static constexpr int kSize = 256;
-  // Bits 0-3: the pixels (bx, by), (bx + 1, by), (bx, by + 1), (bx + 1, by + 1)
-  // the disc covers, where `base` = by * width + bx (mod 2^32); bit 4 alone: a
-  // disc too large for a 2 x 2 block (splat it with the general loop); 0:
-  // nothing drawn (behind the camera, not finite, or off the image).
-  alignas(64) std::uint32_t mask[kSize];
-  alignas(64) std::uint32_t base[kSize];
-  alignas(64) std::uint32_t zbits[kSize];          // the view depth's bits (> 0, finite)
+  // The key slots of the first two pixels the disc covers (in the order
+  // (bx, by), (bx + 1, by), (bx, by + 1), (bx + 1, by + 1) of the 2 x 2 pixels
+  // around its centre), or pad slots (kKeyPad) where it covers fewer: no
+  // branch on how many.
+  alignas(64) std::uint32_t slot0[kSize];
+  alignas(64) std::uint32_t slot1[kSize];
+  // Usually 0; 1 for a drawn disc of radius kNearRadius or more, or that
+  // covers three or four pixels: splat_disc draws it.
+  alignas(64) std::uint32_t general[kSize];
+  alignas(64) std::uint32_t zbits[kSize];  // the view depth's bits (> 0, finite where drawn)
   alignas(64) float x[kSize], y[kSize], r[kSize];  // centre and radius in pixels
 };
-inline constexpr std::uint32_t kLargeDisc = 16;
+
+// Below this radius (in pixels) the pixels a disc covers lie in the 2 x 2
+// pixels around its centre: a pixel other than the centre's is covered when
+// its centre is within the radius, and of the columns cx - 1 and cx + 1
+// (cx = floor(x)) the first is within r only if frac(x) <= r - 1/2 and the
+// second only if frac(x) >= 3/2 - r, both impossible for r < 1 (so the
+// block is cx - 1, cx when frac(x) < 1/2, else cx, cx + 1; rows alike). 0.9
+// leaves a margin far larger than the rounding of the distance test.
+inline constexpr float kNearRadius = 0.9f;
 
 // Instruction sets the projection is compiled for. Every one gives the same
 // bytes: the same IEEE operations in the same order (the AVX2 version has no
@@ -83,14 +102,16 @@ SplatIsa best_splat_isa();  // AVX2 when the processor has it
 void project_block(const SplatFrame& f, const glm::vec3* q, const float* sizes, int n,
                    ProjectedBlock& out, SplatIsa isa);
 
-// Pixels of a large disc: pixel centres within the radius, and always the
+// Every pixel of a disc: pixel centres within the radius, and always the
 // pixel that holds the centre.
-inline void splat_large(float x, float y, float r, std::uint64_t key, int w, int h,
-                        std::uint64_t* keys) {
+inline void splat_disc(float x, float y, float r, std::uint64_t key, int w, int h,
+                       std::uint64_t* keys) {
   const float r2 = r * r;
   const int cx = floor_coord(x), cy = floor_coord(y);
-  const int x0 = std::max(0, floor_coord(x - r)), x1 = std::min(w - 1, floor_coord(x + r));
-  const int y0 = std::max(0, floor_coord(y - r)), y1 = std::min(h - 1, floor_coord(y + r));
+  const int bx0 = floor_coord(x - r), bx1 = floor_coord(x + r);
+  const int by0 = floor_coord(y - r), by1 = floor_coord(y + r);
+  const int x0 = std::max(0, bx0), x1 = std::min(w - 1, bx1);
+  const int y0 = std::max(0, by0), y1 = std::min(h - 1, by1);
   for (int yy = y0; yy <= y1; ++yy) {
     const float ddy = float(yy) + 0.5f - y;
     std::uint64_t* row = keys + std::size_t(yy) * std::size_t(w);
@@ -104,7 +125,8 @@ inline void splat_large(float x, float y, float r, std::uint64_t key, int w, int
   }
 }
 
-// Splats drawing positions [j0, j1) into `keys` (cam.width x cam.height).
+// Splats drawing positions [j0, j1) into `keys` (cam.width x cam.height,
+// then kKeyPad slots that are written but mean nothing).
 // Pixels covered: pixel centres within the radius, and always the pixel that
 // holds the centre (so a sub-pixel disc is never lost).
 void splat_range(const SplatFrame& f, std::uint64_t j0, std::uint64_t j1, std::uint64_t* keys,

@@ -107,31 +107,79 @@ std::vector<std::uint64_t> brute_force(const Case& c) {
 }
 
 std::vector<std::uint64_t> splat(const Case& c, detail::SplatIsa isa, std::size_t chunk) {
-  std::vector<std::uint64_t> keys(std::size_t(c.frame.cam.width) * c.frame.cam.height,
-                                  detail::kNoParticle);
+  const std::size_t pixels = std::size_t(c.frame.cam.width) * c.frame.cam.height;
+  std::vector<std::uint64_t> keys(pixels + detail::kKeyPad, detail::kNoParticle);
   const std::size_t n = c.positions.size();
   for (std::size_t j = 0; j < n; j += chunk)
     detail::splat_range(c.frame, j, std::min(n, j + chunk), keys.data(), isa);
+  keys.resize(pixels);  // the pad slots mean nothing
   return keys;
 }
 
-TEST(ParticleSplat, KeysAreCameraProjectAndTheDiscRuleOnEveryIsa) {
+std::vector<detail::SplatIsa> every_isa() {
   std::vector<detail::SplatIsa> isas{detail::SplatIsa::Scalar};
   if (detail::best_splat_isa() == detail::SplatIsa::Avx2) isas.push_back(detail::SplatIsa::Avx2);
+  return isas;
+}
+
+TEST(ParticleSplat, KeysAreCameraProjectAndTheDiscRuleOnEveryIsa) {
+  const std::vector<detail::SplatIsa> isas = every_isa();
   for (Projection proj : {Projection::Perspective, Projection::Orthographic})
     for (bool sizes : {false, true})
-      for (bool order : {false, true}) {
-        const Case c = make_case(proj, 61, 47, 3000, sizes, order);
-        const std::vector<std::uint64_t> want = brute_force(c);
-        std::size_t covered = 0;
-        for (std::uint64_t k : want) covered += k != detail::kNoParticle;
-        EXPECT_GT(covered, 200u);  // the case draws something
-        for (detail::SplatIsa isa : isas)
-          for (std::size_t chunk : {std::size_t(3000), std::size_t(37)})
-            EXPECT_EQ(splat(c, isa, chunk), want)
-                << "projection " << int(proj) << " sizes " << sizes << " order " << order << " isa "
-                << int(isa) << " chunk " << chunk;
+      for (bool order : {false, true})
+        for (bool identity : {false, true}) {
+          Case c = make_case(proj, 61, 47, 3000, sizes, order);
+          // The identity model takes its own path (no matrix product).
+          if (identity) c.frame.model = glm::mat4(1.0f);
+          const std::vector<std::uint64_t> want = brute_force(c);
+          std::size_t covered = 0;
+          for (std::uint64_t k : want) covered += k != detail::kNoParticle;
+          EXPECT_GT(covered, 200u);  // the case draws something
+          for (detail::SplatIsa isa : isas)
+            for (std::size_t chunk : {std::size_t(3000), std::size_t(37)})
+              EXPECT_EQ(splat(c, isa, chunk), want)
+                  << "projection " << int(proj) << " sizes " << sizes << " order " << order
+                  << " identity " << identity << " isa " << int(isa) << " chunk " << chunk;
+        }
+}
+
+// Discs of radius 0.5 to 1.25 pixels (near kNearRadius: the vector code
+// tests only the 2 x 2 pixels around the centre below it), centres on a
+// grid of 1/32 pixel across two pixels, exact edges and centres included,
+// some at the image border: every pixel the rule covers, no other.
+TEST(ParticleSplat, NearDiscsCoverWhatTheRuleCovers) {
+  Camera cam;
+  cam.projection = Projection::Orthographic;
+  cam.eye = {0.0f, 0.0f, 4.0f};
+  cam.center = {0.0f, 0.0f, 0.0f};
+  cam.width = 16;
+  cam.height = 12;
+  Case c;
+  c.frame.cam = CameraFrame(cam);
+  c.frame.pixel_h = 2.0f * c.frame.cam.half_h / float(cam.height);
+  const float px = c.frame.pixel_h;  // one pixel in world units (square pixels)
+  std::size_t near = 0, general = 0;
+  for (float radius :
+       {0.5f, 0.55f, 0.7f, 0.7072f, 0.75f, 0.85f, 0.8999f, 0.9f, 0.95f, 1.0f, 1.25f}) {
+    for (int i = 0; i <= 64; ++i)
+      for (int j = 0; j <= 64; j += 3) {
+        // Around pixel (7, 5) and, shifted, across the image's left border.
+        for (float ox : {0.0f, -8.0f * px}) {
+          const float sx = (float(i) / 32.0f - 1.0f) * px + ox;
+          const float sy = (float(j) / 32.0f - 1.0f) * px;
+          c.positions.push_back({sx, sy, 0.0f});
+          c.sizes.push_back(2.0f * radius * px);
+          (radius < detail::kNearRadius ? near : general)++;
+        }
       }
+  }
+  c.frame.positions = c.positions.data();
+  c.frame.sizes = c.sizes.data();
+  const std::vector<std::uint64_t> want = brute_force(c);
+  for (detail::SplatIsa isa : every_isa())
+    EXPECT_EQ(splat(c, isa, c.positions.size()), want) << "isa " << int(isa);
+  EXPECT_GT(near, 0u);
+  EXPECT_GT(general, 0u);
 }
 
 TEST(ParticleSplat, ScalarAndAvx2ProjectionsGiveTheSameBytes) {
