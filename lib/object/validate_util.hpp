@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cmath>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "tsubu/core/array.hpp"
 #include "tsubu/core/error.hpp"
@@ -32,5 +34,37 @@ Validation check_optional_count(const Array<T>& a, std::size_t n, const char* wh
 Validation check_finite_positions(const Array<glm::vec3>& p, const char* what);
 // The bounds of the finite positions (empty when there are none), transformed.
 Bounds bounds_of_points(const Array<glm::vec3>& p, const glm::mat4& xform);
+
+// One frame validates every object and then asks for its bounds: two sweeps
+// over the same positions (100 MB for a large particle set, each bound by
+// memory bandwidth). While a memo is alive on a thread (the compositor keeps
+// one for a frame), check_finite_positions of an array of kMinPoints or more
+// also computes the bounds in its pass and keeps them, and bounds_of_points of
+// the same storage, data and size on that thread takes them: the bounds of
+// one sweep, the same bytes (the same blocks, combined in the same order).
+// Only for a span in which nothing writes the positions: the memo does not
+// see writes.
+class PositionSweepMemo {
+ public:
+  static constexpr std::size_t kMinPoints = std::size_t(1) << 15;
+
+  PositionSweepMemo();  // this thread's memo until destroyed (then the previous one again)
+  ~PositionSweepMemo();
+  PositionSweepMemo(const PositionSweepMemo&) = delete;
+  PositionSweepMemo& operator=(const PositionSweepMemo&) = delete;
+
+ private:
+  friend Validation check_finite_positions(const Array<glm::vec3>& p, const char* what);
+  friend Bounds bounds_of_points(const Array<glm::vec3>& p, const glm::mat4& xform);
+  struct Entry {
+    const void* identity;
+    std::weak_ptr<const void> alive;  // so a storage freed and another made there never matches
+    const glm::vec3* data;
+    std::size_t size;
+    Bounds box;  // before the xform
+  };
+  std::vector<Entry> entries_;
+  PositionSweepMemo* previous_;
+};
 
 }  // namespace tsubu::detail

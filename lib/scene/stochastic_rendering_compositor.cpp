@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "object/validate_util.hpp"
 #include "scene/fused_compositing.hpp"
 #include "tsubu/render/ray_traversable.hpp"
 
@@ -113,6 +114,9 @@ double psnr_db(const Image& image, const Image& reference) {
 
 RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   const auto t_start = Clock::now();
+  // validate() sweeps every object's positions and the bounds below would
+  // sweep them again: the memo keeps the bounds of the first sweep.
+  const detail::PositionSweepMemo sweeps;
   if (auto e = scene.validate()) throw *e;
   if (options_.passes == 0) throw invalid_argument("passes must be at least 1");
   if (options_.tile_size < 1 || options_.tile_size > 4096)

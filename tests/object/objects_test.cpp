@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <limits>
 #include <string>
 
+#include "object/validate_util.hpp"
 #include "tsubu/object/object.hpp"
 
 namespace tsubu {
@@ -157,9 +159,9 @@ TEST(Object, VariantHelpers) {
 TEST(ObjectSweeps, BoundsAndFiniteCheckMatchAPlainLoop) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   const float inf = std::numeric_limits<float>::infinity();
-  for (std::size_t n : {std::size_t(0), std::size_t(1), std::size_t(3), std::size_t(4),
-                        std::size_t(5), std::size_t(32767), std::size_t(32768),
-                        std::size_t(32769), std::size_t(100003)}) {
+  for (std::size_t n :
+       {std::size_t(0), std::size_t(1), std::size_t(3), std::size_t(4), std::size_t(5),
+        std::size_t(32767), std::size_t(32768), std::size_t(32769), std::size_t(100003)}) {
     tsubu::PointObject o;
     o.positions = tsubu::Array<glm::vec3>(n);
     std::uint32_t s = 12345;
@@ -191,4 +193,46 @@ TEST(ObjectSweeps, BoundsAndFiniteCheckMatchAPlainLoop) {
     EXPECT_NE(e->message().find("positions[" + std::to_string(c) + "]"), std::string::npos)
         << e->message();
   }
+}
+
+// While a PositionSweepMemo is alive (the compositor keeps one per frame),
+// validate() keeps the bounds of its sweep and bounds() of the same array
+// takes them: the bytes of a sweep of its own, signed zeros included; another
+// array of the same size, a non-finite one or a small one is swept again.
+TEST(ObjectSweeps, MemoKeepsTheBoundsOfTheValidationSweep) {
+  const std::size_t n = 100003;
+  tsubu::PointObject o;
+  o.positions = tsubu::Array<glm::vec3>(n);
+  std::uint32_t s = 777;
+  auto next = [&] {
+    s = s * 1664525u + 1013904223u;
+    const float v = float(s >> 8) / float(1 << 24) * 200.0f - 100.0f;
+    return (s & 0x300u) == 0 ? ((s & 0x400u) ? -0.0f : 0.0f) : v;
+  };
+  for (auto& v : o.positions) v = {next(), next(), next()};
+  const tsubu::Bounds plain = o.bounds();
+  auto same_bytes = [](const tsubu::Bounds& a, const tsubu::Bounds& b) {
+    return std::memcmp(&a, &b, sizeof a) == 0;
+  };
+  tsubu::PointObject copy = o.clone();
+  {
+    const tsubu::detail::PositionSweepMemo memo;
+    ASSERT_FALSE(o.validate());
+    EXPECT_TRUE(same_bytes(o.bounds(), plain));
+    // Only a write the memo cannot see shows that the kept box is used.
+    const glm::vec3 kept = o.positions[5];
+    o.positions[5].x = 1000.0f;
+    EXPECT_TRUE(same_bytes(o.bounds(), plain));
+    o.positions[5] = kept;
+    // A clone of the same size has its own storage: swept on its own.
+    copy.positions[7].y = -500.0f;
+    EXPECT_EQ(copy.bounds().min.y, -500.0f);
+    // A non-finite array is not kept.
+    copy.positions[9].z = std::numeric_limits<float>::infinity();
+    EXPECT_TRUE(copy.validate());
+    EXPECT_EQ(copy.bounds().max.z, std::numeric_limits<float>::infinity());
+  }
+  // Without the memo every call sweeps.
+  o.positions[5].x = 1000.0f;
+  EXPECT_EQ(o.bounds().max.x, 1000.0f);
 }
