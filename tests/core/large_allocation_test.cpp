@@ -42,6 +42,31 @@ TEST(LargeAllocation, LargeBlocksAreWritableAndHugePageAligned) {
   deallocate_large(nullptr, bytes, 16);  // a no-op, like delete of null
 }
 
+// A frame's buffers are the next frame's: a released large block comes back
+// for the same rounded size (its pages already there), not for another size.
+TEST(LargeAllocation, ReleasedBlocksServeTheNextAllocationOfTheirSize) {
+#if defined(__linux__)
+  const std::size_t mib = std::size_t(1) << 20;
+  auto* a = static_cast<unsigned char*>(allocate_large(6 * mib, 16));
+  auto* b = static_cast<unsigned char*>(allocate_large(6 * mib + 100, 16));  // rounds to 8 MiB
+  std::memset(a, 1, 6 * mib);
+  std::memset(b, 2, 6 * mib + 100);
+  deallocate_large(a, 6 * mib, 16);
+  deallocate_large(b, 6 * mib + 100, 16);
+  auto* c = static_cast<unsigned char*>(allocate_large(7 * mib, 64));  // 8 MiB: b's block
+  EXPECT_EQ(c, b);
+  EXPECT_EQ(c[0], 2);                                                  // kept, not fresh
+  auto* d = static_cast<unsigned char*>(allocate_large(5 * mib, 16));  // 6 MiB: a's block
+  EXPECT_EQ(d, a);
+  auto* e = static_cast<unsigned char*>(allocate_large(5 * mib, 16));  // none kept: fresh
+  EXPECT_NE(e, a);
+  std::memset(e, 3, 5 * mib);
+  deallocate_large(c, 7 * mib, 64);
+  deallocate_large(d, 5 * mib, 16);
+  deallocate_large(e, 5 * mib, 16);
+#endif
+}
+
 TEST(LargeAllocation, AnImpossibleSizeThrowsBadAlloc) {
   EXPECT_THROW(allocate_large(std::size_t(1) << 62, 16), std::bad_alloc);
 }

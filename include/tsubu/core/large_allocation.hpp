@@ -7,6 +7,10 @@
 // touch). Blocks of kLargeAllocation bytes or more are therefore mapped
 // directly, aligned to 2 MiB, and marked for transparent huge pages, which cut
 // that touch to 3.2 ms (docs/architecture.md). Smaller blocks use operator new.
+// A released large block of up to 32 MiB stays mapped for the next allocation
+// of the same rounded size (at most 8 blocks, 64 MiB in all, the oldest
+// unmapped first): one frame's buffers become the next frame's without fresh
+// pages. Its contents are whatever was left there.
 #pragma once
 
 #include <cstddef>
