@@ -189,8 +189,13 @@ class ParticleDrawable final : public Drawable {
   }
 
   // A particle's colour as drawn: 8 bits per channel (the particle's own
-  // colour exactly, a shaded one to within 1/510).
-  glm::vec3 colour(std::uint32_t id) const { return unpack_rgba8(pack_rgba8(color_of(id))); }
+  // colour exactly, a shaded one to within 1/510). Unshaded, color_of is an
+  // 8-bit colour already and the round trip gives it back bit for bit
+  // (to_unorm8(c / 255) == c for every c:
+  // ParticleBasedRenderer.EightBitColoursSurviveTheRoundTrip), so it is skipped.
+  glm::vec3 colour(std::uint32_t id) const {
+    return shaded_ ? unpack_rgba8(pack_rgba8(color_of(id))) : color_of(id);
+  }
 
   // A particle's colour, shaded.
   glm::vec3 color_of(std::size_t id) const {

@@ -205,6 +205,14 @@ TEST(ParticleBasedRenderer, ScratchKeptBetweenFramesChangesNoImage) {
   }
 }
 
+// The renderer draws an unshaded particle's colour c / 255 without the
+// 8-bit round trip a shaded colour takes: exact only because to_unorm8 gives
+// every 8-bit value back.
+TEST(ParticleBasedRenderer, EightBitColoursSurviveTheRoundTrip) {
+  for (int c = 0; c < 256; ++c)
+    EXPECT_EQ(int(to_unorm8(float(std::uint8_t(c)) * (1.0f / 255.0f))), c);
+}
+
 TEST(ParticleBasedRenderer, RejectsOtherObjectsAndBadParameters) {
   FrameContext f;
   const CameraFrame cam(front_camera(8));
