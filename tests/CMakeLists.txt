@@ -15,6 +15,8 @@ if(TSUBU_WITH_TETGEN)
 endif()
 target_compile_definitions(tsubu_tests PRIVATE
   TSUBU_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  # Real data made by tools/fetch_test_data.sh (tools/dev.sh test runs it).
+  TSUBU_EXTERNAL_DATA_DIR="${PROJECT_BINARY_DIR}/external_data"
   TSUBU_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden"
   TSUBU_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs"
   TSUBU_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}/output")
