@@ -103,7 +103,8 @@ TEST(PlyReader, FaceIndexOutOfRangeNamesTheFaceAndByte) {
 
 TEST(PlyReader, StanfordDragonRes4) {
   const std::string f = std::string(TSUBU_EXTERNAL_DATA_DIR) + "/dragon/dragon_vrip_res4.ply";
-  if (!std::filesystem::exists(f)) GTEST_SKIP() << "no " << f << " (bash tools/fetch_test_data.sh makes it)";
+  if (!std::filesystem::exists(f))
+    GTEST_SKIP() << "no " << f << " (bash tools/fetch_test_data.sh makes it)";
   const auto p = std::get<PolygonObject>(import_file(f).object);
   EXPECT_EQ(p.positions.size(), 5205u);
   EXPECT_EQ(p.triangles.size(), 11102u);

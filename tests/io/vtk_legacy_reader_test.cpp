@@ -38,7 +38,8 @@ TEST(VtkLegacyReader, GmshTetrahedraKeepVtkNodeOrder) {
 TEST(VtkLegacyReader, GmshT5FullSizeAsciiAndBinaryAgree) {
   const std::string dir = std::string(TSUBU_EXTERNAL_DATA_DIR) + "/gmsh";
   const std::string a = dir + "/t5.vtk", b = dir + "/t5_bin.vtk";
-  if (!std::filesystem::exists(a) || !std::filesystem::exists(b)) GTEST_SKIP() << "no " << a << " (bash tools/fetch_test_data.sh makes it)";
+  if (!std::filesystem::exists(a) || !std::filesystem::exists(b))
+    GTEST_SKIP() << "no " << a << " (bash tools/fetch_test_data.sh makes it)";
   const auto ua = std::get<UnstructuredVolumeObject>(import_file(a).object);
   const auto ub = std::get<UnstructuredVolumeObject>(import_file(b).object);
   EXPECT_EQ(ua.cell_type, CellType::Tetrahedra);
@@ -51,7 +52,8 @@ TEST(VtkLegacyReader, GmshT5FullSizeAsciiAndBinaryAgree) {
 
 TEST(VtkLegacyReader, GmshT3TetsAndWedgesAreMixed) {
   const std::string f = std::string(TSUBU_EXTERNAL_DATA_DIR) + "/gmsh/t3.vtk";
-  if (!std::filesystem::exists(f)) GTEST_SKIP() << "no " << f << " (bash tools/fetch_test_data.sh makes it)";
+  if (!std::filesystem::exists(f))
+    GTEST_SKIP() << "no " << f << " (bash tools/fetch_test_data.sh makes it)";
   const ImportResult r = import_file(f);
   const auto& u = std::get<UnstructuredVolumeObject>(r.object);
   EXPECT_EQ(u.cell_type, CellType::Mixed);
