@@ -14,9 +14,12 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
-#if defined(__SSE__)
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#elif defined(__SSE__)
 #include <xmmintrin.h>
 #endif
 
@@ -230,6 +233,12 @@ class ColorLookup {
     if (!inline_) return;
     diff_.resize(size_ - 1);
     for (std::size_t i = 0; i + 1 < size_; ++i) diff_[i] = table_[i + 1] - table_[i];
+    lanes_.assign(8 * (size_ - 1), 0.0f);
+    for (std::size_t i = 0; i + 1 < size_; ++i)
+      for (int ch = 0; ch < 3; ++ch) {
+        lanes_[8 * i + std::size_t(ch)] = table_[i][ch];
+        lanes_[8 * i + 4 + std::size_t(ch)] = diff_[i][ch];
+      }
   }
   [[gnu::always_inline]] glm::vec3 operator()(float u) const {
     if (!inline_) return glm::vec3(tf_.sample_normalized(u));
@@ -242,6 +251,32 @@ class ColorLookup {
     const float t = f - float(i);
     return table_[i] + t * diff_[std::size_t(i)];
   }
+  // unorm8 of each channel of operator()(u), as r | g << 8 | b << 16. With
+  // SSE2 the three channels go through one register: the same products, sums,
+  // max, min and truncation per channel (so the same bytes), a third of the
+  // instructions.
+  [[gnu::always_inline]] std::uint32_t rgb8(float u) const {
+#if defined(__SSE2__)
+    if (inline_) {
+      if (std::isnan(u)) return 0;
+      u = std::clamp(u, 0.0f, 1.0f);
+      const float f = u * scale_;
+      const int i = std::min(int(f), last_);
+      const float t = f - float(i);
+      const float* e = lanes_.data() + 8 * std::size_t(i);
+      const __m128 c =
+          _mm_add_ps(_mm_loadu_ps(e), _mm_mul_ps(_mm_set1_ps(t), _mm_loadu_ps(e + 4)));
+      const __m128 k = _mm_min_ps(_mm_max_ps(c, _mm_setzero_ps()), _mm_set1_ps(1.0f));
+      const __m128i n =
+          _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(k, _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
+      const __m128i w = _mm_packs_epi32(n, n);  // 0..255 in 16 bits
+      return std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(w, w)));
+    }
+#endif
+    const glm::vec3 c = (*this)(u);
+    return std::uint32_t(unorm8(c.r)) | std::uint32_t(unorm8(c.g)) << 8 |
+           std::uint32_t(unorm8(c.b)) << 16;
+  }
 
  private:
   const TransferFunction& tf_;
@@ -251,6 +286,7 @@ class ColorLookup {
   int last_ = int(size_) - 2;
   float scale_ = float(size_ - 1);
   std::vector<glm::vec3> diff_;
+  std::vector<float> lanes_;  // entry i: table r, g, b, 0, diff r, g, b, 0
 };
 
 // What fill_cell needs that does not change from cell to cell, set up once
@@ -290,19 +326,42 @@ class ColorBatch {
   ColorBatch& operator=(const ColorBatch&) = delete;
   ~ColorBatch() { flush(); }
 
+  // kGrad: f.grad, known where the fill loop is compiled.
+  template <bool kGrad>
   [[gnu::always_inline]] void push(std::uint64_t at, float u, const glm::vec3& gradient) {
     at_[n_] = at;
     u_[n_] = u;
-    if (f_.grad) g_[n_] = gradient;
+    if (kGrad) g_[n_] = gradient;
     if (++n_ == kSize) flush();
   }
 
   void flush() {
     const bool grad = f_.grad;
+    if (!f_.word && !grad) {
+      // Unshaded: a 4-byte store per colour whose next byte is the next
+      // colour's first (stored after it); 3 bytes for the last of the batch
+      // or of a run of consecutive particles, whose next byte may be another
+      // chunk's.
+      auto* col = reinterpret_cast<std::uint8_t*>(f_.col);
+      for (int t = 0; t < n_; ++t) {
+        const std::uint64_t at = at_[t];
+        const std::uint32_t c = f_.color.rgb8(u_[t]);
+        std::uint8_t* out = col + 3 * at;
+        if (t + 1 < n_ && at_[t + 1] == at + 1) {
+          std::memcpy(out, &c, 4);
+        } else {
+          out[0] = std::uint8_t(c);
+          out[1] = std::uint8_t(c >> 8);
+          out[2] = std::uint8_t(c >> 16);
+        }
+      }
+      n_ = 0;
+      return;
+    }
     for (int t = 0; t < n_; ++t) {
       const std::uint64_t at = at_[t];
-      const glm::vec3 c = f_.color(u_[t]);
-      const glm::u8vec3 c8(unorm8(c.r), unorm8(c.g), unorm8(c.b));
+      const std::uint32_t c = f_.color.rgb8(u_[t]);
+      const glm::u8vec3 c8(std::uint8_t(c), std::uint8_t(c >> 8), std::uint8_t(c >> 16));
       if (f_.word) {
         f_.word[at] = pack_color_normal(c8, grad ? -g_[t] : glm::vec3(0.0f));
         continue;
@@ -328,32 +387,51 @@ class ColorBatch {
   glm::vec3 g_[kSize];
 };
 
-// Makes n particles of one cell and one set at the outputs' index `at`.
+// Sources whose cells are all affine (S::kAffine: CellInfo::affine is always
+// true), so that the fill loop is compiled without the Jacobian retries.
 template <class Source>
+struct AlwaysAffine {
+  template <class S>
+  static constexpr bool test(int)
+    requires requires { S::kAffine; }
+  {
+    return S::kAffine;
+  }
+  template <class>
+  static constexpr bool test(...) {
+    return false;
+  }
+  static constexpr bool value = test<Source>(0);
+};
+
+// Makes n particles of one cell and one set at the outputs' index `at`.
+// kGrad is f.grad: the unshaded loop is compiled without the gradient.
+template <bool kGrad, class Source>
 [[gnu::always_inline]] inline void fill_cell(const Source& src, const typename Source::Cell& cell,
                                              const CellInfo& info, CellRandom& rng,
                                              std::uint64_t n, const FillContext& f,
                                              ColorBatch& colors, std::uint64_t at) {
   const ParticleDensityTable& rho = f.rho;
-  const bool grad = f.grad;
+  constexpr bool grad = kGrad;
+  const bool affine = AlwaysAffine<Source>::value || info.affine;
   const int trials = f.trials;
   glm::vec3* pos = f.pos + at;
   // Inlined: as an out-of-line function of the shared library it is called
   // through the PLT, once per particle.
   auto emit = [&](std::uint64_t j, const PointSample& s) __attribute__((always_inline)) {
     pos[j] = s.position;
-    colors.push(at + j, s.u, s.gradient);
+    colors.template push<kGrad>(at + j, s.u, s.gradient);
   };
   // The target density of a proposal, times the Jacobian weight that makes
   // uniform reference points uniform in space on a curved cell.
   auto target = [&](const PointSample& s) __attribute__((always_inline)) {
-    return rho.at(s.u) * (info.affine ? 1.0f : s.weight);
+    return rho.at(s.u) * (affine ? 1.0f : s.weight);
   };
   switch (f.sampler) {
     case ParticleSampler::Uniform:
       for (std::uint64_t j = 0; j < n; ++j) {
         PointSample s = src.sample(cell, rng.next3(), grad);
-        for (int t = 1; !info.affine && t < trials && !(rng.next() < s.weight); ++t)
+        for (int t = 1; !affine && t < trials && !(rng.next() < s.weight); ++t)
           s = src.sample(cell, rng.next3(), grad);
         emit(j, s);
       }
@@ -532,11 +610,25 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
       src.for_each_count_run(b, e, [&](std::size_t c0, const double* x, std::size_t n) {
         std::uint32_t ns[kMaxCountRun];
         stochastic_round_run(prefix[0], c0, x, n, ns, isa);
+        // In locals: through the captured references, every cell's running
+        // count and mark word went to memory and back (the stores could
+        // alias the captures), ~40% of the run loop's profile.
+        std::uint64_t t = total0, wd = word;
+        std::size_t wa = word_at;
         for (std::size_t q = 0; q < n; ++q) {
           if (x[q] >= 1e9) too_many();
-          total0 += ns[q];
-          put(c0 + q, std::min<std::uint64_t>(ns[q], 3));
+          t += ns[q];
+          const std::size_t i = c0 + q - b, w = i / kPerWord;
+          if (w != wa) {
+            mk[wa] = wd;
+            wa = w;
+            wd = 0;
+          }
+          wd |= std::uint64_t(std::min(ns[q], 3u)) << (2 * (i % kPerWord));
         }
+        total0 = t;
+        word = wd;
+        word_at = wa;
       });
       mk[word_at] = word;
       cnt[0] = total0;
@@ -605,8 +697,9 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   // 3. Fill: the same cells, the same counts, each at its own cursor.
   const bool bound = k.sampler != ParticleSampler::Uniform;
   const ColorLookup color(*k.tf);
-  auto fill_chunk = [&](auto one, std::size_t b, std::size_t e) {
+  auto fill_chunk = [&](auto one, auto with_grad, std::size_t b, std::size_t e) {
     constexpr bool kOneSet = decltype(one)::value;
+    constexpr bool kGrad = decltype(with_grad)::value;
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
     [[maybe_unused]] std::uint64_t at0 = cur[0];
     const FillContext f(k, color, pos, col, nrm, word);
@@ -619,7 +712,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
             CellRandom rng(prefix[0], c);
             const std::uint64_t n =
                 code < 3 ? code : stochastic_round(cell_count(info), rng.count_uniform());
-            fill_cell(src, cell, info, rng, n, f, colors, at0);
+            fill_cell<kGrad>(src, cell, info, rng, n, f, colors, at0);
             at0 += n;
           } else {
             const double x = cell_count(info);
@@ -627,17 +720,22 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
               CellRandom rng(prefix[s], c);
               const std::uint64_t n = stochastic_round(x, rng.count_uniform());
               if (n == 0) continue;
-              fill_cell(src, cell, info, rng, n, f, colors, cur[s]);
+              fill_cell<kGrad>(src, cell, info, rng, n, f, colors, cur[s]);
               cur[s] += n;
             }
           }
         });
   };
+  const bool grad = k.params.shading;
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
-    if (one_set)
-      fill_chunk(std::true_type{}, b, e);
+    if (one_set && grad)
+      fill_chunk(std::true_type{}, std::true_type{}, b, e);
+    else if (one_set)
+      fill_chunk(std::true_type{}, std::false_type{}, b, e);
+    else if (grad)
+      fill_chunk(std::false_type{}, std::true_type{}, b, e);
     else
-      fill_chunk(std::false_type{}, b, e);
+      fill_chunk(std::false_type{}, std::false_type{}, b, e);
   });
   return out;
 }

@@ -8,6 +8,10 @@
 #include <type_traits>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "mapper/iso_cells.hpp"
 #include "tsubu/core/parallel.hpp"
 #include "tsubu/object/structured_volume_object.hpp"
@@ -54,6 +58,8 @@ class AxisAlignedCells {
   static constexpr bool kTabulated = std::is_integral_v<T> && sizeof(T) <= 2;
   // for_each_count_run is there (cell_by_cell_kernel.hpp).
   static constexpr bool kCountsByRuns = kTabulated;
+  // Every cell is a box: load() sets CellInfo::affine.
+  static constexpr bool kAffine = true;
 
   AxisAlignedCells(const StructuredVolumeObject& v, const T* values, ValueMap map,
                    const ParticleDensityTable& rho, const Threading& threading)
@@ -174,8 +180,24 @@ class AxisAlignedCells {
         // A cell with no positive corner density gets 0 (and load() says no).
         // Apart from the lookups, so that the compiler vectorises it.
         if (uniform) {
-          for (std::size_t q = 0; q < n; ++q)
-            xs[q] = sums[q] > 0.0f ? double(0.125f * sums[q]) * vol : 0.0;
+          std::size_t q = 0;
+#if defined(__SSE2__)
+          // Four cells at a time (GCC kept this loop scalar, with a branch):
+          // the same float product, its exact widening, the same double
+          // product, and the mask of sums > 0 (exact in double as well).
+          const __m128 eighth = _mm_set1_ps(0.125f);
+          const __m128d vv = _mm_set1_pd(vol), zero = _mm_setzero_pd();
+          for (; q + 4 <= n; q += 4) {
+            const __m128 sm = _mm_load_ps(sums + q);
+            const __m128 m = _mm_mul_ps(eighth, sm);
+            const __m128 sm_hi = _mm_movehl_ps(sm, sm), m_hi = _mm_movehl_ps(m, m);
+            _mm_store_pd(xs + q, _mm_and_pd(_mm_cmpgt_pd(_mm_cvtps_pd(sm), zero),
+                                            _mm_mul_pd(_mm_cvtps_pd(m), vv)));
+            _mm_store_pd(xs + q + 2, _mm_and_pd(_mm_cmpgt_pd(_mm_cvtps_pd(sm_hi), zero),
+                                                _mm_mul_pd(_mm_cvtps_pd(m_hi), vv)));
+          }
+#endif
+          for (; q < n; ++q) xs[q] = sums[q] > 0.0f ? double(0.125f * sums[q]) * vol : 0.0;
         } else {
           for (std::size_t q = 0; q < n; ++q) {
             const std::size_t i = i0 + q;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -137,6 +138,28 @@ TEST(ParticleDensity, LaneRoundingMatchesTheCellByCellCounts) {
       detail::stochastic_round_run(prefix, 77, x.data(), len, got.data(), isa);
       for (std::size_t q = 0; q < len; ++q) ASSERT_EQ(got[q], want[q]) << q << " x " << x[q];
       for (std::size_t q = len; q < x.size(); ++q) ASSERT_EQ(got[q], 12345u);
+    }
+}
+
+// ColorLookup::rgb8 (three channels in one SSE register) gives the bytes of
+// unorm8 of each channel of the scalar lookup, the reference definition.
+TEST(ParticleDensity, ColourBytesMatchTheScalarLookup) {
+  std::vector<float> us{0.0f, -0.0f, 1.0f, -1.0f, 2.0f, 0.5f, 1e-30f, 1.0f - 1e-7f,
+                        std::nanf(""), std::numeric_limits<float>::infinity(),
+                        -std::numeric_limits<float>::infinity()};
+  for (int i = 0; i < 20000; ++i) us.push_back(float(mix64(i) >> 40) / 16777216.0f * 1.2f - 0.1f);
+  for (ColorMapPreset preset : {ColorMapPreset::Rainbow, ColorMapPreset::CoolWarm,
+                                ColorMapPreset::Viridis, ColorMapPreset::Grayscale})
+    for (int resolution : {2, 3, 256}) {
+      const TransferFunction tf = TransferFunction::preset(preset, resolution);
+      const detail::ColorLookup lookup(tf);
+      for (float u : us) {
+        const glm::vec3 c = lookup(u);
+        const std::uint32_t want = std::uint32_t(detail::unorm8(c.r)) |
+                                   std::uint32_t(detail::unorm8(c.g)) << 8 |
+                                   std::uint32_t(detail::unorm8(c.b)) << 16;
+        ASSERT_EQ(lookup.rgb8(u), want) << "u " << u << " resolution " << resolution;
+      }
     }
 }
 
