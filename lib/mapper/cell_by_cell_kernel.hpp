@@ -318,10 +318,13 @@ struct FillContext {
 // their positions. One particle's chain from its hash to its colour is long
 // (hash, trilinear value, table index, lookup, conversion), and with one
 // particle per cell the processor overlapped little of two cells' chains; a
-// loop over a batch of values has independent iterations.
+// loop over a batch of values has independent iterations. kContiguous: the
+// particles are pushed at base, base + 1, ... (one set), so that their
+// indices need not be kept.
+template <bool kContiguous>
 class ColorBatch {
  public:
-  explicit ColorBatch(const FillContext& f) : f_(f) {}
+  explicit ColorBatch(const FillContext& f, std::uint64_t base = 0) : f_(f), base_(base) {}
   ColorBatch(const ColorBatch&) = delete;
   ColorBatch& operator=(const ColorBatch&) = delete;
   ~ColorBatch() { flush(); }
@@ -329,7 +332,7 @@ class ColorBatch {
   // kGrad: f.grad, known where the fill loop is compiled.
   template <bool kGrad>
   [[gnu::always_inline]] void push(std::uint64_t at, float u, const glm::vec3& gradient) {
-    at_[n_] = at;
+    if constexpr (!kContiguous) at_[n_] = at;
     u_[n_] = u;
     if (kGrad) g_[n_] = gradient;
     if (++n_ == kSize) flush();
@@ -344,10 +347,10 @@ class ColorBatch {
       // chunk's.
       auto* col = reinterpret_cast<std::uint8_t*>(f_.col);
       for (int t = 0; t < n_; ++t) {
-        const std::uint64_t at = at_[t];
+        const std::uint64_t at = index(t);
         const std::uint32_t c = f_.color.rgb8(u_[t]);
         std::uint8_t* out = col + 3 * at;
-        if (t + 1 < n_ && at_[t + 1] == at + 1) {
+        if (t + 1 < n_ && (kContiguous || at_[t + 1] == at + 1)) {
           std::memcpy(out, &c, 4);
         } else {
           out[0] = std::uint8_t(c);
@@ -355,11 +358,11 @@ class ColorBatch {
           out[2] = std::uint8_t(c >> 16);
         }
       }
-      n_ = 0;
+      done();
       return;
     }
     for (int t = 0; t < n_; ++t) {
-      const std::uint64_t at = at_[t];
+      const std::uint64_t at = index(t);
       const std::uint32_t c = f_.color.rgb8(u_[t]);
       const glm::u8vec3 c8(std::uint8_t(c), std::uint8_t(c >> 8), std::uint8_t(c >> 16));
       if (f_.word) {
@@ -375,12 +378,18 @@ class ColorBatch {
       out[2] = c8.b;
       if (grad) f_.nrm[at] = pack_normal(-g_[t]);
     }
-    n_ = 0;
+    done();
   }
 
  private:
+  std::uint64_t index(int t) const { return kContiguous ? base_ + std::uint64_t(t) : at_[t]; }
+  void done() {
+    if constexpr (kContiguous) base_ += std::uint64_t(n_);
+    n_ = 0;
+  }
   static constexpr int kSize = 256;
   const FillContext& f_;
+  std::uint64_t base_;
   int n_ = 0;
   std::uint64_t at_[kSize];
   float u_[kSize];
@@ -406,11 +415,11 @@ struct AlwaysAffine {
 
 // Makes n particles of one cell and one set at the outputs' index `at`.
 // kGrad is f.grad: the unshaded loop is compiled without the gradient.
-template <bool kGrad, class Source>
+template <bool kGrad, class Source, class Batch>
 [[gnu::always_inline]] inline void fill_cell(const Source& src, const typename Source::Cell& cell,
                                              const CellInfo& info, CellRandom& rng,
                                              std::uint64_t n, const FillContext& f,
-                                             ColorBatch& colors, std::uint64_t at) {
+                                             Batch& colors, std::uint64_t at) {
   const ParticleDensityTable& rho = f.rho;
   constexpr bool grad = kGrad;
   const bool affine = AlwaysAffine<Source>::value || info.affine;
@@ -703,7 +712,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
     [[maybe_unused]] std::uint64_t at0 = cur[0];
     const FillContext f(k, color, pos, col, nrm, word);
-    ColorBatch colors(f);
+    ColorBatch<kOneSet> colors(f, at0);
     for_each_marked_cell<kOneSet ? 2 : 1>(
         src, b, e, marks.data() + (b / kGrain) * mark_words, bound,
         [&](std::size_t c, const typename Source::Cell& cell, const CellInfo& info,
