@@ -233,7 +233,7 @@ class AxisAlignedCells {
   bool load(std::size_t c, Cell& cell, CellInfo& info) const {
     const std::size_t k = div_xy_(c), r = c - k * cx_ * cy_;
     const std::size_t j = div_x_(r), i = r - j * cx_;
-    return load_at(i, j, k, cell, info, true);
+    return load_at(i, j, k, cell, info, true, true, frame());
   }
 
   // Calls fn(c, cell, info, code) for every cell c of [b, e) whose code in
@@ -249,6 +249,9 @@ class AxisAlignedCells {
     constexpr std::size_t kPerWord = 64 / kBits;
     Cell cell{};
     CellInfo info;
+    // In a local: read through the members, every cell reloaded them (the
+    // fill's float stores could alias them).
+    const Frame fr = frame();
     for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
       const std::size_t row0 = r * cx_;
       const std::size_t lo = std::max(b, row0) - b, hi = std::min(e, row0 + cx_) - b;
@@ -261,18 +264,33 @@ class AxisAlignedCells {
         for_each_code<kBits>(marks[w], keep, [&](std::size_t q, unsigned code)
                                                  __attribute__((always_inline)) {
           const std::size_t c = b + w * kPerWord + q;
-          if (load_at(c - row0, j, k, cell, info, bound, kBits == 1 || code == 3))
+          if (load_at(c - row0, j, k, cell, info, bound, kBits == 1 || code == 3, fr))
             fn(c, cell, info, code);
         });
       }
     }
   }
 
+  // What load_at reads of the grid for every cell.
+  struct Frame {
+    glm::vec3 origin, spacing;
+    const T* values;
+    const float* u_tab;
+    std::size_t nx, ny;
+    bool uniform;
+  };
+  Frame frame() const {
+    return {v_.origin, v_.spacing, values_, u_tab_.data(), nx_, ny_, v_.grid == GridType::Uniform};
+  }
+
   // load() of cell (i, j, k). Without `density` the cell is taken to be live
   // and info.mean_density and info.volume are left alone.
   [[gnu::always_inline]] bool load_at(std::size_t i, std::size_t j, std::size_t k, Cell& cell,
-                                      CellInfo& info, bool bound, bool density = true) const {
-    const std::size_t base = (k * ny_ + j) * nx_ + i, sx = 1, sy = nx_, sz = nx_ * ny_;
+                                      CellInfo& info, bool bound, bool density,
+                                      const Frame& fr) const {
+    const std::size_t nx = fr.nx, ny = fr.ny;
+    const std::size_t base = (k * ny + j) * nx + i, sx = 1, sy = nx, sz = nx * ny;
+    const T* values = fr.values;
     const std::size_t off[8] = {0, sx, sy, sx + sy, sz, sz + sx, sz + sy, sz + sx + sy};
     if constexpr (kTabulated) {
       // Small integer types: table lookups by raw value instead of
@@ -280,14 +298,14 @@ class AxisAlignedCells {
       // (its count is their mean): that test comes first and is all most
       // cells of a real volume need.
       T raw[8];
-      for (int n = 0; n < 8; ++n) raw[n] = values_[base + off[n]];
+      for (int n = 0; n < 8; ++n) raw[n] = values[base + off[n]];
       if (density) {
         float sum = 0.0f;
         for (int n = 0; n < 8; ++n) sum += rho_tab_[slot(raw[n])];
         if (!(sum > 0.0f)) return false;
         info.mean_density = 0.125f * sum;
       }
-      for (int n = 0; n < 8; ++n) cell.u[n] = u_tab_[slot(raw[n])];
+      for (int n = 0; n < 8; ++n) cell.u[n] = fr.u_tab[slot(raw[n])];
       if (bound) {
         T lo = raw[0], hi = raw[0];
         for (int n = 0; n < 8; ++n) {
@@ -299,7 +317,7 @@ class AxisAlignedCells {
     } else {
       float lo = 2.0f, hi = -2.0f;
       for (int n = 0; n < 8; ++n) {
-        const float u = map_(float(values_[base + off[n]]));
+        const float u = map_(float(values[base + off[n]]));
         cell.u[n] = u;
         lo = std::min(lo, u);
         hi = std::max(hi, u);
@@ -310,9 +328,9 @@ class AxisAlignedCells {
       info.mean_density = 0.125f * sum;
       if (bound) info.max_density = rho_.max_over(lo, hi);
     }
-    if (v_.grid == GridType::Uniform) {
-      cell.p0 = v_.origin + v_.spacing * glm::vec3(float(i), float(j), float(k));
-      cell.size = v_.spacing;
+    if (fr.uniform) {
+      cell.p0 = fr.origin + fr.spacing * glm::vec3(float(i), float(j), float(k));
+      cell.size = fr.spacing;
     } else {
       cell.p0 = {v_.coords[0][i], v_.coords[1][j], v_.coords[2][k]};
       cell.size =
