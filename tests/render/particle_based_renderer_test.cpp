@@ -265,5 +265,32 @@ TEST(PackedNormal, RoundTripsWithinATinyAngle) {
   EXPECT_EQ(unpack_normal(kNoPackedNormal), glm::vec3(0.0f));
 }
 
+// The inline quantiser against the libm form it replaces, over every
+// half-way point of the 16-bit grid (and its float neighbours), the ends,
+// signed zeros, values beyond the clamp and hashed values.
+TEST(PackedNormal, QuantiserMatchesLibm) {
+  constexpr float kSteps = 65534.0f;
+  auto libm = [](float v) {
+    v = std::fmin(std::fmax(v, -1.0f), 1.0f);
+    return std::uint32_t(std::lround((v * 0.5f + 0.5f) * kSteps)) + 1u;
+  };
+  std::size_t checked = 0;
+  auto check = [&](float v) {
+    ASSERT_EQ(detail::quantize_octahedral<16>(v), libm(v)) << v;
+    ++checked;
+  };
+  for (int k = 0; k <= 65534; ++k) {
+    // v whose w lands at or next to k + 0.5 (the rounding boundary).
+    const float v = ((float(k) + 0.5f) / kSteps - 0.5f) * 2.0f;
+    check(v);
+    check(std::nextafter(v, 2.0f));
+    check(std::nextafter(v, -2.0f));
+  }
+  for (float v : {-1.0f, 1.0f, 0.0f, -0.0f, -1.5f, 1.5f, 1e30f, -1e30f, 1e-30f, -1e-30f})
+    check(v);
+  for (int i = 0; i < 100000; ++i) check(to_unit_float(mix64(i)) * 2.2f - 1.1f);
+  EXPECT_GT(checked, 296000u);
+}
+
 }  // namespace
 }  // namespace tsubu

@@ -18,11 +18,27 @@ inline constexpr std::uint32_t kNoPackedNormal = 0;
 
 namespace detail {
 
+// One finite coordinate in [-1, 1] (clamped) to 1 .. 2^B - 1: the bits of
+// lround(fmin(fmax(v, -1), 1) * 0.5 + 0.5) * (2^B - 2)) + 1, written without
+// the libm calls (GCC keeps fmin, fmax and lround as calls without
+// fast-math, one each per coordinate). For finite v, the comparisons clamp
+// as fmin / fmax do; w is in [0, 2^B - 2], so t = trunc(w) fits, w - t is
+// exact (no rounding: t <= w < t + 1), and rounding half away from zero of
+// a non-negative w is t + (w - t >= 0.5). PackedNormal.QuantiserMatchesLibm
+// compares it with the libm form.
+template <unsigned B>
+inline std::uint32_t quantize_octahedral(float v) {
+  constexpr float kSteps = float((1u << B) - 2u);
+  v = v < -1.0f ? -1.0f : (v > 1.0f ? 1.0f : v);
+  const float w = (v * 0.5f + 0.5f) * kSteps;
+  const std::uint32_t t = std::uint32_t(w);
+  return t + std::uint32_t(w - float(t) >= 0.5f) + 1u;
+}
+
 // The octahedral code with B bits per coordinate: coordinates 1 .. 2^B - 1,
 // so 0 stays free for "no normal".
 template <unsigned B>
 inline std::uint32_t pack_octahedral(const glm::vec3& n) {
-  constexpr float kSteps = float((1u << B) - 2u);
   const float s = std::abs(n.x) + std::abs(n.y) + std::abs(n.z);
   if (!(s > 0.0f) || !std::isfinite(s)) return kNoPackedNormal;
   float x = n.x / s, y = n.y / s;
@@ -32,11 +48,7 @@ inline std::uint32_t pack_octahedral(const glm::vec3& n) {
     x = fx;
     y = fy;
   }
-  auto q = [](float v) {
-    v = std::fmin(std::fmax(v, -1.0f), 1.0f);
-    return std::uint32_t(std::lround((v * 0.5f + 0.5f) * kSteps)) + 1u;
-  };
-  return q(x) | (q(y) << B);
+  return quantize_octahedral<B>(x) | (quantize_octahedral<B>(y) << B);
 }
 
 template <unsigned B>
