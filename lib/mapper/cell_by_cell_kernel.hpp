@@ -178,19 +178,7 @@ constexpr std::size_t kMaxCountRun = 256;
 // Sources with for_each_count_run(b, e, fn(c0, const double* x, n)): the
 // counts of runs of consecutive cells, 0 for cells without particles.
 template <class Source>
-struct CountsByRuns {
-  template <class S>
-  static constexpr bool test(int)
-    requires requires { S::kCountsByRuns; }
-  {
-    return S::kCountsByRuns;
-  }
-  template <class>
-  static constexpr bool test(...) {
-    return false;
-  }
-  static constexpr bool value = test<Source>(0);
-};
+inline constexpr bool kCountsByRuns = requires { requires Source::kCountsByRuns; };
 
 template <class Source>
 struct HasRowCount {
@@ -399,19 +387,7 @@ class ColorBatch {
 // Sources whose cells are all affine (S::kAffine: CellInfo::affine is always
 // true), so that the fill loop is compiled without the Jacobian retries.
 template <class Source>
-struct AlwaysAffine {
-  template <class S>
-  static constexpr bool test(int)
-    requires requires { S::kAffine; }
-  {
-    return S::kAffine;
-  }
-  template <class>
-  static constexpr bool test(...) {
-    return false;
-  }
-  static constexpr bool value = test<Source>(0);
-};
+inline constexpr bool kAlwaysAffine = requires { requires Source::kAffine; };
 
 // Makes n particles of one cell and one set at the outputs' index `at`.
 // kGrad is f.grad: the unshaded loop is compiled without the gradient.
@@ -422,7 +398,7 @@ template <bool kGrad, class Source, class Batch>
                                              Batch& colors, std::uint64_t at) {
   const ParticleDensityTable& rho = f.rho;
   constexpr bool grad = kGrad;
-  const bool affine = AlwaysAffine<Source>::value || info.affine;
+  const bool affine = kAlwaysAffine<Source> || info.affine;
   const int trials = f.trials;
   glm::vec3* pos = f.pos + at;
   // Inlined: as an out-of-line function of the shared library it is called
@@ -614,7 +590,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
       }
       word |= code << ((64 / kPerWord) * ((c - b) % kPerWord));
     };
-    if constexpr (kOneSet && CountsByRuns<Source>::value) {
+    if constexpr (kOneSet && kCountsByRuns<Source>) {
       // Four cells' hashes and roundings at a time (count_rounding.hpp).
       src.for_each_count_run(b, e, [&](std::size_t c0, const double* x, std::size_t n) {
         std::uint32_t ns[kMaxCountRun];
