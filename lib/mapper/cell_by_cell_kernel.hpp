@@ -17,13 +17,8 @@
 #include <cstring>
 #include <vector>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#elif defined(__SSE__)
-#include <xmmintrin.h>
-#endif
-
 #include "core/scratch_buffer.hpp"
+#include "mapper/color_lookup.hpp"
 #include "mapper/count_rounding.hpp"
 #include "tsubu/core/error.hpp"
 #include "tsubu/core/random.hpp"
@@ -95,21 +90,6 @@ inline std::uint64_t stochastic_round(double x, float r) {
   return std::uint64_t(f) + (double(r) < x - f ? 1u : 0u);
 }
 
-// to_unorm8 without branches (the same bytes: a NaN or a value <= 0 gives 0,
-// >= 1 gives 255): a rainbow colour's channels sit at 0 and 1 as often as
-// between, which a branch cannot predict.
-[[gnu::always_inline]] inline std::uint8_t unorm8(float v) {
-#if defined(__SSE__)
-  // maxss(v, 0) is v > 0 ? v : 0 and minss(t, 1) is t < 1 ? t : 1, in one
-  // instruction each (written as ?:, the compiler makes branches again).
-  const __m128 t = _mm_min_ss(_mm_max_ss(_mm_set_ss(v), _mm_setzero_ps()), _mm_set_ss(1.0f));
-  return std::uint8_t(_mm_cvttss_si32(_mm_add_ss(_mm_mul_ss(t, _mm_set_ss(255.0f)), _mm_set_ss(0.5f))));
-#else
-  const float t = std::min(v > 0.0f ? v : 0.0f, 1.0f);
-  return std::uint8_t(int(t * 255.0f + 0.5f));
-#endif
-}
-
 struct KernelSettings {
   ParticleSampler sampler = ParticleSampler::Uniform;
   const ParticleDensityTable* density = nullptr;
@@ -178,7 +158,9 @@ constexpr std::size_t kMaxCountRun = 256;
 // Sources with for_each_count_run(b, e, fn(c0, const double* x, n)): the
 // counts of runs of consecutive cells, 0 for cells without particles.
 template <class Source>
-inline constexpr bool kCountsByRuns = requires { requires Source::kCountsByRuns; };
+inline constexpr bool kCountsByRuns = requires {
+  requires Source::kCountsByRuns;
+};
 
 template <class Source>
 struct HasRowCount {
@@ -206,76 +188,6 @@ void for_each_cell_count(const Source& src, std::size_t b, std::size_t e, Fn&& f
       if (cell_expected_count(src, c, cell, info, x)) fn(c, x);
   }
 }
-
-// TransferFunction::sample_normalized's colour, inline (the same operations
-// in the same order, so the same floats): a call per particle cost more than
-// the interpolation. The differences between neighbouring entries are
-// tabulated once (the same subtractions sample_normalized does per call).
-class ColorLookup {
- public:
-  explicit ColorLookup(const TransferFunction& tf)
-      : tf_(tf),
-        table_(tf.color_table().data()),
-        size_(tf.opacity_table().size()),
-        inline_(size_ >= 2 && tf.color_table().size() == size_) {
-    if (!inline_) return;
-    diff_.resize(size_ - 1);
-    for (std::size_t i = 0; i + 1 < size_; ++i) diff_[i] = table_[i + 1] - table_[i];
-    lanes_.assign(8 * (size_ - 1), 0.0f);
-    for (std::size_t i = 0; i + 1 < size_; ++i)
-      for (int ch = 0; ch < 3; ++ch) {
-        lanes_[8 * i + std::size_t(ch)] = table_[i][ch];
-        lanes_[8 * i + 4 + std::size_t(ch)] = diff_[i][ch];
-      }
-  }
-  [[gnu::always_inline]] glm::vec3 operator()(float u) const {
-    if (!inline_) return glm::vec3(tf_.sample_normalized(u));
-    if (std::isnan(u)) return glm::vec3(0.0f);
-    u = std::clamp(u, 0.0f, 1.0f);
-    const float f = u * scale_;
-    // int, not size_t: the same values (0 <= f < 2^31) without the unsigned
-    // conversions' extra instructions.
-    const int i = std::min(int(f), last_);
-    const float t = f - float(i);
-    return table_[i] + t * diff_[std::size_t(i)];
-  }
-  // unorm8 of each channel of operator()(u), as r | g << 8 | b << 16. With
-  // SSE2 the three channels go through one register: the same products, sums,
-  // max, min and truncation per channel (so the same bytes), a third of the
-  // instructions.
-  [[gnu::always_inline]] std::uint32_t rgb8(float u) const {
-#if defined(__SSE2__)
-    if (inline_) {
-      if (std::isnan(u)) return 0;
-      u = std::clamp(u, 0.0f, 1.0f);
-      const float f = u * scale_;
-      const int i = std::min(int(f), last_);
-      const float t = f - float(i);
-      const float* e = lanes_.data() + 8 * std::size_t(i);
-      const __m128 c =
-          _mm_add_ps(_mm_loadu_ps(e), _mm_mul_ps(_mm_set1_ps(t), _mm_loadu_ps(e + 4)));
-      const __m128 k = _mm_min_ps(_mm_max_ps(c, _mm_setzero_ps()), _mm_set1_ps(1.0f));
-      const __m128i n =
-          _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(k, _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
-      const __m128i w = _mm_packs_epi32(n, n);  // 0..255 in 16 bits
-      return std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(w, w)));
-    }
-#endif
-    const glm::vec3 c = (*this)(u);
-    return std::uint32_t(unorm8(c.r)) | std::uint32_t(unorm8(c.g)) << 8 |
-           std::uint32_t(unorm8(c.b)) << 16;
-  }
-
- private:
-  const TransferFunction& tf_;
-  const glm::vec3* table_;
-  std::size_t size_;
-  bool inline_;
-  int last_ = int(size_) - 2;
-  float scale_ = float(size_ - 1);
-  std::vector<glm::vec3> diff_;
-  std::vector<float> lanes_;  // entry i: table r, g, b, 0, diff r, g, b, 0
-};
 
 // What fill_cell needs that does not change from cell to cell, set up once
 // per chunk instead of once per cell and set.
@@ -387,15 +299,17 @@ class ColorBatch {
 // Sources whose cells are all affine (S::kAffine: CellInfo::affine is always
 // true), so that the fill loop is compiled without the Jacobian retries.
 template <class Source>
-inline constexpr bool kAlwaysAffine = requires { requires Source::kAffine; };
+inline constexpr bool kAlwaysAffine = requires {
+  requires Source::kAffine;
+};
 
 // Makes n particles of one cell and one set at the outputs' index `at`.
 // kGrad is f.grad: the unshaded loop is compiled without the gradient.
 template <bool kGrad, class Source, class Batch>
 [[gnu::always_inline]] inline void fill_cell(const Source& src, const typename Source::Cell& cell,
-                                             const CellInfo& info, CellRandom& rng,
-                                             std::uint64_t n, const FillContext& f,
-                                             Batch& colors, std::uint64_t at) {
+                                             const CellInfo& info, CellRandom& rng, std::uint64_t n,
+                                             const FillContext& f, Batch& colors,
+                                             std::uint64_t at) {
   const ParticleDensityTable& rho = f.rho;
   constexpr bool grad = kGrad;
   const bool affine = kAlwaysAffine<Source> || info.affine;
@@ -691,25 +605,25 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     ColorBatch<kOneSet> colors(f, at0);
     for_each_marked_cell<kOneSet ? 2 : 1>(
         src, b, e, marks.data() + (b / kGrain) * mark_words, bound,
-        [&](std::size_t c, const typename Source::Cell& cell, const CellInfo& info,
-            unsigned code) __attribute__((always_inline)) {
-          if constexpr (kOneSet) {
-            CellRandom rng(prefix[0], c);
-            const std::uint64_t n =
-                code < 3 ? code : stochastic_round(cell_count(info), rng.count_uniform());
-            fill_cell<kGrad>(src, cell, info, rng, n, f, colors, at0);
-            at0 += n;
-          } else {
-            const double x = cell_count(info);
-            for (std::uint32_t s = 0; s < sets; ++s) {
-              CellRandom rng(prefix[s], c);
-              const std::uint64_t n = stochastic_round(x, rng.count_uniform());
-              if (n == 0) continue;
-              fill_cell<kGrad>(src, cell, info, rng, n, f, colors, cur[s]);
-              cur[s] += n;
-            }
-          }
-        });
+        [&](std::size_t c, const typename Source::Cell& cell, const CellInfo& info, unsigned code)
+            __attribute__((always_inline)) {
+              if constexpr (kOneSet) {
+                CellRandom rng(prefix[0], c);
+                const std::uint64_t n =
+                    code < 3 ? code : stochastic_round(cell_count(info), rng.count_uniform());
+                fill_cell<kGrad>(src, cell, info, rng, n, f, colors, at0);
+                at0 += n;
+              } else {
+                const double x = cell_count(info);
+                for (std::uint32_t s = 0; s < sets; ++s) {
+                  CellRandom rng(prefix[s], c);
+                  const std::uint64_t n = stochastic_round(x, rng.count_uniform());
+                  if (n == 0) continue;
+                  fill_cell<kGrad>(src, cell, info, rng, n, f, colors, cur[s]);
+                  cur[s] += n;
+                }
+              }
+            });
   };
   const bool grad = k.params.shading;
   parallel_for(cells, kGrain, k.params.threading, [&](std::size_t b, std::size_t e) {
