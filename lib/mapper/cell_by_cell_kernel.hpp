@@ -32,7 +32,7 @@ namespace tsubu::detail {
 struct CellInfo {
   double volume = 0.0;        // physical volume
   float mean_density = 0.0f;  // rho averaged over the cell (what the count uses)
-  float max_density = 0.0f;   // an upper bound of rho in the cell (rejection, Metropolis)
+  float max_density = 0.0f;   // an upper bound of rho in the cell (rejection)
   bool affine = true;         // uniform reference points are uniform in space (weight 1)
 };
 
@@ -594,7 +594,11 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   std::uint32_t* word = out.packed_color_normals.data();
 
   // 3. Fill: the same cells, the same counts, each at its own cursor.
-  const bool bound = k.sampler != ParticleSampler::Uniform;
+  // Only rejection reads info.max_density: Metropolis compares densities of
+  // its proposals, and the structured sources' bound (a min/max over the
+  // corners and a sparse-table lookup per cell) was 16% of its fill's
+  // instructions on the MRI.
+  const bool bound = k.sampler == ParticleSampler::Rejection;
   const ColorLookup color(*k.tf);
   auto fill_chunk = [&](auto one, auto with_grad, std::size_t b, std::size_t e) {
     constexpr bool kOneSet = decltype(one)::value;
