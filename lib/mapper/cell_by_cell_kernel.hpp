@@ -18,8 +18,10 @@
 #include <vector>
 
 #include "core/scratch_buffer.hpp"
+#include "mapper/cell_random.hpp"
 #include "mapper/color_lookup.hpp"
 #include "mapper/count_rounding.hpp"
+#include "mapper/uniform_block.hpp"
 #include "tsubu/core/error.hpp"
 #include "tsubu/core/random.hpp"
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
@@ -42,53 +44,6 @@ struct PointSample {
   glm::vec3 gradient{0.0f};  // of u, in object space (only when asked)
   float weight = 1.0f;       // |det J| / max |det J|, in [0, 1], for curved cells
 };
-
-// The prefix of RandomKey{seed, pass = set, pixel = 0, object} (as RandomStream).
-inline std::uint64_t set_prefix(std::uint64_t seed, std::uint32_t set, std::uint32_t object) {
-  std::uint64_t h = mix64(seed ^ 0x243f6a8885a308d3ULL);
-  h = hash_combine(h, (std::uint64_t{set} << 32) | object);
-  return hash_combine(h, 0);
-}
-
-// One cell's random numbers in one set. The cell's key
-// H = hash_combine(prefix, cell) (RandomKey{seed, pass = set, pixel = 0,
-// object, primitive = cell} without its dimension field) gives the count's
-// number itself, its top 24 bits; draw n = 1, 2, 3, ... in the order the cell
-// draws them is RandomKey{..., primitive = cell, dimension = n}.hash(): one
-// 24-bit uniform (next) or three 21-bit uniforms from the 64 bits (next3, a
-// position's three coordinates). One hash per cell and per particle instead
-// of two and three: docs/particles.md has the measurements.
-class CellRandom {
- public:
-  CellRandom(std::uint64_t prefix, std::uint64_t cell) : h_(hash_combine(prefix, cell)) {}
-  float count_uniform() const { return to_unit_float(h_); }
-  [[gnu::always_inline]] float next() { return to_unit_float(hash_combine(h_, ++n_)); }
-  [[gnu::always_inline]] glm::vec3 next3() {
-    const std::uint64_t h = hash_combine(h_, ++n_);
-    // Bits 63-43, 42-22 and 21-1, each exact in a float.
-    constexpr float kUnit = 1.0f / 2097152.0f;
-    return glm::vec3(float(std::int64_t(h >> 43)), float(std::int64_t((h >> 22) & 0x1fffff)),
-                     float(std::int64_t((h >> 1) & 0x1fffff))) *
-           kUnit;
-  }
-
- private:
-  std::uint64_t h_;
-  std::uint32_t n_ = 0;
-};
-
-// floor(x), plus one with probability frac(x): unbiased, E[n] = x.
-inline std::uint64_t stochastic_round(double x, float r) {
-  if (!(x > 0.0)) return 0;
-  if (x < 9007199254740992.0) {
-    // Below 2^53 the truncation is floor(x), exactly, without a call to
-    // floor (x86-64's baseline has no rounding instruction).
-    const std::uint64_t f = std::uint64_t(std::int64_t(x));
-    return f + (double(r) < x - double(std::int64_t(f)) ? 1u : 0u);
-  }
-  const double f = std::floor(x);
-  return std::uint64_t(f) + (double(r) < x - f ? 1u : 0u);
-}
 
 struct KernelSettings {
   ParticleSampler sampler = ParticleSampler::Uniform;
@@ -214,6 +169,20 @@ struct FillContext {
   std::uint32_t* word;
 };
 
+// The colours of n unshaded particles at consecutive indices from `at`.
+[[gnu::always_inline]] inline void put_colors(const FillContext& f, std::uint64_t at,
+                                              const float* u, std::size_t n) {
+  if (!f.word) {
+    f.color.put_rgb8(u, n, reinterpret_cast<std::uint8_t*>(f.col + at));
+    return;
+  }
+  for (std::size_t t = 0; t < n; ++t) {
+    const std::uint32_t c = f.color.rgb8(u[t]);
+    f.word[at + t] = pack_color_normal(
+        glm::u8vec3(std::uint8_t(c), std::uint8_t(c >> 8), std::uint8_t(c >> 16)), glm::vec3(0.0f));
+  }
+}
+
 // The colours and normals of a chunk's particles, written in batches after
 // their positions. One particle's chain from its hash to its colour is long
 // (hash, trilinear value, table index, lookup, conversion), and with one
@@ -240,11 +209,16 @@ class ColorBatch {
 
   void flush() {
     const bool grad = f_.grad;
+    if constexpr (kContiguous) {
+      if (!grad) {
+        put_colors(f_, base_, u_, std::size_t(n_));
+        done();
+        return;
+      }
+    }
     if (!f_.word && !grad) {
-      // Unshaded: a 4-byte store per colour whose next byte is the next
-      // colour's first (stored after it); 3 bytes for the last of the batch
-      // or of a run of consecutive particles, whose next byte may be another
-      // chunk's.
+      // Unshaded, as put_colors, and 3 bytes for the last of a run of
+      // consecutive particles too.
       auto* col = reinterpret_cast<std::uint8_t*>(f_.col);
       for (int t = 0; t < n_; ++t) {
         const std::uint64_t at = index(t);
@@ -294,6 +268,13 @@ class ColorBatch {
   std::uint64_t at_[kSize];
   float u_[kSize];
   glm::vec3 g_[kSize];
+};
+
+// Sources with collect_uniform and uniform_grid (S::kUniformBlocks): the
+// uniform sampler's fill of one set by blocks.
+template <class Source>
+inline constexpr bool kUniformBlocks = requires {
+  requires Source::kUniformBlocks;
 };
 
 // Sources whose cells are all affine (S::kAffine: CellInfo::affine is always
@@ -479,7 +460,7 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
   // One set (the common case) keeps its running count, cursor and mark word
   // in registers: through memory, each live cell would wait on the last
   // one's store.
-  const CountIsa isa = best_count_isa();
+  const LaneIsa isa = best_lane_isa();
   auto too_many = [] {
     throw invalid_argument(
         "a cell would hold more than 1e9 particles: the step or the "
@@ -606,6 +587,28 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     std::uint64_t* cur = cursor.data() + (b / kGrain) * sets;
     [[maybe_unused]] std::uint64_t at0 = cur[0];
     const FillContext f(k, color, pos, col, nrm, word);
+    if constexpr (kOneSet && !kGrad && kUniformBlocks<Source>) {
+      if (k.sampler == ParticleSampler::Uniform && src.uniform_grid()) {
+        // By blocks of particles (uniform_block.hpp): the same particles.
+        UniformBlock block;
+        block.prefix = prefix[0];
+        alignas(32) float values[UniformBlock::kSize];
+        auto flush = [&](UniformBlock & bl) __attribute__((always_inline)) {
+          sample_uniform_block(bl, pos + at0, values, isa);
+          put_colors(f, at0, values, bl.n);
+          at0 += bl.n;
+          bl.n = 0;
+        };
+        src.collect_uniform(
+            b, e, marks.data() + (b / kGrain) * mark_words, block,
+            [&](std::size_t c, const CellInfo& info) {
+              return stochastic_round(cell_count(info), CellRandom(prefix[0], c).count_uniform());
+            },
+            flush);
+        if (block.n > 0) flush(block);
+        return;
+      }
+    }
     ColorBatch<kOneSet> colors(f, at0);
     for_each_marked_cell<kOneSet ? 2 : 1>(
         src, b, e, marks.data() + (b / kGrain) * mark_words, bound,

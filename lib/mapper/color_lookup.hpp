@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -73,27 +74,62 @@ class ColorLookup {
   // instructions.
   [[gnu::always_inline]] std::uint32_t rgb8(float u) const {
 #if defined(__SSE2__)
-    if (inline_) {
-      if (std::isnan(u)) return 0;
-      u = std::clamp(u, 0.0f, 1.0f);
-      const float f = u * scale_;
-      const int i = std::min(int(f), last_);
-      const float t = f - float(i);
-      const float* e = lanes_.data() + 8 * std::size_t(i);
-      const __m128 c = _mm_add_ps(_mm_loadu_ps(e), _mm_mul_ps(_mm_set1_ps(t), _mm_loadu_ps(e + 4)));
-      const __m128 k = _mm_min_ps(_mm_max_ps(c, _mm_setzero_ps()), _mm_set1_ps(1.0f));
-      const __m128i n =
-          _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(k, _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
-      const __m128i w = _mm_packs_epi32(n, n);  // 0..255 in 16 bits
-      return std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(w, w)));
-    }
+    if (inline_) return rgb8_lanes(u, lanes_.data(), scale_, last_);
 #endif
     const glm::vec3 c = (*this)(u);
     return std::uint32_t(unorm8(c.r)) | std::uint32_t(unorm8(c.g)) << 8 |
            std::uint32_t(unorm8(c.b)) << 16;
   }
+  // rgb8 of u[0], ..., u[n - 1] as 3 bytes each from out: a 4-byte store per
+  // colour whose next byte is the next colour's first (stored after it), 3
+  // bytes for the last, whose next byte may be another's. The table's pointer
+  // and sizes in locals: read through `this`, the byte stores (which may alias
+  // anything) made the loop reload them per colour.
+  [[gnu::always_inline]] void put_rgb8(const float* u, std::size_t n, std::uint8_t* out) const {
+#if defined(__SSE2__)
+    if (inline_) {
+      const float* lanes = lanes_.data();
+      const float scale = scale_;
+      const int last = last_;
+      for (std::size_t t = 0; t < n; ++t, out += 3) {
+        const std::uint32_t c = rgb8_lanes(u[t], lanes, scale, last);
+        if (t + 1 < n) {
+          std::memcpy(out, &c, 4);
+        } else {
+          out[0] = std::uint8_t(c);
+          out[1] = std::uint8_t(c >> 8);
+          out[2] = std::uint8_t(c >> 16);
+        }
+      }
+      return;
+    }
+#endif
+    for (std::size_t t = 0; t < n; ++t, out += 3) {
+      const std::uint32_t c = rgb8(u[t]);
+      out[0] = std::uint8_t(c);
+      out[1] = std::uint8_t(c >> 8);
+      out[2] = std::uint8_t(c >> 16);
+    }
+  }
 
  private:
+#if defined(__SSE2__)
+  [[gnu::always_inline]] static std::uint32_t rgb8_lanes(float u, const float* lanes, float scale,
+                                                         int last) {
+    if (std::isnan(u)) return 0;
+    u = std::clamp(u, 0.0f, 1.0f);
+    const float f = u * scale;
+    const int i = std::min(int(f), last);
+    const float t = f - float(i);
+    const float* e = lanes + 8 * std::size_t(i);
+    const __m128 c = _mm_add_ps(_mm_loadu_ps(e), _mm_mul_ps(_mm_set1_ps(t), _mm_loadu_ps(e + 4)));
+    const __m128 k = _mm_min_ps(_mm_max_ps(c, _mm_setzero_ps()), _mm_set1_ps(1.0f));
+    const __m128i n =
+        _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(k, _mm_set1_ps(255.0f)), _mm_set1_ps(0.5f)));
+    const __m128i w = _mm_packs_epi32(n, n);  // 0..255 in 16 bits
+    return std::uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(w, w)));
+  }
+#endif
   const TransferFunction& tf_;
   const glm::vec3* table_;
   std::size_t size_;

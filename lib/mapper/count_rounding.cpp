@@ -2,49 +2,28 @@
 
 #include <cstring>
 
-#include "mapper/cell_by_cell_kernel.hpp"
+#include "mapper/cell_random.hpp"
+#include "mapper/hash_lanes.hpp"
 
 namespace tsubu::detail {
 
 namespace {
 
-// Four lanes in GCC's vector extensions: one AVX2 register when compiled for
-// it, two SSE2 registers otherwise. Integer operations and IEEE double
-// subtraction and comparison only: both targets give the scalar code's bits.
-typedef std::uint64_t V4u __attribute__((vector_size(32)));
-typedef std::int64_t V4i __attribute__((vector_size(32)));
-typedef double V4d __attribute__((vector_size(32)));
 #pragma GCC diagnostic ignored "-Wpsabi"
 
-#define TSUBU_COUNT_INLINE __attribute__((always_inline)) inline
-
-TSUBU_COUNT_INLINE V4u splat_u(std::uint64_t v) {
-  return V4u{v, v, v, v};
-}
-TSUBU_COUNT_INLINE V4d splat_d(double v) {
-  return V4d{v, v, v, v};
-}
-TSUBU_COUNT_INLINE V4u mix_lanes(V4u x) {  // mix64 per lane
-  x ^= x >> 30;
-  x *= splat_u(0xbf58476d1ce4e5b9ULL);
-  x ^= x >> 27;
-  x *= splat_u(0x94d049bb133111ebULL);
-  x ^= x >> 31;
-  return x;
-}
-TSUBU_COUNT_INLINE V4d as_double(V4u bits) {
+TSUBU_LANES_INLINE V4d as_double(V4u bits) {
   V4d d;
   std::memcpy(&d, &bits, sizeof d);
   return d;
 }
-TSUBU_COUNT_INLINE V4u as_bits(V4d d) {
+TSUBU_LANES_INLINE V4u as_bits(V4d d) {
   V4u u;
   std::memcpy(&u, &d, sizeof u);
   return u;
 }
 
 // Four cells from q on.
-TSUBU_COUNT_INLINE void round_lanes(std::uint64_t prefix, std::uint64_t c0, const double* x,
+TSUBU_LANES_INLINE void round_lanes(std::uint64_t prefix, std::uint64_t c0, const double* x,
                                     std::size_t q, std::uint32_t* n) {
   // hash_combine(prefix, c) = mix64(prefix ^ (c + k)), k fixed by the prefix.
   const std::uint64_t k = 0x9e3779b97f4a7c15ULL + (prefix << 6) + (prefix >> 2);
@@ -70,7 +49,7 @@ TSUBU_COUNT_INLINE void round_lanes(std::uint64_t prefix, std::uint64_t c0, cons
   for (int l = 0; l < 4; ++l) n[q + std::size_t(l)] = std::uint32_t(out[l]);
 }
 
-TSUBU_COUNT_INLINE void round_run(std::uint64_t prefix, std::uint64_t c0, const double* x,
+TSUBU_LANES_INLINE void round_run(std::uint64_t prefix, std::uint64_t c0, const double* x,
                                   std::size_t count, std::uint32_t* n) {
   std::size_t q = 0;
   for (; q + 4 <= count; q += 4) round_lanes(prefix, c0, x, q, n);
@@ -91,22 +70,17 @@ __attribute__((target("avx2"))) void round_run_avx2(std::uint64_t prefix, std::u
 
 }  // namespace
 
-CountIsa best_count_isa() {
-  static const CountIsa isa = __builtin_cpu_supports("avx2") ? CountIsa::Avx2 : CountIsa::Lanes;
-  return isa;
-}
-
 void stochastic_round_run(std::uint64_t prefix, std::uint64_t c0, const double* x,
-                          std::size_t count, std::uint32_t* n, CountIsa isa) {
+                          std::size_t count, std::uint32_t* n, LaneIsa isa) {
   switch (isa) {
-    case CountIsa::Scalar:
+    case LaneIsa::Scalar:
       for (std::size_t q = 0; q < count; ++q)
         n[q] = std::uint32_t(stochastic_round(x[q], CellRandom(prefix, c0 + q).count_uniform()));
       return;
-    case CountIsa::Lanes:
+    case LaneIsa::Lanes:
       round_run_lanes(prefix, c0, x, count, n);
       return;
-    case CountIsa::Avx2:
+    case LaneIsa::Avx2:
       round_run_avx2(prefix, c0, x, count, n);
       return;
   }

@@ -9,17 +9,14 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "mapper/hash_lanes.hpp"
+
 namespace tsubu::detail {
-
-enum class CountIsa : std::uint8_t { Scalar, Lanes, Avx2 };
-
-// The best the CPU runs: Avx2 where it has it, else Lanes.
-CountIsa best_count_isa();
 
 // n[q] = the count of cell c0 + q, for q < count; x[q] its expected count,
 // 0 <= x[q] < 2^52 or NaN (NaN and x <= 0 give 0). Scalar: the cell-by-cell
 // definition itself (what the tests compare the lanes with).
 void stochastic_round_run(std::uint64_t prefix, std::uint64_t c0, const double* x,
-                          std::size_t count, std::uint32_t* n, CountIsa isa);
+                          std::size_t count, std::uint32_t* n, LaneIsa isa);
 
 }  // namespace tsubu::detail

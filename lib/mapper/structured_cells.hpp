@@ -13,6 +13,7 @@
 #endif
 
 #include "mapper/iso_cells.hpp"
+#include "mapper/uniform_block.hpp"
 #include "tsubu/core/parallel.hpp"
 #include "tsubu/object/structured_volume_object.hpp"
 
@@ -60,6 +61,8 @@ class AxisAlignedCells {
   static constexpr bool kCountsByRuns = kTabulated;
   // Every cell is a box: load() sets CellInfo::affine.
   static constexpr bool kAffine = true;
+  // collect_uniform is there (cell_by_cell_kernel.hpp).
+  static constexpr bool kUniformBlocks = true;
 
   AxisAlignedCells(const StructuredVolumeObject& v, const T* values, ValueMap map,
                    const ParticleDensityTable& rho, const Threading& threading)
@@ -261,12 +264,77 @@ class AxisAlignedCells {
         std::uint64_t keep = ~std::uint64_t(0);
         if (w * kPerWord < lo) keep <<= kBits * (lo % kPerWord);
         if (hi < (w + 1) * kPerWord) keep &= (std::uint64_t(1) << (kBits * (hi % kPerWord))) - 1;
-        for_each_code<kBits>(marks[w], keep, [&](std::size_t q, unsigned code)
-                                                 __attribute__((always_inline)) {
-          const std::size_t c = b + w * kPerWord + q;
-          if (load_at(c - row0, j, k, cell, info, bound, kBits == 1 || code == 3, fr))
-            fn(c, cell, info, code);
-        });
+        for_each_code<kBits>(
+            marks[w], keep, [&](std::size_t q, unsigned code) __attribute__((always_inline)) {
+              const std::size_t c = b + w * kPerWord + q;
+              if (load_at(c - row0, j, k, cell, info, bound, kBits == 1 || code == 3, fr))
+                fn(c, cell, info, code);
+            });
+      }
+    }
+  }
+
+  // The uniform sampler's fill of one set (two-bit marks, as for_each_marked)
+  // by blocks (uniform_block.hpp), for uniform grids only (uniform_grid()):
+  // each particle of a marked cell, in order, goes into `block` with its key
+  // (draw 1, 2, ... of the cell's CellRandom for block.prefix), its cell's
+  // corner values and corner; flush(block) runs when the block is full, and
+  // the caller flushes what is left. count3(c, info): the count of a cell of
+  // code 3, whose density load() has set.
+  bool uniform_grid() const {
+    return v_.grid == GridType::Uniform;
+  }
+  template <class Count, class Flush>
+  void collect_uniform(std::size_t b, std::size_t e, const std::uint64_t* marks,
+                       UniformBlock& block, Count&& count3, Flush&& flush) const {
+    constexpr std::size_t kPerWord = 32;
+    const Frame fr = frame();
+    block.size = fr.spacing;
+    const std::size_t sy = fr.nx, sz = fr.nx * fr.ny;
+    for (std::size_t r = div_x_(b); r * cx_ < e; ++r) {
+      const std::size_t row0 = r * cx_;
+      const std::size_t lo = std::max(b, row0) - b, hi = std::min(e, row0 + cx_) - b;
+      const std::size_t k = r / cy_, j = r - k * cy_;
+      // load_at's corner, its y and z once per row.
+      const float y0 = fr.origin.y + fr.spacing.y * float(j);
+      const float z0 = fr.origin.z + fr.spacing.z * float(k);
+      const T* row = fr.values + (k * fr.ny + j) * fr.nx;
+      for (std::size_t w = lo / kPerWord; w * kPerWord < hi; ++w) {
+        std::uint64_t keep = ~std::uint64_t(0);
+        if (w * kPerWord < lo) keep <<= 2 * (lo % kPerWord);
+        if (hi < (w + 1) * kPerWord) keep &= (std::uint64_t(1) << (2 * (hi % kPerWord))) - 1;
+        for_each_code<2>(
+            marks[w], keep, [&](std::size_t q, unsigned code) __attribute__((always_inline)) {
+              const std::size_t c = b + w * kPerWord + q, i = c - row0;
+              if (code == 3) {
+                collect_many(c, i, j, k, fr, block, count3, flush);
+                return;
+              }
+              // Room for both particles of code 2 first, so that no corner value
+              // is kept across the flush (and block.n is not reloaded per store).
+              std::size_t at = block.n;
+              if (at + 2 > UniformBlock::kSize) {
+                flush(block);
+                at = block.n;
+              }
+              // load_at's corner values and corner (size_t to float as int64_t:
+              // the same value below 2^63, without the unsigned conversion's test).
+              const T* v = row + i;
+              const float u[8] = {node_u(v[0], fr),       node_u(v[1], fr),
+                                  node_u(v[sy], fr),      node_u(v[sy + 1], fr),
+                                  node_u(v[sz], fr),      node_u(v[sz + 1], fr),
+                                  node_u(v[sz + sy], fr), node_u(v[sz + sy + 1], fr)};
+              const float x0 = fr.origin.x + fr.spacing.x * float(std::int64_t(i));
+              for (unsigned d = 1; d <= code; ++d, ++at) {
+                block.cell[at] = c;
+                block.draw[at] = d;
+                block.p0[0][at] = x0;
+                block.p0[1][at] = y0;
+                block.p0[2][at] = z0;
+                for (int m = 0; m < 8; ++m) block.u[m][at] = u[m];
+              }
+              block.n = at;
+            });
       }
     }
   }
@@ -281,6 +349,12 @@ class AxisAlignedCells {
   };
   Frame frame() const {
     return {v_.origin, v_.spacing, values_, u_tab_.data(), nx_, ny_, v_.grid == GridType::Uniform};
+  }
+
+  // A node's normalised value, as load_at reads it.
+  [[gnu::always_inline]] float node_u(T raw, const Frame& fr) const {
+    if constexpr (kTabulated) return fr.u_tab[slot(raw)];
+    return map_(float(raw));
   }
 
   // load() of cell (i, j, k). Without `density` the cell is taken to be live
@@ -305,7 +379,7 @@ class AxisAlignedCells {
         if (!(sum > 0.0f)) return false;
         info.mean_density = 0.125f * sum;
       }
-      for (int n = 0; n < 8; ++n) cell.u[n] = fr.u_tab[slot(raw[n])];
+      for (int n = 0; n < 8; ++n) cell.u[n] = node_u(raw[n], fr);
       if (bound) {
         T lo = raw[0], hi = raw[0];
         for (int n = 0; n < 8; ++n) {
@@ -317,7 +391,7 @@ class AxisAlignedCells {
     } else {
       float lo = 2.0f, hi = -2.0f;
       for (int n = 0; n < 8; ++n) {
-        const float u = map_(float(values[base + off[n]]));
+        const float u = node_u(values[base + off[n]], fr);
         cell.u[n] = u;
         lo = std::min(lo, u);
         hi = std::max(hi, u);
@@ -341,6 +415,26 @@ class AxisAlignedCells {
     return true;
   }
 
+  // collect_uniform's cells of code 3: their count from their density, and
+  // as many particles, flushing as the block fills.
+  template <class Count, class Flush>
+  [[gnu::noinline]] void collect_many(std::size_t c, std::size_t i, std::size_t j, std::size_t k,
+                                      const Frame& fr, UniformBlock& block, Count& count3,
+                                      Flush& flush) const {
+    Cell cell{};
+    CellInfo info;
+    load_at(i, j, k, cell, info, false, true, fr);
+    const std::uint64_t n = count3(c, info);
+    for (std::uint64_t d = 1; d <= n; ++d) {
+      if (block.n == UniformBlock::kSize) flush(block);
+      const std::size_t at = block.n++;
+      block.cell[at] = c;
+      block.draw[at] = d;
+      for (int a = 0; a < 3; ++a) block.p0[a][at] = cell.p0[a];
+      for (int m = 0; m < 8; ++m) block.u[m][at] = cell.u[m];
+    }
+  }
+
   // Inlined into the fill loop: a call per particle costs more than the
   // interpolation.
   [[gnu::always_inline]] PointSample sample(const Cell& c, const glm::vec3& r,
@@ -348,17 +442,15 @@ class AxisAlignedCells {
     PointSample s;
     s.position = c.p0 + r * c.size;
     const float* u = c.u;
-    // Trilinear interpolation along x, then y, then z.
-    const float u00 = u[0] + r.x * (u[1] - u[0]), u10 = u[2] + r.x * (u[3] - u[2]);
-    const float u01 = u[4] + r.x * (u[5] - u[4]), u11 = u[6] + r.x * (u[7] - u[6]);
-    const float u0 = u00 + r.y * (u10 - u00), u1 = u01 + r.y * (u11 - u01);
-    s.u = u0 + r.z * (u1 - u0);
+    const Trilinear<float> t = trilinear(u, r.x, r.y, r.z);
+    s.u = t.u;
     if (gradient) {
       const float gx0 = (u[1] - u[0]) + r.y * ((u[3] - u[2]) - (u[1] - u[0]));
       const float gx1 = (u[5] - u[4]) + r.y * ((u[7] - u[6]) - (u[5] - u[4]));
-      s.gradient = glm::vec3(gx0 + r.z * (gx1 - gx0),
-                             (u10 - u00) + r.z * ((u11 - u01) - (u10 - u00)), u1 - u0) /
-                   c.size;
+      s.gradient =
+          glm::vec3(gx0 + r.z * (gx1 - gx0),
+                    (t.u10 - t.u00) + r.z * ((t.u11 - t.u01) - (t.u10 - t.u00)), t.u1 - t.u0) /
+          c.size;
     }
     return s;
   }

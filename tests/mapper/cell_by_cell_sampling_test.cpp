@@ -262,7 +262,9 @@ TEST(CellByCellSampling, EmptyCellSkippingKeepsEveryLiveCell) {
 // count, 1, 2 or "3 or more", for the fill instead of a bit per cell); its
 // particles are those of set 0 of a run with more sets, the same keys. Cells
 // hold 0 to about 10 particles here, so every code is used, on a u8 volume
-// (tabulated densities) and a float one.
+// (tabulated densities) and a float one, shaded and not (unshaded, the
+// uniform sampler's one set goes by blocks of particles, uniform_block.hpp),
+// with colours as bytes and packed in words.
 TEST(CellByCellSampling, OneSetIsTheFirstSetOfSeveral) {
   const StructuredVolumeObject f = marschner_lobb(18);
   StructuredVolumeObject b = f;
@@ -273,38 +275,50 @@ TEST(CellByCellSampling, OneSetIsTheFirstSetOfSeveral) {
   b.values = raw;
   b.value_range = ValueRange{0.0, 255.0};
   const TransferFunction tf = ramp_tf();
-  for (const StructuredVolumeObject* v : {&f, static_cast<const StructuredVolumeObject*>(&b)}) {
-    ParticleSamplingParams p;
-    p.subpixel_level = 3.0f;
-    p.shading = true;
-    p.seed = 5;
-    const Camera cam = view_of(*v, 64);
-    for (ParticleSampler s : kSamplers) {
-      const PointObject one = cell_by_cell_sampling(s, *v, tf, cam, p);
-      p.repetitions = 3;
-      const PointObject three = cell_by_cell_sampling(s, *v, tf, cam, p);
-      p.repetitions = 1;
-      const std::size_t n = one.point_count();
-      ASSERT_GT(n, 5000u);
-      ASSERT_EQ(three.set_offsets[1], n) << int(s);
-      // Particles per cell: 1, 2 and 3 or more all occur.
-      std::map<glm::ivec3, int, bool (*)(const glm::ivec3&, const glm::ivec3&)> per_cell(
-          [](const glm::ivec3& a, const glm::ivec3& c) {
-            return std::tie(a.x, a.y, a.z) < std::tie(c.x, c.y, c.z);
-          });
-      for (const glm::vec3& q : one.positions)
-        ++per_cell[glm::ivec3(glm::floor((q - v->origin) / v->spacing))];
-      int seen[4] = {0, 0, 0, 0};
-      for (const auto& [cell, count] : per_cell) ++seen[std::min(count, 3)];
-      EXPECT_GT(seen[1], 0);
-      EXPECT_GT(seen[2], 0);
-      EXPECT_GT(seen[3], 0);
-      EXPECT_EQ(std::memcmp(one.positions.data(), three.positions.data(), n * 12), 0) << int(s);
-      EXPECT_EQ(std::memcmp(one.colors.data(), three.colors.data(), n * 3), 0) << int(s);
-      EXPECT_EQ(std::memcmp(one.packed_normals.data(), three.packed_normals.data(), n * 4), 0)
-          << int(s);
+  for (int shading = 0; shading < 4; ++shading)
+    for (const StructuredVolumeObject* v : {&f, static_cast<const StructuredVolumeObject*>(&b)}) {
+      ParticleSamplingParams p;
+      p.subpixel_level = 3.0f;
+      p.shading = shading & 1;
+      p.compact = shading & 2;
+      p.seed = 5;
+      const Camera cam = view_of(*v, 64);
+      for (ParticleSampler s : kSamplers) {
+        const PointObject one = cell_by_cell_sampling(s, *v, tf, cam, p);
+        p.repetitions = 3;
+        const PointObject three = cell_by_cell_sampling(s, *v, tf, cam, p);
+        p.repetitions = 1;
+        const std::size_t n = one.point_count();
+        ASSERT_GT(n, 5000u);
+        ASSERT_EQ(three.set_offsets[1], n) << int(s);
+        // Particles per cell: 1, 2 and 3 or more all occur.
+        std::map<glm::ivec3, int, bool (*)(const glm::ivec3&, const glm::ivec3&)> per_cell(
+            [](const glm::ivec3& a, const glm::ivec3& c) {
+              return std::tie(a.x, a.y, a.z) < std::tie(c.x, c.y, c.z);
+            });
+        for (const glm::vec3& q : one.positions)
+          ++per_cell[glm::ivec3(glm::floor((q - v->origin) / v->spacing))];
+        int seen[4] = {0, 0, 0, 0};
+        for (const auto& [cell, count] : per_cell) ++seen[std::min(count, 3)];
+        EXPECT_GT(seen[1], 0);
+        EXPECT_GT(seen[2], 0);
+        EXPECT_GT(seen[3], 0);
+        EXPECT_EQ(std::memcmp(one.positions.data(), three.positions.data(), n * 12), 0) << int(s);
+        ASSERT_EQ(one.colors.size(), p.compact ? 0u : n);
+        ASSERT_EQ(one.packed_normals.size(), p.shading && !p.compact ? n : 0u);
+        ASSERT_EQ(one.packed_color_normals.size(), p.compact ? n : 0u);
+        EXPECT_EQ(std::memcmp(one.colors.data(), three.colors.data(), one.colors.size() * 3), 0)
+            << int(s);
+        EXPECT_EQ(std::memcmp(one.packed_normals.data(), three.packed_normals.data(),
+                              one.packed_normals.size() * 4),
+                  0)
+            << int(s);
+        EXPECT_EQ(std::memcmp(one.packed_color_normals.data(), three.packed_color_normals.data(),
+                              one.packed_color_normals.size() * 4),
+                  0)
+            << int(s);
+      }
     }
-  }
 }
 
 // compact: the same particles (positions, sets) as the default, colour and

@@ -95,7 +95,8 @@ TEST(ParticleDensity, CellRandomIsTheDocumentedRandomKey) {
   const detail::CellRandom base(detail::set_prefix(42, 3, 7), 123456789);
   detail::CellRandom r = base;
   const std::uint64_t cell_hash = hash_combine(
-      hash_combine(hash_combine(mix64(42 ^ 0x243f6a8885a308d3ULL), (std::uint64_t{3} << 32) | 7), 0),
+      hash_combine(hash_combine(mix64(42 ^ 0x243f6a8885a308d3ULL), (std::uint64_t{3} << 32) | 7),
+                   0),
       123456789);
   EXPECT_EQ(base.count_uniform(), to_unit_float(cell_hash));
   RandomKey k{42, 3, 0, 7, 123456789, 0};
@@ -126,13 +127,13 @@ TEST(ParticleDensity, LaneRoundingMatchesTheCellByCellCounts) {
   const std::uint64_t prefix = detail::set_prefix(3, 0, 1);
   std::vector<std::uint32_t> want(x.size()), got(x.size());
   detail::stochastic_round_run(prefix, 77, x.data(), x.size(), want.data(),
-                               detail::CountIsa::Scalar);
+                               detail::LaneIsa::Scalar);
   for (std::size_t q = 0; q < x.size(); ++q)
     ASSERT_EQ(want[q], std::uint32_t(detail::stochastic_round(
                            x[q], detail::CellRandom(prefix, 77 + q).count_uniform())));
-  std::vector<detail::CountIsa> isas{detail::CountIsa::Lanes};
-  if (detail::best_count_isa() == detail::CountIsa::Avx2) isas.push_back(detail::CountIsa::Avx2);
-  for (detail::CountIsa isa : isas)
+  std::vector<detail::LaneIsa> isas{detail::LaneIsa::Lanes};
+  if (detail::best_lane_isa() == detail::LaneIsa::Avx2) isas.push_back(detail::LaneIsa::Avx2);
+  for (detail::LaneIsa isa : isas)
     for (std::size_t len : {x.size(), x.size() - 1, std::size_t(3), std::size_t(0)}) {
       std::fill(got.begin(), got.end(), 12345u);
       detail::stochastic_round_run(prefix, 77, x.data(), len, got.data(), isa);
@@ -144,8 +145,16 @@ TEST(ParticleDensity, LaneRoundingMatchesTheCellByCellCounts) {
 // ColorLookup::rgb8 (three channels in one SSE register) gives the bytes of
 // unorm8 of each channel of the scalar lookup, the reference definition.
 TEST(ParticleDensity, ColourBytesMatchTheScalarLookup) {
-  std::vector<float> us{0.0f, -0.0f, 1.0f, -1.0f, 2.0f, 0.5f, 1e-30f, 1.0f - 1e-7f,
-                        std::nanf(""), std::numeric_limits<float>::infinity(),
+  std::vector<float> us{0.0f,
+                        -0.0f,
+                        1.0f,
+                        -1.0f,
+                        2.0f,
+                        0.5f,
+                        1e-30f,
+                        1.0f - 1e-7f,
+                        std::nanf(""),
+                        std::numeric_limits<float>::infinity(),
                         -std::numeric_limits<float>::infinity()};
   for (int i = 0; i < 20000; ++i) us.push_back(float(mix64(i) >> 40) / 16777216.0f * 1.2f - 0.1f);
   for (ColorMapPreset preset : {ColorMapPreset::Rainbow, ColorMapPreset::CoolWarm,
