@@ -270,6 +270,17 @@ class ColorBatch {
   glm::vec3 g_[kSize];
 };
 
+// fill_cell's colour batch for particles whose values go to slots of an
+// array (values[at - base]) instead of a batch.
+struct ValueSlots {
+  float* values;
+  std::uint64_t base;
+  template <bool kGrad>
+  void push(std::uint64_t at, float u, const glm::vec3&) {
+    values[at - base] = u;
+  }
+};
+
 // Sources with collect_uniform and uniform_grid (S::kUniformBlocks): the
 // uniform sampler's fill of one set by blocks.
 template <class Source>
@@ -588,24 +599,53 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
     [[maybe_unused]] std::uint64_t at0 = cur[0];
     const FillContext f(k, color, pos, col, nrm, word);
     if constexpr (kOneSet && !kGrad && kUniformBlocks<Source>) {
-      if (k.sampler == ParticleSampler::Uniform && src.uniform_grid()) {
+      const bool metropolis = k.sampler == ParticleSampler::Metropolis;
+      if ((k.sampler == ParticleSampler::Uniform || metropolis) && src.uniform_grid()) {
         // By blocks of particles (uniform_block.hpp): the same particles.
-        UniformBlock block;
-        block.prefix = prefix[0];
-        alignas(32) float values[UniformBlock::kSize];
-        auto flush = [&](UniformBlock & bl) __attribute__((always_inline)) {
-          sample_uniform_block(bl, pos + at0, values, isa);
-          put_colors(f, at0, values, bl.n);
-          at0 += bl.n;
-          bl.n = 0;
+        // Metropolis: a cell of one particle takes the block's (its first
+        // proposal, draw 1) where the density there is positive, as
+        // fill_cell does; the others, and cells of more particles, are
+        // filled by fill_cell itself.
+        auto by_blocks = [&](auto chains) {
+          constexpr bool kChains = decltype(chains)::value;
+          UniformBlock block;
+          block.prefix = prefix[0];
+          alignas(32) float values[UniformBlock::kSize];
+          auto flush = [&](UniformBlock & bl) __attribute__((always_inline)) {
+            sample_uniform_block(bl, pos + at0, values, isa);
+            if constexpr (kChains) {
+              for (std::size_t q = 0; q < bl.n; ++q)
+                if (!(f.rho.at(values[q]) > 0.0f)) {
+                  CellRandom rng(prefix[0], bl.cell[q]);
+                  ValueSlots slots{values, at0};
+                  fill_cell<false>(src, src.block_cell(bl, q), CellInfo{}, rng, 1, f, slots,
+                                   at0 + q);
+                }
+            }
+            put_colors(f, at0, values, bl.n);
+            at0 += bl.n;
+            bl.n = 0;
+          };
+          auto count3 = [&](std::size_t c, const CellInfo& info) {
+            return stochastic_round(cell_count(info), CellRandom(prefix[0], c).count_uniform());
+          };
+          auto chain = [&](std::size_t c, const typename Source::Cell& cell, const CellInfo& info,
+                           unsigned code) {
+            flush(block);  // the particles before this cell's
+            CellRandom rng(prefix[0], c);
+            const std::uint64_t n = code < 3 ? code : count3(c, info);
+            ColorBatch<true> colors(f, at0);
+            fill_cell<false>(src, cell, info, rng, n, f, colors, at0);
+            at0 += n;
+          };
+          src.template collect_uniform<kChains>(b, e, marks.data() + (b / kGrain) * mark_words,
+                                                block, count3, flush, chain);
+          if (block.n > 0) flush(block);
         };
-        src.collect_uniform(
-            b, e, marks.data() + (b / kGrain) * mark_words, block,
-            [&](std::size_t c, const CellInfo& info) {
-              return stochastic_round(cell_count(info), CellRandom(prefix[0], c).count_uniform());
-            },
-            flush);
-        if (block.n > 0) flush(block);
+        if (metropolis)
+          by_blocks(std::true_type{});
+        else
+          by_blocks(std::false_type{});
         return;
       }
     }

@@ -280,13 +280,16 @@ class AxisAlignedCells {
   // (draw 1, 2, ... of the cell's CellRandom for block.prefix), its cell's
   // corner values and corner; flush(block) runs when the block is full, and
   // the caller flushes what is left. count3(c, info): the count of a cell of
-  // code 3, whose density load() has set.
+  // code 3, whose density load() has set. kChains (Metropolis, whose
+  // particles of a cell are a chain): cells of code 2 and 3 are not put in
+  // the block but handed, loaded as for_each_marked loads them, to
+  // chain(c, cell, info, code), in their turn.
   bool uniform_grid() const {
     return v_.grid == GridType::Uniform;
   }
-  template <class Count, class Flush>
+  template <bool kChains, class Count, class Flush, class Chain>
   void collect_uniform(std::size_t b, std::size_t e, const std::uint64_t* marks,
-                       UniformBlock& block, Count&& count3, Flush&& flush) const {
+                       UniformBlock& block, Count&& count3, Flush&& flush, Chain&& chain) const {
     constexpr std::size_t kPerWord = 32;
     const Frame fr = frame();
     block.size = fr.spacing;
@@ -306,6 +309,10 @@ class AxisAlignedCells {
         for_each_code<2>(
             marks[w], keep, [&](std::size_t q, unsigned code) __attribute__((always_inline)) {
               const std::size_t c = b + w * kPerWord + q, i = c - row0;
+              if (kChains && code >= 2) {
+                chain_cell(c, i, j, k, fr, code, chain);
+                return;
+              }
               if (code == 3) {
                 collect_many(c, i, j, k, fr, block, count3, flush);
                 return;
@@ -433,6 +440,26 @@ class AxisAlignedCells {
       for (int a = 0; a < 3; ++a) block.p0[a][at] = cell.p0[a];
       for (int m = 0; m < 8; ++m) block.u[m][at] = cell.u[m];
     }
+  }
+
+  // collect_uniform's cells for chain().
+  template <class Chain>
+  [[gnu::noinline]] void chain_cell(std::size_t c, std::size_t i, std::size_t j, std::size_t k,
+                                    const Frame& fr, unsigned code, Chain& chain) const {
+    Cell cell{};
+    CellInfo info;
+    load_at(i, j, k, cell, info, false, code == 3, fr);
+    chain(c, cell, info, code);
+  }
+
+  // Particle q's cell in a block of collect_uniform, as load() loads it for
+  // the uniform and Metropolis samplers (without the density).
+  Cell block_cell(const UniformBlock& block, std::size_t q) const {
+    Cell cell;
+    for (int m = 0; m < 8; ++m) cell.u[m] = block.u[m][q];
+    cell.p0 = {block.p0[0][q], block.p0[1][q], block.p0[2][q]};
+    cell.size = block.size;
+    return cell;
   }
 
   // Inlined into the fill loop: a call per particle costs more than the
