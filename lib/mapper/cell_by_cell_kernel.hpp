@@ -503,15 +503,19 @@ PointObject run_cell_by_cell(const Source& src, const KernelSettings& k) {
         stochastic_round_run(prefix[0], c0, x, n, ns, isa);
         // In locals: through the captured references, every cell's running
         // count and mark word went to memory and back (the stores could
-        // alias the captures), ~40% of the run loop's profile.
+        // alias the captures), ~40% of the run loop's profile; so do the
+        // chunk's first cell and its marks (reloaded per cell for the same
+        // reason, ~8 of the loop's ~25 instructions per cell).
         std::uint64_t t = total0, wd = word;
         std::size_t wa = word_at;
+        std::uint64_t* const marks_here = mk;
+        const std::size_t i0 = c0 - b;
         for (std::size_t q = 0; q < n; ++q) {
           if (x[q] >= 1e9) too_many();
           t += ns[q];
-          const std::size_t i = c0 + q - b, w = i / kPerWord;
+          const std::size_t i = i0 + q, w = i / kPerWord;
           if (w != wa) {
-            mk[wa] = wd;
+            marks_here[wa] = wd;
             wa = w;
             wd = 0;
           }

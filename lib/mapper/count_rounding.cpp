@@ -22,13 +22,11 @@ TSUBU_LANES_INLINE V4u as_bits(V4d d) {
   return u;
 }
 
-// Four cells from q on.
-TSUBU_LANES_INLINE void round_lanes(std::uint64_t prefix, std::uint64_t c0, const double* x,
-                                    std::size_t q, std::uint32_t* n) {
-  // hash_combine(prefix, c) = mix64(prefix ^ (c + k)), k fixed by the prefix.
-  const std::uint64_t k = 0x9e3779b97f4a7c15ULL + (prefix << 6) + (prefix >> 2);
-  const std::uint64_t c = c0 + q;
-  const V4u h = mix_lanes(splat_u(prefix) ^ (V4u{c, c + 1, c + 2, c + 3} + splat_u(k)));
+// Four cells from q on; ck: their c + k, pre: the prefix in every lane, for
+// hash_combine(prefix, c) = mix64(prefix ^ (c + k)), k fixed by the prefix.
+TSUBU_LANES_INLINE void round_lanes(V4u pre, V4u ck, const double* x, std::size_t q,
+                                    std::uint32_t* n) {
+  const V4u h = mix_lanes(pre ^ ck);
   // to_unit_float(h) as a double: h >> 40 (below 2^24) is exact in the
   // low bits of 2^52's mantissa; times 2^-24 is exact.
   const V4u magic = splat_u(0x4330000000000000ULL);  // 2^52
@@ -52,7 +50,12 @@ TSUBU_LANES_INLINE void round_lanes(std::uint64_t prefix, std::uint64_t c0, cons
 TSUBU_LANES_INLINE void round_run(std::uint64_t prefix, std::uint64_t c0, const double* x,
                                   std::size_t count, std::uint32_t* n) {
   std::size_t q = 0;
-  for (; q + 4 <= count; q += 4) round_lanes(prefix, c0, x, q, n);
+  // The lanes' keys step by 4 (built lane by lane per call, they were a
+  // fifth of the loop's instructions).
+  const std::uint64_t k = 0x9e3779b97f4a7c15ULL + (prefix << 6) + (prefix >> 2);
+  const V4u pre = splat_u(prefix);
+  V4u ck = splat_u(c0 + k) + V4u{0, 1, 2, 3};
+  for (; q + 4 <= count; q += 4, ck += splat_u(4)) round_lanes(pre, ck, x, q, n);
   for (; q < count; ++q)
     n[q] = std::uint32_t(stochastic_round(x[q], CellRandom(prefix, c0 + q).count_uniform()));
 }
