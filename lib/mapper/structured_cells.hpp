@@ -495,6 +495,20 @@ class AxisAlignedCells {
     return rho_.at(map_(float(values_[id]))) > 0.0f;
   }
 
+  // t where the live raw values are exactly those >= t (a transfer function
+  // transparent below some value, as most are), else -1; 8-bit values only.
+  int live_threshold() const {
+    if constexpr (!std::is_same_v<T, std::uint8_t>) {
+      return -1;
+    } else {
+      int t = 256;
+      while (t > 0 && rho_tab_[std::size_t(t - 1)] > 0.0f) --t;
+      for (int r = 0; r < t; ++r)
+        if (rho_tab_[std::size_t(r)] > 0.0f) return -1;
+      return t < 256 ? t : -1;
+    }
+  }
+
   // For every cell row (j, k): the cells [span_lo, span_hi) between the first
   // and the last with a corner of positive density. Cost: one pass over the
   // node rows, from both ends until a live node, in parallel.
@@ -502,10 +516,36 @@ class AxisAlignedCells {
     if (cell_count() == 0) return;
     const std::size_t nz = cz_ + 1, rows = ny_ * nz;
     std::vector<std::uint32_t> first(rows), last(rows);  // [first, last): live nodes
+    const int live_from = live_threshold();
     parallel_for(rows, 256, threading, [&](std::size_t b, std::size_t e) {
       for (std::size_t r = b; r < e; ++r) {
         const std::size_t base = r * nx_;
         std::size_t f = 0, l = nx_;
+#if defined(__SSE2__)
+        if constexpr (std::is_same_v<T, std::uint8_t>) {
+          if (live_from >= 0) {
+            // 16 nodes at a time: live where max(v, t) == v, v >= t.
+            const __m128i t = _mm_set1_epi8(char(std::uint8_t(live_from)));
+            auto live_mask = [&](std::size_t at) {
+              const __m128i v =
+                  _mm_loadu_si128(reinterpret_cast<const __m128i*>(values_ + base + at));
+              return unsigned(_mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, t), v)));
+            };
+            for (; f + 16 <= nx_; f += 16)
+              if (const unsigned m = live_mask(f)) {
+                f += unsigned(std::countr_zero(m));
+                break;
+              }
+            while (f < nx_ && !node_live(base + f)) ++f;
+            // Down to f, which is live (or nx_, and nothing is).
+            for (; l >= f + 16; l -= 16)
+              if (const unsigned m = live_mask(l - 16)) {
+                l -= unsigned(std::countl_zero(m << 16));
+                break;
+              }
+          }
+        }
+#endif
         while (f < nx_ && !node_live(base + f)) ++f;
         while (l > f && !node_live(base + l - 1)) --l;
         first[r] = std::uint32_t(f);

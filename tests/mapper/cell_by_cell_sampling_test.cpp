@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <initializer_list>
 #include <map>
 #include <tuple>
 
@@ -37,6 +38,21 @@ TransferFunction ramp_tf() {
   TransferFunction tf = TransferFunction::preset(ColorMapPreset::Viridis);
   tf.set_opacities({{0.0f, 0.0f}, {0.4f, 0.0f}, {0.7f, 0.6f}, {1.0f, 0.1f}});
   return tf;
+}
+
+// For each sampler and number of sets: a's particles (more than at_least)
+// are b's, byte for byte.
+void expect_same_particles(const StructuredVolumeObject& a, const StructuredVolumeObject& b,
+                           const TransferFunction& tf, const Camera& cam, ParticleSamplingParams p,
+                           std::initializer_list<std::uint32_t> sets, std::size_t at_least) {
+  for (std::uint32_t n : sets)
+    for (ParticleSampler s : kSamplers) {
+      p.repetitions = n;
+      const PointObject pa = cell_by_cell_sampling(s, a, tf, cam, p);
+      EXPECT_GT(pa.point_count(), at_least);
+      EXPECT_TRUE(same_points(pa, cell_by_cell_sampling(s, b, tf, cam, p)))
+          << int(s) << " sets " << n;
+    }
 }
 
 TEST(CellByCellSampling, IdenticalBytesForOneTwoAndThreeThreads) {
@@ -232,13 +248,8 @@ TEST(CellByCellSampling, EmptyCellSkippingKeepsEveryLiveCell) {
   Array<float> as_float(v.node_count());
   for (std::size_t n = 0; n < as_float.size(); ++n) as_float[n] = float(raw[n]);
   f.values = as_float;
-  for (std::uint32_t sets : {4u, 1u})  // one set: the u8 count pass goes by runs of cells
-    for (ParticleSampler s : kSamplers) {
-      p.repetitions = sets;
-      const PointObject a = cell_by_cell_sampling(s, v, tf, cam, p);
-      EXPECT_GT(a.point_count(), 0u);
-      EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, f, tf, cam, p))) << int(s);
-    }
+  // One set: the u8 count pass goes by runs of cells.
+  expect_same_particles(v, f, tf, cam, p, {4u, 1u}, 0);
   // The same on a rectilinear grid with uneven spacing (cell volumes per cell).
   StructuredVolumeObject vr = v, fr = f;
   for (StructuredVolumeObject* r : {&vr, &fr}) {
@@ -249,13 +260,42 @@ TEST(CellByCellSampling, EmptyCellSkippingKeepsEveryLiveCell) {
         r->coords[a][i] = v.spacing[a] * (float(i) + 0.3f * float(i % 3));
     }
   }
-  for (std::uint32_t sets : {4u, 1u})
-    for (ParticleSampler s : kSamplers) {
-      p.repetitions = sets;
-      const PointObject a = cell_by_cell_sampling(s, vr, tf, cam, p);
-      EXPECT_GT(a.point_count(), 0u);
-      EXPECT_TRUE(same_points(a, cell_by_cell_sampling(s, fr, tf, cam, p))) << int(s);
+  expect_same_particles(vr, fr, tf, cam, p, {4u, 1u}, 0);
+}
+
+// The live spans of 8-bit volumes are found 16 nodes at a time where the
+// transfer function is transparent exactly below some value: rows longer than
+// 16 nodes with two live nodes each, at and around the 16-node boundaries and
+// the row ends, transparent nonzero values around them, and empty rows give
+// the particles of the float copy (found node by node).
+TEST(CellByCellSampling, LiveSpansOfLongRowsKeepEveryLiveCell) {
+  StructuredVolumeObject v;
+  v.dims = {70, 6, 5};
+  Array<std::uint8_t> raw(v.node_count(), 0);
+  const unsigned xs[] = {0, 15, 16, 17, 31, 32, 47, 48, 63, 64, 69};
+  for (unsigned k = 0; k < v.dims.z; ++k)
+    for (unsigned j = 0; j < v.dims.y; ++j) {
+      if ((j + k) % 4 == 3) continue;  // an empty row
+      const unsigned x = xs[(j * 5 + k * 3) % 11];
+      raw[v.index(x, j, k)] = 200;
+      raw[v.index(xs[(j * 5 + k * 3 + 4) % 11], j, k)] = 200;
+      raw[v.index(69 - x, j, k)] = (j + k) % 2 ? 50 : 0;  // transparent, not zero
+      raw[v.index((x + 7) % 70, j, k)] = 50;
     }
+  v.values = raw;
+  v.value_range = ValueRange{0.0, 200.0};
+  TransferFunction tf = TransferFunction::preset(ColorMapPreset::Viridis);
+  tf.set_opacities({{0.0f, 0.0f}, {0.3f, 0.0f}, {1.0f, 0.8f}});
+  StructuredVolumeObject f = v;
+  Array<float> as_float(v.node_count());
+  for (std::size_t n = 0; n < as_float.size(); ++n) as_float[n] = float(raw[n]);
+  f.values = as_float;
+  const Camera cam = view_of(v, 64);
+  ParticleSamplingParams p;
+  p.subpixel_level = 4.0f;
+  EXPECT_NEAR(expected_particle_count(v, tf, cam, p), expected_particle_count(f, tf, cam, p),
+              1e-6 * expected_particle_count(f, tf, cam, p));
+  expect_same_particles(v, f, tf, cam, p, {1u, 3u}, 100);
 }
 
 // One set is generated apart from several (the count pass keeps each cell's
