@@ -281,8 +281,9 @@ struct ValueSlots {
   }
 };
 
-// Sources with collect_uniform and uniform_grid (S::kUniformBlocks): the
-// uniform sampler's fill of one set by blocks.
+// Sources with collect_uniform, uniform_grid and block_cell
+// (S::kUniformBlocks): the uniform and Metropolis samplers' fill of one set,
+// unshaded, by blocks of particles.
 template <class Source>
 inline constexpr bool kUniformBlocks = requires {
   requires Source::kUniformBlocks;
