@@ -10,7 +10,9 @@
 // BM_GenerateDense a 64^3 Marschner-Lobb grid at subpixel level 4: tens of
 //                  particles per cell, so the per-particle cost shows.
 // BM_GenerateTets  1.3 M tetrahedra (60^3 cubes x 6) with Marschner-Lobb
-//                  values, Metropolis.
+//                  values, Metropolis and layered.
+// BM_GenerateTetsKvsCount  the same mesh, Metropolis, at a step giving
+//                  5.6 M particles (KVS made 8.45 M on its 1.26 M-tet mesh).
 // BM_SplatMRI      ParticleBasedRenderer drawing the MRI particles at 512^2,
 //                  one pass, end to end (render()): prepare, the splat into
 //                  the threads' buffers, every tile's merge and the image.
@@ -246,22 +248,41 @@ const UnstructuredVolumeObject& tet_mesh() {
   return m;
 }
 
-void BM_GenerateTets(benchmark::State& state) {
+void generate_tets(benchmark::State& state, ParticleSampler sampler, float step, int threads) {
   const UnstructuredVolumeObject& m = tet_mesh();
   TransferFunction tf;
   tf.set_opacities({{0.0f, 0.0f}, {0.45f, 0.0f}, {0.6f, 0.4f}, {0.8f, 0.0f}, {1.0f, 0.0f}});
   ParticleSamplingParams p;
-  p.step = 2.0f / 60.0f;
-  p.threading.threads = int(state.range(1));
+  p.step = step;
+  p.threading.threads = threads;
   const Camera cam = Camera::look_at_bounds(m.bounds(), {0.4f, 0.5f, 1.0f}, 512, 512);
   PointObject out;
-  for (auto _ : state) out = cell_by_cell_sampling(ParticleSampler(state.range(0)), m, tf, cam, p);
+  for (auto _ : state) out = cell_by_cell_sampling(sampler, m, tf, cam, p);
   state.counters["tets"] = double(m.cell_count());
   report(state, out);
+}
+
+void BM_GenerateTets(benchmark::State& state) {
+  generate_tets(state, ParticleSampler(state.range(0)), 2.0f / 60.0f, int(state.range(1)));
 }
 BENCHMARK(BM_GenerateTets)
     ->ArgsProduct({{int(ParticleSampler::Metropolis), int(ParticleSampler::Layered)}, {1, 2}})
     ->ArgNames({"sampler", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The same mesh and transfer function with a 24x finer step: 5.6 M
+// particles, near the 8.45 M that KVS's CellByCellMetropolisSampling made on
+// its 1.26 M-tetrahedron mesh (in 1.68 s), so the rates compare at a like
+// output size. A finer step adds few particles (36x: 6.2 M), as the density
+// reaches its 1/l^3 cap where the opacity is highest.
+void BM_GenerateTetsKvsCount(benchmark::State& state) {
+  generate_tets(state, ParticleSampler::Metropolis, 2.0f / 60.0f / 24.0f, int(state.range(0)));
+}
+BENCHMARK(BM_GenerateTetsKvsCount)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgNames({"threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
