@@ -79,10 +79,14 @@ class PreIntegration {
   float mean_extinction(End& e0, End& e1) const {
     if (!e0.finite || !e1.finite) return 0.0f;
     // Empty space first: no extinction on any table interval the segment
-    // spans (two loads of a prefix count instead of the integral).
-    if (nonzero_before_[std::size_t(std::max(e0.i, e1.i)) + 1] ==
-        nonzero_before_[std::size_t(std::min(e0.i, e1.i))])
-      return 0.0f;
+    // spans (two loads of a prefix count instead of the integral). The ends'
+    // order by values, not std::min/max: those return a reference, and GCC
+    // chose between the two fields' addresses by branches, mispredicted
+    // 0.5 times per step.
+    const int i0 = e0.i, i1 = e1.i;
+    const bool up = i0 < i1;
+    const int lo = up ? i0 : i1, hi = up ? i1 : i0;
+    if (nonzero_before_[std::size_t(hi) + 1] == nonzero_before_[std::size_t(lo)]) return 0.0f;
     // Both ends inside one table interval, where tau is linear: its mean is
     // tau at the mean position, exact (and no difference of C losing digits).
     if (e0.i == e1.i && e0.inside && e1.inside) {

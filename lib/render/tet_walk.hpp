@@ -532,7 +532,7 @@ inline bool BasicTetWalker<Lanes>::step(Cursor& c, OnSegment& on_segment) const 
   std::uint32_t nbl[3];
   for (int l = 0; l < 3; ++l) {
     const std::uint32_t gl = f.g[l];
-    loc[l] = (tv[1] == gl) | ((tv[2] == gl) << 1) | ((tv[3] == gl) * 3);
+    loc[l] = Lanes::local_index(tv, gl);
     nbl[l] = at(nv, loc[l]);
   }
   const int pos = ts.positive_bits() & 7, neg = ts.negative_bits() & 7;

@@ -367,6 +367,21 @@ TEST(TetWalk, SseAndScalarLanesGiveTheSameSegments) {
   EXPECT_EQ(differing, 0u) << "of " << rays << " rays";
 }
 
+// The lanes' position of a node id among a cell's four (a compare and a
+// mask on SSE2) against the scalar twin and the truth: each position of
+// distinct ids, ids with the high bit set, and an id the cell does not hold.
+TEST(TetWalk, LocalIndexMatchesTheScalarTwin) {
+  const glm::uvec4 cells[] = {{7, 3, 11, 5}, {0, 1, 2, 3}, {0xfffffff0u, 0x80000000u, 12, 0x7fffffffu}};
+  for (const glm::uvec4& ids : cells) {
+    for (int k = 0; k < 4; ++k) {
+      EXPECT_EQ(detail::WalkLanes::local_index(ids, ids[k]), k);
+      EXPECT_EQ(detail::ScalarLanes::local_index(ids, ids[k]), k);
+    }
+    EXPECT_EQ(detail::WalkLanes::local_index(ids, 99u), 0);
+    EXPECT_EQ(detail::ScalarLanes::local_index(ids, 99u), 0);
+  }
+}
+
 // Two meshes in one object (the second's node ids shifted).
 UnstructuredVolumeObject merged(const UnstructuredVolumeObject& a, const UnstructuredVolumeObject& b) {
   UnstructuredVolumeObject m = a.clone();
