@@ -192,9 +192,10 @@ class BasicTetWalker {
   // through it, well inside [t_min, t_max]: on a convex mesh, the face Embree
   // would lead to (the one front-facing face the ray's line crosses).
   bool enter_by_hint(std::uint32_t b, float t_min, float t_max, Entry& e) const;
-  // Leaves the cursor's cell through its local face `exit_local` at t_out;
+  // Leaves the cursor's cell through its local face `exit_local` at t_out
+  // to `nb`, its neighbour entry there (neighbors[c.cell][exit_local]);
   // false when the ray has left the mesh for good.
-  [[gnu::always_inline]] bool leave(Cursor& c, int exit_local, float t_out) const;
+  [[gnu::always_inline]] bool leave(Cursor& c, int exit_local, std::uint32_t nb, float t_out) const;
   // The boundary case of leave: the next entry after leaving `cell` through
   // its boundary face `exit_local` (not inlined, and not given the cursor,
   // which then stays in registers).
@@ -368,8 +369,8 @@ typename BasicTetWalker<Lanes>::Entry BasicTetWalker<Lanes>::enter(std::uint32_t
 }
 
 template <class Lanes>
-inline bool BasicTetWalker<Lanes>::leave(Cursor& c, int exit_local, float t_out) const {
-  const std::uint32_t nb = at(m_.neighbors[c.cell], exit_local);
+inline bool BasicTetWalker<Lanes>::leave(Cursor& c, int exit_local, std::uint32_t nb,
+                                         float t_out) const {
   if (nb != kNoNeighbor) [[likely]] {
     c.cell = nb >> 2;
     c.apex_local = int(nb & 3);
@@ -445,7 +446,7 @@ bool BasicTetWalker<Lanes>::start(Cursor& c, float t_min, float t_max,
       c.t_in = t_out;
       c.v_in = v_exit;
       return emit(c, c.cell, t_min, t_out, v_start, v_exit, on_segment) &&
-             leave(c, exit_local, t_out);
+             leave(c, exit_local, at(m_.neighbors[c.cell], exit_local), t_out);
     }
   }
   Entry e;
@@ -567,7 +568,9 @@ inline bool BasicTetWalker<Lanes>::step(Cursor& c, OnSegment& on_segment) const 
   if (!emit(c, c.cell, c.t_in, t_out, c.v_in, v_out, on_segment)) return false;
   c.t_in = t_out;
   c.v_in = v_out;
-  return leave(c, exit_local, t_out);
+  // nb, not a second load of neighbors[c.cell][exit_local], which hung
+  // off the stack load of exit_local: one dependent load less per step.
+  return leave(c, exit_local, nb, t_out);
 }
 
 template <class Lanes>
