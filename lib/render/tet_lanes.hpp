@@ -9,6 +9,7 @@
 // (TetWalk.SseAndScalarLanesGiveTheSameSegments).
 #pragma once
 
+#include <bit>
 #include <cstdint>
 
 #include <glm/vec4.hpp>
@@ -51,10 +52,33 @@ struct ScalarLanes {
   int negative_bits() const {
     return int(l[0] < 0.0f) | int(l[1] < 0.0f) << 1 | int(l[2] < 0.0f) << 2 | int(l[3] < 0.0f) << 3;
   }
-  // Lane i from a where mask i is set, else from b (mask: one of kLaneMasks).
-  static ScalarLanes select(const std::uint32_t* mask, const ScalarLanes& a, const ScalarLanes& b) {
+  // A lane mask (all bits set or clear per lane) from kLaneMasks, and
+  // select by such a mask: lane i from a where the mask is set, else from b.
+  static ScalarLanes mask_of(const std::uint32_t* mask) {
     ScalarLanes r;
-    for (int i = 0; i < 4; ++i) r.l[i] = mask[i] ? a.l[i] : b.l[i];
+    for (int i = 0; i < 4; ++i) r.l[i] = std::bit_cast<float>(mask[i]);
+    return r;
+  }
+  static ScalarLanes select(const ScalarLanes& mask, const ScalarLanes& a, const ScalarLanes& b) {
+    ScalarLanes r;
+    for (int i = 0; i < 4; ++i) r.l[i] = std::bit_cast<std::uint32_t>(mask.l[i]) ? a.l[i] : b.l[i];
+    return r;
+  }
+  // The mask of the lanes j (of the first three) with l_{j+2} > 0 and
+  // l_{j+1} < 0 (indices mod 3): for a step's three sides, the lane of the
+  // vertex the exit face leaves out (see kLeftOutBySigns).
+  ScalarLanes left_out_mask() const {
+    ScalarLanes r{{0.0f, 0.0f, 0.0f, 0.0f}};
+    for (int j = 0; j < 3; ++j)
+      if (l[(j + 2) % 3] > 0.0f && l[(j + 1) % 3] < 0.0f) r.l[j] = std::bit_cast<float>(~0u);
+    return r;
+  }
+  // The bitwise or of a, b, c in the lanes (0, 1, 2) where mask is set.
+  static std::uint32_t pick(const ScalarLanes& mask, std::uint32_t a, std::uint32_t b,
+                            std::uint32_t c) {
+    const std::uint32_t v[3] = {a, b, c};
+    std::uint32_t r = 0;
+    for (int i = 0; i < 3; ++i) r |= std::bit_cast<std::uint32_t>(mask.l[i]) ? v[i] : 0u;
     return r;
   }
   // (a0 + a1) + a2 for a, b and c at once.
@@ -102,9 +126,24 @@ struct SseLanes {
   SseLanes positive_part() const { return {_mm_max_ps(v, _mm_setzero_ps())}; }
   int positive_bits() const { return _mm_movemask_ps(_mm_cmpgt_ps(v, _mm_setzero_ps())); }
   int negative_bits() const { return _mm_movemask_ps(_mm_cmplt_ps(v, _mm_setzero_ps())); }
-  static SseLanes select(const std::uint32_t* mask, const SseLanes& a, const SseLanes& b) {
-    const __m128 m = _mm_load_ps(reinterpret_cast<const float*>(mask));
-    return {_mm_or_ps(_mm_and_ps(m, a.v), _mm_andnot_ps(m, b.v))};
+  static SseLanes mask_of(const std::uint32_t* mask) {
+    return {_mm_load_ps(reinterpret_cast<const float*>(mask))};
+  }
+  static SseLanes select(const SseLanes& mask, const SseLanes& a, const SseLanes& b) {
+    return {_mm_or_ps(_mm_and_ps(mask.v, a.v), _mm_andnot_ps(mask.v, b.v))};
+  }
+  // Two compares, two shuffles and an and: no movemask and no table load
+  // on the way from the sides to the next cell.
+  SseLanes left_out_mask() const {
+    const __m128 p = _mm_cmpgt_ps(v, _mm_setzero_ps()), n = _mm_cmplt_ps(v, _mm_setzero_ps());
+    return {_mm_and_ps(_mm_shuffle_ps(p, p, _MM_SHUFFLE(3, 1, 0, 2)),
+                       _mm_shuffle_ps(n, n, _MM_SHUFFLE(3, 0, 2, 1)))};
+  }
+  static std::uint32_t pick(const SseLanes& mask, std::uint32_t a, std::uint32_t b,
+                            std::uint32_t c) {
+    const __m128i x = _mm_and_si128(_mm_setr_epi32(int(a), int(b), int(c), 0), _mm_castps_si128(mask.v));
+    const __m128i y = _mm_or_si128(x, _mm_shuffle_epi32(x, _MM_SHUFFLE(1, 0, 3, 2)));
+    return std::uint32_t(_mm_cvtsi128_si32(_mm_or_si128(y, _mm_shuffle_epi32(y, _MM_SHUFFLE(2, 3, 0, 1)))));
   }
   static void sum3(const SseLanes& a, const SseLanes& b, const SseLanes& c, float& sa, float& sb,
                    float& sc) {

@@ -538,17 +538,24 @@ inline bool BasicTetWalker<Lanes>::step(Cursor& c, OnSegment& on_segment) const 
   }
   const int pos = ts.positive_bits() & 7, neg = ts.negative_bits() & 7;
   int k2 = kLeftOutBySigns[std::size_t(pos | neg << 3)];
-  if ((pos | neg) != 7 || k2 < 0) [[unlikely]]
+  // Lane k2 as a mask, straight from the sides (the same lane as the table's
+  // when no side is 0 and a face fits), and the next cell picked by it: the
+  // chain to the next cell has no movemask, table or stack load.
+  Lanes m2 = ts.left_out_mask();
+  std::uint32_t nb;
+  if ((pos | neg) != 7 || k2 < 0) [[unlikely]] {
     k2 = kPrevLane[exit_of_ties(f, ts, ga, glm::vec3(pa.get(0), pa.get(1), pa.get(2)), pos, neg)];
-  const int k1 = kPrevLane[k2];
+    m2 = Lanes::mask_of(kLaneMasks[k2]);
+    nb = nbl[k2];
+  } else {
+    nb = Lanes::pick(m2, nbl[0], nbl[1], nbl[2]);
+  }
   const int exit_local = loc[k2];  // the face opposite the vertex the exit face leaves out
-  const std::uint32_t nb = nbl[k2];
   // The exit face (g_k, g_k+1, apex) replaces the entry face in place: the
   // apex takes lane k2, which keeps the lanes' cyclic order, so the sides
-  // become s_k (kept), side(g_k+1, apex) in lane k1 and side(apex, g_k) =
-  // -side(g_k, apex) in lane k2.
-  const std::uint32_t* m1 = kLaneMasks[k1];
-  const std::uint32_t* m2 = kLaneMasks[k2];
+  // become s_k (kept), side(g_k+1, apex) in lane k1 = k2 - 1 (the mask
+  // rotated) and side(apex, g_k) = -side(g_k, apex) in lane k2.
+  const Lanes m1 = m2.rot();
   f.g[k2] = ga;
   f.x = Lanes::select(m2, ax, f.x);
   f.y = Lanes::select(m2, ay, f.y);

@@ -1,6 +1,8 @@
 // The per-ray walk through tetrahedra: the hard cases of the issue, each a
 // named test, and the no-lost-ray test. The oracle is geometry: the summed
 // segment lengths must equal the chord through the mesh.
+#include <bit>
+#include <cmath>
 #include <cstring>
 #include <span>
 
@@ -380,6 +382,37 @@ TEST(TetWalk, LocalIndexMatchesTheScalarTwin) {
     EXPECT_EQ(detail::WalkLanes::local_index(ids, 99u), 0);
     EXPECT_EQ(detail::ScalarLanes::local_index(ids, 99u), 0);
   }
+}
+
+// The step's exit lane as a mask straight from the sides, on SSE2 and in
+// the scalar twin: for every combination of side signs (with zeros, a
+// negative zero and NaN) the same bits in both; where no side is 0 and a
+// face fits, the kLeftOutBySigns lane; and pick returns that lane's id.
+TEST(TetWalk, LeftOutMaskMatchesTheTableAndTheScalarTwin) {
+  const float values[] = {-2.0f, -0.0f, 0.0f, 3.0f, std::nanf("")};
+  int regular = 0;
+  for (const float a : values)
+    for (const float b : values)
+      for (const float c : values) {
+        const auto sse = detail::WalkLanes::set(a, b, c, 0.0f).left_out_mask();
+        const auto scalar = detail::ScalarLanes::set(a, b, c, 0.0f).left_out_mask();
+        std::uint32_t bits_sse[4], bits_scalar[4];
+        for (int l = 0; l < 4; ++l) {
+          bits_sse[l] = std::bit_cast<std::uint32_t>(sse.get(l));
+          bits_scalar[l] = std::bit_cast<std::uint32_t>(scalar.get(l));
+          EXPECT_EQ(bits_sse[l], bits_scalar[l]) << a << " " << b << " " << c << " lane " << l;
+        }
+        EXPECT_EQ(detail::WalkLanes::pick(sse, 11, 22, 33),
+                  detail::ScalarLanes::pick(scalar, 11, 22, 33));
+        const auto s = detail::ScalarLanes::set(a, b, c, 0.0f);
+        const int pos = s.positive_bits() & 7, neg = s.negative_bits() & 7;
+        const int k2 = detail::kLeftOutBySigns[std::size_t(pos | neg << 3)];
+        if ((pos | neg) != 7 || k2 < 0) continue;
+        ++regular;
+        for (int l = 0; l < 4; ++l) EXPECT_EQ(bits_scalar[l], detail::kLaneMasks[k2][l]);
+        EXPECT_EQ(detail::WalkLanes::pick(sse, 11, 22, 33), std::uint32_t(11 * (k2 + 1)));
+      }
+  EXPECT_EQ(regular, 6);  // the 6 patterns of two signs that have an exit
 }
 
 // Two meshes in one object (the second's node ids shifted).
