@@ -113,13 +113,12 @@ class PreIntegration {
    public:
     explicit Sweep(const PreIntegration& table) : t_(&table) {}
     float mean_extinction(float u0, float u1) {
-      End& e0 = ends_[last_];
-      End& e1 = ends_[last_ ^ 1];
-      if (!has_last_ || std::bit_cast<std::uint32_t>(u0) != std::bit_cast<std::uint32_t>(e0.u))
-        t_->set_end(e0, u0);
+      if (!has_last_ || std::bit_cast<std::uint32_t>(u0) != std::bit_cast<std::uint32_t>(last_.u))
+        t_->set_end(last_, u0);
+      End e1;
       t_->set_end(e1, u1);
-      const float tau = t_->mean_extinction(e0, e1);
-      last_ ^= 1;
+      const float tau = t_->mean_extinction(last_, e1);
+      last_ = e1;
       has_last_ = true;
       return tau;
     }
@@ -129,8 +128,7 @@ class PreIntegration {
 
    private:
     const PreIntegration* t_;
-    End ends_[2];    // the last segment's u1 end, and room for the next one
-    int last_ = 0;   // which of ends_ is the last u1
+    End last_;  // the last segment's u1 end
     bool has_last_ = false;
   };
 
