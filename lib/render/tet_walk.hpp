@@ -523,11 +523,12 @@ inline bool BasicTetWalker<Lanes>::step(Cursor& c, OnSegment& on_segment) const 
       dx_ * (f.y * az - ay * f.z) + dy_ * (f.z * ax - az * f.x) + dz_ * (f.x * ay - ax * f.y);
   // Exit through face (g_k, g_k+1, apex) when the ray passes left of
   // g_k+1 -> apex and of apex -> g_k, i.e. side(g_k+1, apex) > 0 and
-  // side(g_k, apex) < 0. At most one k can hold. The exit face from the
-  // signs, by table (no data-dependent branch in the common case).
+  // side(g_k, apex) < 0. At most one k can hold; the lane k2 = k + 2 the
+  // exit face leaves out is found from the signs without a data-dependent
+  // branch in the common case (below).
   // Off the critical path (while the node loads): for each lane, the local
   // index of its vertex in the cell and the neighbour across the face that
-  // leaves it out, so that the next cell is one load after the signs.
+  // leaves it out, so that the next cell is picked from them by the signs.
   const glm::uvec4 nv = m_.neighbors[c.cell];
   int loc[3];
   std::uint32_t nbl[3];
