@@ -79,10 +79,14 @@ class PreIntegration {
   float mean_extinction(End& e0, End& e1) const {
     if (!e0.finite || !e1.finite) return 0.0f;
     // Empty space first: no extinction on any table interval the segment
-    // spans (two loads of a prefix count instead of the integral).
-    if (nonzero_before_[std::size_t(std::max(e0.i, e1.i)) + 1] ==
-        nonzero_before_[std::size_t(std::min(e0.i, e1.i))])
-      return 0.0f;
+    // spans (two loads of a prefix count instead of the integral). The ends'
+    // order by values, not std::min/max: those return a reference, and GCC
+    // chose between the two fields' addresses by branches, mispredicted
+    // 0.5 times per step.
+    const int i0 = e0.i, i1 = e1.i;
+    const bool up = i0 < i1;
+    const int lo = up ? i0 : i1, hi = up ? i1 : i0;
+    if (nonzero_before_[std::size_t(hi) + 1] == nonzero_before_[std::size_t(lo)]) return 0.0f;
     // Both ends inside one table interval, where tau is linear: its mean is
     // tau at the mean position, exact (and no difference of C losing digits).
     if (e0.i == e1.i && e0.inside && e1.inside) {
@@ -109,13 +113,12 @@ class PreIntegration {
    public:
     explicit Sweep(const PreIntegration& table) : t_(&table) {}
     float mean_extinction(float u0, float u1) {
-      End& e0 = ends_[last_];
-      End& e1 = ends_[last_ ^ 1];
-      if (!has_last_ || std::bit_cast<std::uint32_t>(u0) != std::bit_cast<std::uint32_t>(e0.u))
-        t_->set_end(e0, u0);
+      if (!has_last_ || std::bit_cast<std::uint32_t>(u0) != std::bit_cast<std::uint32_t>(last_.u))
+        t_->set_end(last_, u0);
+      End e1;
       t_->set_end(e1, u1);
-      const float tau = t_->mean_extinction(e0, e1);
-      last_ ^= 1;
+      const float tau = t_->mean_extinction(last_, e1);
+      last_ = e1;
       has_last_ = true;
       return tau;
     }
@@ -125,8 +128,7 @@ class PreIntegration {
 
    private:
     const PreIntegration* t_;
-    End ends_[2];    // the last segment's u1 end, and room for the next one
-    int last_ = 0;   // which of ends_ is the last u1
+    End last_;  // the last segment's u1 end
     bool has_last_ = false;
   };
 

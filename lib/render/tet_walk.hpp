@@ -192,9 +192,10 @@ class BasicTetWalker {
   // through it, well inside [t_min, t_max]: on a convex mesh, the face Embree
   // would lead to (the one front-facing face the ray's line crosses).
   bool enter_by_hint(std::uint32_t b, float t_min, float t_max, Entry& e) const;
-  // Leaves the cursor's cell through its local face `exit_local` at t_out;
+  // Leaves the cursor's cell through its local face `exit_local` at t_out
+  // to `nb`, its neighbour entry there (neighbors[c.cell][exit_local]);
   // false when the ray has left the mesh for good.
-  [[gnu::always_inline]] bool leave(Cursor& c, int exit_local, float t_out) const;
+  [[gnu::always_inline]] bool leave(Cursor& c, int exit_local, std::uint32_t nb, float t_out) const;
   // The boundary case of leave: the next entry after leaving `cell` through
   // its boundary face `exit_local` (not inlined, and not given the cursor,
   // which then stays in registers).
@@ -368,8 +369,8 @@ typename BasicTetWalker<Lanes>::Entry BasicTetWalker<Lanes>::enter(std::uint32_t
 }
 
 template <class Lanes>
-inline bool BasicTetWalker<Lanes>::leave(Cursor& c, int exit_local, float t_out) const {
-  const std::uint32_t nb = at(m_.neighbors[c.cell], exit_local);
+inline bool BasicTetWalker<Lanes>::leave(Cursor& c, int exit_local, std::uint32_t nb,
+                                         float t_out) const {
   if (nb != kNoNeighbor) [[likely]] {
     c.cell = nb >> 2;
     c.apex_local = int(nb & 3);
@@ -445,7 +446,7 @@ bool BasicTetWalker<Lanes>::start(Cursor& c, float t_min, float t_max,
       c.t_in = t_out;
       c.v_in = v_exit;
       return emit(c, c.cell, t_min, t_out, v_start, v_exit, on_segment) &&
-             leave(c, exit_local, t_out);
+             leave(c, exit_local, at(m_.neighbors[c.cell], exit_local), t_out);
     }
   }
   Entry e;
@@ -522,32 +523,40 @@ inline bool BasicTetWalker<Lanes>::step(Cursor& c, OnSegment& on_segment) const 
       dx_ * (f.y * az - ay * f.z) + dy_ * (f.z * ax - az * f.x) + dz_ * (f.x * ay - ax * f.y);
   // Exit through face (g_k, g_k+1, apex) when the ray passes left of
   // g_k+1 -> apex and of apex -> g_k, i.e. side(g_k+1, apex) > 0 and
-  // side(g_k, apex) < 0. At most one k can hold. The exit face from the
-  // signs, by table (no data-dependent branch in the common case).
+  // side(g_k, apex) < 0. At most one k can hold; the lane k2 = k + 2 the
+  // exit face leaves out is found from the signs without a data-dependent
+  // branch in the common case (below).
   // Off the critical path (while the node loads): for each lane, the local
   // index of its vertex in the cell and the neighbour across the face that
-  // leaves it out, so that the next cell is one load after the signs.
+  // leaves it out, so that the next cell is picked from them by the signs.
   const glm::uvec4 nv = m_.neighbors[c.cell];
   int loc[3];
   std::uint32_t nbl[3];
   for (int l = 0; l < 3; ++l) {
     const std::uint32_t gl = f.g[l];
-    loc[l] = (tv[1] == gl) | ((tv[2] == gl) << 1) | ((tv[3] == gl) * 3);
+    loc[l] = Lanes::local_index(tv, gl);
     nbl[l] = at(nv, loc[l]);
   }
   const int pos = ts.positive_bits() & 7, neg = ts.negative_bits() & 7;
   int k2 = kLeftOutBySigns[std::size_t(pos | neg << 3)];
-  if ((pos | neg) != 7 || k2 < 0) [[unlikely]]
+  // Lane k2 as a mask, straight from the sides (the same lane as the table's
+  // when no side is 0 and a face fits), and the next cell picked by it: the
+  // chain to the next cell has no movemask, table or stack load.
+  Lanes m2 = ts.left_out_mask();
+  std::uint32_t nb;
+  if ((pos | neg) != 7 || k2 < 0) [[unlikely]] {
     k2 = kPrevLane[exit_of_ties(f, ts, ga, glm::vec3(pa.get(0), pa.get(1), pa.get(2)), pos, neg)];
-  const int k1 = kPrevLane[k2];
+    m2 = Lanes::mask_of(kLaneMasks[k2]);
+    nb = nbl[k2];
+  } else {
+    nb = Lanes::pick(m2, nbl[0], nbl[1], nbl[2]);
+  }
   const int exit_local = loc[k2];  // the face opposite the vertex the exit face leaves out
-  const std::uint32_t nb = nbl[k2];
   // The exit face (g_k, g_k+1, apex) replaces the entry face in place: the
   // apex takes lane k2, which keeps the lanes' cyclic order, so the sides
-  // become s_k (kept), side(g_k+1, apex) in lane k1 and side(apex, g_k) =
-  // -side(g_k, apex) in lane k2.
-  const std::uint32_t* m1 = kLaneMasks[k1];
-  const std::uint32_t* m2 = kLaneMasks[k2];
+  // become s_k (kept), side(g_k+1, apex) in lane k1 = k2 - 1 (the mask
+  // rotated) and side(apex, g_k) = -side(g_k, apex) in lane k2.
+  const Lanes m1 = m2.rot();
   f.g[k2] = ga;
   f.x = Lanes::select(m2, ax, f.x);
   f.y = Lanes::select(m2, ay, f.y);
@@ -567,7 +576,9 @@ inline bool BasicTetWalker<Lanes>::step(Cursor& c, OnSegment& on_segment) const 
   if (!emit(c, c.cell, c.t_in, t_out, c.v_in, v_out, on_segment)) return false;
   c.t_in = t_out;
   c.v_in = v_out;
-  return leave(c, exit_local, t_out);
+  // nb, not a second load of neighbors[c.cell][exit_local], which hung
+  // off the stack load of exit_local: one dependent load less per step.
+  return leave(c, exit_local, nb, t_out);
 }
 
 template <class Lanes>
