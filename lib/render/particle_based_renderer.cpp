@@ -64,12 +64,12 @@ class ParticleDrawable final : public Drawable {
     const std::size_t k = pass % (ranges_->size() - 1);
     pass_ = k;
     detail::SplatScratch& s = *scratch_;
-    const std::size_t slots = std::size_t(std::max(thread_count(threading), 1));
-    if (s.keys.size() < slots) s.keys.resize(slots);
+    const std::size_t threads = std::size_t(std::max(thread_count(threading), 1));
+    if (s.keys.size() < threads) s.keys.resize(threads);
     for (auto& b : s.keys)
       if (!b) b = std::make_unique<detail::ScratchBuffer<std::uint64_t>>();
     s.touched.assign(s.keys.size(), 0);
-    const std::size_t pixels = std::size_t(splat_.cam.width) * std::size_t(splat_.cam.height);
+    const std::size_t slots = grid().size();
     const std::uint64_t j0 = (*ranges_)[k], j1 = (*ranges_)[k + 1];
     constexpr std::uint64_t kGrain = 1 << 16;
     parallel_for(j1 - j0, kGrain, threading, [&](std::size_t b, std::size_t e) {
@@ -79,9 +79,9 @@ class ParticleDrawable final : public Drawable {
       if (slot < 0 || std::size_t(slot) >= s.keys.size())
         throw Error(ErrorKind::Unsupported,
                     "ParticleBasedRenderer: a thread outside the pass's task arena");
-      std::uint64_t* keys = s.keys[std::size_t(slot)]->reserve(pixels + detail::kKeyPad);
+      std::uint64_t* keys = s.keys[std::size_t(slot)]->reserve(slots);
       if (!s.touched[std::size_t(slot)]) {
-        std::fill(keys, keys + pixels + detail::kKeyPad, detail::kNoParticle);
+        std::fill(keys, keys + slots, detail::kNoParticle);
         s.touched[std::size_t(slot)] = 1;
       }
       detail::splat_range(splat_, j0 + b, j0 + e, keys, isa_);
@@ -104,7 +104,7 @@ class ParticleDrawable final : public Drawable {
     // The nearest particle of each (sub-)pixel over the threads' buffers,
     // shaded once.
     const Tile& t = ctx.tile;
-    const std::size_t sw = std::size_t(splat_.cam.width);
+    const detail::KeyGrid g = grid();
     const std::size_t nbuf = used_.size();
     auto nearest = [&](std::size_t p) {
       std::uint64_t key = used_[0][p];
@@ -117,7 +117,7 @@ class ParticleDrawable final : public Drawable {
     if (L_ == 1) {
       for (int y = t.y0; y < t.y1; ++y)
         for (int x = t.x0; x < t.x1; ++x) {
-          const std::uint64_t key = nearest(std::size_t(y) * sw + std::size_t(x));
+          const std::uint64_t key = nearest(g.at(x, y));
           if (key != detail::kNoParticle)
             out.write(x, y, glm::vec4(colour(std::uint32_t(key)), 1.0f), depth_of(key));
         }
@@ -133,8 +133,7 @@ class ParticleDrawable final : public Drawable {
         float zmin = kFar;
         for (int sy = 0; sy < L_; ++sy)
           for (int sx = 0; sx < L_; ++sx) {
-            const std::uint64_t key =
-                nearest(std::size_t(y * L_ + sy) * sw + std::size_t(x * L_ + sx));
+            const std::uint64_t key = nearest(g.at(x * L_ + sx, y * L_ + sy));
             if (key == detail::kNoParticle) continue;
             sum += colour(std::uint32_t(key));
             ++covered;
@@ -145,6 +144,8 @@ class ParticleDrawable final : public Drawable {
   }
 
  private:
+  detail::KeyGrid grid() const { return {splat_.cam.width, splat_.cam.height}; }
+
   // ranges_[k] .. [k+1]: the particles (in drawing order) of pass k.
   void assign_passes(std::size_t n) {
     const std::size_t sets = points_.set_count();

@@ -16,6 +16,7 @@ namespace {
 typedef float V8f __attribute__((vector_size(32)));
 typedef std::int32_t V8i __attribute__((vector_size(32)));
 typedef std::uint32_t V8u __attribute__((vector_size(32)));
+typedef float V4f __attribute__((vector_size(16)));
 constexpr int kLanes = 8;
 // The helpers below are always inlined, so how an unsupported target would
 // pass a 32-byte vector never matters.
@@ -32,14 +33,22 @@ TSUBU_SPLAT_INLINE V8f splat_of(float v) {
 TSUBU_SPLAT_INLINE V8i splat_of(std::int32_t v) {
   return V8i{} + v;
 }
-// floor_coord per lane: std::max then std::min as written there, truncation,
-// minus one where that rounded up.
-TSUBU_SPLAT_INLINE V8i floor_lanes(V8f v) {
+// floor_coord per lane, as a float: std::max then std::min as written
+// there, truncation, minus one where that rounded up (exact: an integer of
+// at most 65537 minus one).
+TSUBU_SPLAT_INLINE V8f floor_lanes_f(V8f v) {
   v = v < splat_of(-1.0f) ? splat_of(-1.0f) : v;
   v = splat_of(65537.0f) < v ? splat_of(65537.0f) : v;
-  const V8i i = __builtin_convertvector(v, V8i);
-  return i + (__builtin_convertvector(i, V8f) > v);  // a true comparison is -1
+  const V8f t = __builtin_convertvector(__builtin_convertvector(v, V8i), V8f);
+  return t > v ? t - splat_of(1.0f) : t;
 }
+
+// What the projection of eight particles gives (particle_splat.hpp's
+// ProjectedBlock, one lane each).
+struct Lanes {
+  V8u slot0, slot1, general;
+  V8f z, x, y, r;
+};
 
 // Eight particles from p: every lane computed; lanes past n and particles not
 // drawn get the pad slots only. The arithmetic is CameraFrame::project's (and glm's
@@ -49,25 +58,28 @@ TSUBU_SPLAT_INLINE V8i floor_lanes(V8f v) {
 constexpr int kVarSizes = 1, kVarPerspective = 2, kVarIdentity = 4, kVariants = 8;
 
 template <int kVariant>
-TSUBU_SPLAT_INLINE void project_lanes(const SplatFrame& f, const glm::vec3* q, const float* sizes,
-                                      int p, int n, ProjectedBlock& out) {
+TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, const float* sizes,
+                                       int p, int n) {
   constexpr bool kSizes = kVariant & kVarSizes, kPerspective = kVariant & kVarPerspective;
   V8f qx, qy, qz, sz;
   V8i live;
   if (p + kLanes <= n) {
-    // Eight packed vec3 as three vectors, shuffled to x, y and z lanes.
+    // Eight packed vec3 as six 16-byte loads, paired into 32-byte vectors
+    // (particles 0-1 | 4-5, ...) so that every shuffle stays inside its
+    // 128-bit half: m03 = x0 y0 z0 x1 | x4 y4 z4 x5, m14 = y1 z1 x2 y2 | y5
+    // z5 x6 y6, m25 = z2 x3 y3 z3 | z6 x7 y7 z7.
     static_assert(sizeof(glm::vec3) == 3 * sizeof(float));
     const auto* fq = reinterpret_cast<const unsigned char*>(q + p);
-    V8f a, b, c;
-    std::memcpy(&a, fq, sizeof a);
-    std::memcpy(&b, fq + sizeof a, sizeof b);
-    std::memcpy(&c, fq + 2 * sizeof a, sizeof c);
-    const V8f xab = __builtin_shuffle(a, b, V8i{0, 3, 6, 9, 12, 15, 0, 0});
-    const V8f yab = __builtin_shuffle(a, b, V8i{1, 4, 7, 10, 13, 0, 0, 0});
-    const V8f zab = __builtin_shuffle(a, b, V8i{2, 5, 8, 11, 14, 0, 0, 0});
-    qx = __builtin_shuffle(xab, c, V8i{0, 1, 2, 3, 4, 5, 10, 13});
-    qy = __builtin_shuffle(yab, c, V8i{0, 1, 2, 3, 4, 8, 11, 14});
-    qz = __builtin_shuffle(zab, c, V8i{0, 1, 2, 3, 4, 9, 12, 15});
+    V4f m[6];
+    std::memcpy(m, fq, sizeof m);
+    const V8f m03 = __builtin_shufflevector(m[0], m[3], 0, 1, 2, 3, 4, 5, 6, 7);
+    const V8f m14 = __builtin_shufflevector(m[1], m[4], 0, 1, 2, 3, 4, 5, 6, 7);
+    const V8f m25 = __builtin_shufflevector(m[2], m[5], 0, 1, 2, 3, 4, 5, 6, 7);
+    const V8f xy = __builtin_shuffle(m14, m25, V8i{2, 3, 9, 10, 6, 7, 13, 14});  // x2 y2 x3 y3
+    const V8f yz = __builtin_shuffle(m03, m14, V8i{1, 2, 8, 9, 5, 6, 12, 13});   // y0 z0 y1 z1
+    qx = __builtin_shuffle(m03, xy, V8i{0, 3, 8, 10, 4, 7, 12, 14});
+    qy = __builtin_shuffle(yz, xy, V8i{0, 2, 9, 11, 4, 6, 13, 15});
+    qz = __builtin_shuffle(yz, m25, V8i{1, 3, 8, 11, 5, 7, 12, 15});
     if constexpr (kSizes) {
       std::memcpy(&sz, sizes + p, sizeof sz);
     } else {
@@ -128,58 +140,54 @@ TSUBU_SPLAT_INLINE void project_lanes(const SplatFrame& f, const glm::vec3* q, c
   const V8f dc = splat_of(4096.0f) < d ? splat_of(4096.0f) : d;  // std::min(d, 4096)
   const V8f r = splat_of(0.5f) * (d > splat_of(1.0f) ? dc : splat_of(1.0f));
   const V8f r2 = r * r;
-  const V8i cx = floor_lanes(xs), cy = floor_lanes(ys);
-  const V8f half = splat_of(0.5f);
-  // The 2 x 2 pixels around the centre (kNearRadius): from column cx - 1
-  // when the centre is in the left half of its pixel (a true comparison is
-  // -1), else from cx; rows alike.
-  const V8i left = xs < __builtin_convertvector(cx, V8f) + half;
-  const V8i top = ys < __builtin_convertvector(cy, V8f) + half;
-  const V8i one = splat_of(1), zero = splat_of(0);
-  const V8i ux0 = cx + left, uy0 = cy + top;
-  const V8i ux0p = ux0 + one, uy0p = uy0 + one;
-  // The four candidates (ux0 + a, uy0 + b), tested as splat_disc tests them.
-  const V8f ddx0 = __builtin_convertvector(ux0, V8f) + half - xs;
-  const V8f ddx1 = __builtin_convertvector(ux0p, V8f) + half - xs;
-  const V8f ddy0 = __builtin_convertvector(uy0, V8f) + half - ys;
-  const V8f ddy1 = __builtin_convertvector(uy0p, V8f) + half - ys;
-  const V8i wm1 = splat_of(c.width - 1), hm1 = splat_of(c.height - 1);
-  const V8i inx0 = (ux0 >= zero) & (ux0 <= wm1);
-  const V8i inx1 = (ux0p >= zero) & (ux0p <= wm1);
-  const V8i iny0 = (uy0 >= zero) & (uy0 <= hm1);
-  const V8i iny1 = (uy0p >= zero) & (uy0p <= hm1);
-  // Which candidate holds the centre: (ux0, .) unless the centre is in the
-  // left half, (ux0 + 1, .) if it is.
-  const V8i cx0 = ~left, cx1 = left, cy0 = ~top, cy1 = top;
-  const V8i c00 = inx0 & iny0 & ((ddx0 * ddx0 + ddy0 * ddy0 <= r2) | (cx0 & cy0));
-  const V8i c10 = inx1 & iny0 & ((ddx1 * ddx1 + ddy0 * ddy0 <= r2) | (cx1 & cy0));
-  const V8i c01 = inx0 & iny1 & ((ddx0 * ddx0 + ddy1 * ddy1 <= r2) | (cx0 & cy1));
-  const V8i c11 = inx1 & iny1 & ((ddx1 * ddx1 + ddy1 * ddy1 <= r2) | (cx1 & cy1));
-  // The first two covered pixels of the box as slots, the pad slots where
-  // there are fewer (splat_range writes both slots of every particle).
-  const V8i covered = -(c00 + c10 + c01 + c11);  // a true comparison is -1
+  // The 2 x 2 pixels around the centre (kNearRadius): the centre's pixel
+  // (cx, cy) and the column cx - 1 when the centre is in the left half of
+  // its pixel (a true comparison is -1), else cx + 1; rows alike. The
+  // distances are splat_disc's, float(i) + 0.5 - x, from i + 0.5 exactly.
+  const V8f half = splat_of(0.5f), one_f = splat_of(1.0f);
+  const V8f fcx = floor_lanes_f(xs), fcy = floor_lanes_f(ys);
+  const V8f hx = fcx + half, hy = fcy + half;
+  const V8i left = xs < hx, top = ys < hy;
+  const V8f dcx = hx - xs, dcy = hy - ys;                 // to the centre's pixel
+  const V8f dnx = (left ? hx - one_f : hx + one_f) - xs;  // to the other column
+  const V8f dny = (top ? hy - one_f : hy + one_f) - ys;
+  const V8f scx = dcx * dcx, scy = dcy * dcy, snx = dnx * dnx, sny = dny * dny;
+  // The other column's pixel in the centre's row (h), the other row's in the
+  // centre's column (v). |dcx| <= 1/2 <= |dnx| (rounding keeps the order),
+  // so the diagonal pixel is covered only if both are: three or more pixels.
+  const V8i th = snx + scy <= r2, tv = scx + sny <= r2;
+  // Drawn here when the centre's pixel is at most one pixel outside the
+  // image (the 2 x 2 then lies in the image and its margin); a centre
+  // further out covers no pixel of the image below kNearRadius. A centre
+  // left of or above -1 is clamped to -1 by floor_lanes_f: its 2 x 2 lies in
+  // the margin, its distances are from the true centre (too far for any
+  // pixel of the image), so it writes only margin slots; one clamped to
+  // 65537 is never drawn here (images are at most 65536 wide).
+  const V8i cx = __builtin_convertvector(fcx, V8i), cy = __builtin_convertvector(fcy, V8i);
+  const V8i one = splat_of(1);
+  const V8i ring = ((V8u)(cx + one) <= (V8u)splat_of(c.width + 1)) &
+                   ((V8u)(cy + one) <= (V8u)splat_of(c.height + 1));
   const V8i near = r < splat_of(kNearRadius);
-  const V8i drawn = valid & near;
-  const V8u w = V8u{} + std::uint32_t(c.width), w1 = w + 1u;
-  const V8u one_u = V8u{} + 1u, zero_u = V8u{};
-  const V8u first = c00 ? zero_u : c10 ? one_u : c01 ? w : w1;
-  const V8u second = c00 ? (c10 ? one_u : c01 ? w : w1) : c10 ? (c01 ? w : w1) : w1;
-  const V8u base = (V8u)uy0 * std::uint32_t(c.width) + (V8u)ux0;
-  const std::uint32_t pixels = std::uint32_t(c.width) * std::uint32_t(c.height);
-  const V8u pad0 = pixels + V8u{0, 1, 2, 3, 4, 5, 6, 7}, pad1 = pad0 + 8u;
-  const V8u slot0 = (drawn & (covered >= one)) ? base + first : pad0;
-  const V8u slot1 = (drawn & (covered >= splat_of(2))) ? base + second : pad1;
+  const V8i drawn = valid & near & ring;
+  // KeyGrid::at(cx, cy), in unsigned arithmetic (it wraps where not drawn).
+  const KeyGrid g{c.width, c.height};
+  const std::uint32_t stride = std::uint32_t(g.stride());
+  const V8u centre = (V8u)cy * stride + ((V8u)cx + std::uint32_t(g.at(0, 0)));
+  const V8u ox = (V8u)(left | one);  // -1 or +1
+  const V8u oy = top ? V8u{} - stride : V8u{} + stride;
+  const V8u pad0 = std::uint32_t(g.pad()) + V8u{0, 1, 2, 3, 4, 5, 6, 7}, pad1 = pad0 + 8u;
+  Lanes out;
+  out.slot0 = drawn ? centre : pad0;
+  out.slot1 = (drawn & th) ? centre + ox : (drawn & tv) ? centre + oy : pad1;
   // A larger disc, or three or four pixels: splat_disc (which covers the
-  // same pixels as the tests above, so writing the first two again changes
+  // same pixels as the tests above, so writing two of them again changes
   // nothing).
-  const V8u general = (V8u)(valid & ~(near & (covered <= splat_of(2)))) & 1u;
-  std::memcpy(out.slot0 + p, &slot0, sizeof slot0);
-  std::memcpy(out.slot1 + p, &slot1, sizeof slot1);
-  std::memcpy(out.general + p, &general, sizeof general);
-  std::memcpy(out.zbits + p, &z, sizeof z);
-  std::memcpy(out.x + p, &xs, sizeof xs);
-  std::memcpy(out.y + p, &ys, sizeof ys);
-  std::memcpy(out.r + p, &r, sizeof r);
+  out.general = (V8u)(valid & (~near | (th & tv))) & 1u;
+  out.z = z;
+  out.x = xs;
+  out.y = ys;
+  out.r = r;
+  return out;
 }
 
 template <int kVariant>
@@ -188,7 +196,16 @@ TSUBU_SPLAT_INLINE void project_loop(const SplatFrame& f, const glm::vec3* q, co
   // A local copy: the stores into `out` cannot alias it, so its fields need
   // not be loaded again for every eight particles.
   const SplatFrame local = f;
-  for (int p = 0; p < n; p += kLanes) project_lanes<kVariant>(local, q, sizes, p, n, out);
+  for (int p = 0; p < n; p += kLanes) {
+    const Lanes l = project_lanes<kVariant>(local, q, sizes, p, n);
+    std::memcpy(out.slot0 + p, &l.slot0, sizeof l.slot0);
+    std::memcpy(out.slot1 + p, &l.slot1, sizeof l.slot1);
+    std::memcpy(out.general + p, &l.general, sizeof l.general);
+    std::memcpy(out.zbits + p, &l.z, sizeof l.z);
+    std::memcpy(out.x + p, &l.x, sizeof l.x);
+    std::memcpy(out.y + p, &l.y, sizeof l.y);
+    std::memcpy(out.r + p, &l.r, sizeof l.r);
+  }
 }
 
 template <int kVariant>
@@ -214,15 +231,15 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
   constexpr int kBlock = ProjectedBlock::kSize;
   constexpr bool kSizes = kVariant & kVarSizes;
   const SplatFrame local = f;  // as in project_loop
-  ProjectedBlock b;
+  const KeyGrid grid{local.cam.width, local.cam.height};
   glm::vec3 q[kBlock];
   float sz[kBlock];
   alignas(32) std::uint32_t id[kBlock] = {};
+  alignas(32) std::uint32_t slot0[kLanes], slot1[kLanes];
   for (std::uint64_t j = j0; j < j1; j += kBlock) {
     const int n = int(std::min<std::uint64_t>(kBlock, j1 - j));
     const glm::vec3* qp = local.positions + j;
     const float* sp = kSizes ? local.sizes + j : nullptr;
-    for (int p = 0; p < n; ++p) id[p] = std::uint32_t(j) + std::uint32_t(p);
     if (local.order) {
       // One big set: this pass's particles gathered in drawing order.
       for (int p = 0; p < n; ++p) {
@@ -233,37 +250,46 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
       qp = q;
       sp = kSizes ? sz : nullptr;
     }
+    const V8u first_id = V8u{0, 1, 2, 3, 4, 5, 6, 7} + std::uint32_t(j);
     for (int p = 0; p < n; p += kLanes) {
-      project_lanes<kVariant>(local, qp, sp, p, n, b);
-      // The eight keys (depth bits << 32) | id, built in two vectors.
-      V8u zv, iv, gv;
-      std::memcpy(&zv, b.zbits + p, sizeof zv);
-      std::memcpy(&iv, id + p, sizeof iv);  // lanes past n: whatever id holds (never drawn)
-      const V8u klo = __builtin_shuffle(iv, zv, V8u{0, 8, 1, 9, 2, 10, 3, 11});
-      const V8u khi = __builtin_shuffle(iv, zv, V8u{4, 12, 5, 13, 6, 14, 7, 15});
+      const Lanes l = project_lanes<kVariant>(local, qp, sp, p, n);
+      std::memcpy(slot0, &l.slot0, sizeof slot0);
+      std::memcpy(slot1, &l.slot1, sizeof slot1);
+      // The eight keys (depth bits << 32) | id, built in two vectors by
+      // interleaving inside each 128-bit half: lanes 0, 1, 4, 5 and 2, 3, 6, 7.
+      V8u iv;
+      if (local.order) {
+        std::memcpy(&iv, id + p, sizeof iv);  // lanes past n: whatever id holds (never drawn)
+      } else {
+        iv = first_id + std::uint32_t(p);
+      }
+      const V8u zv = (V8u)l.z;
+      const V8u klo = __builtin_shuffle(iv, zv, V8u{0, 8, 1, 9, 4, 12, 5, 13});
+      const V8u khi = __builtin_shuffle(iv, zv, V8u{2, 10, 3, 11, 6, 14, 7, 15});
       std::uint64_t key[kLanes];
       std::memcpy(key, &klo, sizeof klo);
       std::memcpy(key + 4, &khi, sizeof khi);
+      constexpr int kKeyOf[kLanes] = {0, 1, 4, 5, 2, 3, 6, 7};  // lane -> key[]
       // Two key writes per particle whatever it covers (the pad slots take
       // what is missing): no branch on the pixel count. Lanes past n write
       // only pad slots.
 #pragma GCC unroll 8
-      for (int l = 0; l < kLanes; ++l) {
-        std::uint64_t& k0 = keys[b.slot0[p + l]];
-        k0 = key[l] < k0 ? key[l] : k0;
-        std::uint64_t& k1 = keys[b.slot1[p + l]];
-        k1 = key[l] < k1 ? key[l] : k1;
+      for (int i = 0; i < kLanes; ++i) {
+        const std::uint64_t k = key[kKeyOf[i]];
+        std::uint64_t& k0 = keys[slot0[i]];
+        k0 = k < k0 ? k : k0;
+        std::uint64_t& k1 = keys[slot1[i]];
+        k1 = k < k1 ? k : k1;
       }
       // A disc of three or four pixels, or a larger one, is rare: one
       // branch for the eight.
-      std::memcpy(&gv, b.general + p, sizeof gv);
+      V8u gv = l.general;
       gv |= __builtin_shuffle(gv, V8u{4, 5, 6, 7, 0, 1, 2, 3});
       gv |= __builtin_shuffle(gv, V8u{2, 3, 0, 1, 6, 7, 4, 5});
       gv |= __builtin_shuffle(gv, V8u{1, 0, 3, 2, 5, 4, 7, 6});
       if (gv[0]) [[unlikely]]
-        for (int l = p; l < std::min(p + kLanes, n); ++l)
-          if (b.general[l])
-            splat_disc(b.x[l], b.y[l], b.r[l], key[l - p], local.cam.width, local.cam.height, keys);
+        for (int i = 0; i < std::min(kLanes, n - p); ++i)
+          if (l.general[i]) splat_disc(l.x[i], l.y[i], l.r[i], key[kKeyOf[i]], grid, keys);
     }
   }
 }

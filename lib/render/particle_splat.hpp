@@ -58,21 +58,37 @@ inline int floor_coord(float v) {
   return i - (float(i) > v ? 1 : 0);
 }
 
-// Key slots past the image's pixels that a key buffer must also hold: the
-// splat loop writes every particle's key into two slots, and a particle that
-// covers fewer than two pixels writes the rest into these (never read). Lane l
-// of a block's eight uses slots pixels + l and pixels + 8 + l, so two
-// neighbouring particles never wait for each other's write to the same slot.
+// A key buffer: the image's (sub-)pixels and a margin of kKeyMargin slots
+// around them on every side, then kKeyPad pad slots; the margin and the pads
+// are written but never read. The near discs' code (particle_splat.cpp)
+// writes the 2 x 2 pixels around a centre up to one pixel outside the image
+// with no test of the image's bounds: the margin takes those writes. A disc
+// that covers fewer than two pixels writes the rest of its two keys into
+// the pads: lane l of a block's eight uses pad slots pad() + l and pad() + 8
+// + l, so two neighbouring particles never wait for each other's write to
+// the same slot.
+inline constexpr int kKeyMargin = 2;
 inline constexpr std::size_t kKeyPad = 16;
+struct KeyGrid {
+  int width = 0, height = 0;  // the (sub-)image
+  std::size_t stride() const { return std::size_t(width) + 2 * kKeyMargin; }
+  std::size_t pad() const { return stride() * (std::size_t(height) + 2 * kKeyMargin); }
+  std::size_t size() const { return pad() + kKeyPad; }  // slots in all
+  // The slot of pixel (x, y), for x in [-kKeyMargin, width + kKeyMargin) and
+  // y alike.
+  std::size_t at(int x, int y) const {
+    return std::size_t(y + kKeyMargin) * stride() + std::size_t(x + kKeyMargin);
+  }
+};
 
 // A block of particles projected (particle_splat.cpp), structure of arrays:
 // what the scalar splat loop needs of each.
 struct ProjectedBlock {
   static constexpr int kSize = 256;
-  // The key slots of the first two pixels the disc covers (in the order
-  // (bx, by), (bx + 1, by), (bx, by + 1), (bx + 1, by + 1) of the 2 x 2 pixels
-  // around its centre), or pad slots (kKeyPad) where it covers fewer: no
-  // branch on how many.
+  // Key slots (KeyGrid::at): slot0 the pixel that holds the centre, slot1
+  // the one other pixel of the 2 x 2 around it that the disc covers; a pad
+  // slot where there is none (or the particle is not drawn): no branch on
+  // how many.
   alignas(64) std::uint32_t slot0[kSize];
   alignas(64) std::uint32_t slot1[kSize];
   // Usually 0; 1 for a drawn disc of radius kNearRadius or more, or that
@@ -103,18 +119,18 @@ void project_block(const SplatFrame& f, const glm::vec3* q, const float* sizes, 
                    ProjectedBlock& out, SplatIsa isa);
 
 // Every pixel of a disc: pixel centres within the radius, and always the
-// pixel that holds the centre.
-inline void splat_disc(float x, float y, float r, std::uint64_t key, int w, int h,
+// pixel that holds the centre; pixels of the image only.
+inline void splat_disc(float x, float y, float r, std::uint64_t key, const KeyGrid& g,
                        std::uint64_t* keys) {
   const float r2 = r * r;
   const int cx = floor_coord(x), cy = floor_coord(y);
   const int bx0 = floor_coord(x - r), bx1 = floor_coord(x + r);
   const int by0 = floor_coord(y - r), by1 = floor_coord(y + r);
-  const int x0 = std::max(0, bx0), x1 = std::min(w - 1, bx1);
-  const int y0 = std::max(0, by0), y1 = std::min(h - 1, by1);
+  const int x0 = std::max(0, bx0), x1 = std::min(g.width - 1, bx1);
+  const int y0 = std::max(0, by0), y1 = std::min(g.height - 1, by1);
   for (int yy = y0; yy <= y1; ++yy) {
     const float ddy = float(yy) + 0.5f - y;
-    std::uint64_t* row = keys + std::size_t(yy) * std::size_t(w);
+    std::uint64_t* row = keys + g.at(0, yy);
     for (int xx = x0; xx <= x1; ++xx) {
       const float ddx = float(xx) + 0.5f - x;
       if (ddx * ddx + ddy * ddy <= r2 || (xx == cx && yy == cy)) {
@@ -125,8 +141,8 @@ inline void splat_disc(float x, float y, float r, std::uint64_t key, int w, int 
   }
 }
 
-// Splats drawing positions [j0, j1) into `keys` (cam.width x cam.height,
-// then kKeyPad slots that are written but mean nothing).
+// Splats drawing positions [j0, j1) into `keys`, a KeyGrid of cam.width x
+// cam.height (every slot initialised, the margin's contents meaning nothing).
 // Pixels covered: pixel centres within the radius, and always the pixel that
 // holds the centre (so a sub-pixel disc is never lost).
 void splat_range(const SplatFrame& f, std::uint64_t j0, std::uint64_t j1, std::uint64_t* keys,

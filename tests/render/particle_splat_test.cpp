@@ -107,13 +107,16 @@ std::vector<std::uint64_t> brute_force(const Case& c) {
 }
 
 std::vector<std::uint64_t> splat(const Case& c, detail::SplatIsa isa, std::size_t chunk) {
-  const std::size_t pixels = std::size_t(c.frame.cam.width) * c.frame.cam.height;
-  std::vector<std::uint64_t> keys(pixels + detail::kKeyPad, detail::kNoParticle);
+  const detail::KeyGrid g{c.frame.cam.width, c.frame.cam.height};
+  std::vector<std::uint64_t> keys(g.size(), detail::kNoParticle);
   const std::size_t n = c.positions.size();
   for (std::size_t j = 0; j < n; j += chunk)
     detail::splat_range(c.frame, j, std::min(n, j + chunk), keys.data(), isa);
-  keys.resize(pixels);  // the pad slots mean nothing
-  return keys;
+  // The image's pixels (the margin and the pad slots mean nothing).
+  std::vector<std::uint64_t> image;
+  for (int y = 0; y < g.height; ++y)
+    for (int x = 0; x < g.width; ++x) image.push_back(keys[g.at(x, y)]);
+  return image;
 }
 
 std::vector<detail::SplatIsa> every_isa() {
@@ -146,7 +149,11 @@ TEST(ParticleSplat, KeysAreCameraProjectAndTheDiscRuleOnEveryIsa) {
 // Discs of radius 0.5 to 1.25 pixels (near kNearRadius: the vector code
 // tests only the 2 x 2 pixels around the centre below it), centres on a
 // grid of 1/32 pixel across two pixels, exact edges and centres included,
-// some at the image border: every pixel the rule covers, no other.
+// around the image's centre and across each of its four borders and corners
+// (the key buffer's margin takes what falls outside): every pixel the rule
+// covers, no other. Each disc is splatted alone (in lane i mod 8 of eight
+// particles, the seven others NaN), so that no nearer or lower-id disc hides
+// a pixel it should or should not cover.
 TEST(ParticleSplat, NearDiscsCoverWhatTheRuleCovers) {
   Camera cam;
   cam.projection = Projection::Orthographic;
@@ -158,26 +165,31 @@ TEST(ParticleSplat, NearDiscsCoverWhatTheRuleCovers) {
   c.frame.cam = CameraFrame(cam);
   c.frame.pixel_h = 2.0f * c.frame.cam.half_h / float(cam.height);
   const float px = c.frame.pixel_h;  // one pixel in world units (square pixels)
-  std::size_t near = 0, general = 0;
-  for (float radius :
-       {0.5f, 0.55f, 0.7f, 0.7072f, 0.75f, 0.85f, 0.8999f, 0.9f, 0.95f, 1.0f, 1.25f}) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<detail::SplatIsa> isas = every_isa();
+  std::size_t near = 0, general = 0, discs = 0, covered = 0, mismatched = 0;
+  for (float radius : {0.5f, 0.55f, 0.7f, 0.7072f, 0.75f, 0.85f, 0.8999f, 0.9f, 0.95f, 1.0f, 1.25f})
     for (int i = 0; i <= 64; ++i)
-      for (int j = 0; j <= 64; j += 3) {
-        // Around pixel (7, 5) and, shifted, across the image's left border.
-        for (float ox : {0.0f, -8.0f * px}) {
-          const float sx = (float(i) / 32.0f - 1.0f) * px + ox;
-          const float sy = (float(j) / 32.0f - 1.0f) * px;
-          c.positions.push_back({sx, sy, 0.0f});
-          c.sizes.push_back(2.0f * radius * px);
-          (radius < detail::kNearRadius ? near : general)++;
-        }
-      }
-  }
-  c.frame.positions = c.positions.data();
-  c.frame.sizes = c.sizes.data();
-  const std::vector<std::uint64_t> want = brute_force(c);
-  for (detail::SplatIsa isa : every_isa())
-    EXPECT_EQ(splat(c, isa, c.positions.size()), want) << "isa " << int(isa);
+      for (int j = 0; j <= 64; j += 3)
+        for (float ox : {0.0f, -8.0f * px, 8.0f * px})
+          for (float oy : {0.0f, -6.0f * px, 6.0f * px}) {
+            const std::size_t lane = discs++ % 8;
+            c.positions.assign(8, glm::vec3(nan));
+            c.sizes.assign(8, 2.0f * radius * px);
+            c.positions[lane] = {(float(i) / 32.0f - 1.0f) * px + ox,
+                                 (float(j) / 32.0f - 1.0f) * px + oy, 0.0f};
+            (radius < detail::kNearRadius ? near : general)++;
+            c.frame.positions = c.positions.data();
+            c.frame.sizes = c.sizes.data();
+            const std::vector<std::uint64_t> want = brute_force(c);
+            for (std::uint64_t k : want) covered += k != detail::kNoParticle;
+            for (detail::SplatIsa isa : isas)
+              if (splat(c, isa, 8) != want && ++mismatched <= 5)
+                ADD_FAILURE() << "radius " << radius << " centre " << i << ", " << j << " offset "
+                              << ox / px << ", " << oy / px << " isa " << int(isa);
+          }
+  EXPECT_EQ(mismatched, 0u);
+  EXPECT_GT(covered, discs);  // most discs cover pixels of the image, some more than one
   EXPECT_GT(near, 0u);
   EXPECT_GT(general, 0u);
 }
