@@ -33,14 +33,41 @@ TSUBU_SPLAT_INLINE V8f splat_of(float v) {
 TSUBU_SPLAT_INLINE V8i splat_of(std::int32_t v) {
   return V8i{} + v;
 }
-// floor_coord per lane, as a float: std::max then std::min as written
-// there, truncation, minus one where that rounded up (exact: an integer of
-// at most 65537 minus one).
+// floor_coord per lane, as a float (exact: an integer of at most 65537 in
+// magnitude). The baseline takes std::max then std::min as written there,
+// truncation, minus one where that rounded up; AVX2 rounds down (vroundps)
+// and then clamps, the same for every number (the bounds are integers; the
+// lanes it sees are never NaN).
+template <bool kAvx2>
 TSUBU_SPLAT_INLINE V8f floor_lanes_f(V8f v) {
-  v = v < splat_of(-1.0f) ? splat_of(-1.0f) : v;
-  v = splat_of(65537.0f) < v ? splat_of(65537.0f) : v;
-  const V8f t = __builtin_convertvector(__builtin_convertvector(v, V8i), V8f);
-  return t > v ? t - splat_of(1.0f) : t;
+  if constexpr (kAvx2) {
+    // vroundps toward -inf, no precision exception. Inline assembly: GCC
+    // would not inline the intrinsic into this template, which has no
+    // target attribute (only the AVX2 functions instantiate this branch).
+    asm("vroundps $9, %1, %0" : "=x"(v) : "x"(v));
+    v = v < splat_of(-1.0f) ? splat_of(-1.0f) : v;
+    return splat_of(65537.0f) < v ? splat_of(65537.0f) : v;
+  } else {
+    v = v < splat_of(-1.0f) ? splat_of(-1.0f) : v;
+    v = splat_of(65537.0f) < v ? splat_of(65537.0f) : v;
+    const V8f t = __builtin_convertvector(__builtin_convertvector(v, V8i), V8f);
+    return t > v ? t - splat_of(1.0f) : t;
+  }
+}
+
+// Whether any lane is not zero.
+template <bool kAvx2>
+TSUBU_SPLAT_INLINE bool any_lane(V8u v) {
+  if constexpr (kAvx2) {
+    bool any;
+    asm("vptest %1, %1" : "=@ccnz"(any) : "x"(v));  // as in floor_lanes_f
+    return any;
+  } else {
+    v |= __builtin_shuffle(v, V8u{4, 5, 6, 7, 0, 1, 2, 3});
+    v |= __builtin_shuffle(v, V8u{2, 3, 0, 1, 6, 7, 4, 5});
+    v |= __builtin_shuffle(v, V8u{1, 0, 3, 2, 5, 4, 7, 6});
+    return v[0] != 0;
+  }
 }
 
 // What the projection of eight particles gives (particle_splat.hpp's
@@ -56,11 +83,15 @@ struct Lanes {
 // The variants a frame picks from: per-particle sizes or one size,
 // perspective or orthographic, an identity model matrix or not.
 constexpr int kVarSizes = 1, kVarPerspective = 2, kVarIdentity = 4, kVariants = 8;
+// Added to a variant by the AVX2 functions: the few steps that have an AVX2
+// instruction of their own (the same results).
+constexpr int kVarAvx2 = 8;
 
 template <int kVariant>
 TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, const float* sizes,
                                        int p, int n) {
   constexpr bool kSizes = kVariant & kVarSizes, kPerspective = kVariant & kVarPerspective;
+  constexpr bool kAvx2 = kVariant & kVarAvx2;
   V8f qx, qy, qz, sz;
   V8i live;
   if (p + kLanes <= n) {
@@ -138,14 +169,16 @@ TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, 
   const V8f world = sz * splat_of(f.scale);
   const V8f d = world / (kPerspective ? splat_of(f.pixel_h) * zs : splat_of(f.pixel_h));
   const V8f dc = splat_of(4096.0f) < d ? splat_of(4096.0f) : d;  // std::min(d, 4096)
-  const V8f r = splat_of(0.5f) * (d > splat_of(1.0f) ? dc : splat_of(1.0f));
+  // 0.5 (d > 1 ? dc : 1), written with dc (the same for every d, NaN
+  // included) so that it is one vmaxps.
+  const V8f r = splat_of(0.5f) * (dc > splat_of(1.0f) ? dc : splat_of(1.0f));
   const V8f r2 = r * r;
   // The 2 x 2 pixels around the centre (kNearRadius): the centre's pixel
   // (cx, cy) and the column cx - 1 when the centre is in the left half of
   // its pixel (a true comparison is -1), else cx + 1; rows alike. The
   // distances are splat_disc's, float(i) + 0.5 - x, from i + 0.5 exactly.
   const V8f half = splat_of(0.5f), one_f = splat_of(1.0f);
-  const V8f fcx = floor_lanes_f(xs), fcy = floor_lanes_f(ys);
+  const V8f fcx = floor_lanes_f<kAvx2>(xs), fcy = floor_lanes_f<kAvx2>(ys);
   const V8f hx = fcx + half, hy = fcy + half;
   const V8i left = xs < hx, top = ys < hy;
   const V8f dcx = hx - xs, dcy = hy - ys;                 // to the centre's pixel
@@ -165,8 +198,7 @@ TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, 
   // 65537 is never drawn here (images are at most 65536 wide).
   const V8i cx = __builtin_convertvector(fcx, V8i), cy = __builtin_convertvector(fcy, V8i);
   const V8i one = splat_of(1);
-  const V8i ring = ((V8u)(cx + one) <= (V8u)splat_of(c.width + 1)) &
-                   ((V8u)(cy + one) <= (V8u)splat_of(c.height + 1));
+  const V8i ring = (fcx <= splat_of(float(c.width))) & (fcy <= splat_of(float(c.height)));
   const V8i near = r < splat_of(kNearRadius);
   const V8i drawn = valid & near & ring;
   // KeyGrid::at(cx, cy), in unsigned arithmetic (it wraps where not drawn).
@@ -217,7 +249,7 @@ void project_default(const SplatFrame& f, const glm::vec3* q, const float* sizes
 template <int kVariant>
 __attribute__((target("avx2"))) void project_avx2(const SplatFrame& f, const glm::vec3* q,
                                                   const float* sizes, int n, ProjectedBlock& out) {
-  project_loop<kVariant>(f, q, sizes, n, out);
+  project_loop<kVariant | kVarAvx2>(f, q, sizes, n, out);
 }
 
 // The splat of drawing positions [j0, j1): blocks of particles (gathered in
@@ -283,11 +315,7 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
       }
       // A disc of three or four pixels, or a larger one, is rare: one
       // branch for the eight.
-      V8u gv = l.general;
-      gv |= __builtin_shuffle(gv, V8u{4, 5, 6, 7, 0, 1, 2, 3});
-      gv |= __builtin_shuffle(gv, V8u{2, 3, 0, 1, 6, 7, 4, 5});
-      gv |= __builtin_shuffle(gv, V8u{1, 0, 3, 2, 5, 4, 7, 6});
-      if (gv[0]) [[unlikely]]
+      if (any_lane<bool(kVariant & kVarAvx2)>(l.general)) [[unlikely]]
         for (int i = 0; i < std::min(kLanes, n - p); ++i)
           if (l.general[i]) splat_disc(l.x[i], l.y[i], l.r[i], key[kKeyOf[i]], grid, keys);
     }
@@ -302,7 +330,7 @@ void splat_default(const SplatFrame& f, std::uint64_t j0, std::uint64_t j1, std:
 template <int kVariant>
 __attribute__((target("avx2"))) void splat_avx2(const SplatFrame& f, std::uint64_t j0,
                                                 std::uint64_t j1, std::uint64_t* keys) {
-  splat_loop<kVariant>(f, j0, j1, keys);
+  splat_loop<kVariant | kVarAvx2>(f, j0, j1, keys);
 }
 
 #undef TSUBU_SPLAT_INLINE
