@@ -33,23 +33,44 @@ TSUBU_SPLAT_INLINE V8f splat_of(float v) {
 TSUBU_SPLAT_INLINE V8i splat_of(std::int32_t v) {
   return V8i{} + v;
 }
+// a > b ? a : b (Extreme::Max) or a < b ? a : b (Extreme::Min) per lane,
+// as written (NaN and signed zeros included): what vmaxps and vminps
+// compute. Inline assembly on AVX2: GCC would not inline the intrinsics
+// into this template, which has no target attribute (only the AVX2
+// functions instantiate that branch), and it keeps the comparison and the
+// blend otherwise.
+enum class Extreme { Min, Max };
+template <bool kAvx2, Extreme kWhich>
+TSUBU_SPLAT_INLINE V8f extreme_lanes(V8f a, V8f b) {
+  constexpr bool kMax = kWhich == Extreme::Max;
+  if constexpr (kAvx2 && kMax) {
+    asm("vmaxps %2, %1, %0" : "=x"(a) : "x"(a), "x"(b));
+  } else if constexpr (kAvx2) {
+    asm("vminps %2, %1, %0" : "=x"(a) : "x"(a), "x"(b));
+  } else {
+    a = (kMax ? a > b : a < b) ? a : b;
+  }
+  return a;
+}
+template <bool kAvx2>
+TSUBU_SPLAT_INLINE V8f clamp_coord(V8f v) {  // std::max(v, -1), then std::min(., 65537)
+  return extreme_lanes<kAvx2, Extreme::Min>(splat_of(65537.0f),
+                                            extreme_lanes<kAvx2, Extreme::Max>(splat_of(-1.0f), v));
+}
+
 // floor_coord per lane, as a float (exact: an integer of at most 65537 in
-// magnitude). The baseline takes std::max then std::min as written there,
-// truncation, minus one where that rounded up; AVX2 rounds down (vroundps)
-// and then clamps, the same for every number (the bounds are integers; the
-// lanes it sees are never NaN).
+// magnitude): std::max then std::min as written there. The baseline then
+// truncates and subtracts one where that rounded up; AVX2 rounds down
+// (vroundps) first and then clamps, the same for every number (the bounds
+// are integers; the lanes it sees are never NaN).
 template <bool kAvx2>
 TSUBU_SPLAT_INLINE V8f floor_lanes_f(V8f v) {
   if constexpr (kAvx2) {
-    // vroundps toward -inf, no precision exception. Inline assembly: GCC
-    // would not inline the intrinsic into this template, which has no
-    // target attribute (only the AVX2 functions instantiate this branch).
+    // Toward -inf, no precision exception (inline assembly: see extreme_lanes).
     asm("vroundps $9, %1, %0" : "=x"(v) : "x"(v));
-    v = v < splat_of(-1.0f) ? splat_of(-1.0f) : v;
-    return splat_of(65537.0f) < v ? splat_of(65537.0f) : v;
+    return clamp_coord<kAvx2>(v);
   } else {
-    v = v < splat_of(-1.0f) ? splat_of(-1.0f) : v;
-    v = splat_of(65537.0f) < v ? splat_of(65537.0f) : v;
+    v = clamp_coord<kAvx2>(v);
     const V8f t = __builtin_convertvector(__builtin_convertvector(v, V8i), V8f);
     return t > v ? t - splat_of(1.0f) : t;
   }
@@ -60,7 +81,7 @@ template <bool kAvx2>
 TSUBU_SPLAT_INLINE bool any_lane(V8u v) {
   if constexpr (kAvx2) {
     bool any;
-    asm("vptest %1, %1" : "=@ccnz"(any) : "x"(v));  // as in floor_lanes_f
+    asm("vptest %1, %1" : "=@ccnz"(any) : "x"(v));  // as in extreme_lanes
     return any;
   } else {
     v |= __builtin_shuffle(v, V8u{4, 5, 6, 7, 0, 1, 2, 3});
@@ -77,6 +98,12 @@ struct Lanes {
   V8f z, x, y, r;
 };
 
+// The first half of that: the projected centres.
+struct Centres {
+  V8f z, x, y, r;  // x, y +0 where not valid
+  V8i valid;       // in front of the eye, finite, a lane of a particle
+};
+
 // Eight particles from p: every lane computed; lanes past n and particles not
 // drawn get the pad slots only. The arithmetic is CameraFrame::project's (and glm's
 // mat4 * vec4), in the same order.
@@ -88,8 +115,8 @@ constexpr int kVarSizes = 1, kVarPerspective = 2, kVarIdentity = 4, kVariants = 
 constexpr int kVarAvx2 = 8;
 
 template <int kVariant>
-TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, const float* sizes,
-                                       int p, int n) {
+TSUBU_SPLAT_INLINE Centres centre_lanes(const SplatFrame& f, const glm::vec3* q, const float* sizes,
+                                        int p, int n) {
   constexpr bool kSizes = kVariant & kVarSizes, kPerspective = kVariant & kVarPerspective;
   constexpr bool kAvx2 = kVariant & kVarAvx2;
   V8f qx, qy, qz, sz;
@@ -101,11 +128,14 @@ TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, 
     // z5 x6 y6, m25 = z2 x3 y3 z3 | z6 x7 y7 z7.
     static_assert(sizeof(glm::vec3) == 3 * sizeof(float));
     const auto* fq = reinterpret_cast<const unsigned char*>(q + p);
-    V4f m[6];
-    std::memcpy(m, fq, sizeof m);
-    const V8f m03 = __builtin_shufflevector(m[0], m[3], 0, 1, 2, 3, 4, 5, 6, 7);
-    const V8f m14 = __builtin_shufflevector(m[1], m[4], 0, 1, 2, 3, 4, 5, 6, 7);
-    const V8f m25 = __builtin_shufflevector(m[2], m[5], 0, 1, 2, 3, 4, 5, 6, 7);
+    auto half = [fq](int k) {  // one load each (an array of six was copied to the stack)
+      V4f h;
+      std::memcpy(&h, fq + k * sizeof h, sizeof h);
+      return h;
+    };
+    const V8f m03 = __builtin_shufflevector(half(0), half(3), 0, 1, 2, 3, 4, 5, 6, 7);
+    const V8f m14 = __builtin_shufflevector(half(1), half(4), 0, 1, 2, 3, 4, 5, 6, 7);
+    const V8f m25 = __builtin_shufflevector(half(2), half(5), 0, 1, 2, 3, 4, 5, 6, 7);
     const V8f xy = __builtin_shuffle(m14, m25, V8i{2, 3, 9, 10, 6, 7, 13, 14});  // x2 y2 x3 y3
     const V8f yz = __builtin_shuffle(m03, m14, V8i{1, 2, 8, 9, 5, 6, 12, 13});   // y0 z0 y1 z1
     qx = __builtin_shuffle(m03, xy, V8i{0, 3, 8, 10, 4, 7, 12, 14});
@@ -157,21 +187,31 @@ TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, 
     sx = sx / zs;
     sy = sy / zs;
   }
-  const V8f x =
-      (sx / splat_of(c.half_w) + splat_of(1.0f)) * splat_of(0.5f) * splat_of(float(c.width));
-  const V8f y =
-      (splat_of(1.0f) - sy / splat_of(c.half_h)) * splat_of(0.5f) * splat_of(float(c.height));
+  // (a * 0.5) * width as a * (0.5 * width): both halves are exact (a sum
+  // with 1 is never subnormal, width is an integer), so both round the same
+  // real number once.
+  const V8f x = (sx / splat_of(c.half_w) + splat_of(1.0f)) * splat_of(0.5f * float(c.width));
+  const V8f y = (splat_of(1.0f) - sy / splat_of(c.half_h)) * splat_of(0.5f * float(c.height));
   const V8u abs_mask = V8u{} + 0x7fffffffu;
   const V8i finite = ((V8f)((V8u)x & abs_mask) < inf) & ((V8f)((V8u)y & abs_mask) < inf);
   const V8i valid = front & finite;
-  const V8f xs = valid ? x : splat_of(0.0f), ys = valid ? y : splat_of(0.0f);
+  const V8f xs = (V8f)((V8i)x & valid), ys = (V8f)((V8i)y & valid);  // +0 where not valid
   // The diameter in pixels, at least one (sub-)pixel; NaN becomes one too.
   const V8f world = sz * splat_of(f.scale);
   const V8f d = world / (kPerspective ? splat_of(f.pixel_h) * zs : splat_of(f.pixel_h));
-  const V8f dc = splat_of(4096.0f) < d ? splat_of(4096.0f) : d;  // std::min(d, 4096)
-  // 0.5 (d > 1 ? dc : 1), written with dc (the same for every d, NaN
-  // included) so that it is one vmaxps.
-  const V8f r = splat_of(0.5f) * (dc > splat_of(1.0f) ? dc : splat_of(1.0f));
+  const V8f dc = extreme_lanes<kAvx2, Extreme::Min>(splat_of(4096.0f), d);  // std::min(d, 4096)
+  // 0.5 (d > 1 ? dc : 1), written with dc: the same for every d, NaN
+  // included.
+  const V8f r = splat_of(0.5f) * extreme_lanes<kAvx2, Extreme::Max>(dc, splat_of(1.0f));
+  return Centres{z, xs, ys, r, valid};
+}
+
+// The pixels of eight projected centres.
+template <int kVariant>
+TSUBU_SPLAT_INLINE Lanes slot_lanes(const CameraFrame& c, const Centres& e) {
+  constexpr bool kAvx2 = kVariant & kVarAvx2;
+  const V8f xs = e.x, ys = e.y, r = e.r;
+  const V8i valid = e.valid;
   const V8f r2 = r * r;
   // The 2 x 2 pixels around the centre (kNearRadius): the centre's pixel
   // (cx, cy) and the column cx - 1 when the centre is in the left half of
@@ -181,9 +221,9 @@ TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, 
   const V8f fcx = floor_lanes_f<kAvx2>(xs), fcy = floor_lanes_f<kAvx2>(ys);
   const V8f hx = fcx + half, hy = fcy + half;
   const V8i left = xs < hx, top = ys < hy;
-  const V8f dcx = hx - xs, dcy = hy - ys;                 // to the centre's pixel
-  const V8f dnx = (left ? hx - one_f : hx + one_f) - xs;  // to the other column
-  const V8f dny = (top ? hy - one_f : hy + one_f) - ys;
+  const V8f dcx = hx - xs, dcy = hy - ys;               // to the centre's pixel
+  const V8f dnx = (hx + (left ? -one_f : one_f)) - xs;  // to the other column
+  const V8f dny = (hy + (top ? -one_f : one_f)) - ys;
   const V8f scx = dcx * dcx, scy = dcy * dcy, snx = dnx * dnx, sny = dny * dny;
   // The other column's pixel in the centre's row (h), the other row's in the
   // centre's column (v). |dcx| <= 1/2 <= |dnx| (rounding keeps the order),
@@ -209,17 +249,23 @@ TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, 
   const V8u oy = top ? V8u{} - stride : V8u{} + stride;
   const V8u pad0 = std::uint32_t(g.pad()) + V8u{0, 1, 2, 3, 4, 5, 6, 7}, pad1 = pad0 + 8u;
   Lanes out;
+  out.z = e.z;
+  out.x = xs;
+  out.y = ys;
+  out.r = r;
   out.slot0 = drawn ? centre : pad0;
   out.slot1 = (drawn & th) ? centre + ox : (drawn & tv) ? centre + oy : pad1;
   // A larger disc, or three or four pixels: splat_disc (which covers the
   // same pixels as the tests above, so writing two of them again changes
   // nothing).
   out.general = (V8u)(valid & (~near | (th & tv))) & 1u;
-  out.z = z;
-  out.x = xs;
-  out.y = ys;
-  out.r = r;
   return out;
+}
+
+template <int kVariant>
+TSUBU_SPLAT_INLINE Lanes project_lanes(const SplatFrame& f, const glm::vec3* q, const float* sizes,
+                                       int p, int n) {
+  return slot_lanes<kVariant>(f.cam, centre_lanes<kVariant>(f, q, sizes, p, n));
 }
 
 template <int kVariant>
@@ -252,22 +298,58 @@ __attribute__((target("avx2"))) void project_avx2(const SplatFrame& f, const glm
   project_loop<kVariant | kVarAvx2>(f, q, sizes, n, out);
 }
 
-// The splat of drawing positions [j0, j1): blocks of particles (gathered in
-// drawing order for one big set), each eight projected and then written at
-// once, so that the vector arithmetic of the next eight and the key writes
-// of these overlap in the processor (projecting a whole block first left
-// each phase waiting on its own kind of execution unit).
+// The rare discs of eight particles (splat_loop): projected again, so that
+// the common path keeps nothing of them past its branch.
+template <int kVariant>
+TSUBU_SPLAT_INLINE void splat_rare_lanes(const SplatFrame& f, const glm::vec3* q,
+                                         const float* sizes, int p, int n, const std::uint32_t* id,
+                                         std::uint64_t* keys) {
+  const Lanes l = project_lanes<kVariant>(f, q, sizes, p, n);
+  const KeyGrid grid{f.cam.width, f.cam.height};
+  for (int i = 0; i < std::min(kLanes, n - p); ++i)
+    if (l.general[i]) {
+      const std::uint64_t key = std::uint64_t(std::bit_cast<std::uint32_t>(l.z[i])) << 32 | id[i];
+      splat_disc(l.x[i], l.y[i], l.r[i], key, grid, keys);
+    }
+}
+
+template <int kVariant>
+__attribute__((noinline)) void splat_rare_default(const SplatFrame& f, const glm::vec3* q,
+                                                  const float* sizes, int p, int n,
+                                                  const std::uint32_t* id, std::uint64_t* keys) {
+  splat_rare_lanes<kVariant>(f, q, sizes, p, n, id, keys);
+}
+
+template <int kVariant>
+__attribute__((noinline, target("avx2"))) void splat_rare_avx2(const SplatFrame& f,
+                                                               const glm::vec3* q,
+                                                               const float* sizes, int p, int n,
+                                                               const std::uint32_t* id,
+                                                               std::uint64_t* keys) {
+  splat_rare_lanes<kVariant>(f, q, sizes, p, n, id, keys);
+}
+
+// The splat of drawing positions [j0, j1): blocks of 256 particles
+// (gathered in drawing order for one big set), each in three passes: the
+// centres (the transform and the divisions), the pixels (the candidate
+// tests, the slots and the keys), the key writes. One group of eight's work
+// is one dependency chain of ~90 cycles and ~280 instructions, so with all
+// of it in one loop the processor's reorder window held little more than
+// one group at a time: the time per group was its latency. Each pass's
+// chains are a third as long, and its groups overlap.
 template <int kVariant>
 TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::uint64_t j1,
                                    std::uint64_t* keys) {
   constexpr int kBlock = ProjectedBlock::kSize;
-  constexpr bool kSizes = kVariant & kVarSizes;
+  constexpr bool kSizes = kVariant & kVarSizes, kAvx2 = kVariant & kVarAvx2;
   const SplatFrame local = f;  // as in project_loop
-  const KeyGrid grid{local.cam.width, local.cam.height};
   glm::vec3 q[kBlock];
   float sz[kBlock];
   alignas(32) std::uint32_t id[kBlock] = {};
-  alignas(32) std::uint32_t slot0[kLanes], slot1[kLanes];
+  alignas(32) float cz[kBlock], cx[kBlock], cy[kBlock], cr[kBlock];
+  alignas(32) std::int32_t cv[kBlock];
+  alignas(32) std::uint32_t s0[kBlock], s1[kBlock];
+  alignas(32) std::uint64_t kk[kBlock];
   for (std::uint64_t j = j0; j < j1; j += kBlock) {
     const int n = int(std::min<std::uint64_t>(kBlock, j1 - j));
     const glm::vec3* qp = local.positions + j;
@@ -281,43 +363,59 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
       }
       qp = q;
       sp = kSizes ? sz : nullptr;
-    }
-    const V8u first_id = V8u{0, 1, 2, 3, 4, 5, 6, 7} + std::uint32_t(j);
-    for (int p = 0; p < n; p += kLanes) {
-      const Lanes l = project_lanes<kVariant>(local, qp, sp, p, n);
-      std::memcpy(slot0, &l.slot0, sizeof slot0);
-      std::memcpy(slot1, &l.slot1, sizeof slot1);
-      // The eight keys (depth bits << 32) | id, built in two vectors by
-      // interleaving inside each 128-bit half: lanes 0, 1, 4, 5 and 2, 3, 6, 7.
-      V8u iv;
-      if (local.order) {
-        std::memcpy(&iv, id + p, sizeof iv);  // lanes past n: whatever id holds (never drawn)
-      } else {
-        iv = first_id + std::uint32_t(p);
+    } else {
+      for (int p = 0; p < n; p += kLanes) {
+        const V8u ids = V8u{0, 1, 2, 3, 4, 5, 6, 7} + std::uint32_t(j + std::uint64_t(p));
+        std::memcpy(id + p, &ids, sizeof ids);
       }
+    }
+    for (int p = 0; p < n; p += kLanes) {
+      const Centres e = centre_lanes<kVariant>(local, qp, sp, p, n);
+      std::memcpy(cz + p, &e.z, sizeof e.z);
+      std::memcpy(cx + p, &e.x, sizeof e.x);
+      std::memcpy(cy + p, &e.y, sizeof e.y);
+      std::memcpy(cr + p, &e.r, sizeof e.r);
+      std::memcpy(cv + p, &e.valid, sizeof e.valid);
+    }
+    for (int p = 0; p < n; p += kLanes) {
+      Centres e;
+      std::memcpy(&e.z, cz + p, sizeof e.z);
+      std::memcpy(&e.x, cx + p, sizeof e.x);
+      std::memcpy(&e.y, cy + p, sizeof e.y);
+      std::memcpy(&e.r, cr + p, sizeof e.r);
+      std::memcpy(&e.valid, cv + p, sizeof e.valid);
+      const Lanes l = slot_lanes<kVariant>(local.cam, e);
+      std::memcpy(s0 + p, &l.slot0, sizeof l.slot0);
+      std::memcpy(s1 + p, &l.slot1, sizeof l.slot1);
+      // The eight keys (depth bits << 32) | id, built in two vectors by
+      // interleaving inside each 128-bit half: lanes 0, 1, 4, 5 and 2, 3, 6,
+      // 7 (kKeyOf).
+      V8u iv;
+      std::memcpy(&iv, id + p, sizeof iv);  // lanes past n: whatever id holds (never drawn)
       const V8u zv = (V8u)l.z;
       const V8u klo = __builtin_shuffle(iv, zv, V8u{0, 8, 1, 9, 4, 12, 5, 13});
       const V8u khi = __builtin_shuffle(iv, zv, V8u{2, 10, 3, 11, 6, 14, 7, 15});
-      std::uint64_t key[kLanes];
-      std::memcpy(key, &klo, sizeof klo);
-      std::memcpy(key + 4, &khi, sizeof khi);
-      constexpr int kKeyOf[kLanes] = {0, 1, 4, 5, 2, 3, 6, 7};  // lane -> key[]
-      // Two key writes per particle whatever it covers (the pad slots take
-      // what is missing): no branch on the pixel count. Lanes past n write
-      // only pad slots.
-#pragma GCC unroll 8
-      for (int i = 0; i < kLanes; ++i) {
-        const std::uint64_t k = key[kKeyOf[i]];
-        std::uint64_t& k0 = keys[slot0[i]];
-        k0 = k < k0 ? k : k0;
-        std::uint64_t& k1 = keys[slot1[i]];
-        k1 = k < k1 ? k : k1;
-      }
+      std::memcpy(kk + p, &klo, sizeof klo);
+      std::memcpy(kk + p + 4, &khi, sizeof khi);
       // A disc of three or four pixels, or a larger one, is rare: one
       // branch for the eight.
-      if (any_lane<bool(kVariant & kVarAvx2)>(l.general)) [[unlikely]]
-        for (int i = 0; i < std::min(kLanes, n - p); ++i)
-          if (l.general[i]) splat_disc(l.x[i], l.y[i], l.r[i], key[kKeyOf[i]], grid, keys);
+      if (any_lane<kAvx2>(l.general)) [[unlikely]]
+        (kAvx2 ? splat_rare_avx2<kVariant> : splat_rare_default<kVariant>)(local, qp, sp, p, n,
+                                                                           id + p, keys);
+    }
+    // Two key writes per particle whatever it covers (the pad slots take
+    // what is missing): no branch on the pixel count. Lanes past n write
+    // only pad slots.
+    for (int p = 0; p < n; p += kLanes) {
+      static constexpr int kKeyOf[kLanes] = {0, 1, 4, 5, 2, 3, 6, 7};  // lane -> kk
+#pragma GCC unroll 8
+      for (int i = 0; i < kLanes; ++i) {
+        const std::uint64_t k = kk[p + kKeyOf[i]];
+        std::uint64_t& k0 = keys[s0[p + i]];
+        k0 = k < k0 ? k : k0;
+        std::uint64_t& k1 = keys[s1[p + i]];
+        k1 = k < k1 ? k : k1;
+      }
     }
   }
 }
