@@ -91,10 +91,51 @@ TSUBU_SPLAT_INLINE bool any_lane(V8u v) {
   }
 }
 
+// For every mask of eight lanes, the lanes it keeps in order, three bits
+// each from bit 0, and their count from bit 24: what compact_lanes gathers.
+constexpr std::array<std::uint32_t, 256> kLaneLists = [] {
+  std::array<std::uint32_t, 256> t{};
+  for (std::uint32_t m = 0; m < 256; ++m) {
+    std::uint32_t count = 0;
+    for (std::uint32_t l = 0; l < kLanes; ++l)
+      if (m >> l & 1) t[m] |= l << (3 * count++);
+    t[m] |= count << 24;
+  }
+  return t;
+}();
+
+// Stores the lanes of a and b where `keep` is true (a comparison's -1) to
+// oa and ob, in lane order, and returns how many; oa and ob have room for
+// eight. AVX2: the mask as vmovmskps (inline assembly: see extreme_lanes),
+// the lanes gathered by vpermd; the baseline stores every lane and advances
+// over the kept ones.
+template <bool kAvx2>
+TSUBU_SPLAT_INLINE int compact_lanes(V8i keep, V8u a, V8u b, std::uint32_t* oa, std::uint32_t* ob) {
+  if constexpr (kAvx2) {
+    unsigned m;
+    asm("vmovmskps %1, %0" : "=r"(m) : "x"(keep));
+    const std::uint32_t list = kLaneLists[m & 255u];
+    const V8u perm = ((V8u{} + list) >> V8u{0, 3, 6, 9, 12, 15, 18, 21}) & 7u;
+    const V8u ca = __builtin_shuffle(a, perm), cb = __builtin_shuffle(b, perm);
+    std::memcpy(oa, &ca, sizeof ca);
+    std::memcpy(ob, &cb, sizeof cb);
+    return int(list >> 24);
+  } else {
+    int count = 0;
+    for (int l = 0; l < kLanes; ++l) {
+      oa[count] = a[l];
+      ob[count] = b[l];
+      count += keep[l] != 0;
+    }
+    return count;
+  }
+}
+
 // What the projection of eight particles gives (particle_splat.hpp's
 // ProjectedBlock, one lane each).
 struct Lanes {
   V8u slot0, slot1, general;
+  V8i second;  // slot1 is a pixel (not a pad slot)
   V8f z, x, y, r;
 };
 
@@ -254,6 +295,7 @@ TSUBU_SPLAT_INLINE Lanes slot_lanes(const CameraFrame& c, const Centres& e) {
   out.y = ys;
   out.r = r;
   out.slot0 = drawn ? centre : pad0;
+  out.second = drawn & (th | tv);
   out.slot1 = (drawn & th) ? centre + ox : (drawn & tv) ? centre + oy : pad1;
   // A larger disc, or three or four pixels: splat_disc (which covers the
   // same pixels as the tests above, so writing two of them again changes
@@ -348,8 +390,11 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
   alignas(32) std::uint32_t id[kBlock] = {};
   alignas(32) float cz[kBlock], cx[kBlock], cy[kBlock], cr[kBlock];
   alignas(32) std::int32_t cv[kBlock];
-  alignas(32) std::uint32_t s0[kBlock], s1[kBlock];
+  alignas(32) std::uint32_t s0[kBlock], s1[kBlock + kLanes], k1[kBlock + kLanes];
   alignas(32) std::uint64_t kk[kBlock];
+  // Where lane i's key is in kk: the keys of eight are built lanes 0, 1, 4,
+  // 5, then 2, 3, 6, 7.
+  const V8u kKeyAt = {0, 1, 4, 5, 2, 3, 6, 7};
   for (std::uint64_t j = j0; j < j1; j += kBlock) {
     const int n = int(std::min<std::uint64_t>(kBlock, j1 - j));
     const glm::vec3* qp = local.positions + j;
@@ -377,6 +422,7 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
       std::memcpy(cr + p, &e.r, sizeof e.r);
       std::memcpy(cv + p, &e.valid, sizeof e.valid);
     }
+    int seconds = 0;
     for (int p = 0; p < n; p += kLanes) {
       Centres e;
       std::memcpy(&e.z, cz + p, sizeof e.z);
@@ -386,10 +432,12 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
       std::memcpy(&e.valid, cv + p, sizeof e.valid);
       const Lanes l = slot_lanes<kVariant>(local.cam, e);
       std::memcpy(s0 + p, &l.slot0, sizeof l.slot0);
-      std::memcpy(s1 + p, &l.slot1, sizeof l.slot1);
+      // The second pixels, of the few discs that have one: a list of slots
+      // and key positions.
+      seconds += compact_lanes<kAvx2>(l.second, l.slot1, kKeyAt + std::uint32_t(p), s1 + seconds,
+                                      k1 + seconds);
       // The eight keys (depth bits << 32) | id, built in two vectors by
-      // interleaving inside each 128-bit half: lanes 0, 1, 4, 5 and 2, 3, 6,
-      // 7 (kKeyOf).
+      // interleaving inside each 128-bit half (kKeyAt).
       V8u iv;
       std::memcpy(&iv, id + p, sizeof iv);  // lanes past n: whatever id holds (never drawn)
       const V8u zv = (V8u)l.z;
@@ -403,19 +451,19 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
         (kAvx2 ? splat_rare_avx2<kVariant> : splat_rare_default<kVariant>)(local, qp, sp, p, n,
                                                                            id + p, keys);
     }
-    // Two key writes per particle whatever it covers (the pad slots take
-    // what is missing): no branch on the pixel count. Lanes past n write
-    // only pad slots.
+    // A key write per particle whatever it covers (a pad slot where none):
+    // no branch on the pixel count. Lanes past n write only pad slots.
     for (int p = 0; p < n; p += kLanes) {
-      static constexpr int kKeyOf[kLanes] = {0, 1, 4, 5, 2, 3, 6, 7};  // lane -> kk
 #pragma GCC unroll 8
       for (int i = 0; i < kLanes; ++i) {
-        const std::uint64_t k = kk[p + kKeyOf[i]];
+        const std::uint64_t k = kk[std::uint32_t(p) + kKeyAt[i]];
         std::uint64_t& k0 = keys[s0[p + i]];
         k0 = k < k0 ? k : k0;
-        std::uint64_t& k1 = keys[s1[p + i]];
-        k1 = k < k1 ? k : k1;
       }
+    }
+    for (int i = 0; i < seconds; ++i) {
+      std::uint64_t& k = keys[s1[i]];
+      k = kk[k1[i]] < k ? kk[k1[i]] : k;
     }
   }
 }
