@@ -135,7 +135,8 @@ TSUBU_SPLAT_INLINE int compact_lanes(V8i keep, V8u a, V8u b, std::uint32_t* oa, 
 // ProjectedBlock, one lane each).
 struct Lanes {
   V8u slot0, slot1, general;
-  V8i second;  // slot1 is a pixel (not a pad slot)
+  V8i second;        // slot1 is a pixel (not a pad slot)
+  V8u second_pixel;  // slot1 where second is true
   V8f z, x, y, r;
 };
 
@@ -296,7 +297,8 @@ TSUBU_SPLAT_INLINE Lanes slot_lanes(const CameraFrame& c, const Centres& e) {
   out.r = r;
   out.slot0 = drawn ? centre : pad0;
   out.second = drawn & (th | tv);
-  out.slot1 = (drawn & th) ? centre + ox : (drawn & tv) ? centre + oy : pad1;
+  out.second_pixel = th ? centre + ox : centre + oy;
+  out.slot1 = out.second ? out.second_pixel : pad1;
   // A larger disc, or three or four pixels: splat_disc (which covers the
   // same pixels as the tests above, so writing two of them again changes
   // nothing).
@@ -414,14 +416,17 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
         std::memcpy(id + p, &ids, sizeof ids);
       }
     }
-    for (int p = 0; p < n; p += kLanes) {
-      const Centres e = centre_lanes<kVariant>(local, qp, sp, p, n);
+    auto centres = [&](int p, int end) __attribute__((always_inline)) {
+      const Centres e = centre_lanes<kVariant>(local, qp, sp, p, end);
       std::memcpy(cz + p, &e.z, sizeof e.z);
       std::memcpy(cx + p, &e.x, sizeof e.x);
       std::memcpy(cy + p, &e.y, sizeof e.y);
       std::memcpy(cr + p, &e.r, sizeof e.r);
       std::memcpy(cv + p, &e.valid, sizeof e.valid);
-    }
+    };
+    int full = 0;  // whole groups of eight with no test of the lanes past n
+    for (; full + kLanes <= n; full += kLanes) centres(full, full + kLanes);
+    if (full < n) centres(full, n);
     int seconds = 0;
     for (int p = 0; p < n; p += kLanes) {
       Centres e;
@@ -434,8 +439,8 @@ TSUBU_SPLAT_INLINE void splat_loop(const SplatFrame& f, std::uint64_t j0, std::u
       std::memcpy(s0 + p, &l.slot0, sizeof l.slot0);
       // The second pixels, of the few discs that have one: a list of slots
       // and key positions.
-      seconds += compact_lanes<kAvx2>(l.second, l.slot1, kKeyAt + std::uint32_t(p), s1 + seconds,
-                                      k1 + seconds);
+      seconds += compact_lanes<kAvx2>(l.second, l.second_pixel, kKeyAt + std::uint32_t(p),
+                                      s1 + seconds, k1 + seconds);
       // The eight keys (depth bits << 32) | id, built in two vectors by
       // interleaving inside each 128-bit half (kKeyAt).
       V8u iv;
