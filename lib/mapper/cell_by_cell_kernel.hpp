@@ -413,7 +413,12 @@ void for_each_marked_cell(const Source& src, std::size_t b, std::size_t e,
     for (std::size_t w = 0; w * kPerWord < e - b; ++w)
       for_each_code<kBits>(marks[w], ~std::uint64_t(0), [&](std::size_t q, unsigned code) {
         const std::size_t c = b + w * kPerWord + q;
-        if (src.load(c, cell, info)) fn(c, cell, info, code);
+        bool live;
+        if constexpr (requires { src.load(c, cell, info, bound); })
+          live = src.load(c, cell, info, bound);  // the bound only where it is read
+        else
+          live = src.load(c, cell, info);
+        if (live) fn(c, cell, info, code);
       });
   }
 }

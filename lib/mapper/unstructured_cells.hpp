@@ -25,6 +25,7 @@ class TetrahedronCells {
   struct Cell {
     glm::vec3 p[4];
     float u[4];
+    float du[3];  // u1 - u0, u2 - u0, u3 - u0 (once per cell, not per particle)
     glm::mat3 m;  // columns p1 - p0, p2 - p0, p3 - p0
     glm::vec3 gradient{0.0f};
     TetLayers layers;
@@ -36,20 +37,27 @@ class TetrahedronCells {
 
   std::size_t cell_count() const { return v_.cell_count(); }
 
-  bool load(std::size_t c, Cell& cell, CellInfo& info) const {
+  // bound false: the caller needs no info.max_density and knows that the
+  // cell holds particles (the fill pass of a marked cell, where rho > 0 at some
+  // node, so the bound is positive too): the bound's lookup is skipped.
+  bool load(std::size_t c, Cell& cell, CellInfo& info, bool bound = true) const {
     const std::uint32_t* n = v_.connectivity.data() + 4 * c;
-    float lo = 2.0f, hi = -2.0f, sum = 0.0f;
-    for (int i = 0; i < 4; ++i) {
-      cell.u[i] = u_.at(c, n[i]);
-      lo = std::min(lo, cell.u[i]);
-      hi = std::max(hi, cell.u[i]);
+    float sum = 0.0f;
+    for (int i = 0; i < 4; ++i) cell.u[i] = u_.at(c, n[i]);
+    if (bound) {
+      float lo = 2.0f, hi = -2.0f;
+      for (int i = 0; i < 4; ++i) {
+        lo = std::min(lo, cell.u[i]);
+        hi = std::max(hi, cell.u[i]);
+      }
+      info.max_density = rho_.max_over(lo, hi);
+      if (!(info.max_density > 0.0f)) return false;
     }
-    info.max_density = rho_.max_over(lo, hi);
-    if (!(info.max_density > 0.0f)) return false;
     for (int i = 0; i < 4; ++i) {
       cell.p[i] = v_.positions[n[i]];
       sum += rho_.at(cell.u[i]);
     }
+    for (int i = 0; i < 3; ++i) cell.du[i] = cell.u[i + 1] - cell.u[0];
     cell.m = glm::mat3(cell.p[1] - cell.p[0], cell.p[2] - cell.p[0], cell.p[3] - cell.p[0]);
     const float det = glm::determinant(cell.m);
     info.volume = std::abs(double(det)) / 6.0;
@@ -67,7 +75,7 @@ class TetrahedronCells {
     const glm::vec3 b = reference_point(CellType::Tetrahedra, r);
     PointSample s;
     s.position = c.p[0] + c.m * b;
-    s.u = c.u[0] + b.x * (c.u[1] - c.u[0]) + b.y * (c.u[2] - c.u[0]) + b.z * (c.u[3] - c.u[0]);
+    s.u = c.u[0] + b.x * c.du[0] + b.y * c.du[1] + b.z * c.du[2];
     s.gradient = c.gradient;
     return s;
   }

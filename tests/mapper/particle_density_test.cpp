@@ -57,6 +57,31 @@ TEST(ParticleDensity, TableMaximumBoundsEveryValue) {
   EXPECT_EQ(t.at(std::nanf("")), 0.0f);
 }
 
+// max_over computes its entries without floor and ceil: the same entries as
+// first_entry and last_entry, at entry boundaries, between them, out of [0, 1]
+// and in either order. Fails when the upper entry is truncated, not rounded up.
+TEST(ParticleDensity, MaxOverLooksAtFirstToLastEntry) {
+  TransferFunction tf;
+  tf.set_opacities({{0.0f, 0.0f}, {0.3f, 0.0f}, {0.35f, 0.9f}, {0.4f, 0.0f}, {1.0f, 0.2f}});
+  const ParticleDensityTable t(tf, 0.05f, 0.5f);
+  const float last = float(t.size() - 1);
+  std::vector<float> us = {-0.5f, 0.0f, 1.0f, 1.5f, std::nextafter(1.0f, 0.0f)};
+  for (int i = 0; i < t.size(); ++i) {
+    const float e = float(i) / last;
+    us.insert(us.end(), {e, std::nextafter(e, 0.0f), std::nextafter(e, 1.0f), (float(i) + 0.5f) / last});
+  }
+  for (int k = 0; k < 500; ++k) us.push_back(to_unit_float(mix64(k)) * 1.2f - 0.1f);
+  int differs = 0;
+  for (std::size_t a = 0; a < us.size(); a += 3)
+    for (std::size_t b = 0; b < us.size(); b += 5) {
+      const float lo = std::min(us[a], us[b]), hi = std::max(us[a], us[b]);
+      const float want = t.max_over_entries(t.first_entry(lo), t.last_entry(hi));
+      ASSERT_EQ(t.max_over(us[a], us[b]), want) << us[a] << " " << us[b];
+      differs += want != t.max_over_entries(t.first_entry(lo), t.first_entry(hi));
+    }
+  EXPECT_GT(differs, 0);  // the test sees the upper entry's rounding
+}
+
 TEST(ParticleDensity, EmptyTransferFunctionIsAllZero) {
   TransferFunction tf;
   tf.set_constant_opacity(0.0f);
