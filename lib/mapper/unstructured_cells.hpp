@@ -5,6 +5,8 @@
 
 #include <vector>
 
+#include <xmmintrin.h>
+
 #include "mapper/iso_cells.hpp"
 #include "mapper/layered_tetrahedra.hpp"
 
@@ -71,8 +73,34 @@ class TetrahedronCells {
     return true;
   }
 
+  // reference_point(CellType::Tetrahedra, r) with SSE masks for its two
+  // tests: the same operations on the same values, so the same point. Each
+  // test goes either way about as often as not: as branches they were
+  // mispredicted about once per proposal, a fifth of the Metropolis fill's
+  // profile (docs/particles.md).
+  [[gnu::always_inline]] static glm::vec3 fold(const glm::vec3& r) {
+    auto sel = [](__m128 m, __m128 a, __m128 b) __attribute__((always_inline)) {
+      return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b));  // m ? a : b
+    };
+    const __m128 one = _mm_set_ss(1.0f);
+    __m128 s = _mm_set_ss(r.x), u = _mm_set_ss(r.y), v = _mm_set_ss(r.z);
+    const __m128 a = _mm_cmpgt_ss(_mm_add_ss(s, u), one);  // s + u > 1: both flip
+    s = sel(a, _mm_sub_ss(one, s), s);
+    u = sel(a, _mm_sub_ss(one, u), u);
+    const __m128 su = _mm_add_ss(s, u);
+    const __m128 b = _mm_cmpgt_ss(_mm_add_ss(u, v), one);  // u + v > 1
+    const __m128 suv = _mm_add_ss(su, v);
+    const __m128 c = _mm_andnot_ps(b, _mm_cmpgt_ss(suv, one));  // else s + u + v > 1
+    const __m128 sc = _mm_sub_ss(_mm_sub_ss(one, u), v);
+    const __m128 vb = _mm_sub_ss(_mm_sub_ss(one, s), u);
+    const __m128 vc = _mm_sub_ss(suv, one);
+    const __m128 ub = _mm_sub_ss(one, v);
+    return {_mm_cvtss_f32(sel(c, sc, s)), _mm_cvtss_f32(sel(b, ub, u)),
+            _mm_cvtss_f32(sel(b, vb, sel(c, vc, v)))};
+  }
+
   PointSample sample(const Cell& c, const glm::vec3& r, bool) const {
-    const glm::vec3 b = reference_point(CellType::Tetrahedra, r);
+    const glm::vec3 b = fold(r);
     PointSample s;
     s.position = c.p[0] + c.m * b;
     s.u = c.u[0] + b.x * c.du[0] + b.y * c.du[1] + b.z * c.du[2];

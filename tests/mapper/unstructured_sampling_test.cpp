@@ -1,13 +1,16 @@
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "mapper/iso_cells.hpp"
 #include "mapper/layered_tetrahedra.hpp"
+#include "mapper/unstructured_cells.hpp"
 #include "support/mapper_volumes.hpp"
 #include "tsubu/mapper/cell_by_cell_sampling.hpp"
 #include "tsubu/mapper/particle_density.hpp"
+#include "tsubu/core/random.hpp"
 
 namespace tsubu {
 namespace {
@@ -43,6 +46,36 @@ UnstructuredVolumeObject single_cell(CellType type, std::vector<glm::vec3> nodes
 
 glm::vec3 mid(glm::vec3 a, glm::vec3 b) {
   return 0.5f * (a + b);
+}
+
+// The tetrahedral sampler's fold with masks is reference_point's with
+// branches, bit for bit: random points, and points on and next to the three
+// tests' planes (s + u, u + v and s + u + v at 1). Fails when a select takes
+// the wrong side (as when the third test ignores the second).
+TEST(UnstructuredSampling, MaskedFoldIsTheReferencePoint) {
+  std::vector<glm::vec3> rs;
+  for (std::uint64_t k = 0; k < 20000; ++k) {
+    const std::uint64_t h = mix64(k);
+    rs.push_back(glm::vec3(float(h >> 43), float((h >> 22) & 0x1fffff), float((h >> 1) & 0x1fffff)) *
+                 (1.0f / 2097152.0f));
+  }
+  for (int i = 0; i <= 64; ++i) {
+    const float a = float(i) / 64.0f, b = 1.0f - a;
+    for (float e : {0.0f, 1.0f / 2097152.0f, -1.0f / 2097152.0f}) {
+      rs.push_back({a, b + e, 0.3f});             // s + u near 1
+      rs.push_back({0.2f, a, b + e});             // u + v near 1
+      rs.push_back({a * 0.5f, a * 0.5f, b + e});  // s + u + v near 1
+      rs.push_back({0.9f, 0.4f + e, a});          // folded, then u + v
+    }
+  }
+  int folded = 0;
+  for (const glm::vec3& r : rs) {
+    const glm::vec3 want = detail::reference_point(CellType::Tetrahedra, r);
+    const glm::vec3 got = detail::TetrahedronCells::fold(r);
+    ASSERT_EQ(std::memcmp(&want, &got, sizeof want), 0) << r.x << " " << r.y << " " << r.z;
+    folded += want != r;
+  }
+  EXPECT_GT(folded, 10000);  // most points take some fold
 }
 
 TEST(UnstructuredSampling, TetrahedraDeterministicAcrossThreads) {
