@@ -430,7 +430,10 @@ class AxisAlignedCells {
                                       Flush& flush) const {
     Cell cell{};
     CellInfo info;
-    load_at(i, j, k, cell, info, false, true, fr);
+    // The count pass marked the cell 3 from the same density sum, so it is
+    // live; if it were not, info would be the last cell's: skip it, as the
+    // cell-by-cell fill does.
+    if (!load_at(i, j, k, cell, info, false, true, fr)) return;
     const std::uint64_t n = count3(c, info);
     for (std::uint64_t d = 1; d <= n; ++d) {
       if (block.n == UniformBlock::kSize) flush(block);
@@ -448,8 +451,7 @@ class AxisAlignedCells {
                                     const Frame& fr, unsigned code, Chain& chain) const {
     Cell cell{};
     CellInfo info;
-    load_at(i, j, k, cell, info, false, code == 3, fr);
-    chain(c, cell, info, code);
+    if (load_at(i, j, k, cell, info, false, code == 3, fr)) chain(c, cell, info, code);
   }
 
   // Particle q's cell in a block of collect_uniform, as load() loads it for

@@ -11,8 +11,8 @@ namespace {
 
 // Eight lanes in GCC's vector extensions: AVX2 registers when compiled for it,
 // pairs of SSE2 registers otherwise. Plain IEEE operations either way, and no
-// FMA contraction (neither target has FMA), so both give the same bytes as
-// CameraFrame::project.
+// FMA contraction (the project builds with -ffp-contract=off, and neither
+// target enables FMA), so both give the same bytes as CameraFrame::project.
 typedef float V8f __attribute__((vector_size(32)));
 typedef std::int32_t V8i __attribute__((vector_size(32)));
 typedef std::uint32_t V8u __attribute__((vector_size(32)));
@@ -38,15 +38,16 @@ TSUBU_SPLAT_INLINE V8i splat_of(std::int32_t v) {
 // compute. Inline assembly on AVX2: GCC would not inline the intrinsics
 // into this template, which has no target attribute (only the AVX2
 // functions instantiate that branch), and it keeps the comparison and the
-// blend otherwise.
+// blend otherwise. Each statement is written for both assembler dialects
+// ({AT&T|Intel}), so -masm=intel builds it too.
 enum class Extreme { Min, Max };
 template <bool kAvx2, Extreme kWhich>
 TSUBU_SPLAT_INLINE V8f extreme_lanes(V8f a, V8f b) {
   constexpr bool kMax = kWhich == Extreme::Max;
   if constexpr (kAvx2 && kMax) {
-    asm("vmaxps %2, %1, %0" : "=x"(a) : "x"(a), "x"(b));
+    asm("vmaxps {%2, %1, %0|%0, %1, %2}" : "=x"(a) : "x"(a), "x"(b));
   } else if constexpr (kAvx2) {
-    asm("vminps %2, %1, %0" : "=x"(a) : "x"(a), "x"(b));
+    asm("vminps {%2, %1, %0|%0, %1, %2}" : "=x"(a) : "x"(a), "x"(b));
   } else {
     a = (kMax ? a > b : a < b) ? a : b;
   }
@@ -67,7 +68,7 @@ template <bool kAvx2>
 TSUBU_SPLAT_INLINE V8f floor_lanes_f(V8f v) {
   if constexpr (kAvx2) {
     // Toward -inf, no precision exception (inline assembly: see extreme_lanes).
-    asm("vroundps $9, %1, %0" : "=x"(v) : "x"(v));
+    asm("vroundps {$9, %1, %0|%0, %1, 9}" : "=x"(v) : "x"(v));
     return clamp_coord<kAvx2>(v);
   } else {
     v = clamp_coord<kAvx2>(v);
@@ -113,7 +114,7 @@ template <bool kAvx2>
 TSUBU_SPLAT_INLINE int compact_lanes(V8i keep, V8u a, V8u b, std::uint32_t* oa, std::uint32_t* ob) {
   if constexpr (kAvx2) {
     unsigned m;
-    asm("vmovmskps %1, %0" : "=r"(m) : "x"(keep));
+    asm("vmovmskps {%1, %0|%0, %1}" : "=r"(m) : "x"(keep));
     const std::uint32_t list = kLaneLists[m & 255u];
     const V8u perm = ((V8u{} + list) >> V8u{0, 3, 6, 9, 12, 15, 18, 21}) & 7u;
     const V8u ca = __builtin_shuffle(a, perm), cb = __builtin_shuffle(b, perm);
@@ -146,9 +147,6 @@ struct Centres {
   V8i valid;       // in front of the eye, finite, a lane of a particle
 };
 
-// Eight particles from p: every lane computed; lanes past n and particles not
-// drawn get the pad slots only. The arithmetic is CameraFrame::project's (and glm's
-// mat4 * vec4), in the same order.
 // The variants a frame picks from: per-particle sizes or one size,
 // perspective or orthographic, an identity model matrix or not.
 constexpr int kVarSizes = 1, kVarPerspective = 2, kVarIdentity = 4, kVariants = 8;
@@ -156,6 +154,9 @@ constexpr int kVarSizes = 1, kVarPerspective = 2, kVarIdentity = 4, kVariants = 
 // instruction of their own (the same results).
 constexpr int kVarAvx2 = 8;
 
+// Eight particles from p: every lane computed; lanes past n are not valid.
+// The arithmetic is CameraFrame::project's (and glm's mat4 * vec4), in the
+// same order.
 template <int kVariant>
 TSUBU_SPLAT_INLINE Centres centre_lanes(const SplatFrame& f, const glm::vec3* q, const float* sizes,
                                         int p, int n) {

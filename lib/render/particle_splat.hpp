@@ -82,7 +82,8 @@ struct KeyGrid {
 };
 
 // A block of particles projected (particle_splat.cpp), structure of arrays:
-// what the scalar splat loop needs of each.
+// project_block's output, which the tests compare with CameraFrame::project
+// and the disc rule (splat_range computes the same lanes without it).
 struct ProjectedBlock {
   static constexpr int kSize = 256;
   // Key slots (KeyGrid::at): slot0 the pixel that holds the centre, slot1
@@ -108,8 +109,9 @@ struct ProjectedBlock {
 inline constexpr float kNearRadius = 0.9f;
 
 // Instruction sets the projection is compiled for. Every one gives the same
-// bytes: the same IEEE operations in the same order (the AVX2 version has no
-// FMA, so nothing is contracted), divisions kept as divisions.
+// bytes: the same IEEE operations in the same order (-ffp-contract=off, and
+// the AVX2 version does not enable FMA, so nothing is contracted), divisions
+// kept as divisions.
 enum class SplatIsa { Scalar, Avx2 };
 SplatIsa best_splat_isa();  // AVX2 when the processor has it
 

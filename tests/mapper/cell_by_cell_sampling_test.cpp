@@ -31,7 +31,9 @@ bool same_bytes(const Array<T>& a, const Array<T>& b) {
 }
 bool same_points(const PointObject& a, const PointObject& b) {
   return same_bytes(a.positions, b.positions) && same_bytes(a.colors, b.colors) &&
-         same_bytes(a.packed_normals, b.packed_normals) && same_bytes(a.set_offsets, b.set_offsets);
+         same_bytes(a.packed_normals, b.packed_normals) &&
+         same_bytes(a.packed_color_normals, b.packed_color_normals) &&
+         same_bytes(a.set_offsets, b.set_offsets);
 }
 
 TransferFunction ramp_tf() {
@@ -58,23 +60,32 @@ void expect_same_particles(const StructuredVolumeObject& a, const StructuredVolu
 TEST(CellByCellSampling, IdenticalBytesForOneTwoAndThreeThreads) {
   const StructuredVolumeObject v = marschner_lobb(20);
   const TransferFunction tf = ramp_tf();
-  for (ParticleSampler s : kSamplers) {
-    ParticleSamplingParams p;
-    p.repetitions = 3;
-    p.shading = true;
-    p.seed = 9;
-    p.threading.threads = 1;
-    const PointObject one = cell_by_cell_sampling(s, v, tf, view_of(v, 64), p);
-    ASSERT_GT(one.point_count(), 1000u);
-    ASSERT_FALSE(one.validate().has_value());
-    for (int t : {2, 3}) {
-      p.threading.threads = t;
-      EXPECT_TRUE(same_points(one, cell_by_cell_sampling(s, v, tf, view_of(v, 64), p)))
-          << int(s) << " threads " << t;
+  // Three sets shaded (the cell-by-cell fill), and one set unshaded, plain
+  // and compact (the uniform grid's fill by blocks of particles, whose
+  // blocks are cut at the threads' chunk boundaries).
+  struct Case {
+    int repetitions;
+    bool shading, compact;
+  };
+  for (const Case c : {Case{3, true, false}, Case{1, false, false}, Case{1, false, true}})
+    for (ParticleSampler s : kSamplers) {
+      ParticleSamplingParams p;
+      p.repetitions = c.repetitions;
+      p.shading = c.shading;
+      p.compact = c.compact;
+      p.seed = 9;
+      p.threading.threads = 1;
+      const PointObject one = cell_by_cell_sampling(s, v, tf, view_of(v, 64), p);
+      ASSERT_GT(one.point_count(), 1000u);
+      ASSERT_FALSE(one.validate().has_value());
+      for (int t : {2, 3}) {
+        p.threading.threads = t;
+        EXPECT_TRUE(same_points(one, cell_by_cell_sampling(s, v, tf, view_of(v, 64), p)))
+            << int(s) << " sets " << c.repetitions << " threads " << t;
+      }
+      p.seed = 10;  // and a different seed gives different particles
+      EXPECT_FALSE(same_points(one, cell_by_cell_sampling(s, v, tf, view_of(v, 64), p)));
     }
-    p.seed = 10;  // and a different seed gives different particles
-    EXPECT_FALSE(same_points(one, cell_by_cell_sampling(s, v, tf, view_of(v, 64), p)));
-  }
 }
 
 TEST(CellByCellSampling, CountMatchesTheExpectedMean) {

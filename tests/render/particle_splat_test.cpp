@@ -198,13 +198,15 @@ TEST(ParticleSplat, ScalarAndAvx2ProjectionsGiveTheSameBytes) {
   if (detail::best_splat_isa() != detail::SplatIsa::Avx2) GTEST_SKIP() << "no AVX2 here";
   for (Projection proj : {Projection::Perspective, Projection::Orthographic}) {
     const Case c = make_case(proj, 640, 480, 2000, true, false);
-    for (std::size_t j = 0; j + 200 <= c.positions.size(); j += 200) {
+    // Blocks of 197: whole groups of eight and a partial last group.
+    constexpr int kN = 197;
+    for (std::size_t j = 0; j + kN <= c.positions.size(); j += kN) {
       detail::ProjectedBlock a, b;
       std::memset(&a, 0, sizeof a);
       std::memset(&b, 0, sizeof b);
-      detail::project_block(c.frame, c.positions.data() + j, c.sizes.data() + j, 200, a,
+      detail::project_block(c.frame, c.positions.data() + j, c.sizes.data() + j, kN, a,
                             detail::SplatIsa::Scalar);
-      detail::project_block(c.frame, c.positions.data() + j, c.sizes.data() + j, 200, b,
+      detail::project_block(c.frame, c.positions.data() + j, c.sizes.data() + j, kN, b,
                             detail::SplatIsa::Avx2);
       EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << "block at " << j;
     }
