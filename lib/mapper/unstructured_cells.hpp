@@ -5,7 +5,9 @@
 
 #include <vector>
 
+#if defined(__SSE__)
 #include <xmmintrin.h>
+#endif
 
 #include "mapper/iso_cells.hpp"
 #include "mapper/layered_tetrahedra.hpp"
@@ -79,6 +81,9 @@ class TetrahedronCells {
   // mispredicted about once per proposal, a fifth of the Metropolis fill's
   // profile (docs/particles.md).
   [[gnu::always_inline]] static glm::vec3 fold(const glm::vec3& r) {
+#if !defined(__SSE__)
+    return reference_point(CellType::Tetrahedra, r);  // the same point, by branches
+#else
     auto sel = [](__m128 m, __m128 a, __m128 b) __attribute__((always_inline)) {
       return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b));  // m ? a : b
     };
@@ -97,6 +102,7 @@ class TetrahedronCells {
     const __m128 ub = _mm_sub_ss(one, v);
     return {_mm_cvtss_f32(sel(c, sc, s)), _mm_cvtss_f32(sel(b, ub, u)),
             _mm_cvtss_f32(sel(b, vb, sel(c, vc, v)))};
+#endif
   }
 
   PointSample sample(const Cell& c, const glm::vec3& r, bool) const {
