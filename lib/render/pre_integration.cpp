@@ -1,7 +1,9 @@
 #include "render/pre_integration.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace tsubu::detail {
 
@@ -30,6 +32,41 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
   for (std::size_t i = 1; i < a.size(); ++i)
     nonzero_before_[i] =
         nonzero_before_[i - 1] + std::uint32_t(tau_[i - 1] > 0.0f || tau_[i] > 0.0f);
+
+  // zero_run: first[k] is the least u whose table interval (set_end's i) is
+  // at least k, found by bisection over the ordered bits of [0, 1] with
+  // set_end itself (i is monotone in u); a run of zero intervals [a, b] holds
+  // exactly the u in [first[a], first[b + 1]).
+  const auto interval = [this](float u) {
+    End e;
+    set_end(e, u);
+    return e.i;
+  };
+  std::vector<float> first(a.size(), INFINITY);
+  first[0] = -INFINITY;
+  for (int k = 1; k <= n_ - 2; ++k) {
+    std::uint32_t lo = 0, hi = std::bit_cast<std::uint32_t>(1.0f);  // interval(1) = n - 2 >= k
+    while (lo < hi) {
+      const std::uint32_t mid = lo + (hi - lo) / 2;
+      if (interval(std::bit_cast<float>(mid)) >= k)
+        hi = mid;
+      else
+        lo = mid + 1;
+    }
+    first[std::size_t(k)] = std::bit_cast<float>(lo);
+  }
+  zero_run_lo_.assign(a.size() - 1, INFINITY);
+  zero_run_hi_.assign(a.size() - 1, -INFINITY);
+  for (std::size_t i = 0; i + 1 < a.size();) {
+    if (nonzero_before_[i + 1] != nonzero_before_[i]) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j + 2 < a.size() && nonzero_before_[j + 2] == nonzero_before_[j + 1]) ++j;
+    for (std::size_t k = i; k <= j; ++k) zero_run_lo_[k] = first[i], zero_run_hi_[k] = first[j + 1];
+    i = j + 1;
+  }
 
   nc_ = std::max(color_resolution, 2);
   color_.resize(std::size_t(nc_) * std::size_t(nc_));

@@ -46,26 +46,35 @@ class PreIntegration {
 
   // One end of a segment on the table: what mean_extinction derives from its
   // value u alone. A walk's consecutive segments share an end (the exit of
-  // one is the entry of the next), so Sweep keeps the last one.
+  // one is the entry of the next), so Sweep keeps the last one. C(u) is not
+  // kept: whether the last segment had computed it changed from segment to
+  // segment, and the branch on it mispredicted more (68 k times in 188 k
+  // differences of C at 128^2) than a second C costs.
   struct End {
     float u = 0.0f;
     float f = 0.0f;  // clamp(u, 0, 1) (n - 1)
     int i = 0;       // the table interval min(int(f), n - 2)
     bool finite = false, inside = false;  // inside: 0 <= u <= 1
-    bool has_c = false;
-    double c = 0.0;  // C(u), once a difference of C needed it
   };
   // Written field by field in place: a copy of a freshly built End was read
   // as one 16-byte load of several smaller stores, which the CPU cannot
   // forward (13% of an exact frame's time stalled there).
   void set_end(End& e, float u) const {
     e.u = u;
-    e.has_c = false;
     e.finite = std::isfinite(u);
     if (!e.finite) return;  // int(f) of a NaN would be undefined
     e.f = std::clamp(u, 0.0f, 1.0f) * float(n_ - 1);
     e.i = std::min(int(e.f), n_ - 2);
     e.inside = u >= 0.0f && u <= 1.0f;
+  }
+  // The values u whose table interval lies in the run of zero-extinction
+  // intervals around e's, [lo, hi) (an empty range if e's interval has
+  // extinction or e is not finite): for e0 = e and any finite u1 in it,
+  // mean_extinction gives 0 by its first test.
+  void zero_run(const End& e, float& lo, float& hi) const {
+    lo = INFINITY, hi = -INFINITY;
+    if (!e.finite) return;
+    lo = zero_run_lo_[std::size_t(e.i)], hi = zero_run_hi_[std::size_t(e.i)];
   }
   // The mean extinction over a linear segment from u0 to u1 (any order).
   // Inline: it runs once per cell step of both renderers.
@@ -75,8 +84,8 @@ class PreIntegration {
     set_end(e1, u1);
     return mean_extinction(e0, e1);
   }
-  // The same from the two ends (which keep C(u) if it was needed).
-  float mean_extinction(End& e0, End& e1) const {
+  // The same from the two ends.
+  float mean_extinction(const End& e0, const End& e1) const {
     if (!e0.finite || !e1.finite) return 0.0f;
     // Empty space first: no extinction on any table interval the segment
     // spans (two loads of a prefix count instead of the integral). The ends'
@@ -100,9 +109,7 @@ class PreIntegration {
     if (std::abs(du) < h_)
       return (extinction(e0.u) + 4.0f * extinction(0.5f * (e0.u + e1.u)) + extinction(e1.u)) *
              (1.0f / 6.0f);
-    if (!e0.has_c) e0.c = cumulative(e0.u), e0.has_c = true;
-    if (!e1.has_c) e1.c = cumulative(e1.u), e1.has_c = true;
-    return float(std::max((e1.c - e0.c) / du, 0.0));
+    return float(std::max((cumulative(e1.u) - cumulative(e0.u)) / du, 0.0));
   }
 
   // The segments of one ray, in order: the end of one segment's u1 serves
@@ -112,35 +119,67 @@ class PreIntegration {
   class Sweep {
    public:
     explicit Sweep(const PreIntegration& table) : t_(&table) {}
-    float mean_extinction(float u0, float u1) {
-      if (!has_last_ || std::bit_cast<std::uint32_t>(u0) != std::bit_cast<std::uint32_t>(last_.u))
+    float mean_extinction(float u0, float u1) { return in_zero_run(u0, u1) ? 0.0f : integrate(u1); }
+    glm::vec4 segment(float u0, float u1, float length) {
+      if (in_zero_run(u0, u1)) return glm::vec4(0.0f);
+      return t_->segment_of(integrate(u1), u0, u1, length);
+    }
+
+   private:
+    // The new end on the same zero-extinction run of table intervals as the
+    // last: the segment is empty (mean_extinction's first test), found by two
+    // compares of u1 instead of its table interval (most steps of a walk; the
+    // run stays the same, the end's fields are derived when a segment needs
+    // them). One branch: the two compares as bits.
+    bool in_zero_run(float u0, float u1) {
+      if (!has_last_ || std::bit_cast<std::uint32_t>(u0) != std::bit_cast<std::uint32_t>(u_)) {
         t_->set_end(last_, u0);
+        u_ = u0;
+        stale_ = false;
+        t_->zero_run(last_, run_lo_, run_hi_);
+        has_last_ = true;
+      }
+      if ((unsigned(u1 >= run_lo_) & unsigned(u1 < run_hi_)) == 0u) return false;
+      u_ = u1;
+      stale_ = true;
+      return true;
+    }
+    // The segment from the last end to u1, not in its zero run.
+    float integrate(float u1) {
+      if (stale_) t_->set_end(last_, u_);
       End e1;
       t_->set_end(e1, u1);
       const float tau = t_->mean_extinction(last_, e1);
       last_ = e1;
-      has_last_ = true;
+      u_ = u1;
+      stale_ = false;
+      t_->zero_run(e1, run_lo_, run_hi_);
       return tau;
     }
-    glm::vec4 segment(float u0, float u1, float length) {
-      return t_->segment_of(mean_extinction(u0, u1), u0, u1, length);
-    }
 
-   private:
     const PreIntegration* t_;
-    End last_;  // the last segment's u1 end
-    bool has_last_ = false;
+    End last_;  // the last segment's u1 end, unless stale_
+    float u_ = 0.0f;  // the last segment's u1
+    float run_lo_ = 0.0f, run_hi_ = 0.0f;  // the zero run of u_'s interval (see zero_run)
+    bool has_last_ = false, stale_ = false;
   };
 
   // 1 - exp(-x) for x >= 0 (0 otherwise): a Taylor polynomial below 1/32
   // (relative error below x^6 / 720 < 1.4e-12), 1 - expf(-x) above, where the
   // absolute error of expf (half an ulp of 1) is below 2e-6 of the result.
   // Half the cost of expm1f (measured 6.7 against 14.4 ns).
+  // Both forms are computed and one is selected without a branch: which one
+  // applies changes from segment to segment (a third of the branches
+  // mispredicted, 91 k of 253 k segments with extinction at 128^2).
   static float opacity_of_depth(float x) {
     if (!(x > 0.0f)) return 0.0f;
-    if (x < 0.03125f)
-      return x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
-    return 1.0f - std::exp(-x);
+    const float series =
+        x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
+    const float complement = 1.0f - std::exp(-x);
+    // By a mask of bits: GCC compiles a ternary on floats into a branch.
+    const std::uint32_t small = 0u - std::uint32_t(x < 0.03125f);
+    return std::bit_cast<float>((std::bit_cast<std::uint32_t>(series) & small) |
+                                (std::bit_cast<std::uint32_t>(complement) & ~small));
   }
   // Premultiplied colour (rgb) and opacity (a) of a segment of length L.
   glm::vec4 segment(float u0, float u1, float length) const {
@@ -206,6 +245,7 @@ class PreIntegration {
   std::vector<float> tau_;
   std::vector<double> cum_;
   std::vector<std::uint32_t> nonzero_before_;
+  std::vector<float> zero_run_lo_, zero_run_hi_;  // zero_run's bounds per table interval
   int nc_;
   std::vector<glm::vec4> color_;
 };

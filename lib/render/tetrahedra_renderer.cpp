@@ -52,8 +52,10 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
         float t_first = 0.0f;
         detail::PreIntegration::Sweep sweep(table);
         // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i (the four
-        // lanes at once).
-        f_.walk_pixel(o, d, INFINITY, [&](const detail::TetSegment& s) {
+        // lanes at once). Forced inline: with the sweep's zero-run test GCC
+        // called the lambda out of line (+4% instructions, 606-650 against
+        // 571-587 CPU-ms per 512^2 frame).
+        f_.walk_pixel(o, d, INFINITY, [&](const detail::TetSegment& s) __attribute__((always_inline)) {
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1);
           glm::vec4 c = sweep.segment(u0, u1, s.t1 - s.t0);
           if (!(c.a > 0.0f)) return true;

@@ -4,8 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
+#include "render/pre_integration.hpp"
 #include "render/tet_pass_fragments.hpp"
 #include "support/test_scenes.hpp"
 #include "tet_test_meshes.hpp"
@@ -118,6 +122,52 @@ TEST(PreIntegration, FractionAtDepthInvertsTheOpticalDepth) {
   }
   EXPECT_GT(checked, 1000);
   EXPECT_LT(worst, 2e-3) << "largest error relative to the segment's optical depth";
+}
+
+// The sweep's zero-run test and its ends derived late give the table's own
+// mean extinction, bit for bit, along chains of joined segments whose values
+// fall on plateaus, at and next to the table's interval boundaries (where the
+// run bounds were found by bisection), beyond [0, 1], infinite and NaN.
+TEST(PreIntegration, SweepGivesTheTablesMeanExtinction) {
+  const TransferFunction tf(
+      {{0.0f, {0.0f, 0.0f, 0.6f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
+  const detail::PreIntegration table(tf, 0.01f, 0.02f);
+  const int n = int(tf.opacity_table().size());
+  std::vector<float> values = {0.0f, -0.0f, 1.0f, -0.3f, 1.7f, INFINITY, -INFINITY, NAN};
+  for (int k = 0; k < n; ++k) {
+    const float node = float(k) / float(n - 1);
+    values.push_back(node);
+    values.push_back(std::nextafter(node, -1.0f));
+    values.push_back(std::nextafter(node, 2.0f));
+  }
+  int empty = 0, nonempty = 0;
+  for (std::uint32_t ray = 0; ray < 400; ++ray) {
+    const RandomStream rng(12, 0, ray, 0);
+    detail::PreIntegration::Sweep sweep(table);
+    float u = values[std::size_t(rng.uniform(0, 0) * float(values.size())) % values.size()];
+    for (std::uint32_t s = 0; s < 60; ++s) {
+      const float r = rng.uniform(1, s), q = rng.uniform(2, s);
+      float next;
+      if (r < 0.5f)  // a small step (most of a walk's)
+        next = u + 0.02f * (q - 0.5f);
+      else if (r < 0.9f)
+        next = values[std::size_t(q * float(values.size())) % values.size()];
+      else
+        next = 1.4f * q - 0.2f;
+      if (!std::isfinite(next) && std::isfinite(u) && r < 0.5f) next = 0.5f;
+      // Now and then a segment that does not join the last (a new start).
+      const float u0 = rng.uniform(3, s) < 0.05f ? 1.4f * rng.uniform(4, s) - 0.2f : u;
+      const float want = table.mean_extinction(u0, next);
+      const float got = sweep.mean_extinction(u0, next);
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(got), std::bit_cast<std::uint32_t>(want))
+          << "u0 " << u0 << " u1 " << next;
+      (want > 0.0f ? nonempty : empty) += 1;
+      u = next;
+    }
+  }
+  EXPECT_GT(empty, 1000);
+  EXPECT_GT(nonempty, 1000);
 }
 
 double rms_against(const Image& img, const Image& ref) {
