@@ -1,7 +1,8 @@
 // The exact march of volume_ray_integrator.hpp (RayMarch::step and the
 // compositing of integrate_exact) for a uniform grid, run for 8 rays at once
-// in the lanes of AVX2 registers: trilinear fetch by gathers, the transfer
-// function by gathers from its tables, compositing and termination per lane.
+// in the lanes of AVX2 registers: trilinear fetch (float values: corner pairs
+// by 64-bit loads; other types by gathers), the transfer function's entry
+// pairs by 64-bit loads from its tables, compositing and termination per lane.
 // A lane whose ray ends takes the next ray of the tile, so the lanes stay
 // full while rays end at different depths. Internal to the library.
 //
@@ -230,7 +231,17 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       // The value and its opacity.
       const __m256i base = _mm256_add_epi32(
           ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
-      const SimdCell cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
+      // Float values: the corner pairs (x, x + 1) by 64-bit loads where x
+      // has two nodes or more (Zen 3 runs them faster than the gathers).
+      SimdCell cell;
+      if constexpr (std::is_same_v<T, float>) {
+        if (g.ox == 1)
+          cell = simd_fetch_cell_pairs(g.values, base, g.oy, g.oz);
+        else
+          cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
+      } else {
+        cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
+      }
       const __m256 v = simd_interpolate(cell, fx, fy, fz);
       __m256i cand = sampling;
       if constexpr (std::is_floating_point_v<T>)
@@ -240,9 +251,14 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
       const __m256i ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
       const __m256 tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
-      const __m256i ti1 = _mm256_add_epi32(ti, ione);
-      const __m256 a0 = _mm256_i32gather_ps(alpha_tab, ti, 4);
-      __m256 a = simd_lerp(a0, _mm256_i32gather_ps(alpha_tab, ti1, 4), tt);
+      // The table entries ti and ti + 1 of each lane: one 64-bit load (the
+      // colours' are the 6 floats from 3 ti on, three such pairs).
+      simd_sti(L.ti, ti);
+      const float* pa[8];
+      for (int l = 0; l < 8; ++l) pa[l] = alpha_tab + L.ti[l];
+      __m256 a0, a1;
+      simd_load_pairs(pa, 0, a0, a1);
+      __m256 a = simd_lerp(a0, a1, tt);
       const __m256i hit =
           _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
       const int hm = simd_bits(hit);
@@ -258,14 +274,13 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
           a = simd_ldf(L.alpha);
         }
         // VolumeClassifier::color.
-        const __m256i c0 = _mm256_mullo_epi32(ti, _mm256_set1_epi32(3));
-        const __m256i c1 = _mm256_add_epi32(c0, _mm256_set1_epi32(3));
-        __m256 cr = simd_lerp(_mm256_i32gather_ps(color_tab, c0, 4),
-                              _mm256_i32gather_ps(color_tab, c1, 4), tt);
-        __m256 cg = simd_lerp(_mm256_i32gather_ps(color_tab + 1, c0, 4),
-                              _mm256_i32gather_ps(color_tab + 1, c1, 4), tt);
-        __m256 cb = simd_lerp(_mm256_i32gather_ps(color_tab + 2, c0, 4),
-                              _mm256_i32gather_ps(color_tab + 2, c1, 4), tt);
+        const float* pc[8];
+        for (int l = 0; l < 8; ++l) pc[l] = color_tab + 3 * L.ti[l];
+        __m256 r0, g0, b0, r1, g1, b1;
+        simd_load_pairs(pc, 0, r0, g0);
+        simd_load_pairs(pc, 2, b0, r1);
+        simd_load_pairs(pc, 4, g1, b1);
+        __m256 cr = simd_lerp(r0, r1, tt), cg = simd_lerp(g0, g1, tt), cb = simd_lerp(b0, b1, tt);
         if constexpr (Shaded) {
           _mm256_store_ps(L.cr, cr);
           _mm256_store_ps(L.cg, cg);

@@ -7,6 +7,7 @@
 
 #include <immintrin.h>
 
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -81,6 +82,38 @@ TSUBU_AVX2_INLINE SimdCell simd_fetch_cell(const T* v, __m256i base, __m256i mas
         if (k) at = _mm256_add_epi32(at, oz);
         c.c[i][j][k] = all ? simd_load_all(v, at) : simd_load(v, at, mask);
       }
+  return c;
+}
+
+// Per lane l the floats at p[l] + o and p[l] + o + 1 (one 64-bit load
+// each), put in lanes by shuffles: `lo` gets the first, `hi` the second.
+TSUBU_AVX2_INLINE void simd_load_pairs(const float* const* p, std::ptrdiff_t o, __m256& lo,
+                                       __m256& hi) {
+  const auto pair = [&](int l0, int l1) {
+    const __m128 x = _mm_castsi128_ps(_mm_loadu_si64(p[l0] + o));
+    return _mm_loadh_pi(x, reinterpret_cast<const __m64*>(p[l1] + o));
+  };
+  // Lanes (0, 1 | 4, 5) and (2, 3 | 6, 7), each as (first, second).
+  const __m256 a = _mm256_insertf128_ps(_mm256_castps128_ps256(pair(0, 1)), pair(4, 5), 1);
+  const __m256 d = _mm256_insertf128_ps(_mm256_castps128_ps256(pair(2, 3)), pair(6, 7), 1);
+  lo = _mm256_shuffle_ps(a, d, _MM_SHUFFLE(2, 0, 2, 0));
+  hi = _mm256_shuffle_ps(a, d, _MM_SHUFFLE(3, 1, 3, 1));
+}
+
+// simd_fetch_cell of float values whose x corner offset is 1, every lane:
+// per lane the corner pairs (x, x + 1) at the four (y, z) corners as 64-bit
+// loads (32 loads and 32 shuffles instead of eight 8-element gathers). The
+// same values as the gathers.
+TSUBU_AVX2_INLINE SimdCell simd_fetch_cell_pairs(const float* v, __m256i base, std::ptrdiff_t oy,
+                                                 std::ptrdiff_t oz) {
+  alignas(32) std::int32_t b[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(b), base);
+  const float* p[8];
+  for (int l = 0; l < 8; ++l) p[l] = v + b[l];
+  const std::ptrdiff_t off[2][2] = {{0, oz}, {oy, oy + oz}};
+  SimdCell c;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j) simd_load_pairs(p, off[j][k], c.c[0][j][k], c.c[1][j][k]);
   return c;
 }
 
