@@ -404,8 +404,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
       const int dm =
           simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
-      for (int l = 0; l < 8; ++l) {
-        if (!(dm >> l & 1)) continue;
+      for (int m = dm; m != 0; m &= m - 1) {
+        const int l = __builtin_ctz(unsigned(m));
         Composite c;
         c.rgba = glm::vec4(L.r[l], L.g[l], L.b[l], L.a[l]);
         c.first_s = L.first[l];
