@@ -62,13 +62,7 @@ ParticleDensityTable::ParticleDensityTable(const TransferFunction& tf, float l, 
 float ParticleDensityTable::max_over(float u0, float u1) const {
   if (std::isnan(u0) || std::isnan(u1)) return 0.0f;
   if (u0 > u1) std::swap(u0, u1);
-  // first_entry(u0) and last_entry(u1) without floor and ceil (calls on
-  // x86-64's baseline, a third of this function's instructions): the scaled
-  // values are in [0, last_], where the truncation is the floor, exactly.
-  const float f0 = std::clamp(u0, 0.0f, 1.0f) * last_, f1 = std::clamp(u1, 0.0f, 1.0f) * last_;
-  const int i0 = int(f0), t1 = int(f1);
-  const int i1 = t1 + (float(t1) < f1 ? 1 : 0);
-  return max_over_entries(std::clamp(i0, 0, size() - 1), std::clamp(i1, 0, size() - 1));
+  return max_over_entries(first_entry(u0), last_entry(u1));
 }
 
 }  // namespace tsubu

@@ -69,7 +69,7 @@ class TetrahedronCells {
     info.affine = true;
     info.mean_density = layered_ ? build_tet_layers(cell.u, rho_, cell.layers) : 0.25f * sum;
     if (gradient_) {
-      const glm::vec3 du(cell.u[1] - cell.u[0], cell.u[2] - cell.u[0], cell.u[3] - cell.u[0]);
+      const glm::vec3 du(cell.du[0], cell.du[1], cell.du[2]);
       cell.gradient = glm::transpose(glm::inverse(cell.m)) * du;
     }
     return true;

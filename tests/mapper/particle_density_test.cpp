@@ -68,9 +68,16 @@ TEST(ParticleDensity, MaxOverLooksAtFirstToLastEntry) {
   std::vector<float> us = {-0.5f, 0.0f, 1.0f, 1.5f, std::nextafter(1.0f, 0.0f)};
   for (int i = 0; i < t.size(); ++i) {
     const float e = float(i) / last;
-    us.insert(us.end(), {e, std::nextafter(e, 0.0f), std::nextafter(e, 1.0f), (float(i) + 0.5f) / last});
+    us.insert(us.end(),
+              {e, std::nextafter(e, 0.0f), std::nextafter(e, 1.0f), (float(i) + 0.5f) / last});
   }
   for (int k = 0; k < 500; ++k) us.push_back(to_unit_float(mix64(k)) * 1.2f - 0.1f);
+  // The entries are floor and ceil of the scaled value, clamped to the table.
+  for (const float u : us) {
+    const float f = std::clamp(u, 0.0f, 1.0f) * last;
+    ASSERT_EQ(t.first_entry(u), std::clamp(int(std::floor(f)), 0, t.size() - 1)) << u;
+    ASSERT_EQ(t.last_entry(u), std::clamp(int(std::ceil(f)), 0, t.size() - 1)) << u;
+  }
   int differs = 0;
   for (std::size_t a = 0; a < us.size(); a += 3)
     for (std::size_t b = 0; b < us.size(); b += 5) {

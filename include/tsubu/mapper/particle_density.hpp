@@ -72,16 +72,21 @@ class ParticleDensityTable {
     return std::max(sparse_[k][i0], sparse_[k][i1 - (1 << k) + 1]);
   }
   // The entries max_over(u0, u1) looks at: [first_entry(u0), last_entry(u1)].
-  int first_entry(float u) const {
-    return std::clamp(int(std::floor(std::clamp(u, 0.0f, 1.0f) * last_)), 0, size() - 1);
-  }
+  // floor and ceil of the scaled value without the library calls (calls on
+  // x86-64's baseline): it lies in [0, last_], where truncation is the floor
+  // exactly, and the ceiling is the truncation plus one where it is below.
+  int first_entry(float u) const { return std::clamp(int(scaled(u)), 0, size() - 1); }
   int last_entry(float u) const {
-    return std::clamp(int(std::ceil(std::clamp(u, 0.0f, 1.0f) * last_)), 0, size() - 1);
+    const float f = scaled(u);
+    const int t = int(f);
+    return std::clamp(t + (float(t) < f ? 1 : 0), 0, size() - 1);
   }
   // True when every table entry is 0: no particle anywhere.
   bool all_zero() const { return all_zero_; }
 
  private:
+  float scaled(float u) const { return std::clamp(u, 0.0f, 1.0f) * last_; }
+
   std::vector<float> table_;
   std::vector<std::vector<float>> sparse_;  // sparse_[k][i] = max of table_[i .. i + 2^k)
   float length_ = 1.0f, step_ = 1.0f, cap_ = 1.0f, last_ = 1.0f;
