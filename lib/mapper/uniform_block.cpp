@@ -2,30 +2,18 @@
 
 #include <cstring>
 
+#include "core/lanes8.hpp"
+
 namespace tsubu::detail {
 
 namespace {
 
 #pragma GCC diagnostic ignored "-Wpsabi"
 
-typedef float V8f __attribute__((vector_size(32)));
-typedef std::int32_t V8i __attribute__((vector_size(32)));
-typedef std::uint32_t V8w __attribute__((vector_size(32)));
-typedef float V4f __attribute__((vector_size(16)));
-
-TSUBU_LANES_INLINE V8f load_f(const float* p) {
-  V8f v;
-  std::memcpy(&v, p, sizeof v);
-  return v;
-}
-TSUBU_LANES_INLINE V8f splat_f(float v) {
-  return V8f{v, v, v, v, v, v, v, v};
-}
-
 // The low 32 bits of four lanes of a and four of b, in order (each field
 // below is under 2^21).
 TSUBU_LANES_INLINE V8i low_words(V4u a, V4u b) {
-  V8w wa, wb;
+  V8u wa, wb;
   std::memcpy(&wa, &a, sizeof wa);
   std::memcpy(&wb, &b, sizeof wb);
   return V8i(__builtin_shufflevector(wa, wb, 0, 2, 4, 6, 8, 10, 12, 14));
@@ -56,21 +44,21 @@ TSUBU_LANES_INLINE void sample_lanes(const UniformBlock& b, std::size_t q, glm::
       combine_lanes(mix_lanes(pre ^ (load_u(b.cell + q + 4) + kk)), load_u(b.draw + q + 4));
   // draw3's bits 63-43, 42-22 and 21-1, exact in int32 and in float.
   const V4u m21 = splat_u(0x1fffff);
-  const V8f unit = splat_f(CellRandom::kUnit21);
+  const V8f unit = splat_of(CellRandom::kUnit21);
   const V8f rx = __builtin_convertvector(low_words(h0 >> 43, h1 >> 43), V8f) * unit;
   const V8f ry = __builtin_convertvector(low_words((h0 >> 22) & m21, (h1 >> 22) & m21), V8f) * unit;
   const V8f rz = __builtin_convertvector(low_words((h0 >> 1) & m21, (h1 >> 1) & m21), V8f) * unit;
   // p0 + r * size, as sample_uniform_one.
-  const V8f x = load_f(b.p0[0] + q) + rx * splat_f(b.size.x);
-  const V8f y = load_f(b.p0[1] + q) + ry * splat_f(b.size.y);
-  const V8f z = load_f(b.p0[2] + q) + rz * splat_f(b.size.z);
+  const V8f x = load_lanes(b.p0[0] + q) + rx * splat_of(b.size.x);
+  const V8f y = load_lanes(b.p0[1] + q) + ry * splat_of(b.size.y);
+  const V8f z = load_lanes(b.p0[2] + q) + rz * splat_of(b.size.z);
   float* out = &pos[q].x;
   store_xyz(out, __builtin_shufflevector(x, x, 0, 1, 2, 3),
             __builtin_shufflevector(y, y, 0, 1, 2, 3), __builtin_shufflevector(z, z, 0, 1, 2, 3));
   store_xyz(out + 12, __builtin_shufflevector(x, x, 4, 5, 6, 7),
             __builtin_shufflevector(y, y, 4, 5, 6, 7), __builtin_shufflevector(z, z, 4, 5, 6, 7));
   V8f u[8];
-  for (int c = 0; c < 8; ++c) u[c] = load_f(b.u[c] + q);
+  for (int c = 0; c < 8; ++c) u[c] = load_lanes(b.u[c] + q);
   const V8f v = trilinear(u, rx, ry, rz).u;
   std::memcpy(value + q, &v, sizeof v);
 }

@@ -5,18 +5,16 @@
 #include <cstring>
 #include <utility>
 
+#include "core/lanes8.hpp"
+
 namespace tsubu::detail {
 
 namespace {
 
-// Eight lanes in GCC's vector extensions: AVX2 registers when compiled for it,
-// pairs of SSE2 registers otherwise. Plain IEEE operations either way, and no
-// FMA contraction (the project builds with -ffp-contract=off, and neither
-// target enables FMA), so both give the same bytes as CameraFrame::project.
-typedef float V8f __attribute__((vector_size(32)));
-typedef std::int32_t V8i __attribute__((vector_size(32)));
-typedef std::uint32_t V8u __attribute__((vector_size(32)));
-typedef float V4f __attribute__((vector_size(16)));
+// The lanes (core/lanes8.hpp): AVX2 registers when compiled for it, pairs of
+// SSE2 registers otherwise. No FMA contraction (the project builds with
+// -ffp-contract=off, and neither target enables FMA), so both give the same
+// bytes as CameraFrame::project.
 constexpr int kLanes = 8;
 // The helpers below are always inlined, so how an unsupported target would
 // pass a 32-byte vector never matters.
@@ -24,15 +22,6 @@ constexpr int kLanes = 8;
 
 #define TSUBU_SPLAT_INLINE __attribute__((always_inline)) inline
 
-// Broadcasts as integer additions to zero (exact: the bits of v in every
-// lane). GCC 12 builds V8f{v, v, ...} from eight lane inserts inside the AVX2
-// function; this is one vpbroadcastd (pshufd on the baseline).
-TSUBU_SPLAT_INLINE V8f splat_of(float v) {
-  return (V8f)(V8u{} + std::bit_cast<std::uint32_t>(v));
-}
-TSUBU_SPLAT_INLINE V8i splat_of(std::int32_t v) {
-  return V8i{} + v;
-}
 // a > b ? a : b (Extreme::Max) or a < b ? a : b (Extreme::Min) per lane,
 // as written (NaN and signed zeros included): what vmaxps and vminps
 // compute. Inline assembly on AVX2: GCC would not inline the intrinsics
