@@ -282,85 +282,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
         simd_load_pairs(pc, 4, g1, b1);
         __m256 cr = simd_lerp(r0, r1, tt), cg = simd_lerp(g0, g1, tt), cb = simd_lerp(b0, b1, tt);
         if constexpr (Shaded) {
-          _mm256_store_ps(L.cr, cr);
-          _mm256_store_ps(L.cg, cg);
-          _mm256_store_ps(L.cb, cb);
-          _mm256_store_ps(L.s, s);
-          _mm256_store_ps(L.px, px), _mm256_store_ps(L.py, py), _mm256_store_ps(L.pz, pz);
-          _mm256_store_ps(L.fx, fx), _mm256_store_ps(L.fy, fy), _mm256_store_ps(L.fz, fz);
-          simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
-          if (vol.node_gradients) {
-            // VolumeGradient::NodeDifferences: interpolated node gradients.
-            simd_node_gradient(*vol.node_gradients, hm, L.ix, L.iy, L.iz, L.fx, L.fy, L.fz, L.gx,
-                               L.gy, L.gz);
-          } else {
-            // cell_gradient in lanes where the cell is at least one cell from
-            // every face (the six interpolations share the cell's fractions).
-            const __m256i inside = _mm256_and_si256(
-                hit, _mm256_and_si256(
-                         _mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
-                                          _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
-                                                           _mm256_cmpgt_epi32(iz, izero))),
-                         _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
-                                          _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
-                                                           _mm256_cmpgt_epi32(vin_max[2], iz)))));
-            const int im = simd_bits(inside);
-            if (im) {
-              __m256 gx, gy, gz;
-              simd_cell_gradient(g.values, base, inside, sy, sz, cell, fx, fy, fz, gx, gy, gz);
-              _mm256_store_ps(L.gx, gx), _mm256_store_ps(L.gy, gy), _mm256_store_ps(L.gz, gz);
-            }
-            // Near a face: the scalar one-sided gradient.
-            for (int l = 0; l < 8; ++l) {
-              if (!((hm & ~im) >> l & 1)) continue;
-              const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
-              const glm::vec3 gr = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
-              L.gx[l] = gr.x, L.gy[l] = gr.y, L.gz[l] = gr.z;
-            }
-          }
-          // shade_sample: the normal, the world position, shade().
-          const glm::mat3& nm = vol.normal_matrix;
-          const glm::mat4& mm = vol.model;
-          const glm::vec3 iw = vol.map.inv_spacing;
-          const __m256 sgn = _mm256_set1_ps(-0.0f);
-          const __m256 ngx =
-              _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gx), _mm256_set1_ps(iw.x)), sgn);
-          const __m256 ngy =
-              _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gy), _mm256_set1_ps(iw.y)), sgn);
-          const __m256 ngz =
-              _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gz), _mm256_set1_ps(iw.z)), sgn);
-          SimdVec3 nv;
-          __m256* nvc[3] = {&nv.x, &nv.y, &nv.z};
-          for (int r = 0; r < 3; ++r)
-            *nvc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(nm[0][r]), ngx),
-                                                  _mm256_mul_ps(_mm256_set1_ps(nm[1][r]), ngy)),
-                                    _mm256_mul_ps(_mm256_set1_ps(nm[2][r]), ngz));
-          const __m256 nl = _mm256_sqrt_ps(simd_dot(nv, nv));
-          const __m256 ok = _mm256_and_ps(
-              _mm256_castsi256_ps(hit),
-              _mm256_and_ps(
-                  _mm256_cmp_ps(nl, zero, _CMP_GT_OQ),
-                  _mm256_cmp_ps(nl, _mm256_set1_ps(std::numeric_limits<float>::infinity()),
-                                _CMP_LT_OQ)));
-          if (_mm256_movemask_ps(ok)) {
-            const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl),
-                              _mm256_div_ps(nv.z, nl)};
-            const __m256 qx = _mm256_add_ps(simd_ldf(L.rox), _mm256_mul_ps(s, simd_ldf(L.rdx)));
-            const __m256 qy = _mm256_add_ps(simd_ldf(L.roy), _mm256_mul_ps(s, simd_ldf(L.rdy)));
-            const __m256 qz = _mm256_add_ps(simd_ldf(L.roz), _mm256_mul_ps(s, simd_ldf(L.rdz)));
-            // glm's mat4 * vec4(q, 1): (m0 q.x + m1 q.y) + (m2 q.z + m3).
-            SimdVec3 pw;
-            __m256* pwc[3] = {&pw.x, &pw.y, &pw.z};
-            for (int r = 0; r < 3; ++r)
-              *pwc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
-                                                    _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
-                                      _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz),
-                                                    _mm256_set1_ps(mm[3][r])));
-            const SimdVec3 vd{simd_ldf(L.vdx), simd_ldf(L.vdy), simd_ldf(L.vdz)};
-            const SimdVec3 c =
-                simd_shade(*vol.shading, {cr, cg, cb}, nn, pw, vd, vol.lights, vol.light_count, ok);
-            cr = c.x, cg = c.y, cb = c.z;
-          }
+          simd_shade_round(vol, L, hit, hm, s, px, py, pz, fx, fy, fz, ix, iy, iz, base, cell, sy, sz,
+                           vin_max, cr, cg, cb);
         }
         // integrate_exact: w = (1 - A) α', C += w c, A += w.
         const __m256 hmask = _mm256_castsi256_ps(hit);

@@ -9,9 +9,11 @@
 
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 #include "tsubu/render/light.hpp"
 
+#include "render/volume_ray_integrator.hpp"
 #include "render/volume_simd_ops.hpp"
 
 namespace tsubu::detail {
@@ -108,6 +110,102 @@ TSUBU_AVX2_INLINE SimdVec3 simd_shade(const Shading& s, const SimdVec3& color, S
                    _mm256_min_ps(one, _mm256_max_ps(zero, out.y)),
                    _mm256_min_ps(one, _mm256_max_ps(zero, out.z))};
   return simd_blend(color, c, mask);
+}
+
+// One round of march_exact_simd<true>: the gradient, normal and shade() of
+// the lanes in `hit` (bits `hm`), sample distance s, index-space position p,
+// cell (ix, iy, iz) with fractions f, node index `base` and corners `cell`;
+// cr, cg, cb (the classified colour) come back shaded. Lanes is the march's
+// SimdLanes (its scratch arrays are used).
+template <class T, class Lanes>
+TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, Lanes& L, __m256i hit,
+                                        int hm, __m256 s, __m256 px, __m256 py, __m256 pz,
+                                        __m256 fx, __m256 fy, __m256 fz, __m256i ix, __m256i iy,
+                                        __m256i iz, __m256i base, const SimdCell& cell, __m256i sy,
+                                        __m256i sz, const __m256i* vin_max, __m256& cr,
+                                        __m256& cg, __m256& cb) {
+  const GridSampler<T>& g = vol.grid;
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256i izero = _mm256_setzero_si256();
+  _mm256_store_ps(L.cr, cr);
+  _mm256_store_ps(L.cg, cg);
+  _mm256_store_ps(L.cb, cb);
+  _mm256_store_ps(L.s, s);
+  _mm256_store_ps(L.px, px), _mm256_store_ps(L.py, py), _mm256_store_ps(L.pz, pz);
+  _mm256_store_ps(L.fx, fx), _mm256_store_ps(L.fy, fy), _mm256_store_ps(L.fz, fz);
+  simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
+  if (vol.node_gradients) {
+    // VolumeGradient::NodeDifferences: interpolated node gradients.
+    simd_node_gradient(*vol.node_gradients, hm, L.ix, L.iy, L.iz, L.fx, L.fy, L.fz, L.gx,
+                       L.gy, L.gz);
+  } else {
+    // cell_gradient in lanes where the cell is at least one cell from
+    // every face (the six interpolations share the cell's fractions).
+    const __m256i inside = _mm256_and_si256(
+        hit, _mm256_and_si256(
+                 _mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
+                                  _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
+                                                   _mm256_cmpgt_epi32(iz, izero))),
+                 _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
+                                  _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
+                                                   _mm256_cmpgt_epi32(vin_max[2], iz)))));
+    const int im = simd_bits(inside);
+    if (im) {
+      __m256 gx, gy, gz;
+      simd_cell_gradient(g.values, base, inside, sy, sz, cell, fx, fy, fz, gx, gy, gz);
+      _mm256_store_ps(L.gx, gx), _mm256_store_ps(L.gy, gy), _mm256_store_ps(L.gz, gz);
+    }
+    // Near a face: the scalar one-sided gradient.
+    for (int l = 0; l < 8; ++l) {
+      if (!((hm & ~im) >> l & 1)) continue;
+      const GridCell cell{{L.ix[l], L.iy[l], L.iz[l]}, {L.fx[l], L.fy[l], L.fz[l]}};
+      const glm::vec3 gr = cell_gradient(g, cell, glm::vec3(L.px[l], L.py[l], L.pz[l]));
+      L.gx[l] = gr.x, L.gy[l] = gr.y, L.gz[l] = gr.z;
+    }
+  }
+  // shade_sample: the normal, the world position, shade().
+  const glm::mat3& nm = vol.normal_matrix;
+  const glm::mat4& mm = vol.model;
+  const glm::vec3 iw = vol.map.inv_spacing;
+  const __m256 sgn = _mm256_set1_ps(-0.0f);
+  const __m256 ngx =
+      _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gx), _mm256_set1_ps(iw.x)), sgn);
+  const __m256 ngy =
+      _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gy), _mm256_set1_ps(iw.y)), sgn);
+  const __m256 ngz =
+      _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gz), _mm256_set1_ps(iw.z)), sgn);
+  SimdVec3 nv;
+  __m256* nvc[3] = {&nv.x, &nv.y, &nv.z};
+  for (int r = 0; r < 3; ++r)
+    *nvc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(nm[0][r]), ngx),
+                                          _mm256_mul_ps(_mm256_set1_ps(nm[1][r]), ngy)),
+                            _mm256_mul_ps(_mm256_set1_ps(nm[2][r]), ngz));
+  const __m256 nl = _mm256_sqrt_ps(simd_dot(nv, nv));
+  const __m256 ok = _mm256_and_ps(
+      _mm256_castsi256_ps(hit),
+      _mm256_and_ps(
+          _mm256_cmp_ps(nl, zero, _CMP_GT_OQ),
+          _mm256_cmp_ps(nl, _mm256_set1_ps(std::numeric_limits<float>::infinity()),
+                        _CMP_LT_OQ)));
+  if (_mm256_movemask_ps(ok)) {
+    const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl),
+                      _mm256_div_ps(nv.z, nl)};
+    const __m256 qx = _mm256_add_ps(simd_ldf(L.rox), _mm256_mul_ps(s, simd_ldf(L.rdx)));
+    const __m256 qy = _mm256_add_ps(simd_ldf(L.roy), _mm256_mul_ps(s, simd_ldf(L.rdy)));
+    const __m256 qz = _mm256_add_ps(simd_ldf(L.roz), _mm256_mul_ps(s, simd_ldf(L.rdz)));
+    // glm's mat4 * vec4(q, 1): (m0 q.x + m1 q.y) + (m2 q.z + m3).
+    SimdVec3 pw;
+    __m256* pwc[3] = {&pw.x, &pw.y, &pw.z};
+    for (int r = 0; r < 3; ++r)
+      *pwc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
+                                            _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
+                              _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz),
+                                            _mm256_set1_ps(mm[3][r])));
+    const SimdVec3 vd{simd_ldf(L.vdx), simd_ldf(L.vdy), simd_ldf(L.vdz)};
+    const SimdVec3 c =
+        simd_shade(*vol.shading, {cr, cg, cb}, nn, pw, vd, vol.lights, vol.light_count, ok);
+    cr = c.x, cg = c.y, cb = c.z;
+  }
 }
 
 }  // namespace tsubu::detail
