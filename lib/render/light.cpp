@@ -1,6 +1,8 @@
 #include "tsubu/render/light.hpp"
 
-#include <cmath>
+#include <algorithm>
+
+#include "render/specular_power.hpp"
 
 namespace tsubu {
 
@@ -28,8 +30,10 @@ glm::vec3 shade(const Shading& s, const glm::vec3& color, const glm::vec3& n_in,
       const float hl = glm::length(h);
       spec = hl > 0.0f ? glm::dot(n, h / hl) : 0.0f;
     }
-    // pow of a clamped base in [0, 1]: no NaN for any shininess >= 0.
-    if (spec > 0.0f) out += s.specular * std::pow(std::min(spec, 1.0f), s.shininess) * lc;
+    // The power of a clamped base in [0, 1]: no NaN for any shininess >= 0;
+    // an integer shininess by squaring (detail::specular_power).
+    if (spec > 0.0f)
+      out += s.specular * detail::specular_power(std::min(spec, 1.0f), s.shininess) * lc;
   }
   return glm::clamp(out, glm::vec3(0.0f), glm::vec3(1.0f));
 }

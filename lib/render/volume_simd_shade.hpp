@@ -1,8 +1,9 @@
 // shade() of tsubu/render/light.hpp (lib/render/light.cpp) for 8 samples in
 // AVX2 lanes, for the SIMD volume march: the same float operations in the
 // same order per lane (glm's dot is (x + y) + z, its clamp min(max(x, 0), 1)),
-// the per-lane branches as masks, and std::pow called per lane where the
-// specular term is used, so each lane gets shade()'s bytes. Internal.
+// the per-lane branches as masks, the specular power by the same squarings
+// (detail::integer_power) or, for a shininess that is not a small integer,
+// std::pow called per lane, so each lane gets shade()'s bytes. Internal.
 #pragma once
 
 #include <immintrin.h>
@@ -13,6 +14,7 @@
 
 #include "tsubu/render/light.hpp"
 
+#include "render/specular_power.hpp"
 #include "render/volume_ray_integrator.hpp"
 #include "render/volume_simd_ops.hpp"
 
@@ -35,6 +37,17 @@ TSUBU_AVX2_INLINE SimdVec3 simd_blend(const SimdVec3& a, const SimdVec3& b, __m2
           _mm256_blendv_ps(a.z, b.z, m)};
 }
 
+// integer_power(x, n) in lanes: the same products in the same order.
+TSUBU_AVX2_INLINE __m256 simd_integer_power(__m256 x, int n) {
+  __m256 r = _mm256_set1_ps(1.0f), b = x;
+  for (;;) {
+    if (n & 1) r = _mm256_mul_ps(r, b);
+    n >>= 1;
+    if (n == 0) return r;
+    b = _mm256_mul_ps(b, b);
+  }
+}
+
 // The shaded colour of the lanes in `mask` (others come back as `color`):
 // colour c, unit normal n, world position p, view direction v (unit, eye to
 // point), as shade(s, c, n, p, v, lights, count).
@@ -48,23 +61,25 @@ TSUBU_AVX2_INLINE SimdVec3 simd_shade(const Shading& s, const SimdVec3& color, S
   SimdVec3 out{_mm256_mul_ps(amb, color.x), _mm256_mul_ps(amb, color.y),
                _mm256_mul_ps(amb, color.z)};
   const bool specular = s.model != ShadingModel::Lambert && !(s.specular <= 0.0f);
+  const int power = integer_shininess(s.shininess);
   for (std::size_t i = 0; i < count; ++i) {
     const Light& l = lights[i];
-    // Light::to_light.
-    SimdVec3 d;
+    // Light::to_light; a directional light's is the same at every point (its
+    // own scalar code, once).
+    SimdVec3 L;
     if (l.type == LightType::Point) {
-      d = {_mm256_sub_ps(_mm256_set1_ps(l.position.x), p.x),
-           _mm256_sub_ps(_mm256_set1_ps(l.position.y), p.y),
-           _mm256_sub_ps(_mm256_set1_ps(l.position.z), p.z)};
+      const SimdVec3 d{_mm256_sub_ps(_mm256_set1_ps(l.position.x), p.x),
+                       _mm256_sub_ps(_mm256_set1_ps(l.position.y), p.y),
+                       _mm256_sub_ps(_mm256_set1_ps(l.position.z), p.z)};
+      const __m256 len = _mm256_sqrt_ps(simd_dot(d, d));
+      const __m256 has = _mm256_cmp_ps(len, zero, _CMP_GT_OQ);
+      L = simd_blend(
+          {zero, zero, one},
+          {_mm256_div_ps(d.x, len), _mm256_div_ps(d.y, len), _mm256_div_ps(d.z, len)}, has);
     } else {
-      d = {_mm256_set1_ps(-l.direction.x), _mm256_set1_ps(-l.direction.y),
-           _mm256_set1_ps(-l.direction.z)};
+      const glm::vec3 to = l.to_light(glm::vec3(0.0f));
+      L = {_mm256_set1_ps(to.x), _mm256_set1_ps(to.y), _mm256_set1_ps(to.z)};
     }
-    const __m256 len = _mm256_sqrt_ps(simd_dot(d, d));
-    const __m256 has = _mm256_cmp_ps(len, zero, _CMP_GT_OQ);
-    const SimdVec3 L = simd_blend(
-        {zero, zero, one},
-        {_mm256_div_ps(d.x, len), _mm256_div_ps(d.y, len), _mm256_div_ps(d.z, len)}, has);
     const __m256 ndl = simd_dot(n, L);
     const __m256 lit = _mm256_and_ps(mask, _mm256_cmp_ps(ndl, zero, _CMP_GT_OQ));
     if (_mm256_movemask_ps(lit) == 0) continue;
@@ -96,11 +111,19 @@ TSUBU_AVX2_INLINE SimdVec3 simd_shade(const Shading& s, const SimdVec3& color, S
     const __m256 sp = _mm256_and_ps(lit, _mm256_cmp_ps(spec, zero, _CMP_GT_OQ));
     const int sm = _mm256_movemask_ps(sp);
     if (sm == 0) continue;
-    // std::min(spec, 1) is (1 < spec) ? 1 : spec; pow per lane.
-    alignas(32) float base[8], pw[8];
-    _mm256_store_ps(base, _mm256_min_ps(one, spec));
-    for (int j = 0; j < 8; ++j) pw[j] = sm >> j & 1 ? std::pow(base[j], s.shininess) : 0.0f;
-    const __m256 ks = _mm256_mul_ps(_mm256_set1_ps(s.specular), _mm256_load_ps(pw));
+    // specular_power(std::min(spec, 1), shininess); std::min(spec, 1) is
+    // (1 < spec) ? 1 : spec. Lanes outside `sp` are blended away below.
+    const __m256 base = _mm256_min_ps(one, spec);
+    __m256 pw;
+    if (power >= 0) {
+      pw = simd_integer_power(base, power);
+    } else {
+      alignas(32) float b[8], w[8];
+      _mm256_store_ps(b, base);
+      for (int j = 0; j < 8; ++j) w[j] = sm >> j & 1 ? std::pow(b[j], s.shininess) : 0.0f;
+      pw = _mm256_load_ps(w);
+    }
+    const __m256 ks = _mm256_mul_ps(_mm256_set1_ps(s.specular), pw);
     out.x = _mm256_blendv_ps(out.x, _mm256_add_ps(out.x, _mm256_mul_ps(ks, lcx)), sp);
     out.y = _mm256_blendv_ps(out.y, _mm256_add_ps(out.y, _mm256_mul_ps(ks, lcy)), sp);
     out.z = _mm256_blendv_ps(out.z, _mm256_add_ps(out.z, _mm256_mul_ps(ks, lcz)), sp);
@@ -190,17 +213,23 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
   if (_mm256_movemask_ps(ok)) {
     const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl),
                       _mm256_div_ps(nv.z, nl)};
-    const __m256 qx = _mm256_add_ps(simd_ldf(L.rox), _mm256_mul_ps(s, simd_ldf(L.rdx)));
-    const __m256 qy = _mm256_add_ps(simd_ldf(L.roy), _mm256_mul_ps(s, simd_ldf(L.rdy)));
-    const __m256 qz = _mm256_add_ps(simd_ldf(L.roz), _mm256_mul_ps(s, simd_ldf(L.rdz)));
-    // glm's mat4 * vec4(q, 1): (m0 q.x + m1 q.y) + (m2 q.z + m3).
-    SimdVec3 pw;
-    __m256* pwc[3] = {&pw.x, &pw.y, &pw.z};
-    for (int r = 0; r < 3; ++r)
-      *pwc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
-                                            _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
-                              _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz),
-                                            _mm256_set1_ps(mm[3][r])));
+    // The world position: only a point light reads it.
+    SimdVec3 pw{zero, zero, zero};
+    bool point = false;
+    for (std::size_t i = 0; i < vol.light_count; ++i)
+      point = point || vol.lights[i].type == LightType::Point;
+    if (point) {
+      const __m256 qx = _mm256_add_ps(simd_ldf(L.rox), _mm256_mul_ps(s, simd_ldf(L.rdx)));
+      const __m256 qy = _mm256_add_ps(simd_ldf(L.roy), _mm256_mul_ps(s, simd_ldf(L.rdy)));
+      const __m256 qz = _mm256_add_ps(simd_ldf(L.roz), _mm256_mul_ps(s, simd_ldf(L.rdz)));
+      // glm's mat4 * vec4(q, 1): (m0 q.x + m1 q.y) + (m2 q.z + m3).
+      __m256* pwc[3] = {&pw.x, &pw.y, &pw.z};
+      for (int r = 0; r < 3; ++r)
+        *pwc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
+                                              _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
+                                _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz),
+                                              _mm256_set1_ps(mm[3][r])));
+    }
     const SimdVec3 vd{simd_ldf(L.vdx), simd_ldf(L.vdy), simd_ldf(L.vdz)};
     const SimdVec3 c =
         simd_shade(*vol.shading, {cr, cg, cb}, nn, pw, vd, vol.lights, vol.light_count, ok);

@@ -119,6 +119,26 @@ TEST(VolumeSimd, EveryShadingModel) {
       }
 }
 
+// The specular power by squaring (integer shininess up to 128) and by
+// std::pow (a fraction, or above 128), with the headlight alone (its
+// direction computed once per round, no world position) and with the point
+// light as well.
+TEST(VolumeSimd, ShininessAndADirectionalLightAlone) {
+  const StructuredVolumeObject v = marschner_lobb(24);
+  for (float shininess : {0.0f, 1.0f, 2.0f, 7.0f, 20.0f, 128.0f, 129.0f, 7.5f})
+    for (bool headlight_only : {true, false})
+      for (VolumeGradient g : kGradients) {
+        SCOPED_TRACE(testing::Message() << "shininess " << shininess << " headlight only "
+                                        << headlight_only << " gradient " << int(g));
+        VolumeRenderParams p = with_gradient(params(0.6f, true), g);
+        p.shading.shininess = shininess;
+        p.shading.specular = 0.8f;
+        Scene s = scene_of(v, p, oblique(v.bounds(), 32));
+        if (headlight_only) s.lights.resize(1);
+        expect_same_bytes(s);
+      }
+}
+
 TEST(VolumeSimd, NoSkippingNoTerminationAndThreads) {
   const StructuredVolumeObject v = marschner_lobb(24);
   expect_same_bytes(scene_of(v, params(0.8f, false, false, 1.0f), oblique(v.bounds(), 40)));
