@@ -23,6 +23,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -43,6 +44,7 @@ struct alignas(32) SimdLanes {
   // Scratch for the lanes that go back to scalar code.
   float s[8], px[8], py[8], pz[8], fx[8], fy[8], fz[8], t[8], alpha[8];
   std::int32_t ix[8], iy[8], iz[8], ti[8], pf[8];
+  std::int32_t pf_step[8];  // node offset of the cell `ahead` steps on
   float cr[8], cg[8], cb[8], gx[8], gy[8], gz[8];
   // Shading: the object-space ray and the world view direction.
   float rox[8], roy[8], roz[8], rdx[8], rdy[8], rdz[8], vdx[8], vdy[8], vdz[8];
@@ -64,6 +66,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   // latency with the other's work (one group alone waits on its gathers).
   constexpr int kGroups = 2;
   SimdLanes lanes[kGroups]{};
+  const float pf_ahead = float(prefetch_steps) * vol.ds;
   const auto reset = [&](SimdLanes& L, int l) {
     L.k[l] = L.n[l] = L.nf[l] = 0;
     L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
@@ -96,6 +99,11 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       L.k[l] = std::int32_t(m.k());
       L.n[l] = std::int32_t(m.count());
       L.nf[l] = std::int32_t(m.full_steps());
+      const auto node_step = [&](float d, std::ptrdiff_t o) {
+        return std::int32_t(std::lround(pf_ahead * d)) * std::int32_t(o);
+      };
+      L.pf_step[l] = node_step(r.d.x, vol.grid.ox) + node_step(r.d.y, vol.grid.oy) +
+                     node_step(r.d.z, vol.grid.oz);
       return;
     }
   };
@@ -135,8 +143,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
                                 _mm256_set1_epi32(std::max(g.dims.y - 1, 0)),
                                 _mm256_set1_epi32(std::max(g.dims.z - 1, 0))};
   const __m256d dds = _mm256_set1_pd(double(vol.ds));
-  const float ahead = float(prefetch_steps) * vol.ds;
-  const __m256 vahead = _mm256_set1_ps(ahead);
+  const float ahead = pf_ahead;
   const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
                        line_z = g.oz * std::ptrdiff_t(sizeof(T)), line_yz = line_y + line_z;
   const NodeGradients* ng = Shaded ? vol.node_gradients : nullptr;
@@ -163,48 +170,6 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       const __m256 px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(s, simd_ldf(L.dx)));
       const __m256 py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(s, simd_ldf(L.dy)));
       const __m256 pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(s, simd_ldf(L.dz)));
-      // Prefetch the cells `ahead` steps on: the gathers of a round wait on
-      // memory otherwise (a 256³ float volume is far larger than the caches,
-      // and one round's gathers leave the core little else to do). Touches
-      // no value: the image does not depend on it.
-      if (ahead > 0.0f) {
-        const __m256 sa = _mm256_add_ps(s, vahead);
-        const __m256i qx = _mm256_min_epi32(
-            _mm256_cvttps_epi32(_mm256_min_ps(
-                hix, _mm256_max_ps(
-                         zero, _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(sa, simd_ldf(L.dx)))))),
-            cmx);
-        const __m256i qy = _mm256_min_epi32(
-            _mm256_cvttps_epi32(_mm256_min_ps(
-                hiy, _mm256_max_ps(
-                         zero, _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(sa, simd_ldf(L.dy)))))),
-            cmy);
-        const __m256i qz = _mm256_min_epi32(
-            _mm256_cvttps_epi32(_mm256_min_ps(
-                hiz, _mm256_max_ps(
-                         zero, _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(sa, simd_ldf(L.dz)))))),
-            cmz);
-        simd_sti(L.pf, _mm256_add_epi32(qx, _mm256_add_epi32(_mm256_mullo_epi32(qy, sy),
-                                                             _mm256_mullo_epi32(qz, sz))));
-        for (int l = 0; l < 8; ++l) {
-          const char* q = reinterpret_cast<const char*>(g.values + L.pf[l]);
-          _mm_prefetch(q, _MM_HINT_T0);
-          _mm_prefetch(q + line_y, _MM_HINT_T0);
-          _mm_prefetch(q + line_z, _MM_HINT_T0);
-          _mm_prefetch(q + line_yz, _MM_HINT_T0);
-        }
-        // The node gradients of the same cells (same node index when x has
-        // two nodes or more): shaded samples read them.
-        if (grad_base) {
-          for (int l = 0; l < 8; ++l) {
-            const char* q = reinterpret_cast<const char*>(grad_base + L.pf[l]);
-            _mm_prefetch(q, _MM_HINT_T0);
-            _mm_prefetch(q + grad_y, _MM_HINT_T0);
-            _mm_prefetch(q + grad_z, _MM_HINT_T0);
-            _mm_prefetch(q + grad_y + grad_z, _MM_HINT_T0);
-          }
-        }
-      }
       // GridSampler::locate: min(max(p, 0), hi) is (hi < max) ? hi : max.
       const __m256 cx = _mm256_min_ps(hix, _mm256_max_ps(zero, px));
       const __m256 cy = _mm256_min_ps(hiy, _mm256_max_ps(zero, py));
@@ -231,6 +196,32 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       // The value and its opacity.
       const __m256i base = _mm256_add_epi32(
           ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
+      // Prefetch the cells `ahead` steps on: the loads of a round wait on
+      // memory otherwise (a 256³ float volume is far larger than the caches).
+      // The node `ahead` steps on is about base + pf_step (a per-ray offset,
+      // exact to a node per axis); a prefetch never faults, so nothing is
+      // clamped. Touches no value: the image does not depend on it.
+      if (ahead > 0.0f) {
+        simd_sti(L.pf, _mm256_add_epi32(base, simd_ldi(L.pf_step)));
+        for (int l = 0; l < 8; ++l) {
+          const char* q = reinterpret_cast<const char*>(g.values + L.pf[l]);
+          _mm_prefetch(q, _MM_HINT_T0);
+          _mm_prefetch(q + line_y, _MM_HINT_T0);
+          _mm_prefetch(q + line_z, _MM_HINT_T0);
+          _mm_prefetch(q + line_yz, _MM_HINT_T0);
+        }
+        // The node gradients of the same cells (same node index when x has
+        // two nodes or more): shaded samples read them.
+        if (grad_base) {
+          for (int l = 0; l < 8; ++l) {
+            const char* q = reinterpret_cast<const char*>(grad_base + L.pf[l]);
+            _mm_prefetch(q, _MM_HINT_T0);
+            _mm_prefetch(q + grad_y, _MM_HINT_T0);
+            _mm_prefetch(q + grad_z, _MM_HINT_T0);
+            _mm_prefetch(q + grad_y + grad_z, _MM_HINT_T0);
+          }
+        }
+      }
       // Float values: the corner pairs (x, x + 1) by 64-bit loads where x
       // has two nodes or more (Zen 3 runs them faster than the gathers).
       SimdCell cell;
