@@ -224,34 +224,38 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       }
       // Float values: the corner pairs (x, x + 1) by 64-bit loads where x
       // has two nodes or more (Zen 3 runs them faster than the gathers).
+      // Nothing is fetched when every lane skips its macro-cell.
       SimdCell cell;
-      if constexpr (std::is_same_v<T, float>) {
-        if (g.ox == 1)
-          cell = simd_fetch_cell_pairs(g.values, base, g.oy, g.oz);
-        else
+      __m256i ti = izero, hit = izero;
+      __m256 tt = zero, a = zero;
+      if (simd_bits(sampling)) {
+        if constexpr (std::is_same_v<T, float>) {
+          if (g.ox == 1)
+            cell = simd_fetch_cell_pairs(g.values, base, g.oy, g.oz);
+          else
+            cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
+        } else {
           cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
-      } else {
-        cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
+        }
+        const __m256 v = simd_interpolate(cell, fx, fy, fz);
+        __m256i cand = sampling;
+        if constexpr (std::is_floating_point_v<T>)
+          cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
+        // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
+        const __m256 vc = _mm256_min_ps(vhi, _mm256_max_ps(vlo, v));
+        const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
+        ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
+        tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
+        // The table entries ti and ti + 1 of each lane: one 64-bit load (the
+        // colours' are the 6 floats from 3 ti on, three such pairs).
+        simd_sti(L.ti, ti);
+        const float* pa[8];
+        for (int l = 0; l < 8; ++l) pa[l] = alpha_tab + L.ti[l];
+        __m256 a0, a1;
+        simd_load_pairs(pa, 0, a0, a1);
+        a = simd_lerp(a0, a1, tt);
+        hit = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
       }
-      const __m256 v = simd_interpolate(cell, fx, fy, fz);
-      __m256i cand = sampling;
-      if constexpr (std::is_floating_point_v<T>)
-        cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
-      // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
-      const __m256 vc = _mm256_min_ps(vhi, _mm256_max_ps(vlo, v));
-      const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
-      const __m256i ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
-      const __m256 tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
-      // The table entries ti and ti + 1 of each lane: one 64-bit load (the
-      // colours' are the 6 floats from 3 ti on, three such pairs).
-      simd_sti(L.ti, ti);
-      const float* pa[8];
-      for (int l = 0; l < 8; ++l) pa[l] = alpha_tab + L.ti[l];
-      __m256 a0, a1;
-      simd_load_pairs(pa, 0, a0, a1);
-      __m256 a = simd_lerp(a0, a1, tt);
-      const __m256i hit =
-          _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
       const int hm = simd_bits(hit);
       __m256i term = izero;
       if (hm) {
