@@ -38,7 +38,7 @@ namespace tsubu::detail {
 struct alignas(32) SimdLanes {
   float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];  // index-space ray
   float ivx[8], ivy[8], ivz[8];                    // 1 / d per axis
-  float s0[8], rem[8];
+  float s0[8], rem[8], kf_tail[8];
   std::int32_t k[8], n[8], nf[8];  // sample, samples, full steps
   float r[8], g[8], b[8], a[8], first[8];
   // Scratch for the lanes that go back to scalar code.
@@ -99,6 +99,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       L.k[l] = std::int32_t(m.k());
       L.n[l] = std::int32_t(m.count());
       L.nf[l] = std::int32_t(m.full_steps());
+      // RayMarch::step's tail sample: float(n_full) + 0.5 rem.
+      L.kf_tail[l] = float(L.nf[l]) + 0.5f * L.rem[l];
       const auto node_step = [&](float d, std::ptrdiff_t o) {
         return std::int32_t(std::lround(pf_ahead * d)) * std::int32_t(o);
       };
@@ -162,10 +164,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       ++live;
       // RayMarch::step: the sample's distance and index-space position.
       const __m256i tail = _mm256_cmpeq_epi32(k, simd_ldi(L.nf));
-      const __m256 kf = _mm256_blendv_ps(
-          _mm256_add_ps(_mm256_cvtepi32_ps(k), half),
-          _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(L.nf)), _mm256_mul_ps(half, simd_ldf(L.rem))),
-          _mm256_castsi256_ps(tail));
+      const __m256 kf = _mm256_blendv_ps(_mm256_add_ps(_mm256_cvtepi32_ps(k), half),
+                                         simd_ldf(L.kf_tail), _mm256_castsi256_ps(tail));
       const __m256 s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, ds));
       const __m256 px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(s, simd_ldf(L.dx)));
       const __m256 py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(s, simd_ldf(L.dy)));
