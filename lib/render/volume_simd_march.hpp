@@ -23,6 +23,7 @@
 #include <immintrin.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
@@ -37,12 +38,13 @@ namespace tsubu::detail {
 struct alignas(32) SimdLanes {
   float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];  // index-space ray
   float ivx[8], ivy[8], ivz[8];                    // 1 / d per axis
-  float s0[8], rem[8];
+  float s0[8], rem[8], kf_tail[8];
   std::int32_t k[8], n[8], nf[8];  // sample, samples, full steps
   float r[8], g[8], b[8], a[8], first[8];
   // Scratch for the lanes that go back to scalar code.
   float s[8], px[8], py[8], pz[8], fx[8], fy[8], fz[8], t[8], alpha[8];
   std::int32_t ix[8], iy[8], iz[8], ti[8], pf[8];
+  std::int32_t pf_step[8];  // node offset of the cell `ahead` steps on
   float cr[8], cg[8], cb[8], gx[8], gy[8], gz[8];
   // Shading: the object-space ray and the world view direction.
   float rox[8], roy[8], roz[8], rdx[8], rdy[8], rdz[8], vdx[8], vdy[8], vdz[8];
@@ -64,6 +66,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   // latency with the other's work (one group alone waits on its gathers).
   constexpr int kGroups = 2;
   SimdLanes lanes[kGroups]{};
+  const float pf_ahead = float(prefetch_steps) * vol.ds;
   const auto reset = [&](SimdLanes& L, int l) {
     L.k[l] = L.n[l] = L.nf[l] = 0;
     L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
@@ -96,6 +99,13 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       L.k[l] = std::int32_t(m.k());
       L.n[l] = std::int32_t(m.count());
       L.nf[l] = std::int32_t(m.full_steps());
+      // RayMarch::step's tail sample: float(n_full) + 0.5 rem.
+      L.kf_tail[l] = float(L.nf[l]) + 0.5f * L.rem[l];
+      const auto node_step = [&](float d, std::ptrdiff_t o) {
+        return std::int32_t(std::lround(pf_ahead * d)) * std::int32_t(o);
+      };
+      L.pf_step[l] = node_step(r.d.x, vol.grid.ox) + node_step(r.d.y, vol.grid.oy) +
+                     node_step(r.d.z, vol.grid.oz);
       return;
     }
   };
@@ -135,8 +145,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
                                 _mm256_set1_epi32(std::max(g.dims.y - 1, 0)),
                                 _mm256_set1_epi32(std::max(g.dims.z - 1, 0))};
   const __m256d dds = _mm256_set1_pd(double(vol.ds));
-  const float ahead = float(prefetch_steps) * vol.ds;
-  const __m256 vahead = _mm256_set1_ps(ahead);
+  const float ahead = pf_ahead;
   const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
                        line_z = g.oz * std::ptrdiff_t(sizeof(T)), line_yz = line_y + line_z;
   const NodeGradients* ng = Shaded ? vol.node_gradients : nullptr;
@@ -155,56 +164,12 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       ++live;
       // RayMarch::step: the sample's distance and index-space position.
       const __m256i tail = _mm256_cmpeq_epi32(k, simd_ldi(L.nf));
-      const __m256 kf = _mm256_blendv_ps(
-          _mm256_add_ps(_mm256_cvtepi32_ps(k), half),
-          _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(L.nf)), _mm256_mul_ps(half, simd_ldf(L.rem))),
-          _mm256_castsi256_ps(tail));
+      const __m256 kf = _mm256_blendv_ps(_mm256_add_ps(_mm256_cvtepi32_ps(k), half),
+                                         simd_ldf(L.kf_tail), _mm256_castsi256_ps(tail));
       const __m256 s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, ds));
       const __m256 px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(s, simd_ldf(L.dx)));
       const __m256 py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(s, simd_ldf(L.dy)));
       const __m256 pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(s, simd_ldf(L.dz)));
-      // Prefetch the cells `ahead` steps on: the gathers of a round wait on
-      // memory otherwise (a 256³ float volume is far larger than the caches,
-      // and one round's gathers leave the core little else to do). Touches
-      // no value: the image does not depend on it.
-      if (ahead > 0.0f) {
-        const __m256 sa = _mm256_add_ps(s, vahead);
-        const __m256i qx = _mm256_min_epi32(
-            _mm256_cvttps_epi32(_mm256_min_ps(
-                hix, _mm256_max_ps(
-                         zero, _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(sa, simd_ldf(L.dx)))))),
-            cmx);
-        const __m256i qy = _mm256_min_epi32(
-            _mm256_cvttps_epi32(_mm256_min_ps(
-                hiy, _mm256_max_ps(
-                         zero, _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(sa, simd_ldf(L.dy)))))),
-            cmy);
-        const __m256i qz = _mm256_min_epi32(
-            _mm256_cvttps_epi32(_mm256_min_ps(
-                hiz, _mm256_max_ps(
-                         zero, _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(sa, simd_ldf(L.dz)))))),
-            cmz);
-        simd_sti(L.pf, _mm256_add_epi32(qx, _mm256_add_epi32(_mm256_mullo_epi32(qy, sy),
-                                                             _mm256_mullo_epi32(qz, sz))));
-        for (int l = 0; l < 8; ++l) {
-          const char* q = reinterpret_cast<const char*>(g.values + L.pf[l]);
-          _mm_prefetch(q, _MM_HINT_T0);
-          _mm_prefetch(q + line_y, _MM_HINT_T0);
-          _mm_prefetch(q + line_z, _MM_HINT_T0);
-          _mm_prefetch(q + line_yz, _MM_HINT_T0);
-        }
-        // The node gradients of the same cells (same node index when x has
-        // two nodes or more): shaded samples read them.
-        if (grad_base) {
-          for (int l = 0; l < 8; ++l) {
-            const char* q = reinterpret_cast<const char*>(grad_base + L.pf[l]);
-            _mm_prefetch(q, _MM_HINT_T0);
-            _mm_prefetch(q + grad_y, _MM_HINT_T0);
-            _mm_prefetch(q + grad_z, _MM_HINT_T0);
-            _mm_prefetch(q + grad_y + grad_z, _MM_HINT_T0);
-          }
-        }
-      }
       // GridSampler::locate: min(max(p, 0), hi) is (hi < max) ? hi : max.
       const __m256 cx = _mm256_min_ps(hix, _mm256_max_ps(zero, px));
       const __m256 cy = _mm256_min_ps(hiy, _mm256_max_ps(zero, py));
@@ -231,36 +196,66 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       // The value and its opacity.
       const __m256i base = _mm256_add_epi32(
           ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
+      // Prefetch the cells `ahead` steps on: the loads of a round wait on
+      // memory otherwise (a 256³ float volume is far larger than the caches).
+      // The node `ahead` steps on is about base + pf_step (a per-ray offset,
+      // exact to a node per axis); a prefetch never faults, so nothing is
+      // clamped. Touches no value: the image does not depend on it.
+      if (ahead > 0.0f) {
+        simd_sti(L.pf, _mm256_add_epi32(base, simd_ldi(L.pf_step)));
+        for (int l = 0; l < 8; ++l) {
+          const char* q = reinterpret_cast<const char*>(g.values + L.pf[l]);
+          _mm_prefetch(q, _MM_HINT_T0);
+          _mm_prefetch(q + line_y, _MM_HINT_T0);
+          _mm_prefetch(q + line_z, _MM_HINT_T0);
+          _mm_prefetch(q + line_yz, _MM_HINT_T0);
+        }
+        // The node gradients of the same cells (same node index when x has
+        // two nodes or more): shaded samples read them.
+        if (grad_base) {
+          for (int l = 0; l < 8; ++l) {
+            const char* q = reinterpret_cast<const char*>(grad_base + L.pf[l]);
+            _mm_prefetch(q, _MM_HINT_T0);
+            _mm_prefetch(q + grad_y, _MM_HINT_T0);
+            _mm_prefetch(q + grad_z, _MM_HINT_T0);
+            _mm_prefetch(q + grad_y + grad_z, _MM_HINT_T0);
+          }
+        }
+      }
       // Float values: the corner pairs (x, x + 1) by 64-bit loads where x
       // has two nodes or more (Zen 3 runs them faster than the gathers).
+      // Nothing is fetched when every lane skips its macro-cell.
       SimdCell cell;
-      if constexpr (std::is_same_v<T, float>) {
-        if (g.ox == 1)
-          cell = simd_fetch_cell_pairs(g.values, base, g.oy, g.oz);
-        else
+      __m256i ti = izero, hit = izero;
+      __m256 tt = zero, a = zero;
+      if (simd_bits(sampling)) {
+        if constexpr (std::is_same_v<T, float>) {
+          if (g.ox == 1)
+            cell = simd_fetch_cell_pairs(g.values, base, g.oy, g.oz);
+          else
+            cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
+        } else {
           cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
-      } else {
-        cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
+        }
+        const __m256 v = simd_interpolate(cell, fx, fy, fz);
+        __m256i cand = sampling;
+        if constexpr (std::is_floating_point_v<T>)
+          cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
+        // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
+        const __m256 vc = _mm256_min_ps(vhi, _mm256_max_ps(vlo, v));
+        const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
+        ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
+        tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
+        // The table entries ti and ti + 1 of each lane: one 64-bit load (the
+        // colours' are the 6 floats from 3 ti on, three such pairs).
+        simd_sti(L.ti, ti);
+        const float* pa[8];
+        for (int l = 0; l < 8; ++l) pa[l] = alpha_tab + L.ti[l];
+        __m256 a0, a1;
+        simd_load_pairs(pa, 0, a0, a1);
+        a = simd_lerp(a0, a1, tt);
+        hit = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
       }
-      const __m256 v = simd_interpolate(cell, fx, fy, fz);
-      __m256i cand = sampling;
-      if constexpr (std::is_floating_point_v<T>)
-        cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
-      // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
-      const __m256 vc = _mm256_min_ps(vhi, _mm256_max_ps(vlo, v));
-      const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
-      const __m256i ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
-      const __m256 tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
-      // The table entries ti and ti + 1 of each lane: one 64-bit load (the
-      // colours' are the 6 floats from 3 ti on, three such pairs).
-      simd_sti(L.ti, ti);
-      const float* pa[8];
-      for (int l = 0; l < 8; ++l) pa[l] = alpha_tab + L.ti[l];
-      __m256 a0, a1;
-      simd_load_pairs(pa, 0, a0, a1);
-      __m256 a = simd_lerp(a0, a1, tt);
-      const __m256i hit =
-          _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
       const int hm = simd_bits(hit);
       __m256i term = izero;
       if (hm) {
