@@ -20,6 +20,7 @@
 
 #include "render/pre_integration.hpp"
 #include "render/tet_mesh_cache.hpp"
+#include "render/tet_packet.hpp"
 #include "render/tet_walk.hpp"
 #include "tsubu/render/renderer.hpp"
 #include "tsubu/render/tetrahedra_renderer.hpp"
@@ -96,25 +97,46 @@ struct TetVolumeFrame {
   template <class OnSegment>
   void walk_pixel(const glm::vec3& o, const glm::vec3& d, float t_max, OnSegment&& on_segment,
                   WalkCounters* counters = nullptr, EntryHint* hint = nullptr) const {
-    if (perspective || !inside_bounds(o)) {
-      TetWalker(*mesh, o, d).walk(0.0f, t_max, start_cells(), on_segment, counters, hint);
+    TetRayStart r;
+    float back = 0.0f;
+    if (!ray_start(o, d, t_max, r, back)) {
+      TetWalker(*mesh, r.o, r.d).walk(r.t_min, r.t_max, r.start_cells, on_segment, counters, hint);
       return;
     }
-    const float back = ortho_back;
-    TetWalker(*mesh, o - back * d, d)
+    TetWalker(*mesh, r.o, r.d)
         .walk(
-            0.0f, t_max + back, {},
+            r.t_min, r.t_max, r.start_cells,
             [&](const TetSegment& s) {
-              if (s.t1 <= back) return true;
               TetSegment c = s;
-              if (c.t0 < back) {  // t1 > back > t0: no division by 0
-                c.v0 += (c.v1 - c.v0) * ((back - c.t0) / (c.t1 - c.t0));
-                c.t0 = back;
-              }
-              c.t0 -= back, c.t1 -= back;
-              return !(c.t1 > c.t0) || on_segment(c);
+              return !from_back(back, c) || on_segment(c);
             },
             counters, hint);
+  }
+  // Where walk_pixel's walk of the ray (o, d) over [0, t_max] starts (for
+  // walk_rays_in_lanes); true when the origin was moved back by `back`, and
+  // then the walk's segments go through from_back.
+  bool ray_start(const glm::vec3& o, const glm::vec3& d, float t_max, TetRayStart& r,
+                 float& back) const {
+    r.d = d;
+    r.t_min = 0.0f;
+    if (perspective || !inside_bounds(o)) {
+      r.o = o, r.t_max = t_max, r.start_cells = start_cells();
+      return false;
+    }
+    back = ortho_back;
+    r.o = o - back * d, r.t_max = t_max + back, r.start_cells = {};
+    return true;
+  }
+  // A segment of a walk started `back` behind the ray's origin, in the ray's
+  // own t; false when nothing of it lies beyond the origin.
+  static bool from_back(float back, TetSegment& c) {
+    if (c.t1 <= back) return false;
+    if (c.t0 < back) {  // t1 > back > t0: no division by 0
+      c.v0 += (c.v1 - c.v0) * ((back - c.t0) / (c.t1 - c.t0));
+      c.t0 = back;
+    }
+    c.t0 -= back, c.t1 -= back;
+    return c.t1 > c.t0;
   }
   bool inside_bounds(const glm::vec3& p) const {
     const Bounds& b = mesh->bounds;

@@ -99,6 +99,8 @@ struct EntryHint {
 
 template <class Lanes>
 class BasicTetWalker {
+  friend class TetPacket;  // the same step for four rays in lanes (tet_packet.hpp)
+
  public:
   // A mesh-space ray; d need not be unit length, t is in units of d.
   BasicTetWalker(const TetMesh& mesh, const glm::vec3& o, const glm::vec3& d)
@@ -272,6 +274,8 @@ class BasicTetWalker {
 };
 
 using TetWalker = BasicTetWalker<WalkLanes>;
+
+class TetPacket;  // four rays in lanes (tet_packet.hpp)
 
 template <class Lanes>
 typename BasicTetWalker<Lanes>::Face BasicTetWalker<Lanes>::load_face(std::uint32_t cell,

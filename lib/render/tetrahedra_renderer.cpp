@@ -35,42 +35,65 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   }
 
  private:
-  // One pixel's walk after the other: measured faster than interleaving 4
-  // rays of the tile (1150-1330 against 780-1000 CPU-ms per frame at one
-  // thread, same binary, 3 alternating runs; the interleaved cursors live in
-  // memory, a lone walk keeps its face in registers).
+  // The tile's pixels walked four at a time, one in each lane
+  // (walk_rays_in_lanes): the four walks' cell chains run side by side. One
+  // pixel's walk after the other, with whole walkers interleaved, had been
+  // slower (the interleaved cursors lived in memory).
   template <bool Shaded>
   void render(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
-    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
-      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
-        Ray world;
-        glm::vec3 o, d;
-        f_.pixel_ray(x, y, world, o, d);
-        glm::vec4 acc(0.0f);  // premultiplied colour and alpha
-        float t_first = 0.0f;
-        detail::PreIntegration::Sweep sweep(table);
+    const int x0 = ctx.tile.x0, y0 = ctx.tile.y0, width = ctx.tile.x1 - x0;
+    struct Pixel {
+      Ray world;
+      glm::vec4 acc{0.0f};  // premultiplied colour and alpha
+      float t_first = 0.0f, back = 0.0f;
+      bool moved = false;
+      int x = 0, y = 0;
+    };
+    Pixel pixels[4];
+    detail::PreIntegration::Sweep sweeps[4] = {detail::PreIntegration::Sweep(table),
+                                               detail::PreIntegration::Sweep(table),
+                                               detail::PreIntegration::Sweep(table),
+                                               detail::PreIntegration::Sweep(table)};
+    detail::walk_rays_in_lanes(
+        *f_.mesh, width * (ctx.tile.y1 - y0),
+        [&](int lane, int i, detail::TetRayStart& r) {
+          Pixel& p = pixels[lane];
+          p.x = x0 + i % width, p.y = y0 + i / width;
+          glm::vec3 o, d;
+          f_.pixel_ray(p.x, p.y, p.world, o, d);
+          p.acc = glm::vec4(0.0f), p.t_first = 0.0f;
+          sweeps[lane] = detail::PreIntegration::Sweep(table);
+          p.moved = f_.ray_start(o, d, INFINITY, r, p.back);
+          return true;
+        },
         // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i (the four
         // lanes at once). Forced inline: with the sweep's zero-run test GCC
         // called the lambda out of line (+4% instructions, 606-650 against
         // 571-587 CPU-ms per 512^2 frame).
-        f_.walk_pixel(o, d, INFINITY, [&](const detail::TetSegment& s) __attribute__((always_inline)) {
+        [&](int lane, const detail::TetSegment& segment) __attribute__((always_inline)) {
+          Pixel& p = pixels[lane];
+          detail::TetSegment s = segment;
+          if (p.moved && !f_.from_back(p.back, s)) return true;
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1);
-          glm::vec4 c = sweep.segment(u0, u1, s.t1 - s.t0);
+          glm::vec4 c = sweeps[lane].segment(u0, u1, s.t1 - s.t0);
           if (!(c.a > 0.0f)) return true;
           if constexpr (Shaded) {
             // Shade the segment's mean colour at its midpoint, then premultiply again.
-            const glm::vec3 p = world.origin + (0.5f * (s.t0 + s.t1)) * world.direction;
-            c = glm::vec4(c.a * f_.shade_cell(table.mean_color(u0, u1), s.cell, p, world.direction),
-                          c.a);
+            const glm::vec3 q = p.world.origin + (0.5f * (s.t0 + s.t1)) * p.world.direction;
+            c = glm::vec4(
+                c.a * f_.shade_cell(table.mean_color(u0, u1), s.cell, q, p.world.direction), c.a);
           }
-          if (acc.a == 0.0f) t_first = s.t0;
-          acc += (1.0f - acc.a) * c;
-          return acc.a < early_;
-        }, nullptr, &hint);
-        if (acc.a > 0.0f) out.write(x, y, acc, f_.depth(world, t_first));
-      }
+          if (p.acc.a == 0.0f) p.t_first = s.t0;
+          p.acc += (1.0f - p.acc.a) * c;
+          return p.acc.a < early_;
+        },
+        [&](int lane, int) {
+          const Pixel& p = pixels[lane];
+          if (p.acc.a > 0.0f) out.write(p.x, p.y, p.acc, f_.depth(p.world, p.t_first));
+        },
+        &hint);
   }
 
   detail::TetVolumeFrame f_;

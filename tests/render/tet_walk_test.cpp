@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "render/tet_packet.hpp"
 #include "render/tet_walk.hpp"
 #ifdef TSUBU_WITH_TETGEN
 #include "tsubu/filter/tetrahedralize.hpp"
@@ -326,24 +327,33 @@ std::vector<detail::TetSegment> walk_with(const detail::TetMesh& m, glm::vec3 o,
   return out;
 }
 
-TEST(TetWalk, SseAndScalarLanesGiveTheSameSegments) {
+// A cube of 7^3 cells split into tetrahedra with an irregular node field.
+std::shared_ptr<const detail::TetMesh> wavy_cube() {
   UnstructuredVolumeObject v = test::cube_of_tets(7);
   Array<float> values(v.values.size());
   for (std::size_t i = 0; i < values.size(); ++i)
     values[i] = std::sin(0.37f * float(i)) + 0.01f * float(i % 13);
   v.values = values;
-  const auto m = prepare_tet_mesh(v);
+  return prepare_tet_mesh(v);
+}
+
+// The same cells, t and values, bit for bit.
+bool same_segments(const std::vector<detail::TetSegment>& a, const std::vector<detail::TetSegment>& b) {
+  bool same = a.size() == b.size();
+  for (std::size_t i = 0; same && i < a.size(); ++i)
+    same = a[i].cell == b[i].cell && std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;  // t0, t1, v0, v1
+  return same;
+}
+
+TEST(TetWalk, SseAndScalarLanesGiveTheSameSegments) {
+  const auto m = wavy_cube();
   std::size_t rays = 0, segments = 0, differing = 0;
   auto compare = [&](glm::vec3 o, glm::vec3 d, std::span<const std::uint32_t> start = {}) {
     const auto a = walk_with<detail::WalkLanes>(*m, o, d, start);
     const auto b = walk_with<detail::ScalarLanes>(*m, o, d, start);
     ++rays;
     segments += a.size();
-    bool same = a.size() == b.size();
-    for (std::size_t i = 0; same && i < a.size(); ++i)
-      same = a[i].cell == b[i].cell &&
-             std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;  // t0, t1, v0, v1
-    differing += !same;
+    differing += !same_segments(a, b);
   };
   for (std::uint64_t i = 0; i < 20000; ++i) {
     const glm::vec3 d = test::random_direction(i);
@@ -558,6 +568,119 @@ TEST(TetWalk, TetGenMeshOfAClosedSurface) {
   }
 }
 #endif
+
+
+// Four rays in lanes (tet_packet.hpp) against the scalar walk, ray by ray and
+// segment by segment, bit for bit: random rays, rays along grid lines and
+// diagonals through nodes (ties: the scalar step in a lane), rays starting in
+// cells (camera inside), clipped to [t_min, t_max], stopped by the callback
+// after a few segments, and on a mesh with a tunnel and a notch (boundary
+// exits and re-entries) and one with cell values.
+struct LaneRay {
+  LaneRay(glm::vec3 origin, glm::vec3 direction) : o(origin), d(direction) {}
+  glm::vec3 o, d;
+  float t_min = 0.0f, t_max = INFINITY;
+  std::span<const std::uint32_t> start;
+  std::size_t stop_after = ~std::size_t(0);  // the callback returns false at this segment
+};
+std::size_t lane_walk_differences(const detail::TetMesh& m, const std::vector<LaneRay>& rays,
+                                  std::size_t& segments) {
+  std::vector<std::vector<detail::TetSegment>> lanes(rays.size()), scalar(rays.size());
+  int lane_of[4] = {-1, -1, -1, -1};
+  std::vector<int> ended(rays.size(), 0);
+  detail::EntryHint hint_lanes, hint_scalar;
+  detail::walk_rays_in_lanes(
+      m, int(rays.size()),
+      [&](int lane, int i, detail::TetRayStart& r) {
+        const LaneRay& q = rays[std::size_t(i)];
+        if (i % 97 == 5) return false;  // a skipped ray
+        r.o = q.o, r.d = q.d, r.t_min = q.t_min, r.t_max = q.t_max, r.start_cells = q.start;
+        lane_of[lane] = i;
+        return true;
+      },
+      [&](int lane, const detail::TetSegment& s) {
+        auto& out = lanes[std::size_t(lane_of[lane])];
+        out.push_back(s);
+        return out.size() < rays[std::size_t(lane_of[lane])].stop_after;
+      },
+      [&](int lane, int i) {
+        EXPECT_EQ(lane_of[lane], i);
+        ++ended[std::size_t(i)];
+      },
+      &hint_lanes);
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const LaneRay& q = rays[i];
+    if (i % 97 != 5)
+      detail::TetWalker(m, q.o, q.d)
+          .walk(q.t_min, q.t_max, q.start, [&](const detail::TetSegment& s) {
+            scalar[i].push_back(s);
+            return scalar[i].size() < q.stop_after;
+          }, nullptr, &hint_scalar);
+    EXPECT_EQ(ended[i], i % 97 == 5 ? 0 : 1) << "ray " << i;
+    segments += scalar[i].size();
+    differing += !same_segments(lanes[i], scalar[i]);
+  }
+  return differing;
+}
+
+TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
+  const auto m = wavy_cube();
+  const auto rel = [&](glm::vec3 p) { return glm::vec3(glm::dvec3(p) - m->origin); };
+  std::vector<LaneRay> rays;
+  for (std::uint64_t i = 0; i < 8000; ++i) {
+    const glm::vec3 d = test::random_direction(i);
+    const glm::vec3 p(to_unit_float(mix64(3 * i + 7)), to_unit_float(mix64(3 * i + 8)),
+                      to_unit_float(mix64(3 * i + 9)));
+    LaneRay r{rel(1.2f * p - 0.1f - 2.0f * d), d};
+    if (i % 5 == 1) r.t_min = 1.5f + 0.5f * p.x, r.t_max = 2.0f + p.y;  // clipped at both ends
+    if (i % 7 == 2) r.stop_after = 1 + i % 6;                            // stopped by the callback
+    rays.push_back(r);
+  }
+  for (int i = 0; i <= 6; ++i)
+    for (int j = 0; j <= 6; ++j) {
+      const float a = float(i) / 6.0f, b = float(j) / 6.0f;
+      rays.emplace_back(rel({a, b, -1.0f}), glm::vec3{0, 0, 1});
+      rays.emplace_back(rel({a, -1.0f, b}), glm::vec3{0, 1, 0});
+      rays.emplace_back(rel({-1.0f, a, b}), glm::vec3{1, 0, 0});
+      rays.emplace_back(rel({a, -1.0f, b - 1.0f}), glm::vec3{0, 1, 1});
+      rays.emplace_back(rel({a - 1.0f, b - 1.0f, -1.0f}), glm::vec3{1, 1, 1});
+    }
+  const glm::vec3 eye(0.3f, 0.6f, 0.45f);
+  const std::vector<std::uint32_t> cells = m->locate_all(rel(eye));
+  ASSERT_FALSE(cells.empty());
+  for (std::uint64_t i = 0; i < 500; ++i) {
+    LaneRay r{rel(eye), test::random_direction(i + 5)};
+    r.start = cells;
+    rays.push_back(r);
+  }
+  std::size_t segments = 0;
+  EXPECT_EQ(lane_walk_differences(*m, rays, segments), 0u) << "of " << rays.size() << " rays";
+  EXPECT_GT(segments, 5u * rays.size());
+
+  // Boundary exits and re-entries (a tunnel and a notch), and cell values.
+  for (const bool cell_values : {false, true}) {
+    UnstructuredVolumeObject h = holed_cube().volume;
+    if (cell_values) {
+      h.values = ValueArray();
+      Array<float> cv(h.cell_count());
+      for (std::size_t i = 0; i < cv.size(); ++i) cv[i] = float(i % 11);
+      h.cell_values = cv;
+    }
+    const auto hm = prepare_tet_mesh(h);
+    ASSERT_FALSE(hm->convex);
+    std::vector<LaneRay> hr;
+    for (std::uint64_t i = 0; i < 3000; ++i) {
+      const glm::vec3 d = test::random_direction(i + 40000);
+      const glm::vec3 p(to_unit_float(mix64(3 * i + 1)), to_unit_float(mix64(3 * i + 2)),
+                        to_unit_float(mix64(3 * i + 3)));
+      hr.emplace_back(glm::vec3(glm::dvec3(p - 2.0f * d) - hm->origin), d);
+    }
+    std::size_t hs = 0;
+    EXPECT_EQ(lane_walk_differences(*hm, hr, hs), 0u) << (cell_values ? "cell values" : "node values");
+    EXPECT_GT(hs, hr.size());
+  }
+}
 
 }  // namespace
 }  // namespace tsubu
