@@ -87,51 +87,63 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       }
   }
 
-  // One pass alone: accept segments one by one.
+  // One pass alone: accept segments one by one, the tile's pixels walked
+  // four at a time, one in each lane (walk_rays_in_lanes).
   template <bool Shaded>
   void render_walk(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
-    for (int y = ctx.tile.y0; y < ctx.tile.y1; ++y)
-      for (int x = ctx.tile.x0; x < ctx.tile.x1; ++x) {
-        Ray world;
-        glm::vec3 o, d;
-        f_.pixel_ray(x, y, world, o, d);
-        // Nothing behind a fragment already in the pass buffer can win the
-        // depth test: stop the walk there.
-        float t_max = INFINITY;
-        const float z_there = out.depth[std::size_t(y) * std::size_t(out.width) + std::size_t(x)];
-        const float cos = glm::dot(world.direction, f_.cam.forward);
-        if (std::isfinite(z_there) && cos > 0.0f)
-          t_max = (z_there - glm::dot(world.origin - f_.cam.eye, f_.cam.forward)) / cos;
-        if (!(t_max > 0.0f)) continue;
-        const RandomStream rng(seed_, ctx.pass,
-                               std::uint32_t(y) * std::uint32_t(f_.cam.width) + std::uint32_t(x),
+    struct Pixel : detail::TetLanePixel {
+      using TetLanePixel::TetLanePixel;
+      RandomStream rng{0, 0, 0, 0};
+    };
+    Pixel pixels[4] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
+    detail::walk_rays_in_lanes(
+        *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
+        [&](int lane, int i, detail::TetRayStart& r) {
+          Pixel& p = pixels[lane];
+          f_.start_lane(ctx.tile, i, p, table);
+          // Nothing behind a fragment already in the pass buffer can win the
+          // depth test: stop the walk there.
+          float t_max = INFINITY;
+          const float z_there =
+              out.depth[std::size_t(p.y) * std::size_t(out.width) + std::size_t(p.x)];
+          const float cos = glm::dot(p.world.direction, f_.cam.forward);
+          if (std::isfinite(z_there) && cos > 0.0f)
+            t_max = (z_there - glm::dot(p.world.origin - f_.cam.eye, f_.cam.forward)) / cos;
+          if (!(t_max > 0.0f)) return false;
+          p.rng = RandomStream(seed_, ctx.pass,
+                               std::uint32_t(p.y) * std::uint32_t(f_.cam.width) + std::uint32_t(p.x),
                                object_id_);
-        detail::PreIntegration::Sweep sweep(table);
-        f_.walk_pixel(o, d, t_max, [&](const detail::TetSegment& s) {
+          p.moved = f_.ray_start(p.o, p.d, t_max, r, p.back);
+          return true;
+        },
+        [&](int lane, const detail::TetSegment& segment) {
+          Pixel& p = pixels[lane];
+          detail::TetSegment s = segment;
+          if (!f_.lane_segment(p, s)) return true;
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1), len = s.t1 - s.t0;
-          const float tau = sweep.mean_extinction(u0, u1);
+          const float tau = p.sweep.mean_extinction(u0, u1);
           if (!(tau > 0.0f)) return true;
           // alpha = 1 - exp(-tau len) <= tau len: a number not below the
           // optical depth rejects without the exponential (same decision).
-          const float xi = rng.uniform(s.cell, 0), optical = tau * len;
+          const float xi = p.rng.uniform(s.cell, 0), optical = tau * len;
           if (!(xi < optical)) return true;
           const float alpha = detail::PreIntegration::opacity_of_depth(optical);
           if (!(xi < alpha)) return true;
           // Inverse transform: the optical depth D at the stopping
           // point, given it stops inside, is -ln(1 - xi alpha) in
           // [0, tau len]; 1 - xi alpha >= 2^-24, so ln is bounded.
-          const float depth = -std::log1p(-rng.uniform(s.cell, 1) * alpha);
+          const float depth = -std::log1p(-p.rng.uniform(s.cell, 1) * alpha);
           const float x_frac = table.fraction_at_depth(u0, u1, len, depth);
           const float t = s.t0 + x_frac * len;
           glm::vec3 c(f_.tf->sample_normalized(u0 + x_frac * (u1 - u0)));
           if constexpr (Shaded)
-            c = f_.shade_cell(c, s.cell, world.origin + t * world.direction, world.direction);
-          out.write(x, y, glm::vec4(c, 1.0f), f_.depth(world, t));
+            c = f_.shade_cell(c, s.cell, p.world.origin + t * p.world.direction, p.world.direction);
+          out.write(p.x, p.y, glm::vec4(c, 1.0f), f_.depth(p.world, t));
           return false;
-        }, nullptr, &hint);
-      }
+        },
+        [](int, int) {}, &hint);
   }
 
   detail::TetVolumeFrame f_;

@@ -50,6 +50,18 @@ class TetVolumeCache {
   std::size_t gradient_builds_ = 0;
 };
 
+// One pixel of a tile walked in a lane (walk_rays_in_lanes): its rays, the
+// sweep over its segments and where its walk starts (TetVolumeFrame::start_lane).
+struct TetLanePixel {
+  explicit TetLanePixel(const PreIntegration& table) : sweep(table) {}
+  Ray world;
+  glm::vec3 o{0.0f}, d{0.0f};  // mesh space
+  PreIntegration::Sweep sweep;
+  float back = 0.0f;  // see TetVolumeFrame::ray_start
+  bool moved = false;
+  int x = 0, y = 0;
+};
+
 struct TetVolumeFrame {
   std::shared_ptr<const TetMesh> mesh;
   std::shared_ptr<const PreIntegration> table;
@@ -126,6 +138,18 @@ struct TetVolumeFrame {
     back = ortho_back;
     r.o = o - back * d, r.t_max = t_max + back, r.start_cells = {};
     return true;
+  }
+  // Pixel i of the tile (row by row) in lane pixel p: its rays and a new sweep.
+  void start_lane(const Tile& tile, int i, TetLanePixel& p, const PreIntegration& table) const {
+    const int width = tile.x1 - tile.x0;
+    p.x = tile.x0 + i % width, p.y = tile.y0 + i / width;
+    pixel_ray(p.x, p.y, p.world, p.o, p.d);
+    p.sweep = PreIntegration::Sweep(table);
+  }
+  // A segment of lane pixel p's walk in the ray's own t; false when it is to
+  // be skipped (before an orthographic ray's origin).
+  static bool lane_segment(const TetLanePixel& p, TetSegment& s) {
+    return !p.moved || from_back(p.back, s);
   }
   // A segment of a walk started `back` behind the ray's origin, in the ray's
   // own t; false when nothing of it lies beyond the origin.

@@ -43,29 +43,19 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   void render(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
-    const int x0 = ctx.tile.x0, y0 = ctx.tile.y0, width = ctx.tile.x1 - x0;
-    struct Pixel {
-      Ray world;
+    struct Pixel : detail::TetLanePixel {
+      using TetLanePixel::TetLanePixel;
       glm::vec4 acc{0.0f};  // premultiplied colour and alpha
-      float t_first = 0.0f, back = 0.0f;
-      bool moved = false;
-      int x = 0, y = 0;
+      float t_first = 0.0f;
     };
-    Pixel pixels[4];
-    detail::PreIntegration::Sweep sweeps[4] = {detail::PreIntegration::Sweep(table),
-                                               detail::PreIntegration::Sweep(table),
-                                               detail::PreIntegration::Sweep(table),
-                                               detail::PreIntegration::Sweep(table)};
+    Pixel pixels[4] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
     detail::walk_rays_in_lanes(
-        *f_.mesh, width * (ctx.tile.y1 - y0),
+        *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
           Pixel& p = pixels[lane];
-          p.x = x0 + i % width, p.y = y0 + i / width;
-          glm::vec3 o, d;
-          f_.pixel_ray(p.x, p.y, p.world, o, d);
+          f_.start_lane(ctx.tile, i, p, table);
           p.acc = glm::vec4(0.0f), p.t_first = 0.0f;
-          sweeps[lane] = detail::PreIntegration::Sweep(table);
-          p.moved = f_.ray_start(o, d, INFINITY, r, p.back);
+          p.moved = f_.ray_start(p.o, p.d, INFINITY, r, p.back);
           return true;
         },
         // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i (the four
@@ -75,9 +65,9 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
         [&](int lane, const detail::TetSegment& segment) __attribute__((always_inline)) {
           Pixel& p = pixels[lane];
           detail::TetSegment s = segment;
-          if (p.moved && !f_.from_back(p.back, s)) return true;
+          if (!f_.lane_segment(p, s)) return true;
           const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1);
-          glm::vec4 c = sweeps[lane].segment(u0, u1, s.t1 - s.t0);
+          glm::vec4 c = p.sweep.segment(u0, u1, s.t1 - s.t0);
           if (!(c.a > 0.0f)) return true;
           if constexpr (Shaded) {
             // Shade the segment's mean colour at its midpoint, then premultiply again.
