@@ -87,6 +87,24 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       }
   }
 
+  // Where the walk of lane pixel p stops in segment s (accepted, with
+  // opacity alpha): the fragment written. Out of line: once per pixel, and
+  // the lanes' segment code is inlined once per lane.
+  template <bool Shaded, class Pixel>
+  [[gnu::noinline]] void stop(const Pixel& p, const detail::TetSegment& s, float u0, float u1,
+                              float len, float alpha, PassBuffer& out) const {
+    // Inverse transform: the optical depth D at the stopping point, given it
+    // stops inside, is -ln(1 - xi alpha) in [0, tau len]; 1 - xi alpha >=
+    // 2^-24, so ln is bounded.
+    const float depth = -std::log1p(-p.rng.uniform(s.cell, 1) * alpha);
+    const float x_frac = f_.table->fraction_at_depth(u0, u1, len, depth);
+    const float t = s.t0 + x_frac * len;
+    glm::vec3 c(f_.tf->sample_normalized(u0 + x_frac * (u1 - u0)));
+    if constexpr (Shaded)
+      c = f_.shade_cell(c, s.cell, p.world.origin + t * p.world.direction, p.world.direction);
+    out.write(p.x, p.y, glm::vec4(c, 1.0f), f_.depth(p.world, t));
+  }
+
   // One pass alone: accept segments one by one, the tile's pixels walked
   // four at a time, one in each lane (walk_rays_in_lanes).
   template <bool Shaded>
@@ -131,16 +149,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
           if (!(xi < optical)) return true;
           const float alpha = detail::PreIntegration::opacity_of_depth(optical);
           if (!(xi < alpha)) return true;
-          // Inverse transform: the optical depth D at the stopping
-          // point, given it stops inside, is -ln(1 - xi alpha) in
-          // [0, tau len]; 1 - xi alpha >= 2^-24, so ln is bounded.
-          const float depth = -std::log1p(-p.rng.uniform(s.cell, 1) * alpha);
-          const float x_frac = table.fraction_at_depth(u0, u1, len, depth);
-          const float t = s.t0 + x_frac * len;
-          glm::vec3 c(f_.tf->sample_normalized(u0 + x_frac * (u1 - u0)));
-          if constexpr (Shaded)
-            c = f_.shade_cell(c, s.cell, p.world.origin + t * p.world.direction, p.world.direction);
-          out.write(p.x, p.y, glm::vec4(c, 1.0f), f_.depth(p.world, t));
+          stop<Shaded>(p, s, u0, u1, len, alpha, out);
           return false;
         },
         [](int, int) {}, &hint);

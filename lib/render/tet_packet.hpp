@@ -84,6 +84,15 @@ class TetPacket {
   };
 
   static void load_lane(State& P, int l, const Cursor& c, const Walker& w);
+  // Lane l's step done by the scalar walker (out of line: it is rare, and
+  // the step is large).
+  template <class Seg>
+  [[gnu::noinline]] static bool scalar_step(State& P, int l, const Walker& w, Cursor& c, Seg& seg) {
+    store_lane(P, l, c);
+    const bool more = w.step(c, seg);
+    if (more) load_lane(P, l, c, w);
+    return more;
+  }
   static void store_lane(const State& P, int l, Cursor& c);
   // One step of the four lanes; the lanes in `scalar` (bits) and those the
   // step finds off the common path keep their state. Returns the lanes that
@@ -281,18 +290,20 @@ void TetPacket::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on
     for (int l = 0; l < 4; ++l)
       if (cur[l].steps_left == 0) held |= 1 << l;  // the scalar step stops the walk
     const int scalar = step(mesh, P, held, out) & active;
+    // Unrolled: each lane's branches (the loop's own, the sweep's zero-run
+    // test, the compositing) at their own address, so that each is
+    // predicted from its own ray's history.
+#pragma GCC unroll 4
     for (int l = 0; l < 4; ++l) {
       if (!(active >> l & 1)) continue;
       Cursor& c = cur[l];
       LaneSegment<OnSegment> seg{&on_segment, l};
       bool more;
-      if (scalar >> l & 1) {
-        store_lane(P, l, c);
-        more = w[l]->step(c, seg);
-        if (more) load_lane(P, l, c, *w[l]);
+      if (scalar >> l & 1) [[unlikely]] {
+        more = scalar_step(P, l, *w[l], c, seg);
       } else {
         --c.steps_left, ++c.steps;
-        more = w[l]->emit(c, cells[l], out.t0[l], out.t1[l], out.v0[l], out.v1[l], seg);
+        more = w[l]->emit_inline(c, cells[l], out.t0[l], out.t1[l], out.v0[l], out.v1[l], seg);
       }
       if (!more) {
         end(l, ray[l]);

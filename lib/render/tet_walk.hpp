@@ -185,7 +185,14 @@ class BasicTetWalker {
   // Emits [t0, t1] clipped to [t_min, t_max]; false when the walk should stop.
   template <class OnSegment>
   bool emit(const Cursor& c, std::uint32_t cell, float t0, float t1, float v0, float v1,
-            OnSegment& on_segment) const;
+            OnSegment& on_segment) const {
+    return emit_inline(c, cell, t0, t1, v0, v1, on_segment);
+  }
+  // The same, always inlined (the lanes' walk: each lane's segment code in
+  // place; the scalar step leaves the choice to the compiler, as before).
+  template <class OnSegment>
+  [[gnu::always_inline]] bool emit_inline(const Cursor& c, std::uint32_t cell, float t0, float t1,
+                                          float v0, float v1, OnSegment& on_segment) const;
   // Enters through boundary face b found by Embree at t_hit. Returned by
   // value (not written through the cursor) so that the cursor can stay in
   // registers in the step loop.
@@ -319,8 +326,9 @@ typename BasicTetWalker<Lanes>::Face BasicTetWalker<Lanes>::load_face(std::uint3
 
 template <class Lanes>
 template <class OnSegment>
-bool BasicTetWalker<Lanes>::emit(const Cursor& c, std::uint32_t cell, float t0, float t1, float v0,
-                                 float v1, OnSegment& on_segment) const {
+inline bool BasicTetWalker<Lanes>::emit_inline(const Cursor& c, std::uint32_t cell, float t0,
+                                               float t1, float v0, float v1,
+                                               OnSegment& on_segment) const {
   if (c.cell_data) v0 = v1 = m_.cell_values[cell];
   if (t1 <= c.t_min) return true;
   if (t0 >= c.t_max) return false;
