@@ -52,6 +52,12 @@ void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment
                         End&& end, EntryHint* hint = nullptr);
 
 #if defined(__SSE2__)
+// Whether the lanes' step runs in its AVX2 (VEX) form: the CPU has AVX2 and
+// set_tet_lanes_avx2(false) was not called (for tests: both forms give the
+// same bytes).
+bool tet_lanes_avx2();
+void set_tet_lanes_avx2(bool on);
+
 class TetPacket {
  public:
   using Walker = BasicTetWalker<SseLanes>;
@@ -96,8 +102,16 @@ class TetPacket {
   static void store_lane(const State& P, int l, Cursor& c);
   // One step of the four lanes; the lanes in `scalar` (bits) and those the
   // step finds off the common path keep their state. Returns the lanes that
-  // must take the scalar step.
-  static int step(const TetMesh& m, State& P, int scalar, Out& out);
+  // must take the scalar step. step_avx2 is the same code in the VEX
+  // encoding (three-operand forms: no register copies), the same bytes.
+  [[gnu::always_inline]] static int step_body(const TetMesh& m, State& P, int scalar, Out& out);
+  static int step(const TetMesh& m, State& P, int scalar, Out& out) {
+    return step_body(m, P, scalar, out);
+  }
+  __attribute__((target("avx2"))) static int step_avx2(const TetMesh& m, State& P, int scalar,
+                                                      Out& out) {
+    return step_body(m, P, scalar, out);
+  }
 };
 
 inline void TetPacket::load_lane(State& P, int l, const Cursor& c, const Walker& w) {
@@ -128,7 +142,7 @@ inline void TetPacket::store_lane(const State& P, int l, Cursor& c) {
   c.cell = P.cell[l], c.apex_local = int(P.apex[l]);
 }
 
-inline int TetPacket::step(const TetMesh& m, State& P, int scalar, Out& out) {
+inline int TetPacket::step_body(const TetMesh& m, State& P, int scalar, Out& out) {
   const glm::uvec4* tets = m.tets.data();
   const glm::uvec4* nbs = m.neighbors.data();
   const glm::vec4* nodes = m.nodes.data();
@@ -283,13 +297,14 @@ void TetPacket::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on
     P.cell[l] = 0, P.apex[l] = 0;  // a valid cell for the loads of an idle lane
   };
   for (int l = 0; l < 4; ++l) refill(l);
+  const bool avx2 = tet_lanes_avx2();
   Out out;
   while (active != 0) {
     const std::uint32_t cells[4] = {P.cell[0], P.cell[1], P.cell[2], P.cell[3]};
     int held = ~active & 15;
     for (int l = 0; l < 4; ++l)
       if (cur[l].steps_left == 0) held |= 1 << l;  // the scalar step stops the walk
-    const int scalar = step(mesh, P, held, out) & active;
+    const int scalar = (avx2 ? step_avx2(mesh, P, held, out) : step(mesh, P, held, out)) & active;
     // Unrolled: each lane's branches (the loop's own, the sweep's zero-run
     // test, the compositing) at their own address, so that each is
     // predicted from its own ray's history.

@@ -1,8 +1,22 @@
 #include "render/tet_volume_frame.hpp"
 
+#include <atomic>
 #include <cmath>
 
 namespace tsubu::detail {
+
+#if defined(__SSE2__)
+namespace {
+std::atomic<bool> g_lanes_avx2_off{false};
+}  // namespace
+
+bool tet_lanes_avx2() {
+  static const bool cpu = __builtin_cpu_supports("avx2");
+  return cpu && !g_lanes_avx2_off.load(std::memory_order_relaxed);
+}
+
+void set_tet_lanes_avx2(bool on) { g_lanes_avx2_off.store(!on, std::memory_order_relaxed); }
+#endif
 
 std::vector<glm::vec3> cell_gradients(const TetMesh& mesh, const Threading& threading) {
   std::vector<glm::vec3> g(mesh.tets.size(), glm::vec3(0.0f));

@@ -654,9 +654,15 @@ TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
     r.start = cells;
     rays.push_back(r);
   }
-  std::size_t segments = 0;
-  EXPECT_EQ(lane_walk_differences(*m, rays, segments), 0u) << "of " << rays.size() << " rays";
-  EXPECT_GT(segments, 5u * rays.size());
+  // Both forms of the lanes' step (SSE2, and VEX where the CPU has AVX2).
+  for (const bool avx2 : {false, true}) {
+    detail::set_tet_lanes_avx2(avx2);
+    std::size_t segments = 0;
+    EXPECT_EQ(lane_walk_differences(*m, rays, segments), 0u)
+        << "of " << rays.size() << " rays, AVX2 form " << detail::tet_lanes_avx2();
+    EXPECT_GT(segments, 5u * rays.size());
+  }
+  detail::set_tet_lanes_avx2(true);
 
   // Boundary exits and re-entries (a tunnel and a notch), and cell values.
   for (const bool cell_values : {false, true}) {
