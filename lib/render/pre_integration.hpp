@@ -35,6 +35,10 @@
 
 #include "tsubu/render/transfer_function.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace tsubu::detail {
 
 class PreIntegration {
@@ -203,9 +207,28 @@ class PreIntegration {
     const int i = std::min(int(f0), nc_ - 2), j = std::min(int(f1), nc_ - 2);
     const float x = f0 - float(i), y = f1 - float(j);
     const glm::vec4* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
-    const glm::vec4* row1 = row0 + nc_;
-    return (1.0f - y) * ((1.0f - x) * row0[i] + x * row0[i + 1]) +
-           y * ((1.0f - x) * row1[i] + x * row1[i + 1]);
+    return blend(row0 + i, row0 + nc_ + i, x, y);
+  }
+  // (1 - y) ((1 - x) a[0] + x a[1]) + y ((1 - x) b[0] + x b[1]) per channel,
+  // as glm's vec4 arithmetic computes it (blend_scalar); on SSE2 in one
+  // register instead of four scalar operations per step (~45 instructions),
+  // the same bytes (no FMA contraction in this build).
+  static glm::vec4 blend(const glm::vec4* a, const glm::vec4* b, float x, float y) {
+#if defined(__SSE2__)
+    const __m128 x1 = _mm_set1_ps(1.0f - x), x0 = _mm_set1_ps(x);
+    const auto lerp = [&](const glm::vec4* r) {
+      return _mm_add_ps(_mm_mul_ps(x1, _mm_loadu_ps(&r[0].x)), _mm_mul_ps(x0, _mm_loadu_ps(&r[1].x)));
+    };
+    glm::vec4 c;
+    _mm_storeu_ps(&c.x, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(1.0f - y), lerp(a)),
+                                   _mm_mul_ps(_mm_set1_ps(y), lerp(b))));
+    return c;
+#else
+    return blend_scalar(a, b, x, y);
+#endif
+  }
+  static glm::vec4 blend_scalar(const glm::vec4* a, const glm::vec4* b, float x, float y) {
+    return (1.0f - y) * ((1.0f - x) * a[0] + x * a[1]) + y * ((1.0f - x) * b[0] + x * b[1]);
   }
   // The fraction x in [0, 1] of the segment at which the optical depth from
   // its start reaches `depth` (inverse-transform sampling of the depth):

@@ -128,6 +128,32 @@ TEST(PreIntegration, FractionAtDepthInvertsTheOpticalDepth) {
 // mean extinction, bit for bit, along chains of joined segments whose values
 // fall on plateaus, at and next to the table's interval boundaries (where the
 // run bounds were found by bisection), beyond [0, 1], infinite and NaN.
+// The colour table's bilinear blend in one SSE register against glm's
+// scalar vec4 arithmetic, bit for bit, for random rows and weights
+// (including the ends 0 and 1 and rows with zeros, negative and large values).
+TEST(PreIntegration, ColourBlendMatchesTheScalarForm) {
+  int compared = 0;
+  for (std::uint32_t k = 0; k < 20000; ++k) {
+    const RandomStream rng(5, 0, k, 0);
+    glm::vec4 a[2], b[2];
+    for (int r = 0; r < 2; ++r)
+      for (int c = 0; c < 4; ++c) {
+        const float scale = k % 3 == 0 ? 1.0f : k % 3 == 1 ? 1e6f : 1e-6f;
+        a[r][c] = scale * (2.0f * rng.uniform(std::uint64_t(r * 4 + c), 0) - 1.0f);
+        b[r][c] = k % 7 == 0 ? 0.0f : scale * rng.uniform(std::uint64_t(r * 4 + c), 1);
+      }
+    const float x = k % 11 == 0 ? 0.0f : k % 11 == 1 ? 1.0f : rng.uniform(9, 0);
+    const float y = k % 13 == 0 ? 1.0f : rng.uniform(9, 1);
+    const glm::vec4 got = detail::PreIntegration::blend(a, b, x, y);
+    const glm::vec4 want = detail::PreIntegration::blend_scalar(a, b, x, y);
+    for (int c = 0; c < 4; ++c)
+      ASSERT_EQ(std::bit_cast<std::uint32_t>(got[c]), std::bit_cast<std::uint32_t>(want[c]))
+          << "case " << k << " channel " << c;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 20000);
+}
+
 TEST(PreIntegration, SweepGivesTheTablesMeanExtinction) {
   const TransferFunction tf(
       {{0.0f, {0.0f, 0.0f, 0.6f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
