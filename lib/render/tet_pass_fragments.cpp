@@ -1,5 +1,8 @@
 #include "render/tet_pass_fragments.hpp"
 
+#include <optional>
+#include <vector>
+
 namespace tsubu::detail {
 
 TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t seed,
@@ -23,28 +26,50 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
   TetFragment* frags = out.fragments.get();
   std::uint32_t* cells = with_cells ? out.cells.get() : nullptr;
   const std::size_t pixels = out.pixels;
+  // Rows in parallel; a row range's pixels walked four at a time, one in each
+  // lane (walk_rays_in_lanes).
   parallel_for(std::size_t(h), 4, threading, [&](std::size_t y0, std::size_t y1) {
-    std::vector<std::uint32_t> order(passes);
+    if (passes == 0) return;
+    std::vector<std::uint32_t> orders(4 * std::size_t(passes));
     EntryHint hint;  // the previous pixel's entry face
-    for (std::size_t y = y0; y < y1; ++y)
-      for (int x = 0; x < w; ++x) {
-        const std::size_t pixel = y * std::size_t(w) + std::size_t(x);
-        Ray world;
-        glm::vec3 o, d;
-        f.pixel_ray(x, int(y), world, o, d);
-        const RandomStream rng(seed, 0, std::uint32_t(pixel), object);
-        const std::uint32_t found =
-            sample_pass_fragments(f, rng, passes, o, d, order.data(),
-                                  [&](std::uint32_t p, float t, float u, std::uint32_t cell) {
-                                    const std::size_t i = std::size_t(p) * pixels + pixel;
-                                    frags[i] = TetFragment{t, u};
-                                    if (cells) cells[i] = cell;
-                                  },
-                                  &hint);
-        // The passes the light went through: order[found, passes) after the walk.
-        for (std::uint32_t k = found; k < passes; ++k)
-          frags[std::size_t(order[k]) * pixels + pixel] = TetFragment{INFINITY, 0.0f};
-      }
+    const Tile rows{0, int(y0), w, int(y1), 0};
+    struct Pixel : TetLanePixel {
+      using TetLanePixel::TetLanePixel;
+      std::optional<PassFragmentSampler> sampler;
+      std::size_t index = 0;
+    };
+    Pixel lanes[4] = {Pixel(*f.table), Pixel(*f.table), Pixel(*f.table), Pixel(*f.table)};
+    walk_rays_in_lanes(
+        *f.mesh, int(y1 - y0) * w,
+        [&](int lane, int i, TetRayStart& r) {
+          Pixel& p = lanes[lane];
+          f.start_lane(rows, i, p, *f.table);
+          p.index = std::size_t(p.y) * std::size_t(w) + std::size_t(p.x);
+          p.sampler.emplace(f, RandomStream(seed, 0, std::uint32_t(p.index), object), passes,
+                            &orders[std::size_t(lane) * passes]);
+          p.moved = f.ray_start(p.o, p.d, INFINITY, r, p.back);
+          return true;
+        },
+        [&](int lane, const TetSegment& segment) {
+          Pixel& p = lanes[lane];
+          TetSegment s = segment;
+          if (!f.lane_segment(p, s)) return true;
+          const std::size_t pixel = p.index;
+          auto on_fragment = [&](std::uint32_t pass, float t, float u, std::uint32_t cell) {
+            const std::size_t i = std::size_t(pass) * pixels + pixel;
+            frags[i] = TetFragment{t, u};
+            if (cells) cells[i] = cell;
+          };
+          return p.sampler->segment(s, on_fragment);
+        },
+        [&](int lane, int) {
+          // The passes the light went through: order[found, passes) after the walk.
+          const Pixel& p = lanes[lane];
+          const std::uint32_t* order = &orders[std::size_t(lane) * passes];
+          for (std::uint32_t k = p.sampler->found(); k < passes; ++k)
+            frags[std::size_t(order[k]) * pixels + p.index] = TetFragment{INFINITY, 0.0f};
+        },
+        &hint);
   });
   return out;
 }

@@ -37,6 +37,60 @@ struct TetFragment {
   float u;
 };
 
+// One ray's sampling of the passes' fragments, segment by segment (see
+// sample_pass_fragments).
+class PassFragmentSampler {
+ public:
+  // `order` holds at least `passes` > 0 entries.
+  PassFragmentSampler(const TetVolumeFrame& f, const RandomStream& rng, std::uint32_t passes,
+                      std::uint32_t* order)
+      : f_(&f), rng_(rng), passes_(passes), order_(order), sweep_(*f.table) {
+    for (std::uint32_t i = 0; i < passes; ++i) order[i] = i;
+    next_ = exp1(0) / double(passes);
+  }
+  // Calls on_fragment for the fragments in segment s; false when every pass has one.
+  template <class OnFragment>
+  bool segment(const TetSegment& s, OnFragment& on_fragment) {
+    const PreIntegration& table = *f_->table;
+    const float u0 = f_->normalize(s.v0), u1 = f_->normalize(s.v1), len = s.t1 - s.t0;
+    const float tau = sweep_.mean_extinction(u0, u1);
+    if (!(tau > 0.0f)) return true;
+    const double end = reached_ + double(tau) * double(len);
+    if (!(next_ <= end)) {
+      reached_ = end;
+      return true;
+    }
+    const PreIntegration::DepthInverse inv = table.depth_inverse(u0, u1, len, tau);
+    while (next_ <= end) {
+      const float x = table.fraction(inv, float(next_ - reached_));
+      // The pass that holds the k-th smallest D: uniform among the passes left
+      // (Lemire's multiply-shift on 32 random bits; passes - k >= 1).
+      const auto left = std::uint64_t(passes_ - k_);
+      const std::uint32_t j = k_ + std::uint32_t(((rng_.hash(k_, 3) >> 32) * left) >> 32);
+      std::swap(order_[k_], order_[j]);
+      on_fragment(order_[k_], s.t0 + x * len, u0 + x * (u1 - u0), s.cell);
+      if (++k_ == passes_) return false;
+      next_ += exp1(k_) / double(passes_ - k_);
+    }
+    reached_ = end;
+    return true;
+  }
+  std::uint32_t found() const { return k_; }
+
+ private:
+  double exp1(std::uint32_t k) const {  // 1 - u >= 2^-53: a bounded logarithm
+    return -std::log1p(-to_unit_double(rng_.hash(k, 2)));
+  }
+  const TetVolumeFrame* f_;
+  RandomStream rng_;
+  std::uint32_t passes_;
+  std::uint32_t* order_;
+  PreIntegration::Sweep sweep_;
+  std::uint32_t k_ = 0;   // fragments found so far
+  double next_ = 0.0;     // the (k+1)-th smallest D
+  double reached_ = 0.0;  // optical depth from the eye so far
+};
+
 // Calls on_fragment(pass, t, u, cell) for every pass in [0, passes) whose
 // light stops inside the volume along this pixel's ray (mesh-space o, d),
 // passes in random order, and returns how many did. `order` holds at least
@@ -48,40 +102,10 @@ std::uint32_t sample_pass_fragments(const TetVolumeFrame& f, const RandomStream&
                                     std::uint32_t* order, OnFragment&& on_fragment,
                                     EntryHint* hint = nullptr) {
   if (passes == 0) return 0;
-  const PreIntegration& table = *f.table;
-  auto exp1 = [&](std::uint32_t k) {  // 1 - u >= 2^-53: a bounded logarithm
-    return -std::log1p(-to_unit_double(rng.hash(k, 2)));
-  };
-  for (std::uint32_t i = 0; i < passes; ++i) order[i] = i;
-  std::uint32_t k = 0;                     // fragments found so far
-  double next = exp1(0) / double(passes);  // the (k+1)-th smallest D
-  double reached = 0.0;                    // optical depth from the eye so far
-  PreIntegration::Sweep sweep(table);
-  f.walk_pixel(o, d, INFINITY, [&](const TetSegment& s) {
-    const float u0 = f.normalize(s.v0), u1 = f.normalize(s.v1), len = s.t1 - s.t0;
-    const float tau = sweep.mean_extinction(u0, u1);
-    if (!(tau > 0.0f)) return true;
-    const double end = reached + double(tau) * double(len);
-    if (!(next <= end)) {
-      reached = end;
-      return true;
-    }
-    const PreIntegration::DepthInverse inv = table.depth_inverse(u0, u1, len, tau);
-    while (next <= end) {
-      const float x = table.fraction(inv, float(next - reached));
-      // The pass that holds the k-th smallest D: uniform among the passes left
-      // (Lemire's multiply-shift on 32 random bits; passes - k >= 1).
-      const auto left = std::uint64_t(passes - k);
-      const std::uint32_t j = k + std::uint32_t(((rng.hash(k, 3) >> 32) * left) >> 32);
-      std::swap(order[k], order[j]);
-      on_fragment(order[k], s.t0 + x * len, u0 + x * (u1 - u0), s.cell);
-      if (++k == passes) return false;
-      next += exp1(k) / double(passes - k);
-    }
-    reached = end;
-    return true;
-  }, nullptr, hint);
-  return k;
+  PassFragmentSampler sampler(f, rng, passes, order);
+  f.walk_pixel(o, d, INFINITY, [&](const TetSegment& s) { return sampler.segment(s, on_fragment); },
+               nullptr, hint);
+  return sampler.found();
 }
 
 // Every pixel's fragments for passes [0, passes), pass-major:
