@@ -656,13 +656,17 @@ TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
   }
   // Both forms of the lanes' step (SSE2, and VEX where the CPU has AVX2).
   for (const bool avx2 : {false, true}) {
+#if defined(__SSE2__)
     detail::set_tet_lanes_avx2(avx2);
+#endif
     std::size_t segments = 0;
     EXPECT_EQ(lane_walk_differences(*m, rays, segments), 0u)
-        << "of " << rays.size() << " rays, AVX2 form " << detail::tet_lanes_avx2();
+        << "of " << rays.size() << " rays, AVX2 form asked " << avx2;
     EXPECT_GT(segments, 5u * rays.size());
   }
+#if defined(__SSE2__)
   detail::set_tet_lanes_avx2(true);
+#endif
 
   // Boundary exits and re-entries (a tunnel and a notch), and cell values.
   for (const bool cell_values : {false, true}) {
