@@ -149,7 +149,10 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
                        line_z = g.oz * std::ptrdiff_t(sizeof(T)), line_yz = line_y + line_z;
   const NodeGradients* ng = Shaded ? vol.node_gradients : nullptr;
-  const glm::vec4* grad_base = ng && g.dims.x > 1 ? ng->g.data() : nullptr;
+  // Their prefetch is for the gradient cache's reads: none in interior cells
+  // where the shading takes the gradients from the values.
+  const glm::vec4* grad_base =
+      ng && g.dims.x > 1 && !simd_values_give_node_gradients(g) ? ng->g.data() : nullptr;
   const std::ptrdiff_t grad_y = ng ? ng->oy * std::ptrdiff_t(sizeof(glm::vec4)) : 0,
                        grad_z = ng ? ng->oz * std::ptrdiff_t(sizeof(glm::vec4)) : 0;
 

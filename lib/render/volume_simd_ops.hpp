@@ -202,6 +202,73 @@ TSUBU_AVX2_INLINE void simd_node_gradient(const NodeGradients& ng, int lanes,
   }
 }
 
+// interpolate_gradient's result for the lanes in `lanes` (a bit per lane)
+// whose cell lies at least one cell from every face of a float grid with
+// x-stride 1, from the values themselves: the node gradients of the cell's
+// eight nodes are build_node_gradients' interior differences
+// (v[i + 1] - v[i - 1]) * 0.5 of the rows x - 1 ... x + 2 and of the (x, x + 1)
+// pairs of the y and z neighbours, then lerped along y, z, x in
+// interpolate_gradient's order; the same bytes without reading the gradient
+// cache. `base` is each lane's node index, oy and oz the value strides.
+// 4 floats at a | 4 at b; 2 floats at a (the others 0); 2 at a | 2 at b;
+// (hi - lo) * 0.5.
+TSUBU_AVX2_INLINE __m256 simd_load_quads(const float* a, const float* b) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(a)), _mm_loadu_ps(b), 1);
+}
+TSUBU_AVX2_INLINE __m128 simd_load_duo(const float* a) {
+  return _mm_castsi128_ps(_mm_loadu_si64(a));
+}
+TSUBU_AVX2_INLINE __m256 simd_load_duos(const float* a, const float* b) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(simd_load_duo(a)), simd_load_duo(b), 1);
+}
+TSUBU_AVX2_INLINE __m256 simd_half_difference(__m256 hi, __m256 lo) {
+  return _mm256_mul_ps(_mm256_sub_ps(hi, lo), _mm256_set1_ps(0.5f));
+}
+
+TSUBU_AVX2_INLINE void simd_value_node_gradient(const float* v, std::ptrdiff_t oy,
+                                                std::ptrdiff_t oz, int lanes,
+                                                const std::int32_t* base, const float* fx,
+                                                const float* fy, const float* fz, float* gx,
+                                                float* gy, float* gz) {
+  for (unsigned m = unsigned(lanes); m != 0; m &= m - 1) {
+    const int l = __builtin_ctz(m);
+    const float* p = v + base[l];
+    // Rows x - 1 ... x + 2 at (y + j, z + k), j in the halves; M: their
+    // (x, x + 1) in lanes 0 and 1, S: M with its halves swapped.
+    const __m256 q0 = simd_load_quads(p - 1, p - 1 + oy), q1 = simd_load_quads(p - 1 + oz, p - 1 + oy + oz);
+    const __m256 m0 = _mm256_permute_ps(q0, _MM_SHUFFLE(3, 3, 2, 1));
+    const __m256 m1 = _mm256_permute_ps(q1, _MM_SHUFFLE(3, 3, 2, 1));
+    const __m256 s0 = _mm256_permute2f128_ps(m0, m0, 1), s1 = _mm256_permute2f128_ps(m1, m1, 1);
+    // d/dx at (x + i, y + j, z + k) in lane i of half j.
+    const __m256 gx0 = simd_half_difference(_mm256_permute_ps(q0, _MM_SHUFFLE(3, 2, 3, 2)), q0);
+    const __m256 gx1 = simd_half_difference(_mm256_permute_ps(q1, _MM_SHUFFLE(3, 2, 3, 2)), q1);
+    // d/dy: half 0 is v[y + 1] - v[y - 1], half 1 v[y + 2] - v[y].
+    const __m256 gy0 = simd_half_difference(_mm256_insertf128_ps(s0, simd_load_duo(p + 2 * oy), 1),
+                            _mm256_insertf128_ps(s0, simd_load_duo(p - oy), 0));
+    const __m256 gy1 = simd_half_difference(_mm256_insertf128_ps(s1, simd_load_duo(p + 2 * oy + oz), 1),
+                            _mm256_insertf128_ps(s1, simd_load_duo(p - oy + oz), 0));
+    // d/dz: k = 0 is v[z + 1] - v[z - 1], k = 1 v[z + 2] - v[z].
+    const __m256 gz0 = simd_half_difference(m1, simd_load_duos(p - oz, p + oy - oz));
+    const __m256 gz1 = simd_half_difference(simd_load_duos(p + 2 * oz, p + oy + 2 * oz), m0);
+    // Per k, (gx, gy) of x and x + 1 in each half j.
+    const __m256 c0 = _mm256_shuffle_ps(gx0, gy0, _MM_SHUFFLE(1, 0, 1, 0));
+    const __m256 c1 = _mm256_shuffle_ps(gx1, gy1, _MM_SHUFFLE(1, 0, 1, 0));
+    // Along y (j = 0 against j = 1, (gx, gy) | gz), then z, then x (even
+    // lanes x, odd x + 1).
+    const __m256 ty = _mm256_broadcast_ss(fy + l);
+    const __m256 y0 = simd_lerp(_mm256_permute2f128_ps(c0, gz0, 0x20),
+                                _mm256_permute2f128_ps(c0, gz0, 0x31), ty);
+    const __m256 y1 = simd_lerp(_mm256_permute2f128_ps(c1, gz1, 0x20),
+                                _mm256_permute2f128_ps(c1, gz1, 0x31), ty);
+    const __m256 z = simd_lerp(y0, y1, _mm256_broadcast_ss(fz + l));
+    const __m256 r = simd_lerp(z, _mm256_movehdup_ps(z), _mm256_broadcast_ss(fx + l));
+    const __m128 lo = _mm256_castps256_ps128(r);
+    _mm_store_ss(gx + l, lo);
+    gy[l] = _mm_cvtss_f32(_mm_movehl_ps(lo, lo));
+    _mm_store_ss(gz + l, _mm256_extractf128_ps(r, 1));
+  }
+}
+
 // slab_exit for one axis that bounds, in lanes: the brick of cell i spans
 // nodes [lo, hi]; the ray leaves it at ((inv_d > 0 ? hi : lo) - o) inv_d,
 // and `exit` keeps std::min(exit, far) = far < exit ? far : exit where inv_d

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstddef>
 #include <limits>
+#include <type_traits>
 
 #include "tsubu/render/light.hpp"
 
@@ -135,6 +136,30 @@ TSUBU_AVX2_INLINE SimdVec3 simd_shade(const Shading& s, const SimdVec3& color, S
   return simd_blend(color, c, mask);
 }
 
+// The lanes of `hit` whose cell (ix, iy, iz) has 1 <= i < vin_max per axis.
+TSUBU_AVX2_INLINE __m256i simd_interior_cells(__m256i hit, __m256i ix, __m256i iy, __m256i iz,
+                                              const __m256i* vin_max) {
+  const __m256i izero = _mm256_setzero_si256();
+  return _mm256_and_si256(
+      hit, _mm256_and_si256(
+               _mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
+                                _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
+                                                 _mm256_cmpgt_epi32(iz, izero))),
+               _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
+                                _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
+                                                 _mm256_cmpgt_epi32(vin_max[2], iz)))));
+}
+
+// Whether simd_shade_round takes the node gradients of interior cells from
+// the values (float values with x-stride 1) instead of the gradient cache.
+template <class T>
+constexpr bool simd_values_give_node_gradients(const GridSampler<T>& g) {
+  if constexpr (std::is_same_v<T, float>)
+    return g.ox == 1;
+  else
+    return false;
+}
+
 // One round of march_exact_simd<true>: the gradient, normal and shade() of
 // the lanes in `hit` (bits `hm`), sample distance s, index-space position p,
 // cell (ix, iy, iz) with fractions f, node index `base` and corners `cell`;
@@ -149,7 +174,6 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
                                         __m256& cg, __m256& cb) {
   const GridSampler<T>& g = vol.grid;
   const __m256 zero = _mm256_setzero_ps();
-  const __m256i izero = _mm256_setzero_si256();
   _mm256_store_ps(L.cr, cr);
   _mm256_store_ps(L.cg, cg);
   _mm256_store_ps(L.cb, cb);
@@ -157,21 +181,30 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
   _mm256_store_ps(L.px, px), _mm256_store_ps(L.py, py), _mm256_store_ps(L.pz, pz);
   _mm256_store_ps(L.fx, fx), _mm256_store_ps(L.fy, fy), _mm256_store_ps(L.fz, fz);
   simd_sti(L.ix, ix), simd_sti(L.iy, iy), simd_sti(L.iz, iz);
+  // The lanes whose cell is at least one cell from every face
+  // (cell_gradient's interior; there every node of the cell is an interior
+  // node of build_node_gradients too).
+  const __m256i inside = simd_interior_cells(hit, ix, iy, iz, vin_max);
   if (vol.node_gradients) {
-    // VolumeGradient::NodeDifferences: interpolated node gradients.
-    simd_node_gradient(*vol.node_gradients, hm, L.ix, L.iy, L.iz, L.fx, L.fy, L.fz, L.gx,
+    // VolumeGradient::NodeDifferences: interpolated node gradients; for
+    // float values in interior cells, from the values (same bytes, no read
+    // of the gradient cache, which the march does not prefetch then).
+    int rest = hm;
+    if constexpr (std::is_same_v<T, float>) {
+      if (simd_values_give_node_gradients(g)) {
+        const int im = simd_bits(inside);
+        alignas(32) std::int32_t b[8];
+        simd_sti(b, base);
+        simd_value_node_gradient(g.values, g.oy, g.oz, im, b, L.fx, L.fy, L.fz, L.gx, L.gy,
+                                 L.gz);
+        rest &= ~im;
+      }
+    }
+    simd_node_gradient(*vol.node_gradients, rest, L.ix, L.iy, L.iz, L.fx, L.fy, L.fz, L.gx,
                        L.gy, L.gz);
   } else {
     // cell_gradient in lanes where the cell is at least one cell from
     // every face (the six interpolations share the cell's fractions).
-    const __m256i inside = _mm256_and_si256(
-        hit, _mm256_and_si256(
-                 _mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
-                                  _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
-                                                   _mm256_cmpgt_epi32(iz, izero))),
-                 _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
-                                  _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
-                                                   _mm256_cmpgt_epi32(vin_max[2], iz)))));
     const int im = simd_bits(inside);
     if (im) {
       __m256 gx, gy, gz;
