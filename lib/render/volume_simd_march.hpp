@@ -15,7 +15,10 @@
 // (VolumeClassifier::partial_opacity) and a gradient near a face
 // (GridSampler::gradient). With VolumeGradient::NodeDifferences the gradient
 // comes from the cached node gradients (simd_node_gradient, the operations
-// of interpolate_gradient) in every cell.
+// of interpolate_gradient) in every cell, from the float values themselves
+// in interior cells (simd_value_node_gradient); those hits are queued and
+// shaded 8 at a time (simd_queue_hits, simd_flush_hits: only the opacity
+// decides termination, and each ray's w c are added in sample order).
 // VolumeSimd.* in tests/render/volume_simd_test.cpp compare the two paths
 // byte for byte.
 #pragma once
@@ -66,6 +69,10 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   // latency with the other's work (one group alone waits on its gathers).
   constexpr int kGroups = 2;
   SimdLanes lanes[kGroups]{};
+  // With node gradients the hits are queued and shaded 8 at a time
+  // (simd_queue_hits); the sample-difference gradient shades in the round.
+  const bool queued = Shaded && vol.node_gradients;
+  SimdHitQueue queue[kGroups]{};
   const float pf_ahead = float(prefetch_steps) * vol.ds;
   const auto reset = [&](SimdLanes& L, int l) {
     L.k[l] = L.n[l] = L.nf[l] = 0;
@@ -280,22 +287,29 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
         simd_load_pairs(pc, 4, g1, b1);
         __m256 cr = simd_lerp(r0, r1, tt), cg = simd_lerp(g0, g1, tt), cb = simd_lerp(b0, b1, tt);
         if constexpr (Shaded) {
-          simd_shade_round(vol, L, hit, hm, s, px, py, pz, fx, fy, fz, ix, iy, iz, base, cell, sy, sz,
-                           vin_max, cr, cg, cb);
+          if (!queued)
+            simd_shade_round(vol, L, hit, hm, s, px, py, pz, fx, fy, fz, ix, iy, iz, base, cell, sy,
+                             sz, vin_max, cr, cg, cb);
         }
         // integrate_exact: w = (1 - A) α', C += w c, A += w.
         const __m256 hmask = _mm256_castsi256_ps(hit);
         const __m256 A = simd_ldf(L.a);
         const __m256 w = _mm256_mul_ps(_mm256_sub_ps(one, A), a);
-        _mm256_store_ps(
-            L.r, _mm256_blendv_ps(simd_ldf(L.r), _mm256_add_ps(simd_ldf(L.r), _mm256_mul_ps(w, cr)),
-                                  hmask));
-        _mm256_store_ps(
-            L.g, _mm256_blendv_ps(simd_ldf(L.g), _mm256_add_ps(simd_ldf(L.g), _mm256_mul_ps(w, cg)),
-                                  hmask));
-        _mm256_store_ps(
-            L.b, _mm256_blendv_ps(simd_ldf(L.b), _mm256_add_ps(simd_ldf(L.b), _mm256_mul_ps(w, cb)),
-                                  hmask));
+        if (queued) {
+          SimdHitQueue& q = queue[grp];
+          simd_queue_hits(q, hm, px, py, pz, s, cr, cg, cb, w);
+          if (q.count >= 8) simd_flush_hits(vol, q, 8, L, vin_max);
+        } else {
+          _mm256_store_ps(
+              L.r, _mm256_blendv_ps(simd_ldf(L.r),
+                                    _mm256_add_ps(simd_ldf(L.r), _mm256_mul_ps(w, cr)), hmask));
+          _mm256_store_ps(
+              L.g, _mm256_blendv_ps(simd_ldf(L.g),
+                                    _mm256_add_ps(simd_ldf(L.g), _mm256_mul_ps(w, cg)), hmask));
+          _mm256_store_ps(
+              L.b, _mm256_blendv_ps(simd_ldf(L.b),
+                                    _mm256_add_ps(simd_ldf(L.b), _mm256_mul_ps(w, cb)), hmask));
+        }
         const __m256 An = _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
         _mm256_store_ps(L.a, An);
         const __m256 first = simd_ldf(L.first);
@@ -325,6 +339,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
       const int dm =
           simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
+      if (dm && queued && queue[grp].count)
+        simd_flush_hits(vol, queue[grp], queue[grp].count, L, vin_max);
       for (int m = dm; m != 0; m &= m - 1) {
         const int l = __builtin_ctz(unsigned(m));
         Composite c;

@@ -183,9 +183,8 @@ TSUBU_AVX2_INLINE void simd_cell_gradient(const T* v, __m256i base, __m256i mask
 // Writes gx, gy, gz of those lanes.
 TSUBU_AVX2_INLINE void simd_node_gradient(const NodeGradients& ng, int lanes,
                                           const std::int32_t* ix, const std::int32_t* iy,
-                                          const std::int32_t* iz, const float* fx,
-                                          const float* fy, const float* fz, float* gx, float* gy,
-                                          float* gz) {
+                                          const std::int32_t* iz, const float* fx, const float* fy,
+                                          const float* fz, float* gx, float* gy, float* gz) {
   const std::ptrdiff_t oy = ng.oy * 4, oz = ng.oz * 4;
   for (int l = 0; l < 8; ++l) {
     if (!(lanes >> l & 1)) continue;
@@ -235,7 +234,8 @@ TSUBU_AVX2_INLINE void simd_value_node_gradient(const float* v, std::ptrdiff_t o
     const float* p = v + base[l];
     // Rows x - 1 ... x + 2 at (y + j, z + k), j in the halves; M: their
     // (x, x + 1) in lanes 0 and 1, S: M with its halves swapped.
-    const __m256 q0 = simd_load_quads(p - 1, p - 1 + oy), q1 = simd_load_quads(p - 1 + oz, p - 1 + oy + oz);
+    const __m256 q0 = simd_load_quads(p - 1, p - 1 + oy),
+                 q1 = simd_load_quads(p - 1 + oz, p - 1 + oy + oz);
     const __m256 m0 = _mm256_permute_ps(q0, _MM_SHUFFLE(3, 3, 2, 1));
     const __m256 m1 = _mm256_permute_ps(q1, _MM_SHUFFLE(3, 3, 2, 1));
     const __m256 s0 = _mm256_permute2f128_ps(m0, m0, 1), s1 = _mm256_permute2f128_ps(m1, m1, 1);
@@ -244,9 +244,10 @@ TSUBU_AVX2_INLINE void simd_value_node_gradient(const float* v, std::ptrdiff_t o
     const __m256 gx1 = simd_half_difference(_mm256_permute_ps(q1, _MM_SHUFFLE(3, 2, 3, 2)), q1);
     // d/dy: half 0 is v[y + 1] - v[y - 1], half 1 v[y + 2] - v[y].
     const __m256 gy0 = simd_half_difference(_mm256_insertf128_ps(s0, simd_load_duo(p + 2 * oy), 1),
-                            _mm256_insertf128_ps(s0, simd_load_duo(p - oy), 0));
-    const __m256 gy1 = simd_half_difference(_mm256_insertf128_ps(s1, simd_load_duo(p + 2 * oy + oz), 1),
-                            _mm256_insertf128_ps(s1, simd_load_duo(p - oy + oz), 0));
+                                            _mm256_insertf128_ps(s0, simd_load_duo(p - oy), 0));
+    const __m256 gy1 =
+        simd_half_difference(_mm256_insertf128_ps(s1, simd_load_duo(p + 2 * oy + oz), 1),
+                             _mm256_insertf128_ps(s1, simd_load_duo(p - oy + oz), 0));
     // d/dz: k = 0 is v[z + 1] - v[z - 1], k = 1 v[z + 2] - v[z].
     const __m256 gz0 = simd_half_difference(m1, simd_load_duos(p - oz, p + oy - oz));
     const __m256 gz1 = simd_half_difference(simd_load_duos(p + 2 * oz, p + oy + 2 * oz), m0);
@@ -256,10 +257,10 @@ TSUBU_AVX2_INLINE void simd_value_node_gradient(const float* v, std::ptrdiff_t o
     // Along y (j = 0 against j = 1, (gx, gy) | gz), then z, then x (even
     // lanes x, odd x + 1).
     const __m256 ty = _mm256_broadcast_ss(fy + l);
-    const __m256 y0 = simd_lerp(_mm256_permute2f128_ps(c0, gz0, 0x20),
-                                _mm256_permute2f128_ps(c0, gz0, 0x31), ty);
-    const __m256 y1 = simd_lerp(_mm256_permute2f128_ps(c1, gz1, 0x20),
-                                _mm256_permute2f128_ps(c1, gz1, 0x31), ty);
+    const __m256 y0 =
+        simd_lerp(_mm256_permute2f128_ps(c0, gz0, 0x20), _mm256_permute2f128_ps(c0, gz0, 0x31), ty);
+    const __m256 y1 =
+        simd_lerp(_mm256_permute2f128_ps(c1, gz1, 0x20), _mm256_permute2f128_ps(c1, gz1, 0x31), ty);
     const __m256 z = simd_lerp(y0, y1, _mm256_broadcast_ss(fz + l));
     const __m256 r = simd_lerp(z, _mm256_movehdup_ps(z), _mm256_broadcast_ss(fx + l));
     const __m128 lo = _mm256_castps256_ps128(r);

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <limits>
 #include <type_traits>
 
@@ -74,9 +75,9 @@ TSUBU_AVX2_INLINE SimdVec3 simd_shade(const Shading& s, const SimdVec3& color, S
                        _mm256_sub_ps(_mm256_set1_ps(l.position.z), p.z)};
       const __m256 len = _mm256_sqrt_ps(simd_dot(d, d));
       const __m256 has = _mm256_cmp_ps(len, zero, _CMP_GT_OQ);
-      L = simd_blend(
-          {zero, zero, one},
-          {_mm256_div_ps(d.x, len), _mm256_div_ps(d.y, len), _mm256_div_ps(d.z, len)}, has);
+      L = simd_blend({zero, zero, one},
+                     {_mm256_div_ps(d.x, len), _mm256_div_ps(d.y, len), _mm256_div_ps(d.z, len)},
+                     has);
     } else {
       const glm::vec3 to = l.to_light(glm::vec3(0.0f));
       L = {_mm256_set1_ps(to.x), _mm256_set1_ps(to.y), _mm256_set1_ps(to.z)};
@@ -141,13 +142,13 @@ TSUBU_AVX2_INLINE __m256i simd_interior_cells(__m256i hit, __m256i ix, __m256i i
                                               const __m256i* vin_max) {
   const __m256i izero = _mm256_setzero_si256();
   return _mm256_and_si256(
-      hit, _mm256_and_si256(
-               _mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
-                                _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
-                                                 _mm256_cmpgt_epi32(iz, izero))),
-               _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
-                                _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
-                                                 _mm256_cmpgt_epi32(vin_max[2], iz)))));
+      hit,
+      _mm256_and_si256(_mm256_and_si256(_mm256_cmpgt_epi32(ix, izero),
+                                        _mm256_and_si256(_mm256_cmpgt_epi32(iy, izero),
+                                                         _mm256_cmpgt_epi32(iz, izero))),
+                       _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[0], ix),
+                                        _mm256_and_si256(_mm256_cmpgt_epi32(vin_max[1], iy),
+                                                         _mm256_cmpgt_epi32(vin_max[2], iz)))));
 }
 
 // Whether simd_shade_round takes the node gradients of interior cells from
@@ -170,8 +171,8 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
                                         int hm, __m256 s, __m256 px, __m256 py, __m256 pz,
                                         __m256 fx, __m256 fy, __m256 fz, __m256i ix, __m256i iy,
                                         __m256i iz, __m256i base, const SimdCell& cell, __m256i sy,
-                                        __m256i sz, const __m256i* vin_max, __m256& cr,
-                                        __m256& cg, __m256& cb) {
+                                        __m256i sz, const __m256i* vin_max, __m256& cr, __m256& cg,
+                                        __m256& cb) {
   const GridSampler<T>& g = vol.grid;
   const __m256 zero = _mm256_setzero_ps();
   _mm256_store_ps(L.cr, cr);
@@ -195,13 +196,12 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
         const int im = simd_bits(inside);
         alignas(32) std::int32_t b[8];
         simd_sti(b, base);
-        simd_value_node_gradient(g.values, g.oy, g.oz, im, b, L.fx, L.fy, L.fz, L.gx, L.gy,
-                                 L.gz);
+        simd_value_node_gradient(g.values, g.oy, g.oz, im, b, L.fx, L.fy, L.fz, L.gx, L.gy, L.gz);
         rest &= ~im;
       }
     }
-    simd_node_gradient(*vol.node_gradients, rest, L.ix, L.iy, L.iz, L.fx, L.fy, L.fz, L.gx,
-                       L.gy, L.gz);
+    simd_node_gradient(*vol.node_gradients, rest, L.ix, L.iy, L.iz, L.fx, L.fy, L.fz, L.gx, L.gy,
+                       L.gz);
   } else {
     // cell_gradient in lanes where the cell is at least one cell from
     // every face (the six interpolations share the cell's fractions).
@@ -224,12 +224,9 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
   const glm::mat4& mm = vol.model;
   const glm::vec3 iw = vol.map.inv_spacing;
   const __m256 sgn = _mm256_set1_ps(-0.0f);
-  const __m256 ngx =
-      _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gx), _mm256_set1_ps(iw.x)), sgn);
-  const __m256 ngy =
-      _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gy), _mm256_set1_ps(iw.y)), sgn);
-  const __m256 ngz =
-      _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gz), _mm256_set1_ps(iw.z)), sgn);
+  const __m256 ngx = _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gx), _mm256_set1_ps(iw.x)), sgn);
+  const __m256 ngy = _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gy), _mm256_set1_ps(iw.y)), sgn);
+  const __m256 ngz = _mm256_xor_ps(_mm256_mul_ps(simd_ldf(L.gz), _mm256_set1_ps(iw.z)), sgn);
   SimdVec3 nv;
   __m256* nvc[3] = {&nv.x, &nv.y, &nv.z};
   for (int r = 0; r < 3; ++r)
@@ -241,11 +238,9 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
       _mm256_castsi256_ps(hit),
       _mm256_and_ps(
           _mm256_cmp_ps(nl, zero, _CMP_GT_OQ),
-          _mm256_cmp_ps(nl, _mm256_set1_ps(std::numeric_limits<float>::infinity()),
-                        _CMP_LT_OQ)));
+          _mm256_cmp_ps(nl, _mm256_set1_ps(std::numeric_limits<float>::infinity()), _CMP_LT_OQ)));
   if (_mm256_movemask_ps(ok)) {
-    const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl),
-                      _mm256_div_ps(nv.z, nl)};
+    const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl), _mm256_div_ps(nv.z, nl)};
     // The world position: only a point light reads it.
     SimdVec3 pw{zero, zero, zero};
     bool point = false;
@@ -258,16 +253,136 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
       // glm's mat4 * vec4(q, 1): (m0 q.x + m1 q.y) + (m2 q.z + m3).
       __m256* pwc[3] = {&pw.x, &pw.y, &pw.z};
       for (int r = 0; r < 3; ++r)
-        *pwc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
-                                              _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
-                                _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz),
-                                              _mm256_set1_ps(mm[3][r])));
+        *pwc[r] = _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
+                          _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
+            _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz), _mm256_set1_ps(mm[3][r])));
     }
     const SimdVec3 vd{simd_ldf(L.vdx), simd_ldf(L.vdy), simd_ldf(L.vdz)};
     const SimdVec3 c =
         simd_shade(*vol.shading, {cr, cg, cb}, nn, pw, vd, vol.lights, vol.light_count, ok);
     cr = c.x, cg = c.y, cb = c.z;
   }
+}
+
+// Compaction of the shaded samples (march_exact_simd with node gradients):
+// a sample's opacity alone decides its ray's termination, so the march
+// queues each hit (its index-space position, distance, classified colour,
+// weight w and lane) and shades the queue 8 at a time, then adds w c to each
+// ray in queue order, which is its sample order; the queue is flushed before
+// a lane's ray is finished or replaced. The same float operations as
+// shading and compositing in the round, so the same bytes.
+struct alignas(32) SimdHitQueue {
+  static constexpr int kCapacity = 16;  // under 8 between rounds, plus one round
+  float px[kCapacity], py[kCapacity], pz[kCapacity], s[kCapacity];
+  float cr[kCapacity], cg[kCapacity], cb[kCapacity], w[kCapacity];
+  std::int32_t lane[kCapacity];
+  int count;
+};
+
+// simd_shade_round's per-lane scratch for a chunk of the queue.
+struct alignas(32) SimdShadeScratch {
+  float s[8], px[8], py[8], pz[8], fx[8], fy[8], fz[8];
+  std::int32_t ix[8], iy[8], iz[8];
+  float cr[8], cg[8], cb[8], gx[8], gy[8], gz[8];
+  float rox[8], roy[8], roz[8], rdx[8], rdy[8], rdz[8], vdx[8], vdy[8], vdz[8];
+};
+
+// For each 8-bit mask, the indices of its set bits in ascending order (then
+// zeros): _mm256_permutevar8x32 with it packs the masked lanes down.
+struct SimdCompressTable {
+  alignas(32) std::int32_t idx[256][8];
+};
+constexpr SimdCompressTable make_simd_compress_table() {
+  SimdCompressTable t{};
+  for (int m = 0; m < 256; ++m) {
+    int n = 0;
+    for (int l = 0; l < 8; ++l)
+      if (m >> l & 1) t.idx[m][n++] = l;
+  }
+  return t;
+}
+inline constexpr SimdCompressTable kSimdCompress = make_simd_compress_table();
+
+TSUBU_AVX2_INLINE void simd_put_packed(float* dst, __m256 v, __m256i idx) {
+  _mm256_storeu_ps(dst, _mm256_permutevar8x32_ps(v, idx));
+}
+
+// Appends the lanes `hm` of a round (in lane order) to q (q.count < 8).
+TSUBU_AVX2_INLINE void simd_queue_hits(SimdHitQueue& q, int hm, __m256 px, __m256 py, __m256 pz,
+                                       __m256 s, __m256 cr, __m256 cg, __m256 cb, __m256 w) {
+  const __m256i idx = _mm256_load_si256(reinterpret_cast<const __m256i*>(kSimdCompress.idx[hm]));
+  const int c = q.count;
+  simd_put_packed(q.px + c, px, idx), simd_put_packed(q.py + c, py, idx);
+  simd_put_packed(q.pz + c, pz, idx), simd_put_packed(q.s + c, s, idx);
+  simd_put_packed(q.cr + c, cr, idx), simd_put_packed(q.cg + c, cg, idx);
+  simd_put_packed(q.cb + c, cb, idx), simd_put_packed(q.w + c, w, idx);
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(q.lane + c), idx);
+  q.count = c + __builtin_popcount(unsigned(hm));
+}
+
+// Shades the first nq (1 ... 8) entries of q, adds w c to their rays in
+// queue order and drops them from q. The cell and fractions come from the
+// position by GridSampler::locate's operations (as in the march).
+// Out of line: the march runs it in about one round in four, and its
+// shading inlined there too would crowd the march's own code.
+template <class T, class Lanes>
+__attribute__((target("avx2"), noinline)) void simd_flush_hits(const VolumeView<T, UniformMap>& vol,
+                                                               SimdHitQueue& q, int nq, Lanes& L,
+                                                               const __m256i* vin_max) {
+  const GridSampler<T>& g = vol.grid;
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256 px = simd_ldf(q.px), py = simd_ldf(q.py), pz = simd_ldf(q.pz);
+  const __m256 cx = _mm256_min_ps(_mm256_set1_ps(g.hi.x), _mm256_max_ps(zero, px));
+  const __m256 cy = _mm256_min_ps(_mm256_set1_ps(g.hi.y), _mm256_max_ps(zero, py));
+  const __m256 cz = _mm256_min_ps(_mm256_set1_ps(g.hi.z), _mm256_max_ps(zero, pz));
+  const __m256i ix = _mm256_min_epi32(_mm256_cvttps_epi32(cx), _mm256_set1_epi32(g.cell_max.x));
+  const __m256i iy = _mm256_min_epi32(_mm256_cvttps_epi32(cy), _mm256_set1_epi32(g.cell_max.y));
+  const __m256i iz = _mm256_min_epi32(_mm256_cvttps_epi32(cz), _mm256_set1_epi32(g.cell_max.z));
+  const __m256 fx = _mm256_sub_ps(cx, _mm256_cvtepi32_ps(ix));
+  const __m256 fy = _mm256_sub_ps(cy, _mm256_cvtepi32_ps(iy));
+  const __m256 fz = _mm256_sub_ps(cz, _mm256_cvtepi32_ps(iz));
+  const __m256i sy = _mm256_set1_epi32(std::int32_t(g.stride_y)),
+                sz = _mm256_set1_epi32(std::int32_t(g.stride_z));
+  const __m256i base = _mm256_add_epi32(
+      ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
+  // The rays' view directions (and for a point light their object-space
+  // rays) from their lanes.
+  SimdShadeScratch H;
+  const auto from_lanes = [&](float* dst, const float* src) {
+    for (int j = 0; j < 8; ++j) dst[j] = src[q.lane[j]];
+  };
+  from_lanes(H.vdx, L.vdx), from_lanes(H.vdy, L.vdy), from_lanes(H.vdz, L.vdz);
+  bool point = false;
+  for (std::size_t i = 0; i < vol.light_count; ++i)
+    point = point || vol.lights[i].type == LightType::Point;
+  if (point) {
+    from_lanes(H.rox, L.rox), from_lanes(H.roy, L.roy), from_lanes(H.roz, L.roz);
+    from_lanes(H.rdx, L.rdx), from_lanes(H.rdy, L.rdy), from_lanes(H.rdz, L.rdz);
+  }
+  const int hm = (1 << nq) - 1;
+  const __m256i hit =
+      _mm256_cmpgt_epi32(_mm256_set1_epi32(nq), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
+  __m256 cr = simd_ldf(q.cr), cg = simd_ldf(q.cg), cb = simd_ldf(q.cb);
+  simd_shade_round(vol, H, hit, hm, simd_ldf(q.s), px, py, pz, fx, fy, fz, ix, iy, iz, base,
+                   SimdCell{}, sy, sz, vin_max, cr, cg, cb);
+  _mm256_store_ps(H.cr, cr), _mm256_store_ps(H.cg, cg), _mm256_store_ps(H.cb, cb);
+  // integrate_exact's C += w c, per ray in sample order.
+  for (int j = 0; j < nq; ++j) {
+    const int l = q.lane[j];
+    L.r[l] = L.r[l] + q.w[j] * H.cr[j];
+    L.g[l] = L.g[l] + q.w[j] * H.cg[j];
+    L.b[l] = L.b[l] + q.w[j] * H.cb[j];
+  }
+  const int rest = q.count - nq;
+  if (rest > 0) {
+    // nq is 8 here: the entries 8 ... count - 1 move down.
+    float* f[] = {q.px, q.py, q.pz, q.s, q.cr, q.cg, q.cb, q.w};
+    for (float* a : f) _mm256_store_ps(a, _mm256_load_ps(a + 8));
+    _mm256_store_si256(reinterpret_cast<__m256i*>(q.lane),
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(q.lane + 8)));
+  }
+  q.count = rest;
 }
 
 }  // namespace tsubu::detail

@@ -139,6 +139,32 @@ TEST(VolumeSimd, ShininessAndADirectionalLightAlone) {
       }
 }
 
+// With node gradients the hits are queued and shaded 8 at a time, w c added
+// to each ray in sample order when the queue flushes: many hits per ray (a
+// dense opacity, with and without termination), rays ending at different
+// depths, and a point light alone inside the volume's box (its direction
+// differs per sample, so each queued sample must keep its own ray and
+// position).
+TEST(VolumeSimd, QueuedHitsWithAPointLightAlone) {
+  const StructuredVolumeObject v = marschner_lobb(24);
+  const Bounds box = v.bounds();
+  for (float term : {1.0f, 0.9f}) {
+    SCOPED_TRACE(testing::Message() << "termination " << term);
+    VolumeRenderParams p =
+        with_gradient(params(0.45f, true, true, term), VolumeGradient::NodeDifferences);
+    p.transfer_function = TransferFunction({{0.0f, {0.2f, 0.3f, 0.9f}}, {1.0f, {0.9f, 0.6f, 0.1f}}},
+                                           {{0.0f, 0.04f}, {1.0f, 0.3f}});
+    p.shading.shininess = 9.0f;
+    Scene s = scene_of(v, p, oblique(box, 40));
+    Light point;
+    point.type = LightType::Point;
+    point.position = box.center() + glm::vec3(0.3f, -0.2f, 0.1f) * box.extent();
+    s.lights = {point};
+    expect_same_bytes(s);
+    expect_same_bytes(s, 2, 8);
+  }
+}
+
 TEST(VolumeSimd, NoSkippingNoTerminationAndThreads) {
   const StructuredVolumeObject v = marschner_lobb(24);
   expect_same_bytes(scene_of(v, params(0.8f, false, false, 1.0f), oblique(v.bounds(), 40)));
