@@ -270,6 +270,54 @@ TSUBU_AVX2_INLINE void simd_value_node_gradient(const float* v, std::ptrdiff_t o
   }
 }
 
+// simd_value_node_gradient for many lanes at once: the same differences
+// and lerps, vertical (lanes outside `lanes` read the first lane's cell and
+// their results are left to be overwritten).
+TSUBU_AVX2_INLINE void simd_value_node_gradient_soa(const float* v, std::ptrdiff_t oy,
+                                                    std::ptrdiff_t oz, int lanes,
+                                                    const std::int32_t* base, __m256 fx, __m256 fy,
+                                                    __m256 fz, float* gx, float* gy, float* gz) {
+  const int first = __builtin_ctz(unsigned(lanes));
+  const float* p[8];
+  for (int l = 0; l < 8; ++l) p[l] = v + base[lanes >> l & 1 ? l : first];
+  __m256 G[3][2][2][2], V[2][2][2];
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j) {
+      __m256 a0, a1, b0, b1;
+      simd_load_pairs(p, -1 + j * oy + k * oz, a0, a1);
+      simd_load_pairs(p, 1 + j * oy + k * oz, b0, b1);
+      G[0][0][j][k] = simd_half_difference(b0, a0);
+      G[0][1][j][k] = simd_half_difference(b1, a1);
+      V[0][j][k] = a1, V[1][j][k] = b0;
+    }
+  // d/dy and d/dz: per axis a and node u along the other axis, the pairs at
+  // -1 and +2 along a against the cell's values.
+  for (int a = 1; a < 3; ++a) {
+    const std::ptrdiff_t o = a == 1 ? oy : oz, other = a == 1 ? oz : oy;
+    for (int u = 0; u < 2; ++u) {
+      __m256 m[2], q[2];
+      simd_load_pairs(p, -o + u * other, m[0], m[1]);
+      simd_load_pairs(p, 2 * o + u * other, q[0], q[1]);
+      for (int i = 0; i < 2; ++i) {
+        const __m256 v0 = a == 1 ? V[i][0][u] : V[i][u][0];
+        const __m256 v1 = a == 1 ? V[i][1][u] : V[i][u][1];
+        (a == 1 ? G[1][i][0][u] : G[2][i][u][0]) = simd_half_difference(v1, m[i]);
+        (a == 1 ? G[1][i][1][u] : G[2][i][u][1]) = simd_half_difference(q[i], v0);
+      }
+    }
+  }
+  float* out[3] = {gx, gy, gz};
+  for (int c = 0; c < 3; ++c) {
+    __m256 zs[2];
+    for (int i = 0; i < 2; ++i) {
+      const __m256 y0 = simd_lerp(G[c][i][0][0], G[c][i][1][0], fy);
+      const __m256 y1 = simd_lerp(G[c][i][0][1], G[c][i][1][1], fy);
+      zs[i] = simd_lerp(y0, y1, fz);
+    }
+    _mm256_store_ps(out[c], simd_lerp(zs[0], zs[1], fx));
+  }
+}
+
 // slab_exit for one axis that bounds, in lanes: the brick of cell i spans
 // nodes [lo, hi]; the ray leaves it at ((inv_d > 0 ? hi : lo) - o) inv_d,
 // and `exit` keeps std::min(exit, far) = far < exit ? far : exit where inv_d

@@ -196,7 +196,10 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
         const int im = simd_bits(inside);
         alignas(32) std::int32_t b[8];
         simd_sti(b, base);
-        simd_value_node_gradient(g.values, g.oy, g.oz, im, b, L.fx, L.fy, L.fz, L.gx, L.gy, L.gz);
+        if (__builtin_popcount(unsigned(im)) >= 3)
+          simd_value_node_gradient_soa(g.values, g.oy, g.oz, im, b, fx, fy, fz, L.gx, L.gy, L.gz);
+        else if (im)
+          simd_value_node_gradient(g.values, g.oy, g.oz, im, b, L.fx, L.fy, L.fz, L.gx, L.gy, L.gz);
         rest &= ~im;
       }
     }
