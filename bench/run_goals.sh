@@ -21,7 +21,7 @@ for s in $SECTIONS; do
       bash "$HERE/run_volume_bench.sh" "$BUILD" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
       ;;
     tetrahedra)
-      "$BUILD/bench/tsubu_tetrahedra_bench" --benchmark_filter='morton:0|StochasticPasses'
+      "$BUILD/bench/tsubu_tetrahedra_bench" --benchmark_filter='morton:0|StochasticPasses|WalkLanes'
       if have_vtk; then
         "${XVFB[@]}" /usr/bin/python3 "$HERE/peers/vtk_tet.py" --threads 2 --frames 10
       else

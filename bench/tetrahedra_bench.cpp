@@ -16,6 +16,7 @@
 #include <cmath>
 
 #include "render/tet_mesh.hpp"
+#include "render/tet_packet.hpp"
 #include "render/tet_walk.hpp"
 #include "support/bench_util.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
@@ -172,7 +173,7 @@ void BM_TetrahedraWalkSteps(benchmark::State& state) {
   const auto m = detail::prepare_tet_mesh(mesh60(), {state.range(0) != 0});
   const CameraFrame cam(frame_camera(0));
   const glm::vec3 o(glm::dvec3(cam.eye) - m->origin);
-  std::uint64_t steps = 0, rays = 0, hits = 0;
+  std::uint64_t steps = 0, segments = 0, rays = 0, hits = 0;
   for (auto _ : state) {
     for (int y = 0; y < cam.height; ++y)
       for (int x = 0; x < cam.width; ++x) {
@@ -184,6 +185,7 @@ void BM_TetrahedraWalkSteps(benchmark::State& state) {
                 0.0f, INFINITY, {},
                 [&](const detail::TetSegment& s) {
                   sum += s.v1;
+                  ++segments;
                   return true;
                 },
                 &c);
@@ -194,6 +196,7 @@ void BM_TetrahedraWalkSteps(benchmark::State& state) {
       }
   }
   state.counters["steps/s"] = benchmark::Counter(double(steps), benchmark::Counter::kIsRate);
+  state.counters["segments/s"] = benchmark::Counter(double(segments), benchmark::Counter::kIsRate);
   state.counters["steps_per_hit_ray"] = double(steps) / double(std::max<std::uint64_t>(hits, 1));
   state.counters["hit_fraction"] = double(hits) / double(rays);
   state.counters["steps_per_frame"] = double(steps) / double(state.iterations());
@@ -205,5 +208,42 @@ BENCHMARK(BM_TetrahedraWalkSteps)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(3);
+
+// The same walk as the frames run it: four rays at a time in lanes
+// (walk_rays_in_lanes), every pixel of frame 0 in row order, on one core.
+// Counts segments, which BM_TetrahedraWalkSteps reports too: a ray makes one
+// segment per cell it crosses.
+void BM_TetrahedraWalkLanes(benchmark::State& state) {
+  const auto m = detail::prepare_tet_mesh(mesh60(), {false});
+  const CameraFrame cam(frame_camera(0));
+  const glm::vec3 o(glm::dvec3(cam.eye) - m->origin);
+  const int w = cam.width, n = cam.width * cam.height;
+  std::uint64_t segments = 0, hits = 0;
+  for (auto _ : state) {
+    float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+    bool hit[4] = {false, false, false, false};
+    detail::EntryHint hint;
+    detail::walk_rays_in_lanes(
+        *m, n,
+        [&](int lane, int i, detail::TetRayStart& r) {
+          r.o = o;
+          r.d = cam.ray(float(i % w) + 0.5f, float(i / w) + 0.5f).direction;
+          hit[lane] = false;
+          return true;
+        },
+        [&](int lane, const detail::TetSegment& s) {
+          sum[lane] += s.v1;
+          hit[lane] = true;
+          ++segments;
+          return true;
+        },
+        [&](int lane, int) { hits += hit[lane]; }, &hint);
+    benchmark::DoNotOptimize(sum);
+  }
+  state.counters["segments/s"] = benchmark::Counter(double(segments), benchmark::Counter::kIsRate);
+  state.counters["segments_per_frame"] = double(segments) / double(state.iterations());
+  state.counters["hit_fraction"] = double(hits) / double(state.iterations()) / double(n);
+}
+BENCHMARK(BM_TetrahedraWalkLanes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
