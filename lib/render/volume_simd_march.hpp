@@ -180,16 +180,11 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       const __m256 px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(s, simd_ldf(L.dx)));
       const __m256 py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(s, simd_ldf(L.dy)));
       const __m256 pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(s, simd_ldf(L.dz)));
-      // GridSampler::locate: min(max(p, 0), hi) is (hi < max) ? hi : max.
-      const __m256 cx = _mm256_min_ps(hix, _mm256_max_ps(zero, px));
-      const __m256 cy = _mm256_min_ps(hiy, _mm256_max_ps(zero, py));
-      const __m256 cz = _mm256_min_ps(hiz, _mm256_max_ps(zero, pz));
-      const __m256i ix = _mm256_min_epi32(_mm256_cvttps_epi32(cx), cmx);
-      const __m256i iy = _mm256_min_epi32(_mm256_cvttps_epi32(cy), cmy);
-      const __m256i iz = _mm256_min_epi32(_mm256_cvttps_epi32(cz), cmz);
-      const __m256 fx = _mm256_sub_ps(cx, _mm256_cvtepi32_ps(ix));
-      const __m256 fy = _mm256_sub_ps(cy, _mm256_cvtepi32_ps(iy));
-      const __m256 fz = _mm256_sub_ps(cz, _mm256_cvtepi32_ps(iz));
+      // GridSampler::locate.
+      __m256i ix, iy, iz;
+      const __m256 fx = simd_locate_axis(px, hix, cmx, ix);
+      const __m256 fy = simd_locate_axis(py, hiy, cmy, iy);
+      const __m256 fz = simd_locate_axis(pz, hiz, cmz, iz);
       // Empty macro-cells.
       __m256i skip = izero;
       if (empty) {

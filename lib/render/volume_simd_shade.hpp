@@ -8,6 +8,7 @@
 
 #include <immintrin.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -137,6 +138,13 @@ TSUBU_AVX2_INLINE SimdVec3 simd_shade(const Shading& s, const SimdVec3& color, S
   return simd_blend(color, c, mask);
 }
 
+// Whether a point light is among `lights`: only a point light reads the
+// samples' world positions.
+inline bool has_point_light(const Light* lights, std::size_t count) {
+  return std::any_of(lights, lights + count,
+                     [](const Light& l) { return l.type == LightType::Point; });
+}
+
 // The lanes of `hit` whose cell (ix, iy, iz) has 1 <= i < vin_max per axis.
 TSUBU_AVX2_INLINE __m256i simd_interior_cells(__m256i hit, __m256i ix, __m256i iy, __m256i iz,
                                               const __m256i* vin_max) {
@@ -246,10 +254,7 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
     const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl), _mm256_div_ps(nv.z, nl)};
     // The world position: only a point light reads it.
     SimdVec3 pw{zero, zero, zero};
-    bool point = false;
-    for (std::size_t i = 0; i < vol.light_count; ++i)
-      point = point || vol.lights[i].type == LightType::Point;
-    if (point) {
+    if (has_point_light(vol.lights, vol.light_count)) {
       const __m256 qx = _mm256_add_ps(simd_ldf(L.rox), _mm256_mul_ps(s, simd_ldf(L.rdx)));
       const __m256 qy = _mm256_add_ps(simd_ldf(L.roy), _mm256_mul_ps(s, simd_ldf(L.rdy)));
       const __m256 qz = _mm256_add_ps(simd_ldf(L.roz), _mm256_mul_ps(s, simd_ldf(L.rdz)));
@@ -334,17 +339,14 @@ __attribute__((target("avx2"), noinline)) void simd_flush_hits(const VolumeView<
                                                                SimdHitQueue& q, int nq, Lanes& L,
                                                                const __m256i* vin_max) {
   const GridSampler<T>& g = vol.grid;
-  const __m256 zero = _mm256_setzero_ps();
   const __m256 px = simd_ldf(q.px), py = simd_ldf(q.py), pz = simd_ldf(q.pz);
-  const __m256 cx = _mm256_min_ps(_mm256_set1_ps(g.hi.x), _mm256_max_ps(zero, px));
-  const __m256 cy = _mm256_min_ps(_mm256_set1_ps(g.hi.y), _mm256_max_ps(zero, py));
-  const __m256 cz = _mm256_min_ps(_mm256_set1_ps(g.hi.z), _mm256_max_ps(zero, pz));
-  const __m256i ix = _mm256_min_epi32(_mm256_cvttps_epi32(cx), _mm256_set1_epi32(g.cell_max.x));
-  const __m256i iy = _mm256_min_epi32(_mm256_cvttps_epi32(cy), _mm256_set1_epi32(g.cell_max.y));
-  const __m256i iz = _mm256_min_epi32(_mm256_cvttps_epi32(cz), _mm256_set1_epi32(g.cell_max.z));
-  const __m256 fx = _mm256_sub_ps(cx, _mm256_cvtepi32_ps(ix));
-  const __m256 fy = _mm256_sub_ps(cy, _mm256_cvtepi32_ps(iy));
-  const __m256 fz = _mm256_sub_ps(cz, _mm256_cvtepi32_ps(iz));
+  __m256i ix, iy, iz;
+  const __m256 fx =
+      simd_locate_axis(px, _mm256_set1_ps(g.hi.x), _mm256_set1_epi32(g.cell_max.x), ix);
+  const __m256 fy =
+      simd_locate_axis(py, _mm256_set1_ps(g.hi.y), _mm256_set1_epi32(g.cell_max.y), iy);
+  const __m256 fz =
+      simd_locate_axis(pz, _mm256_set1_ps(g.hi.z), _mm256_set1_epi32(g.cell_max.z), iz);
   const __m256i sy = _mm256_set1_epi32(std::int32_t(g.stride_y)),
                 sz = _mm256_set1_epi32(std::int32_t(g.stride_z));
   const __m256i base = _mm256_add_epi32(
@@ -356,9 +358,7 @@ __attribute__((target("avx2"), noinline)) void simd_flush_hits(const VolumeView<
     for (int j = 0; j < 8; ++j) dst[j] = src[q.lane[j]];
   };
   from_lanes(H.vdx, L.vdx), from_lanes(H.vdy, L.vdy), from_lanes(H.vdz, L.vdz);
-  bool point = false;
-  for (std::size_t i = 0; i < vol.light_count; ++i)
-    point = point || vol.lights[i].type == LightType::Point;
+  const bool point = has_point_light(vol.lights, vol.light_count);
   if (point) {
     from_lanes(H.rox, L.rox), from_lanes(H.roy, L.roy), from_lanes(H.roz, L.roz);
     from_lanes(H.rdx, L.rdx), from_lanes(H.rdy, L.rdy), from_lanes(H.rdz, L.rdz);
