@@ -210,14 +210,6 @@ TSUBU_AVX2_INLINE void simd_node_gradient(const NodeGradients& ng, int lanes,
   }
 }
 
-// interpolate_gradient's result for the lanes in `lanes` (a bit per lane)
-// whose cell lies at least one cell from every face of a float grid with
-// x-stride 1, from the values themselves: the node gradients of the cell's
-// eight nodes are build_node_gradients' interior differences
-// (v[i + 1] - v[i - 1]) * 0.5 of the rows x - 1 ... x + 2 and of the (x, x + 1)
-// pairs of the y and z neighbours, then lerped along y, z, x in
-// interpolate_gradient's order; the same bytes without reading the gradient
-// cache. `base` is each lane's node index, oy and oz the value strides.
 // 4 floats at a | 4 at b; 2 floats at a (the others 0); 2 at a | 2 at b;
 // (hi - lo) * 0.5.
 TSUBU_AVX2_INLINE __m256 simd_load_quads(const float* a, const float* b) {
@@ -233,6 +225,14 @@ TSUBU_AVX2_INLINE __m256 simd_half_difference(__m256 hi, __m256 lo) {
   return _mm256_mul_ps(_mm256_sub_ps(hi, lo), _mm256_set1_ps(0.5f));
 }
 
+// interpolate_gradient's result for the lanes in `lanes` (a bit per lane)
+// whose cell lies at least one cell from every face of a float grid with
+// x-stride 1, from the values themselves: the node gradients of the cell's
+// eight nodes are build_node_gradients' interior differences
+// (v[i + 1] - v[i - 1]) * 0.5 of the rows x - 1 ... x + 2 and of the (x, x + 1)
+// pairs of the y and z neighbours, then lerped along y, z, x in
+// interpolate_gradient's order; the same bytes without reading the gradient
+// cache. `base` is each lane's node index, oy and oz the value strides.
 TSUBU_AVX2_INLINE void simd_value_node_gradient(const float* v, std::ptrdiff_t oy,
                                                 std::ptrdiff_t oz, int lanes,
                                                 const std::int32_t* base, const float* fx,
