@@ -58,6 +58,17 @@ target_link_libraries(tsubu PUBLIC glm::glm
   PRIVATE tsubu_warnings TBB::tbb embree OpenImageIO::OpenImageIO ZLIB::ZLIB pugixml::pugixml
   nlohmann_json::nlohmann_json)
 set_target_properties(tsubu PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION 0)
+# The walks in lanes inline each lane's segment code (lib/render/tet_packet.hpp):
+# eight lanes, with the four-lane form kept for CPUs without AVX2, pass GCC's
+# unit growth limit, and it then calls the sweep, the random stream and the
+# segment clipping out of line (docs/unstructured_volumes.md, 2026-12-16 20:00).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(
+    ${CMAKE_CURRENT_SOURCE_DIR}/lib/render/stochastic_tetrahedra_renderer.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/lib/render/tet_pass_fragments.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/lib/render/tetrahedra_renderer.cpp
+    PROPERTIES COMPILE_OPTIONS "--param=inline-unit-growth=200")
+endif()
 
 if(TSUBU_WITH_TETGEN)
   find_path(TETGEN_INCLUDE_DIR tetgen.h REQUIRED)

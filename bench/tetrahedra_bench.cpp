@@ -209,21 +209,23 @@ BENCHMARK(BM_TetrahedraWalkSteps)
     ->UseRealTime()
     ->Iterations(3);
 
-// The same walk as the frames run it: four rays at a time in lanes
-// (walk_rays_in_lanes), every pixel of frame 0 in row order, on one core.
-// Counts segments, which BM_TetrahedraWalkSteps reports too: a ray makes one
-// segment per cell it crosses.
-void BM_TetrahedraWalkLanes(benchmark::State& state) {
+// The same walk as the frames run it: rays in lanes (walk_rays_in_lanes;
+// lanes:4, four in SSE2/VEX, or lanes:8, eight in AVX2, four without it),
+// every pixel of frame 0 in row order, on one core. Counts segments, which
+// BM_TetrahedraWalkSteps reports too: a ray makes one segment per cell it
+// crosses.
+template <int Lanes>
+void walk_lanes(benchmark::State& state) {
   const auto m = detail::prepare_tet_mesh(mesh60(), {false});
   const CameraFrame cam(frame_camera(0));
   const glm::vec3 o(glm::dvec3(cam.eye) - m->origin);
   const int w = cam.width, n = cam.width * cam.height;
   std::uint64_t segments = 0, hits = 0;
   for (auto _ : state) {
-    float sum[4] = {0.0f, 0.0f, 0.0f, 0.0f};
-    bool hit[4] = {false, false, false, false};
+    float sum[Lanes] = {};
+    bool hit[Lanes] = {};
     detail::EntryHint hint;
-    detail::walk_rays_in_lanes(
+    detail::walk_rays_in_lanes<Lanes>(
         *m, n,
         [&](int lane, int i, detail::TetRayStart& r) {
           r.o = o;
@@ -244,6 +246,18 @@ void BM_TetrahedraWalkLanes(benchmark::State& state) {
   state.counters["segments_per_frame"] = double(segments) / double(state.iterations());
   state.counters["hit_fraction"] = double(hits) / double(state.iterations()) / double(n);
 }
-BENCHMARK(BM_TetrahedraWalkLanes)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
+void BM_TetrahedraWalkLanes(benchmark::State& state) {
+  if (state.range(0) == 4)
+    walk_lanes<4>(state);
+  else
+    walk_lanes<detail::kTetWideLanes>(state);
+}
+BENCHMARK(BM_TetrahedraWalkLanes)
+    ->Arg(4)
+    ->Arg(detail::kTetWideLanes)
+    ->ArgName("lanes")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(3);
 
 }  // namespace

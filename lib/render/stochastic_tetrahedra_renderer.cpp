@@ -106,7 +106,8 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
   }
 
   // One pass alone: accept segments one by one, the tile's pixels walked
-  // four at a time, one in each lane (walk_rays_in_lanes).
+  // eight at a time (four without AVX2), one in each lane
+  // (walk_rays_in_lanes).
   template <bool Shaded>
   void render_walk(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
@@ -115,8 +116,9 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       using TetLanePixel::TetLanePixel;
       RandomStream rng{0, 0, 0, 0};
     };
-    Pixel pixels[4] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
-    detail::walk_rays_in_lanes(
+    Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
+                                           Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
+    detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
           Pixel& p = pixels[lane];
@@ -136,7 +138,9 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
           p.moved = f_.ray_start(p.o, p.d, t_max, r, p.back);
           return true;
         },
-        [&](int lane, const detail::TetSegment& segment) {
+        // Inlined in each lane's copy of the lane loop (GCC would call it out
+        // of line with eight lanes: the segment through memory).
+        [&](int lane, const detail::TetSegment& segment) __attribute__((always_inline)) {
           Pixel& p = pixels[lane];
           detail::TetSegment s = segment;
           if (!f_.lane_segment(p, s)) return true;

@@ -29,7 +29,7 @@
 #include "render/tet_walk.hpp"
 
 #if defined(__SSE2__)
-#include <emmintrin.h>
+#include <immintrin.h>
 #endif
 
 namespace tsubu::detail {
@@ -41,13 +41,18 @@ struct TetRayStart {
   std::span<const std::uint32_t> start_cells;
 };
 
-// Walks rays 0 .. count - 1 in four lanes.
+// The most lanes a walk takes: eight rays in AVX2 lanes (TetPacket<8>).
+inline constexpr int kTetWideLanes = 8;
+
+// Walks rays 0 .. count - 1 in lanes: Lanes (4 or kTetWideLanes) is the most
+// the caller has room for (lane indices 0 .. Lanes - 1). Eight lanes need
+// the AVX2 form (tet_lanes_avx2()); without it the walk takes four.
 //   begin(lane, i, TetRayStart&) -> bool: ray i takes `lane`; false skips the
 //     ray (then neither segments nor end come for it);
 //   on_segment(lane, const TetSegment&) -> bool: as TetWalker::walk's;
 //   end(lane, i): ray i's walk is over (called once per begun ray).
 // hint: as TetWalker::walk's, used by the rays in index order.
-template <class Begin, class OnSegment, class End>
+template <int Lanes = 4, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
                         End&& end, EntryHint* hint = nullptr);
 
@@ -58,8 +63,10 @@ void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment
 bool tet_lanes_avx2();
 void set_tet_lanes_avx2(bool on);
 
+template <int W>
 class TetPacket {
  public:
+  static_assert(W == 4 || W == 8);
   using Walker = BasicTetWalker<SseLanes>;
   using Cursor = Walker::Cursor;
 
@@ -73,20 +80,20 @@ class TetPacket {
   struct LaneSegment {
     OnSegment* f;
     int lane;
-    bool operator()(const TetSegment& s) const { return (*f)(lane, s); }
+    [[gnu::always_inline]] bool operator()(const TetSegment& s) const { return (*f)(lane, s); }
   };
 
   // The lanes' state, transposed: [k][l] is face vertex k of lane l.
   struct alignas(64) State {
-    alignas(16) float x[3][4], y[3][4], z[3][4], q[3][4], v[3][4], s[3][4];
-    alignas(16) std::uint32_t g[3][4];
-    alignas(16) float ox[4], oy[4], oz[4], dx[4], dy[4], dz[4], inv_dd[4];
-    alignas(16) float t_in[4], v_in[4];
-    alignas(16) std::uint32_t cell[4], apex[4];
+    alignas(32) float x[3][W], y[3][W], z[3][W], q[3][W], v[3][W], s[3][W];
+    alignas(32) std::uint32_t g[3][W];
+    alignas(32) float ox[W], oy[W], oz[W], dx[W], dy[W], dz[W], inv_dd[W];
+    alignas(32) float t_in[W], v_in[W];
+    alignas(32) std::uint32_t cell[W], apex[W];
   };
   // A lane's segment of the last packet step.
-  struct alignas(16) Out {
-    float t0[4], t1[4], v0[4], v1[4];
+  struct alignas(32) Out {
+    float t0[W], t1[W], v0[W], v1[W];
   };
 
   static void load_lane(State& P, int l, const Cursor& c, const Walker& w);
@@ -100,10 +107,11 @@ class TetPacket {
     return more;
   }
   static void store_lane(const State& P, int l, Cursor& c);
-  // One step of the four lanes; the lanes in `scalar` (bits) and those the
-  // step finds off the common path keep their state. Returns the lanes that
-  // must take the scalar step. step_avx2 is the same code in the VEX
-  // encoding (three-operand forms: no register copies), the same bytes.
+  // One step of the lanes; the lanes in `scalar` (bits) and those the step
+  // finds off the common path keep their state. Returns the lanes that must
+  // take the scalar step. Four lanes: step_body in SSE2 (step) or in the VEX
+  // encoding (step_avx2: three-operand forms, no register copies), the same
+  // bytes. Eight lanes: step8, AVX2 only.
   [[gnu::always_inline]] static int step_body(const TetMesh& m, State& P, int scalar, Out& out);
   static int step(const TetMesh& m, State& P, int scalar, Out& out) {
     return step_body(m, P, scalar, out);
@@ -112,9 +120,15 @@ class TetPacket {
                                                       Out& out) {
     return step_body(m, P, scalar, out);
   }
+  __attribute__((target("avx2"))) static int step8(const TetMesh& m, State& P, int scalar, Out& out);
+  static int packet_step(bool avx2, const TetMesh& m, State& P, int scalar, Out& out) {
+    if constexpr (W == 8) return step8(m, P, scalar, out);
+    else return avx2 ? step_avx2(m, P, scalar, out) : step(m, P, scalar, out);
+  }
 };
 
-inline void TetPacket::load_lane(State& P, int l, const Cursor& c, const Walker& w) {
+template <int W>
+inline void TetPacket<W>::load_lane(State& P, int l, const Cursor& c, const Walker& w) {
   alignas(16) float f[6][4];
   _mm_store_ps(f[0], c.face.x.v), _mm_store_ps(f[1], c.face.y.v), _mm_store_ps(f[2], c.face.z.v);
   _mm_store_ps(f[3], c.face.q.v), _mm_store_ps(f[4], c.face.v.v), _mm_store_ps(f[5], c.face.s.v);
@@ -130,7 +144,8 @@ inline void TetPacket::load_lane(State& P, int l, const Cursor& c, const Walker&
   P.cell[l] = c.cell, P.apex[l] = std::uint32_t(c.apex_local);
 }
 
-inline void TetPacket::store_lane(const State& P, int l, Cursor& c) {
+template <int W>
+inline void TetPacket<W>::store_lane(const State& P, int l, Cursor& c) {
   c.face.x = SseLanes::set(P.x[0][l], P.x[1][l], P.x[2][l], 0.0f);
   c.face.y = SseLanes::set(P.y[0][l], P.y[1][l], P.y[2][l], 0.0f);
   c.face.z = SseLanes::set(P.z[0][l], P.z[1][l], P.z[2][l], 0.0f);
@@ -142,7 +157,8 @@ inline void TetPacket::store_lane(const State& P, int l, Cursor& c) {
   c.cell = P.cell[l], c.apex_local = int(P.apex[l]);
 }
 
-inline int TetPacket::step_body(const TetMesh& m, State& P, int scalar, Out& out) {
+template <int W>
+inline int TetPacket<W>::step_body(const TetMesh& m, State& P, int scalar, Out& out) {
   const glm::uvec4* tets = m.tets.data();
   const glm::uvec4* nbs = m.neighbors.data();
   const glm::vec4* nodes = m.nodes.data();
@@ -267,14 +283,158 @@ inline int TetPacket::step_body(const TetMesh& m, State& P, int scalar, Out& out
   return ~okbits & 15;
 }
 
+
+// Eight 16-byte rows, transposed: a gets element 0 of rows 0..7, b element 1,
+// and so on (rows 0..3 in the low half, 4..7 in the high half: lane order).
+// Data movement only.
+[[gnu::always_inline]] __attribute__((target("avx2"))) inline void tet_transpose_rows8(
+    const float* const r[8], __m256& a, __m256& b, __m256& c, __m256& d) {
+  const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[0])), _mm_loadu_ps(r[4]), 1);
+  const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[1])), _mm_loadu_ps(r[5]), 1);
+  const __m256 r2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[2])), _mm_loadu_ps(r[6]), 1);
+  const __m256 r3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[3])), _mm_loadu_ps(r[7]), 1);
+  const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpacklo_ps(r2, r3);
+  const __m256 t2 = _mm256_unpackhi_ps(r0, r1), t3 = _mm256_unpackhi_ps(r2, r3);
+  a = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
+  b = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
+  c = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(1, 0, 1, 0));
+  d = _mm256_shuffle_ps(t2, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+// step_body for eight rays in AVX2 lanes: the same float operations on each
+// lane, in the same order. Selects are blends by all-ones or all-zeros masks
+// (the same bits as and/andnot/or); the apex id is picked from the transposed
+// cell ids by the apex's local index, the next cell and apex kept as vectors.
+template <int W>
+__attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State& P, int scalar,
+                                                       Out& out) {
+  static_assert(W == 8);
+  const glm::uvec4* tets = m.tets.data();
+  const glm::uvec4* nbs = m.neighbors.data();
+  const glm::vec4* nodes = m.nodes.data();
+  const __m256i cell = _mm256_load_si256(reinterpret_cast<const __m256i*>(P.cell));
+  const __m256i apex = _mm256_load_si256(reinterpret_cast<const __m256i*>(P.apex));
+  const float* rows[8];
+  for (int l = 0; l < 8; ++l) rows[l] = reinterpret_cast<const float*>(&tets[P.cell[l]]);
+  __m256 t0, t1, t2, t3;
+  tet_transpose_rows8(rows, t0, t1, t2, t3);
+  for (int l = 0; l < 8; ++l) rows[l] = reinterpret_cast<const float*>(&nbs[P.cell[l]]);
+  __m256 n0, n1, n2, n3;
+  tet_transpose_rows8(rows, n0, n1, n2, n3);
+  // The apex's id: the cell id at the apex's local index.
+  const __m256i ga = _mm256_or_si256(
+      _mm256_or_si256(
+          _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_setzero_si256()), _mm256_castps_si256(t0)),
+          _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_set1_epi32(1)), _mm256_castps_si256(t1))),
+      _mm256_or_si256(
+          _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_set1_epi32(2)), _mm256_castps_si256(t2)),
+          _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_set1_epi32(3)), _mm256_castps_si256(t3))));
+  alignas(32) std::uint32_t gav[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(gav), ga);
+  for (int l = 0; l < 8; ++l) rows[l] = &nodes[gav[l]].x;
+  __m256 ax, ay, az, aw;
+  tet_transpose_rows8(rows, ax, ay, az, aw);
+  const __m256 dx = _mm256_load_ps(P.dx), dy = _mm256_load_ps(P.dy), dz = _mm256_load_ps(P.dz);
+  ax = _mm256_sub_ps(ax, _mm256_load_ps(P.ox));
+  ay = _mm256_sub_ps(ay, _mm256_load_ps(P.oy));
+  az = _mm256_sub_ps(az, _mm256_load_ps(P.oz));
+  __m256 fx[3], fy[3], fz[3], ts[3];
+  for (int k = 0; k < 3; ++k) {
+    fx[k] = _mm256_load_ps(P.x[k]), fy[k] = _mm256_load_ps(P.y[k]), fz[k] = _mm256_load_ps(P.z[k]);
+    const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(fy[k], az), _mm256_mul_ps(ay, fz[k]));
+    const __m256 cy = _mm256_sub_ps(_mm256_mul_ps(fz[k], ax), _mm256_mul_ps(az, fx[k]));
+    const __m256 cz = _mm256_sub_ps(_mm256_mul_ps(fx[k], ay), _mm256_mul_ps(ax, fy[k]));
+    ts[k] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, cx), _mm256_mul_ps(dy, cy)),
+                          _mm256_mul_ps(dz, cz));
+  }
+  const __m256 zero = _mm256_setzero_ps();
+  __m256 pos[3], neg[3], m2[3];
+  for (int k = 0; k < 3; ++k)
+    pos[k] = _mm256_cmp_ps(ts[k], zero, _CMP_GT_OQ), neg[k] = _mm256_cmp_ps(ts[k], zero, _CMP_LT_OQ);
+  for (int j = 0; j < 3; ++j) m2[j] = _mm256_and_ps(pos[(j + 2) % 3], neg[(j + 1) % 3]);
+  const __m256 nonzero = _mm256_and_ps(
+      _mm256_and_ps(_mm256_or_ps(pos[0], neg[0]), _mm256_or_ps(pos[1], neg[1])), _mm256_or_ps(pos[2], neg[2]));
+  __m256i ok = _mm256_castps_si256(_mm256_and_ps(nonzero, _mm256_or_ps(_mm256_or_ps(m2[0], m2[1]), m2[2])));
+  __m256i g[3];
+  for (int k = 0; k < 3; ++k) g[k] = _mm256_load_si256(reinterpret_cast<const __m256i*>(P.g[k]));
+  const __m256i gl = _mm256_or_si256(
+      _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(m2[0]), g[0]),
+                      _mm256_and_si256(_mm256_castps_si256(m2[1]), g[1])),
+      _mm256_and_si256(_mm256_castps_si256(m2[2]), g[2]));
+  const __m256i nb = _mm256_or_si256(
+      _mm256_or_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t0), gl), _mm256_castps_si256(n0)),
+                      _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t1), gl), _mm256_castps_si256(n1))),
+      _mm256_or_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t2), gl), _mm256_castps_si256(n2)),
+                      _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t3), gl), _mm256_castps_si256(n3))));
+  ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(nb, _mm256_set1_epi32(-1)), ok);
+  const __m256i bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  const __m256i keep = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(scalar), bits), bits);
+  ok = _mm256_andnot_si256(keep, ok);
+  const __m256 okf = _mm256_castsi256_ps(ok);
+  const __m256 qa = _mm256_mul_ps(
+      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ax, dx), _mm256_mul_ps(ay, dy)), _mm256_mul_ps(az, dz)),
+      _mm256_load_ps(P.inv_dd));
+  __m256 qn[3], vn[3], sn[3];
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  for (int k = 0; k < 3; ++k) {
+    const __m256 mk = _mm256_and_ps(m2[k], okf);
+    const __m256 mk1 = _mm256_and_ps(m2[(k + 1) % 3], okf);
+    _mm256_store_ps(P.x[k], _mm256_blendv_ps(fx[k], ax, mk));
+    _mm256_store_ps(P.y[k], _mm256_blendv_ps(fy[k], ay, mk));
+    _mm256_store_ps(P.z[k], _mm256_blendv_ps(fz[k], az, mk));
+    qn[k] = _mm256_blendv_ps(_mm256_load_ps(P.q[k]), qa, mk);
+    vn[k] = _mm256_blendv_ps(_mm256_load_ps(P.v[k]), aw, mk);
+    sn[k] = _mm256_blendv_ps(
+        _mm256_blendv_ps(_mm256_load_ps(P.s[k]), _mm256_xor_ps(ts[(k + 1) % 3], sign), mk), ts[k], mk1);
+    _mm256_store_ps(P.q[k], qn[k]);
+    _mm256_store_ps(P.v[k], vn[k]);
+    _mm256_store_ps(P.s[k], sn[k]);
+    _mm256_store_si256(reinterpret_cast<__m256i*>(P.g[k]),
+                       _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(g[k]),
+                                                            _mm256_castsi256_ps(ga), mk)));
+  }
+  const __m256 w0 = _mm256_max_ps(sn[1], zero), w1 = _mm256_max_ps(sn[2], zero),
+               w2 = _mm256_max_ps(sn[0], zero);
+  const __m256 tw = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(w0, qn[0]), _mm256_mul_ps(w1, qn[1])),
+                                  _mm256_mul_ps(w2, qn[2]));
+  const __m256 vw = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(w0, vn[0]), _mm256_mul_ps(w1, vn[1])),
+                                  _mm256_mul_ps(w2, vn[2]));
+  const __m256 sum = _mm256_add_ps(_mm256_add_ps(w0, w1), w2);
+  const __m256 has = _mm256_cmp_ps(sum, zero, _CMP_GT_OQ);
+  const __m256 one = _mm256_set1_ps(1.0f);
+  const __m256 inv = _mm256_div_ps(one, _mm256_blendv_ps(one, sum, has));
+  const __m256 tin = _mm256_load_ps(P.t_in), vin = _mm256_load_ps(P.v_in);
+  const __m256 tc = _mm256_blendv_ps(tin, _mm256_mul_ps(tw, inv), has);
+  const __m256 vc = _mm256_blendv_ps(vin, _mm256_mul_ps(vw, inv), has);
+  const __m256 tout = _mm256_max_ps(tin, tc);
+  _mm256_store_ps(out.t0, tin), _mm256_store_ps(out.t1, tout);
+  _mm256_store_ps(out.v0, vin), _mm256_store_ps(out.v1, vc);
+  _mm256_store_ps(P.t_in, _mm256_blendv_ps(tin, tout, okf));
+  _mm256_store_ps(P.v_in, _mm256_blendv_ps(vin, vc, okf));
+  const __m256i next_cell = _mm256_srli_epi32(nb, 2), next_apex = _mm256_and_si256(nb, _mm256_set1_epi32(3));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(P.cell),
+                     _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(cell),
+                                                          _mm256_castsi256_ps(next_cell), okf)));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(P.apex),
+                     _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(apex),
+                                                          _mm256_castsi256_ps(next_apex), okf)));
+  for (int l = 0; l < 8; ++l) {
+    __builtin_prefetch(&tets[P.cell[l]]);
+    __builtin_prefetch(&nbs[P.cell[l]]);
+  }
+  return ~_mm256_movemask_ps(okf) & 255;
+}
+
+template <int W>
 template <class Begin, class OnSegment, class End>
-void TetPacket::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on_segment, End& end,
+void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on_segment, End& end,
                      EntryHint* hint) {
   State P;
   std::memset(static_cast<void*>(&P), 0, sizeof(P));
-  std::optional<Walker> w[4];
-  Cursor cur[4];
-  int ray[4] = {-1, -1, -1, -1};
+  std::optional<Walker> w[W];
+  Cursor cur[W];
+  int ray[W];
+  for (int l = 0; l < W; ++l) ray[l] = -1;
   int active = 0;  // lanes with a walk (bits)
   int next = 0;
   // Gives lane l the next ray that has something to walk, if any.
@@ -296,20 +456,27 @@ void TetPacket::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on
     active &= ~(1 << l);
     P.cell[l] = 0, P.apex[l] = 0;  // a valid cell for the loads of an idle lane
   };
-  for (int l = 0; l < 4; ++l) refill(l);
-  const bool avx2 = tet_lanes_avx2();
+  for (int l = 0; l < W; ++l) refill(l);
+  const bool avx2 = W == 8 || tet_lanes_avx2();
+  constexpr int all = (1 << W) - 1;
   Out out;
   while (active != 0) {
-    const std::uint32_t cells[4] = {P.cell[0], P.cell[1], P.cell[2], P.cell[3]};
-    int held = ~active & 15;
-    for (int l = 0; l < 4; ++l)
+    // The cells of this step (the packet step writes the next ones). Four
+    // lanes: one load per lane, as the lanes' cells were stored one by one.
+    std::uint32_t cells[W];
+    if constexpr (W == 8)
+      std::memcpy(cells, P.cell, sizeof(cells));
+    else
+      for (int l = 0; l < W; ++l) cells[l] = P.cell[l];
+    int held = ~active & all;
+    for (int l = 0; l < W; ++l)
       if (cur[l].steps_left == 0) held |= 1 << l;  // the scalar step stops the walk
-    const int scalar = (avx2 ? step_avx2(mesh, P, held, out) : step(mesh, P, held, out)) & active;
+    const int scalar = packet_step(avx2, mesh, P, held, out) & active;
     // Unrolled: each lane's branches (the loop's own, the sweep's zero-run
     // test, the compositing) at their own address, so that each is
     // predicted from its own ray's history.
-#pragma GCC unroll 4
-    for (int l = 0; l < 4; ++l) {
+#pragma GCC unroll 8
+    for (int l = 0; l < W; ++l) {
       if (!(active >> l & 1)) continue;
       Cursor& c = cur[l];
       LaneSegment<OnSegment> seg{&on_segment, l};
@@ -328,13 +495,16 @@ void TetPacket::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on
   }
 }
 
-template <class Begin, class OnSegment, class End>
+template <int Lanes, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
                         End&& end, EntryHint* hint) {
-  TetPacket::walk(mesh, count, begin, on_segment, end, hint);
+  static_assert(Lanes == 4 || Lanes == kTetWideLanes);
+  if constexpr (Lanes == kTetWideLanes)
+    if (tet_lanes_avx2()) return TetPacket<8>::walk(mesh, count, begin, on_segment, end, hint);
+  TetPacket<4>::walk(mesh, count, begin, on_segment, end, hint);
 }
 #else
-template <class Begin, class OnSegment, class End>
+template <int Lanes, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
                         End&& end, EntryHint* hint) {
   for (int i = 0; i < count; ++i) {

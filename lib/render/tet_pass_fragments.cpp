@@ -26,11 +26,11 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
   TetFragment* frags = out.fragments.get();
   std::uint32_t* cells = with_cells ? out.cells.get() : nullptr;
   const std::size_t pixels = out.pixels;
-  // Rows in parallel; a row range's pixels walked four at a time, one in each
-  // lane (walk_rays_in_lanes).
+  // Rows in parallel; a row range's pixels walked eight at a time (four
+  // without AVX2), one in each lane (walk_rays_in_lanes).
   parallel_for(std::size_t(h), 4, threading, [&](std::size_t y0, std::size_t y1) {
     if (passes == 0) return;
-    std::vector<std::uint32_t> orders(4 * std::size_t(passes));
+    std::vector<std::uint32_t> orders(std::size_t(kTetWideLanes) * passes);
     EntryHint hint;  // the previous pixel's entry face
     const Tile rows{0, int(y0), w, int(y1), 0};
     struct Pixel : TetLanePixel {
@@ -38,8 +38,10 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
       std::optional<PassFragmentSampler> sampler;
       std::size_t index = 0;
     };
-    Pixel lanes[4] = {Pixel(*f.table), Pixel(*f.table), Pixel(*f.table), Pixel(*f.table)};
-    walk_rays_in_lanes(
+    const PreIntegration& t = *f.table;
+    Pixel lanes[kTetWideLanes] = {Pixel(t), Pixel(t), Pixel(t), Pixel(t),
+                                  Pixel(t), Pixel(t), Pixel(t), Pixel(t)};
+    walk_rays_in_lanes<kTetWideLanes>(
         *f.mesh, int(y1 - y0) * w,
         [&](int lane, int i, TetRayStart& r) {
           Pixel& p = lanes[lane];

@@ -99,7 +99,7 @@ struct EntryHint {
 
 template <class Lanes>
 class BasicTetWalker {
-  friend class TetPacket;  // the same step for four rays in lanes (tet_packet.hpp)
+  template <int> friend class TetPacket;  // the same step for rays in lanes (tet_packet.hpp)
 
  public:
   // A mesh-space ray; d need not be unit length, t is in units of d.
@@ -282,7 +282,8 @@ class BasicTetWalker {
 
 using TetWalker = BasicTetWalker<WalkLanes>;
 
-class TetPacket;  // four rays in lanes (tet_packet.hpp)
+template <int W>
+class TetPacket;  // four or eight rays in lanes (tet_packet.hpp)
 
 template <class Lanes>
 typename BasicTetWalker<Lanes>::Face BasicTetWalker<Lanes>::load_face(std::uint32_t cell,

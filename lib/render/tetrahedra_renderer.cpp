@@ -48,8 +48,9 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
       glm::vec4 acc{0.0f};  // premultiplied colour and alpha
       float t_first = 0.0f;
     };
-    Pixel pixels[4] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
-    detail::walk_rays_in_lanes(
+    Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
+                                           Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
+    detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
           Pixel& p = pixels[lane];

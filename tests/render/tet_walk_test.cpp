@@ -1,6 +1,7 @@
 // The per-ray walk through tetrahedra: the hard cases of the issue, each a
 // named test, and the no-lost-ray test. The oracle is geometry: the summed
 // segment lengths must equal the chord through the mesh.
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -570,7 +571,8 @@ TEST(TetWalk, TetGenMeshOfAClosedSurface) {
 #endif
 
 
-// Four rays in lanes (tet_packet.hpp) against the scalar walk, ray by ray and
+// Rays in lanes (tet_packet.hpp: four in SSE2 or VEX, eight in AVX2) against
+// the scalar walk, ray by ray and
 // segment by segment, bit for bit: random rays, rays along grid lines and
 // diagonals through nodes (ties: the scalar step in a lane), rays starting in
 // cells (camera inside), clipped to [t_min, t_max], stopped by the callback
@@ -583,13 +585,15 @@ struct LaneRay {
   std::span<const std::uint32_t> start;
   std::size_t stop_after = ~std::size_t(0);  // the callback returns false at this segment
 };
+template <int Lanes>
 std::size_t lane_walk_differences(const detail::TetMesh& m, const std::vector<LaneRay>& rays,
                                   std::size_t& segments) {
   std::vector<std::vector<detail::TetSegment>> lanes(rays.size()), scalar(rays.size());
-  int lane_of[4] = {-1, -1, -1, -1};
+  int lane_of[Lanes];
+  std::fill_n(lane_of, Lanes, -1);
   std::vector<int> ended(rays.size(), 0);
   detail::EntryHint hint_lanes, hint_scalar;
-  detail::walk_rays_in_lanes(
+  detail::walk_rays_in_lanes<Lanes>(
       m, int(rays.size()),
       [&](int lane, int i, detail::TetRayStart& r) {
         const LaneRay& q = rays[std::size_t(i)];
@@ -654,15 +658,19 @@ TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
     r.start = cells;
     rays.push_back(r);
   }
-  // Both forms of the lanes' step (SSE2, and VEX where the CPU has AVX2).
+  // Every form of the lanes' step: four lanes in SSE2 and, where the CPU has
+  // AVX2, four in VEX and eight in AVX2 (eight asked without AVX2: four).
   for (const bool avx2 : {false, true}) {
 #if defined(__SSE2__)
     detail::set_tet_lanes_avx2(avx2);
 #endif
-    std::size_t segments = 0;
-    EXPECT_EQ(lane_walk_differences(*m, rays, segments), 0u)
-        << "of " << rays.size() << " rays, AVX2 form asked " << avx2;
+    std::size_t segments = 0, wide_segments = 0;
+    EXPECT_EQ(lane_walk_differences<4>(*m, rays, segments), 0u)
+        << "of " << rays.size() << " rays, four lanes, AVX2 form asked " << avx2;
     EXPECT_GT(segments, 5u * rays.size());
+    EXPECT_EQ(lane_walk_differences<detail::kTetWideLanes>(*m, rays, wide_segments), 0u)
+        << "of " << rays.size() << " rays, eight lanes, AVX2 form asked " << avx2;
+    EXPECT_EQ(wide_segments, segments);
   }
 #if defined(__SSE2__)
   detail::set_tet_lanes_avx2(true);
@@ -686,9 +694,12 @@ TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
                         to_unit_float(mix64(3 * i + 3)));
       hr.emplace_back(glm::vec3(glm::dvec3(p - 2.0f * d) - hm->origin), d);
     }
-    std::size_t hs = 0;
-    EXPECT_EQ(lane_walk_differences(*hm, hr, hs), 0u) << (cell_values ? "cell values" : "node values");
+    std::size_t hs = 0, hs8 = 0;
+    EXPECT_EQ(lane_walk_differences<4>(*hm, hr, hs), 0u) << (cell_values ? "cell values" : "node values");
     EXPECT_GT(hs, hr.size());
+    EXPECT_EQ(lane_walk_differences<detail::kTetWideLanes>(*hm, hr, hs8), 0u)
+        << (cell_values ? "cell values" : "node values") << ", eight lanes";
+    EXPECT_EQ(hs8, hs);
   }
 }
 
