@@ -1,20 +1,21 @@
-// Four rays walked at once, one in each SSE lane (internal): the step of
-// BasicTetWalker<SseLanes> (tet_walk.hpp) done for four rays by the same
-// instructions, so that the four cell -> node -> sides -> next cell chains
-// run side by side instead of one after the other. A lone walk is bound by
-// that chain's latency (two dependent loads and ~20 cycles of arithmetic per
-// step) and interleaving whole walkers did not help (the cursors spilled);
-// in lanes, one packet step costs about what one ray's step did.
+// Four or eight rays walked at once, one in each SSE or AVX2 lane
+// (internal): the step of BasicTetWalker<SseLanes> (tet_walk.hpp) done for
+// the rays by the same instructions, so that their cell -> node -> sides ->
+// next cell chains run side by side instead of one after the other. A lone
+// walk is bound by that chain's latency (two dependent loads and ~20 cycles
+// of arithmetic per step) and interleaving whole walkers did not help (the
+// cursors spilled); in four lanes one packet step costs about what one ray's
+// step did, and eight lanes (AVX2) halve the step's instructions per ray.
 //
 // Same bytes as the scalar walk, ray by ray: every lane does the float
 // operations of BasicTetWalker<SseLanes>::step on its own ray in the same
-// order (the face is kept transposed: vertex k of the four rays in one
+// order (the face is kept transposed: vertex k of the rays in one
 // register), and whatever that step does off its common path (a side
 // product that is 0 or no face that fits, a boundary exit, the step limit)
 // is done by the scalar step itself on that lane, from the state before the
 // packet step. Entry into the mesh (start) is the scalar walker's.
-// TetWalk.PacketWalkGivesTheScalarSegments compares the two segment by
-// segment.
+// TetWalk.LaneWalkGivesTheScalarSegments compares the two segment by
+// segment, in every form.
 //
 // Rays are taken in their index order as lanes free up, so each ray's
 // segments come in order, but the rays' segments interleave: the callbacks

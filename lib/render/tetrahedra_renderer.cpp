@@ -35,8 +35,8 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   }
 
  private:
-  // The tile's pixels walked four at a time, one in each lane
-  // (walk_rays_in_lanes): the four walks' cell chains run side by side. One
+  // The tile's pixels walked eight at a time (four without AVX2), one in each
+  // lane (walk_rays_in_lanes): the walks' cell chains run side by side. One
   // pixel's walk after the other, with whole walkers interleaved, had been
   // slower (the interleaved cursors lived in memory).
   template <bool Shaded>
