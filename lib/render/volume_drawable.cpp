@@ -267,7 +267,8 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
 
   // The exact march in SIMD lanes (volume_simd_march.hpp): the tile's rays in
   // the same 4x4 packet order as march_tile, each lane taking the next ray
-  // when its own ends. The same bytes as march_tile.
+  // when its own ends (unshaded: two samples of each ray per round). The
+  // same bytes as march_tile.
   template <bool Shaded, class Emit>
   void march_tile_simd(const Tile& tile, Emit&& emit) const {
     const CameraFrame& cam = *f_.frame.camera;
@@ -290,7 +291,11 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
         emit(r.x, r.y, 0u, c.rgba, cam.depth_along(r.world, c.first_s / r.scale));
     };
     RayState st[16];
-    march_exact_simd<Shaded>(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st,
+    if constexpr (Shaded)
+      march_exact_simd<true>(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st,
+                             next, finish);
+    else
+      march_exact_simd_pairs(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st,
                              next, finish);
   }
 

@@ -4,7 +4,9 @@
 // by 64-bit loads; other types by gathers), the transfer function's entry
 // pairs by 64-bit loads from its tables, compositing and termination per lane.
 // A lane whose ray ends takes the next ray of the tile, so the lanes stay
-// full while rays end at different depths. Internal to the library.
+// full while rays end at different depths. Unshaded, each round takes two
+// consecutive samples of each lane's ray (march_exact_simd_pairs); shaded,
+// one (march_exact_simd). Internal to the library.
 //
 // Same bytes as the scalar march. Every lane runs the scalar code's float
 // operations in the scalar code's order (no reassociation; the target is
@@ -53,6 +55,283 @@ struct alignas(32) SimdLanes {
   float rox[8], roy[8], roz[8], rdx[8], rdy[8], rdz[8], vdx[8], vdy[8], vdz[8];
 };
 
+// Fills lane l of L with the next ray that has samples (rays too long for an
+// int32 sample count run the scalar march here); a lane left without a ray
+// has k = n = 0.
+template <bool Shaded, class T, class State, class Next, class Finish>
+inline void simd_load_lane(const VolumeView<T, UniformMap>& vol, float termination,
+                           float pf_ahead, SimdLanes& L, State* st, int l, Next& next,
+                           Finish& finish) {
+  L.k[l] = L.n[l] = L.nf[l] = 0;
+  L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
+  L.first[l] = -1.0f;
+  while (next(st[l])) {
+    const auto& m = st[l].march;
+    if (m.count() == 0) {
+      finish(st[l], Composite{});
+      continue;
+    }
+    if (m.count() >= (std::int64_t(1) << 30)) {
+      finish(st[l], integrate_exact<Shaded>(vol, st[l].ray, termination));
+      continue;
+    }
+    const auto& r = m.map_ray();
+    L.ox[l] = r.o.x, L.oy[l] = r.o.y, L.oz[l] = r.o.z;
+    L.dx[l] = r.d.x, L.dy[l] = r.d.y, L.dz[l] = r.d.z;
+    L.ivx[l] = r.inv_d.x, L.ivy[l] = r.inv_d.y, L.ivz[l] = r.inv_d.z;
+    if constexpr (Shaded) {
+      const VolumeRay& vr = st[l].ray;
+      L.rox[l] = vr.origin.x, L.roy[l] = vr.origin.y, L.roz[l] = vr.origin.z;
+      L.rdx[l] = vr.direction.x, L.rdy[l] = vr.direction.y, L.rdz[l] = vr.direction.z;
+      L.vdx[l] = vr.view_dir.x, L.vdy[l] = vr.view_dir.y, L.vdz[l] = vr.view_dir.z;
+    }
+    L.s0[l] = m.s0();
+    L.rem[l] = m.remainder();
+    L.k[l] = std::int32_t(m.k());
+    L.n[l] = std::int32_t(m.count());
+    L.nf[l] = std::int32_t(m.full_steps());
+    // RayMarch::step's tail sample: float(n_full) + 0.5 rem.
+    L.kf_tail[l] = float(L.nf[l]) + 0.5f * L.rem[l];
+    const auto node_step = [&](float d, std::ptrdiff_t o) {
+      return std::int32_t(std::lround(pf_ahead * d)) * std::int32_t(o);
+    };
+    const auto& gr = vol.grid;
+    L.pf_step[l] = node_step(r.d.x, gr.ox) + node_step(r.d.y, gr.oy) + node_step(r.d.z, gr.oz);
+    return;
+  }
+}
+
+// Hands the composites of the lanes in dm (a bit per lane) to finish and
+// fills those lanes with the next rays.
+template <bool Shaded, class T, class State, class Next, class Finish>
+inline void simd_finish_lanes(const VolumeView<T, UniformMap>& vol, float termination,
+                              float pf_ahead, SimdLanes& L, State* st, int dm, Next& next,
+                              Finish& finish) {
+  for (int m = dm; m != 0; m &= m - 1) {
+    const int l = __builtin_ctz(unsigned(m));
+    Composite c;
+    c.rgba = glm::vec4(L.r[l], L.g[l], L.b[l], L.a[l]);
+    c.first_s = L.first[l];
+    finish(st[l], c);
+    simd_load_lane<Shaded>(vol, termination, pf_ahead, L, st, l, next, finish);
+  }
+}
+
+// The grid's, macro-cells' and transfer function's constants in lanes.
+struct SimdGridLanes {
+  __m256 ds, half, hix, hiy, hiz, vlo, vhi, vscale;
+  __m256i cmx, cmy, cmz, sy, sz, gox, goy, goz, nbx, nby, byte, vlast, vsize, vnode_max[3];
+  __m256d dds;
+  const int* empty;  // the macro-cell flags as 32-bit words (null: no skipping)
+  const float* alpha_tab;
+  const float* color_tab;
+  int sh;
+  bool pairs;                  // float values with x-stride 1: corner pairs by 64-bit loads
+  bool slab_x, slab_y, slab_z;  // the axes with two nodes or more
+};
+
+template <class T>
+TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>& vol) {
+  const GridSampler<T>& g = vol.grid;
+  const VolumeClassifier& cls = *vol.cls;
+  SimdGridLanes G;
+  G.ds = _mm256_set1_ps(vol.ds), G.half = _mm256_set1_ps(0.5f);
+  G.hix = _mm256_set1_ps(g.hi.x), G.hiy = _mm256_set1_ps(g.hi.y), G.hiz = _mm256_set1_ps(g.hi.z);
+  G.vlo = _mm256_set1_ps(cls.lo()), G.vhi = _mm256_set1_ps(cls.hi());
+  G.vscale = _mm256_set1_ps(cls.scale());
+  G.cmx = _mm256_set1_epi32(g.cell_max.x), G.cmy = _mm256_set1_epi32(g.cell_max.y);
+  G.cmz = _mm256_set1_epi32(g.cell_max.z);
+  G.sy = _mm256_set1_epi32(std::int32_t(g.stride_y));
+  G.sz = _mm256_set1_epi32(std::int32_t(g.stride_z));
+  G.gox = _mm256_set1_epi32(std::int32_t(g.ox)), G.goy = _mm256_set1_epi32(std::int32_t(g.oy));
+  G.goz = _mm256_set1_epi32(std::int32_t(g.oz));
+  G.nbx = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.x : 0);
+  G.nby = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.y : 0);
+  G.byte = _mm256_set1_epi32(0xff);
+  G.vlast = _mm256_set1_epi32(cls.last() - 1);
+  G.vsize = _mm256_set1_epi32(vol.cells ? vol.cells->size : 0);
+  G.vnode_max[0] = _mm256_set1_epi32(std::max(g.dims.x - 1, 0));
+  G.vnode_max[1] = _mm256_set1_epi32(std::max(g.dims.y - 1, 0));
+  G.vnode_max[2] = _mm256_set1_epi32(std::max(g.dims.z - 1, 0));
+  G.dds = _mm256_set1_pd(double(vol.ds));
+  G.empty = reinterpret_cast<const int*>(vol.empty);
+  G.alpha_tab = cls.alpha_table().data();
+  G.color_tab = cls.color_floats();
+  G.sh = vol.cells ? vol.cells->shift : 0;
+  G.pairs = std::is_same_v<T, float> && g.ox == 1;
+  G.slab_x = g.dims.x > 1, G.slab_y = g.dims.y > 1, G.slab_z = g.dims.z > 1;
+  return G;
+}
+
+// Sample k of each lane's ray (RayMarch::step): its distance, index-space
+// position, cell (GridSampler::locate) and node index, and whether its
+// macro-cell is skipped (all ones) or not.
+struct SimdSampleAt {
+  __m256 s, px, py, pz, fx, fy, fz;
+  __m256i ix, iy, iz, base, empty;
+};
+
+TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGridLanes& G,
+                                              __m256i k, __m256i tail) {
+  SimdSampleAt p;
+  const __m256 kf = _mm256_blendv_ps(_mm256_add_ps(_mm256_cvtepi32_ps(k), G.half),
+                                     simd_ldf(L.kf_tail), _mm256_castsi256_ps(tail));
+  p.s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, G.ds));
+  p.px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(p.s, simd_ldf(L.dx)));
+  p.py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(p.s, simd_ldf(L.dy)));
+  p.pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(p.s, simd_ldf(L.dz)));
+  p.fx = simd_locate_axis(p.px, G.hix, G.cmx, p.ix);
+  p.fy = simd_locate_axis(p.py, G.hiy, G.cmy, p.iy);
+  p.fz = simd_locate_axis(p.pz, G.hiz, G.cmz, p.iz);
+  p.empty = _mm256_setzero_si256();
+  if (G.empty) {
+    const int sh = G.sh;
+    const __m256i b = _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(p.iz, sh), G.nby),
+                                            _mm256_srai_epi32(p.iy, sh)),
+                           G.nbx),
+        _mm256_srai_epi32(p.ix, sh));
+    const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(G.empty, b, 1), G.byte);
+    p.empty = _mm256_xor_si256(_mm256_cmpeq_epi32(e, _mm256_setzero_si256()),
+                               _mm256_set1_epi32(-1));
+  }
+  p.base = _mm256_add_epi32(
+      p.ix, _mm256_add_epi32(_mm256_mullo_epi32(p.iy, G.sy), _mm256_mullo_epi32(p.iz, G.sz)));
+  return p;
+}
+
+// Prefetches the cells `ahead` steps on of the lanes' samples at `base`:
+// the loads of a round wait on memory otherwise (a 256³ float volume is far
+// larger than the caches). The node `ahead` steps on is about base + pf_step
+// (a per-ray offset, exact to a node per axis); a prefetch never faults, so
+// nothing is clamped. Touches no value: the image does not depend on it.
+template <class T>
+TSUBU_AVX2_INLINE void simd_prefetch_cells(const T* values, SimdLanes& L, __m256i base,
+                                           std::ptrdiff_t line_y, std::ptrdiff_t line_z,
+                                           std::ptrdiff_t line_yz) {
+  const __m256i at = _mm256_add_epi32(base, simd_ldi(L.pf_step));
+  simd_sti(L.pf, at);
+  alignas(32) const T* p[8];
+  simd_lane_pointers(values, at, p);
+  for (int l = 0; l < 8; ++l) {
+    const char* q = reinterpret_cast<const char*>(p[l]);
+    _mm_prefetch(q, _MM_HINT_T0);
+    _mm_prefetch(q + line_y, _MM_HINT_T0);
+    _mm_prefetch(q + line_z, _MM_HINT_T0);
+    _mm_prefetch(q + line_yz, _MM_HINT_T0);
+  }
+}
+
+// The value of the samples p in the lanes `sampling` and its opacity
+// (VolumeClassifier::locate and opacity: table index ti, fraction tt,
+// opacity a, before the partial last step's correction); returns the lanes
+// with non-zero opacity (a NaN value has none). `cell`: the corners read.
+template <class T>
+TSUBU_AVX2_INLINE __m256i simd_classify(const GridSampler<T>& g, const SimdGridLanes& G,
+                                        __m256i sampling, const SimdSampleAt& p, SimdCell& cell,
+                                        __m256i& ti, __m256& tt, __m256& a) {
+  const __m256i ones = _mm256_set1_epi32(-1), izero = _mm256_setzero_si256();
+  // Float values: the corner pairs (x, x + 1) by 64-bit loads where x has
+  // two nodes or more (Zen 3 runs them faster than the gathers).
+  if constexpr (std::is_same_v<T, float>) {
+    if (G.pairs)
+      cell = simd_fetch_cell_pairs(g.values, p.base, g.oy, g.oz);
+    else
+      cell = simd_fetch_cell(g.values, p.base, ones, G.gox, G.goy, G.goz, true);
+  } else {
+    cell = simd_fetch_cell(g.values, p.base, ones, G.gox, G.goy, G.goz, true);
+  }
+  const __m256 v = simd_interpolate(cell, p.fx, p.fy, p.fz);
+  __m256i cand = sampling;
+  if constexpr (std::is_floating_point_v<T>)
+    cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
+  // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
+  const __m256 vc = _mm256_min_ps(G.vhi, _mm256_max_ps(G.vlo, v));
+  const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, G.vlo), G.vscale);
+  ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), G.vlast), izero);
+  tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
+  // The table entries ti and ti + 1 of each lane: one 64-bit load.
+  alignas(32) const float* pa[8];
+  simd_lane_pointers(G.alpha_tab, ti, pa);
+  __m256 e0, e1;
+  simd_load_pairs(pa, 0, e0, e1);
+  a = simd_lerp(e0, e1, tt);
+  return _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, _mm256_setzero_ps(),
+                                                                  _CMP_GT_OQ)));
+}
+
+// The partial last step's opacity (VolumeClassifier::partial_opacity, scalar)
+// in the lanes `th`; the others keep a.
+TSUBU_AVX2_INLINE __m256 simd_partial_opacity(const VolumeClassifier& cls, SimdLanes& L, int th,
+                                              __m256i ti, __m256 tt, __m256 a) {
+  _mm256_store_ps(L.alpha, a);
+  simd_sti(L.ti, ti);
+  _mm256_store_ps(L.t, tt);
+  for (int l = 0; l < 8; ++l)
+    if (th >> l & 1)
+      L.alpha[l] = cls.partial_opacity(VolumeClassifier::Lookup{L.ti[l], L.t[l]}, L.rem[l]);
+  return simd_ldf(L.alpha);
+}
+
+// VolumeClassifier::color of the lanes' entries: the 6 floats from 3 ti on
+// (three 64-bit pairs), lerped by tt.
+TSUBU_AVX2_INLINE void simd_color(const float* color_tab, __m256i ti, __m256 tt, __m256& cr,
+                                  __m256& cg, __m256& cb) {
+  alignas(32) const float* pc[8];
+  simd_lane_pointers(color_tab, _mm256_add_epi32(ti, _mm256_add_epi32(ti, ti)), pc);
+  __m256 r0, g0, b0, r1, g1, b1;
+  simd_load_pairs(pc, 0, r0, g0);
+  simd_load_pairs(pc, 2, b0, r1);
+  simd_load_pairs(pc, 4, g1, b1);
+  cr = simd_lerp(r0, r1, tt), cg = simd_lerp(g0, g1, tt), cb = simd_lerp(b0, b1, tt);
+}
+
+// c += w v in the lanes of `mask`.
+TSUBU_AVX2_INLINE void simd_add_weighted(float* c, __m256 w, __m256 v, __m256 mask) {
+  _mm256_store_ps(c, _mm256_blendv_ps(simd_ldf(c), _mm256_add_ps(simd_ldf(c), _mm256_mul_ps(w, v)),
+                                      mask));
+}
+
+// integrate_exact's step for the lanes `hit` (opacity a, colour from ti, tt,
+// distance s) against the lanes' opacity A: w = (1 - A) α', C += w c,
+// A += w, the first hit's distance. Returns the new A (C and first go to L).
+TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __m256i hit,
+                                        __m256i ti, __m256 tt, __m256 a, __m256 s, __m256 A) {
+  __m256 cr, cg, cb;
+  simd_color(G.color_tab, ti, tt, cr, cg, cb);
+  const __m256 hmask = _mm256_castsi256_ps(hit);
+  const __m256 w = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), A), a);
+  simd_add_weighted(L.r, w, cr, hmask);
+  simd_add_weighted(L.g, w, cg, hmask);
+  simd_add_weighted(L.b, w, cb, hmask);
+  const __m256 first = simd_ldf(L.first);
+  _mm256_store_ps(L.first,
+                  _mm256_blendv_ps(first, s,
+                                   _mm256_and_ps(hmask, _mm256_cmp_ps(first, _mm256_setzero_ps(),
+                                                                      _CMP_LT_OQ))));
+  return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
+}
+
+// RayMarch::past_brick in lanes for the samples in cells (ix, iy, iz), the
+// march at sample k: where the ray leaves the brick's node box (slab_exit),
+// then the first sample past it, at least k + 1.
+TSUBU_AVX2_INLINE __m256i simd_past_brick(const SimdLanes& L, const SimdGridLanes& G, __m256i ix,
+                                          __m256i iy, __m256i iz, __m256i k) {
+  const int sh = G.sh;
+  __m256 exit = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  if (G.slab_x) exit = simd_slab_exit(exit, ix, L.ox, L.ivx, sh, G.vsize, G.vnode_max[0]);
+  if (G.slab_y) exit = simd_slab_exit(exit, iy, L.oy, L.ivy, sh, G.vsize, G.vnode_max[1]);
+  if (G.slab_z) exit = simd_slab_exit(exit, iz, L.oz, L.ivz, sh, G.vsize, G.vnode_max[2]);
+  const __m256 rel = _mm256_sub_ps(exit, simd_ldf(L.s0));
+  const __m256i nfull = simd_ldi(L.nf);
+  const __m128i k_lo =
+      simd_next_k(G.dds, _mm256_castps256_ps128(rel), _mm256_castsi256_si128(nfull));
+  const __m128i k_hi =
+      simd_next_k(G.dds, _mm256_extractf128_ps(rel, 1), _mm256_extracti128_si256(nfull, 1));
+  const __m256i kn = _mm256_inserti128_si256(_mm256_castsi128_si256(k_lo), k_hi, 1);
+  return _mm256_max_epi32(_mm256_add_epi32(k, _mm256_set1_epi32(1)), kn);
+}
+
 // Marches every ray `next` gives (next(State&) starts the next ray of the
 // tile into the state and returns false when there is none) and hands each
 // ray's composite to finish(State&, const Composite&). State has `march`
@@ -74,84 +353,21 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   const bool queued = Shaded && vol.node_gradients;
   SimdHitQueue queue[kGroups]{};
   const float pf_ahead = float(prefetch_steps) * vol.ds;
-  const auto reset = [&](SimdLanes& L, int l) {
-    L.k[l] = L.n[l] = L.nf[l] = 0;
-    L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
-    L.first[l] = -1.0f;
-  };
-  // Fills lane l with the next ray that has samples (rays too long for an
-  // int32 sample count run the scalar march here).
-  const auto load = [&](SimdLanes& L, State* st, int l) {
-    reset(L, l);
-    while (next(st[l])) {
-      const auto& m = st[l].march;
-      if (m.count() == 0) {
-        finish(st[l], Composite{});
-        continue;
-      }
-      if (m.count() >= (std::int64_t(1) << 30)) {
-        finish(st[l], integrate_exact<Shaded>(vol, st[l].ray, termination));
-        continue;
-      }
-      const auto& r = m.map_ray();
-      L.ox[l] = r.o.x, L.oy[l] = r.o.y, L.oz[l] = r.o.z;
-      L.dx[l] = r.d.x, L.dy[l] = r.d.y, L.dz[l] = r.d.z;
-      L.ivx[l] = r.inv_d.x, L.ivy[l] = r.inv_d.y, L.ivz[l] = r.inv_d.z;
-      const VolumeRay& vr = st[l].ray;
-      L.rox[l] = vr.origin.x, L.roy[l] = vr.origin.y, L.roz[l] = vr.origin.z;
-      L.rdx[l] = vr.direction.x, L.rdy[l] = vr.direction.y, L.rdz[l] = vr.direction.z;
-      L.vdx[l] = vr.view_dir.x, L.vdy[l] = vr.view_dir.y, L.vdz[l] = vr.view_dir.z;
-      L.s0[l] = m.s0();
-      L.rem[l] = m.remainder();
-      L.k[l] = std::int32_t(m.k());
-      L.n[l] = std::int32_t(m.count());
-      L.nf[l] = std::int32_t(m.full_steps());
-      // RayMarch::step's tail sample: float(n_full) + 0.5 rem.
-      L.kf_tail[l] = float(L.nf[l]) + 0.5f * L.rem[l];
-      const auto node_step = [&](float d, std::ptrdiff_t o) {
-        return std::int32_t(std::lround(pf_ahead * d)) * std::int32_t(o);
-      };
-      L.pf_step[l] = node_step(r.d.x, vol.grid.ox) + node_step(r.d.y, vol.grid.oy) +
-                     node_step(r.d.z, vol.grid.oz);
-      return;
-    }
-  };
   for (int grp = 0; grp < kGroups; ++grp)
-    for (int l = 0; l < 8; ++l) load(lanes[grp], st_all + 8 * grp, l);
+    for (int l = 0; l < 8; ++l)
+      simd_load_lane<Shaded>(vol, termination, pf_ahead, lanes[grp], st_all + 8 * grp, l, next,
+                             finish);
 
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
-  const __m256 zero = _mm256_setzero_ps(), half = _mm256_set1_ps(0.5f), one = _mm256_set1_ps(1.0f);
-  const __m256 ds = _mm256_set1_ps(vol.ds);
-  const __m256 hix = _mm256_set1_ps(g.hi.x), hiy = _mm256_set1_ps(g.hi.y),
-               hiz = _mm256_set1_ps(g.hi.z);
-  const __m256i cmx = _mm256_set1_epi32(g.cell_max.x), cmy = _mm256_set1_epi32(g.cell_max.y),
-                cmz = _mm256_set1_epi32(g.cell_max.z);
-  const __m256i sy = _mm256_set1_epi32(std::int32_t(g.stride_y)),
-                sz = _mm256_set1_epi32(std::int32_t(g.stride_z));
-  const __m256i gox = _mm256_set1_epi32(std::int32_t(g.ox)),
-                goy = _mm256_set1_epi32(std::int32_t(g.oy)),
-                goz = _mm256_set1_epi32(std::int32_t(g.oz));
+  const SimdGridLanes G = simd_grid_lanes(vol);
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m256i sy = G.sy, sz = G.sz;
   const __m256i ones = _mm256_set1_epi32(-1), izero = _mm256_setzero_si256();
-  const __m256 vlo = _mm256_set1_ps(cls.lo()), vhi = _mm256_set1_ps(cls.hi());
-  const __m256 vscale = _mm256_set1_ps(cls.scale());
-  const __m256i vlast = _mm256_set1_epi32(cls.last() - 1), ione = _mm256_set1_epi32(1);
-  const float* alpha_tab = cls.alpha_table().data();
-  const float* color_tab = cls.color_floats();
   const __m256 vterm = _mm256_set1_ps(termination);
-  const int sh = vol.cells ? vol.cells->shift : 0;
-  const __m256i nbx = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.x : 0),
-                nby = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.y : 0);
-  const __m256i byte = _mm256_set1_epi32(0xff);
-  const int* empty = reinterpret_cast<const int*>(vol.empty);
   // cell_gradient's interior: 1 <= i and i + 3 <= n, i.e. i < n - 2.
   const __m256i vin_max[3] = {_mm256_set1_epi32(g.dims.x - 2), _mm256_set1_epi32(g.dims.y - 2),
                               _mm256_set1_epi32(g.dims.z - 2)};
-  const __m256i vsize = _mm256_set1_epi32(vol.cells ? vol.cells->size : 0);
-  const __m256i vnode_max[3] = {_mm256_set1_epi32(std::max(g.dims.x - 1, 0)),
-                                _mm256_set1_epi32(std::max(g.dims.y - 1, 0)),
-                                _mm256_set1_epi32(std::max(g.dims.z - 1, 0))};
-  const __m256d dds = _mm256_set1_pd(double(vol.ds));
   const float ahead = pf_ahead;
   const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
                        line_z = g.oz * std::ptrdiff_t(sizeof(T)), line_yz = line_y + line_z;
@@ -172,49 +388,18 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       const __m256i active = _mm256_cmpgt_epi32(n, k);
       if (simd_bits(active) == 0) continue;
       ++live;
-      // RayMarch::step: the sample's distance and index-space position.
+      // RayMarch::step: the sample's distance, index-space position, cell
+      // and macro-cell.
       const __m256i tail = _mm256_cmpeq_epi32(k, simd_ldi(L.nf));
-      const __m256 kf = _mm256_blendv_ps(_mm256_add_ps(_mm256_cvtepi32_ps(k), half),
-                                         simd_ldf(L.kf_tail), _mm256_castsi256_ps(tail));
-      const __m256 s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, ds));
-      const __m256 px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(s, simd_ldf(L.dx)));
-      const __m256 py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(s, simd_ldf(L.dy)));
-      const __m256 pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(s, simd_ldf(L.dz)));
-      // GridSampler::locate.
-      __m256i ix, iy, iz;
-      const __m256 fx = simd_locate_axis(px, hix, cmx, ix);
-      const __m256 fy = simd_locate_axis(py, hiy, cmy, iy);
-      const __m256 fz = simd_locate_axis(pz, hiz, cmz, iz);
-      // Empty macro-cells.
-      __m256i skip = izero;
-      if (empty) {
-        const __m256i b = _mm256_add_epi32(
-            _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(iz, sh), nby),
-                                                _mm256_srai_epi32(iy, sh)),
-                               nbx),
-            _mm256_srai_epi32(ix, sh));
-        const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(empty, b, 1), byte);
-        skip = _mm256_andnot_si256(_mm256_cmpeq_epi32(e, izero), active);
-      }
+      const SimdSampleAt at = simd_sample_at(L, G, k, tail);
+      const __m256 s = at.s, px = at.px, py = at.py, pz = at.pz, fx = at.fx, fy = at.fy,
+                   fz = at.fz;
+      const __m256i ix = at.ix, iy = at.iy, iz = at.iz, base = at.base;
+      const __m256i skip = _mm256_and_si256(at.empty, active);
       const __m256i sampling = _mm256_andnot_si256(skip, active);
       simd_sti(L.k, _mm256_sub_epi32(k, sampling));
-      // The value and its opacity.
-      const __m256i base = _mm256_add_epi32(
-          ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, sy), _mm256_mullo_epi32(iz, sz)));
-      // Prefetch the cells `ahead` steps on: the loads of a round wait on
-      // memory otherwise (a 256³ float volume is far larger than the caches).
-      // The node `ahead` steps on is about base + pf_step (a per-ray offset,
-      // exact to a node per axis); a prefetch never faults, so nothing is
-      // clamped. Touches no value: the image does not depend on it.
       if (ahead > 0.0f) {
-        simd_sti(L.pf, _mm256_add_epi32(base, simd_ldi(L.pf_step)));
-        for (int l = 0; l < 8; ++l) {
-          const char* q = reinterpret_cast<const char*>(g.values + L.pf[l]);
-          _mm_prefetch(q, _MM_HINT_T0);
-          _mm_prefetch(q + line_y, _MM_HINT_T0);
-          _mm_prefetch(q + line_z, _MM_HINT_T0);
-          _mm_prefetch(q + line_yz, _MM_HINT_T0);
-        }
+        simd_prefetch_cells(g.values, L, base, line_y, line_z, line_yz);
         // The node gradients of the same cells (same node index when x has
         // two nodes or more): shaded samples read them.
         if (grad_base) {
@@ -227,60 +412,18 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
           }
         }
       }
-      // Float values: the corner pairs (x, x + 1) by 64-bit loads where x
-      // has two nodes or more (Zen 3 runs them faster than the gathers).
-      // Nothing is fetched when every lane skips its macro-cell.
+      // The value and its opacity; nothing is fetched when every lane skips
+      // its macro-cell.
       SimdCell cell;
       __m256i ti = izero, hit = izero;
       __m256 tt = zero, a = zero;
-      if (simd_bits(sampling)) {
-        if constexpr (std::is_same_v<T, float>) {
-          if (g.ox == 1)
-            cell = simd_fetch_cell_pairs(g.values, base, g.oy, g.oz);
-          else
-            cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
-        } else {
-          cell = simd_fetch_cell(g.values, base, ones, gox, goy, goz, true);
-        }
-        const __m256 v = simd_interpolate(cell, fx, fy, fz);
-        __m256i cand = sampling;
-        if constexpr (std::is_floating_point_v<T>)
-          cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
-        // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
-        const __m256 vc = _mm256_min_ps(vhi, _mm256_max_ps(vlo, v));
-        const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, vlo), vscale);
-        ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), vlast), izero);
-        tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
-        // The table entries ti and ti + 1 of each lane: one 64-bit load (the
-        // colours' are the 6 floats from 3 ti on, three such pairs).
-        simd_sti(L.ti, ti);
-        const float* pa[8];
-        for (int l = 0; l < 8; ++l) pa[l] = alpha_tab + L.ti[l];
-        __m256 a0, a1;
-        simd_load_pairs(pa, 0, a0, a1);
-        a = simd_lerp(a0, a1, tt);
-        hit = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, zero, _CMP_GT_OQ)));
-      }
+      if (simd_bits(sampling)) hit = simd_classify(g, G, sampling, at, cell, ti, tt, a);
       const int hm = simd_bits(hit);
       __m256i term = izero;
       if (hm) {
-        if (const int th = hm & simd_bits(tail)) {
-          _mm256_store_ps(L.alpha, a);
-          simd_sti(L.ti, ti);
-          _mm256_store_ps(L.t, tt);
-          for (int l = 0; l < 8; ++l)
-            if (th >> l & 1)
-              L.alpha[l] = cls.partial_opacity(VolumeClassifier::Lookup{L.ti[l], L.t[l]}, L.rem[l]);
-          a = simd_ldf(L.alpha);
-        }
-        // VolumeClassifier::color.
-        const float* pc[8];
-        for (int l = 0; l < 8; ++l) pc[l] = color_tab + 3 * L.ti[l];
-        __m256 r0, g0, b0, r1, g1, b1;
-        simd_load_pairs(pc, 0, r0, g0);
-        simd_load_pairs(pc, 2, b0, r1);
-        simd_load_pairs(pc, 4, g1, b1);
-        __m256 cr = simd_lerp(r0, r1, tt), cg = simd_lerp(g0, g1, tt), cb = simd_lerp(b0, b1, tt);
+        if (const int th = hm & simd_bits(tail)) a = simd_partial_opacity(cls, L, th, ti, tt, a);
+        __m256 cr, cg, cb;
+        simd_color(G.color_tab, ti, tt, cr, cg, cb);
         if constexpr (Shaded) {
           if (!queued)
             simd_shade_round(vol, L, hit, hm, s, px, py, pz, fx, fy, fz, ix, iy, iz, base, cell, sy,
@@ -313,37 +456,114 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
                          first, s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, zero, _CMP_LT_OQ))));
         term = _mm256_and_si256(hit, _mm256_castps_si256(_mm256_cmp_ps(An, vterm, _CMP_GE_OQ)));
       }
-      if (simd_bits(skip)) {
-        // RayMarch::past_brick in lanes: where the ray leaves the brick's
-        // node box (slab_exit), then the first sample past it.
-        __m256 exit = _mm256_set1_ps(std::numeric_limits<float>::infinity());
-        if (g.dims.x > 1) exit = simd_slab_exit(exit, ix, L.ox, L.ivx, sh, vsize, vnode_max[0]);
-        if (g.dims.y > 1) exit = simd_slab_exit(exit, iy, L.oy, L.ivy, sh, vsize, vnode_max[1]);
-        if (g.dims.z > 1) exit = simd_slab_exit(exit, iz, L.oz, L.ivz, sh, vsize, vnode_max[2]);
-        const __m256 rel = _mm256_sub_ps(exit, simd_ldf(L.s0));
-        const __m256i nfull = simd_ldi(L.nf);
-        const __m128i k_lo =
-            simd_next_k(dds, _mm256_castps256_ps128(rel), _mm256_castsi256_si128(nfull));
-        const __m128i k_hi =
-            simd_next_k(dds, _mm256_extractf128_ps(rel, 1), _mm256_extracti128_si256(nfull, 1));
-        const __m256i kn = _mm256_inserti128_si256(_mm256_castsi128_si256(k_lo), k_hi, 1);
-        const __m256i kmax = _mm256_max_epi32(_mm256_add_epi32(k, ione), kn);
-        simd_sti(L.k, _mm256_blendv_epi8(simd_ldi(L.k), kmax, skip));
-      }
+      if (simd_bits(skip))
+        simd_sti(L.k, _mm256_blendv_epi8(simd_ldi(L.k), simd_past_brick(L, G, ix, iy, iz, k), skip));
       // Rays done: terminated, or no sample left.
       const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
       const int dm =
           simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
       if (dm && queued && queue[grp].count)
         simd_flush_hits(vol, queue[grp], queue[grp].count, L, vin_max);
-      for (int m = dm; m != 0; m &= m - 1) {
-        const int l = __builtin_ctz(unsigned(m));
-        Composite c;
-        c.rgba = glm::vec4(L.r[l], L.g[l], L.b[l], L.a[l]);
-        c.first_s = L.first[l];
-        finish(st[l], c);
-        load(L, st, l);
+      simd_finish_lanes<Shaded>(vol, termination, pf_ahead, L, st, dm, next, finish);
+    }
+  }
+}
+
+// The unshaded exact march with two consecutive samples of each lane's ray
+// per round (k and k + 1): one round's bookkeeping (termination, refill,
+// the macro-cell jump, loop control) for two samples, whose fetches are
+// independent. Sample k + 1 is visited only where the scalar march visits
+// it: sample k was in a non-empty macro-cell (else the lane jumps past it),
+// did not end the ray, and k + 1 < n. Both are composited in the lane in
+// sample order (the scalar operations in their order), so the bytes are the
+// scalar march's. Same arguments as march_exact_simd.
+template <class T, class State, class Next, class Finish>
+TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, float termination,
+                                       int prefetch_steps, State* st_all, Next&& next,
+                                       Finish&& finish) {
+  constexpr int kGroups = 2;
+  SimdLanes lanes[kGroups]{};
+  const float pf_ahead = float(prefetch_steps) * vol.ds;
+  for (int grp = 0; grp < kGroups; ++grp)
+    for (int l = 0; l < 8; ++l)
+      simd_load_lane<false>(vol, termination, pf_ahead, lanes[grp], st_all + 8 * grp, l, next,
+                            finish);
+  const GridSampler<T>& g = vol.grid;
+  const VolumeClassifier& cls = *vol.cls;
+  const SimdGridLanes G = simd_grid_lanes(vol);
+  const __m256 zero = _mm256_setzero_ps();
+  const __m256i ones = _mm256_set1_epi32(-1), izero = _mm256_setzero_si256(),
+                ione = _mm256_set1_epi32(1);
+  const __m256 vterm = _mm256_set1_ps(termination);
+  const float ahead = pf_ahead;
+  const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
+                       line_z = g.oz * std::ptrdiff_t(sizeof(T)), line_yz = line_y + line_z;
+
+  for (int live = kGroups; live > 0;) {
+    live = 0;
+    for (int grp = 0; grp < kGroups; ++grp) {
+      SimdLanes& L = lanes[grp];
+      State* st = st_all + 8 * grp;
+      const __m256i k = simd_ldi(L.k), n = simd_ldi(L.n);
+      const __m256i active = _mm256_cmpgt_epi32(n, k);
+      if (simd_bits(active) == 0) continue;
+      ++live;
+      const __m256i nf = simd_ldi(L.nf), k1 = _mm256_add_epi32(k, ione);
+      const __m256i tail0 = _mm256_cmpeq_epi32(k, nf), tail1 = _mm256_cmpeq_epi32(k1, nf);
+      const SimdSampleAt p0 = simd_sample_at(L, G, k, tail0);
+      const SimdSampleAt p1 = simd_sample_at(L, G, k1, tail1);
+      // Sample k + 1 exists where k samples (is not skipped) and k + 1 < n.
+      const __m256i skip0 = _mm256_and_si256(p0.empty, active);
+      const __m256i samp0 = _mm256_andnot_si256(p0.empty, active);
+      const __m256i valid1 = _mm256_and_si256(samp0, _mm256_cmpgt_epi32(n, k1));
+      const __m256i skip1 = _mm256_and_si256(p1.empty, valid1);
+      const __m256i samp1 = _mm256_andnot_si256(p1.empty, valid1);
+      if (ahead > 0.0f) simd_prefetch_cells(g.values, L, p0.base, line_y, line_z, line_yz);
+      __m256i ti0 = izero, ti1 = izero;
+      __m256 tt0 = zero, tt1 = zero, a0 = zero, a1 = zero;
+      SimdCell cell;
+      const __m256i hit0 =
+          simd_bits(samp0) ? simd_classify(g, G, samp0, p0, cell, ti0, tt0, a0) : izero;
+      __m256i hit1 =
+          simd_bits(samp1) ? simd_classify(g, G, samp1, p1, cell, ti1, tt1, a1) : izero;
+      __m256i term = izero;
+      if (simd_bits(_mm256_or_si256(hit0, hit1))) {
+        if (const int th = simd_bits(_mm256_and_si256(hit0, tail0)))
+          a0 = simd_partial_opacity(cls, L, th, ti0, tt0, a0);
+        if (const int th = simd_bits(_mm256_and_si256(hit1, tail1)))
+          a1 = simd_partial_opacity(cls, L, th, ti1, tt1, a1);
+        // integrate_exact: w = (1 - A) α', C += w c, A += w; sample k, then
+        // (where k did not end the ray) k + 1.
+        __m256 A = simd_ldf(L.a);
+        if (simd_bits(hit0)) {
+          A = simd_composite(L, G, hit0, ti0, tt0, a0, p0.s, A);
+          term = _mm256_and_si256(hit0, _mm256_castps_si256(_mm256_cmp_ps(A, vterm, _CMP_GE_OQ)));
+          hit1 = _mm256_andnot_si256(term, hit1);
+        }
+        if (simd_bits(hit1)) {
+          A = simd_composite(L, G, hit1, ti1, tt1, a1, p1.s, A);
+          term = _mm256_or_si256(
+              term,
+              _mm256_and_si256(hit1, _mm256_castps_si256(_mm256_cmp_ps(A, vterm, _CMP_GE_OQ))));
+        }
+        _mm256_store_ps(L.a, A);
       }
+      // The next sample: k + 1 or k + 2 past the samples taken, or past the
+      // macro-cell of the one that was skipped (RayMarch::past_brick).
+      __m256i kn = _mm256_sub_epi32(_mm256_sub_epi32(k, samp0), samp1);
+      const __m256i jump = _mm256_or_si256(skip0, skip1);
+      if (simd_bits(jump)) {
+        const __m256i ix = _mm256_blendv_epi8(p0.ix, p1.ix, skip1),
+                      iy = _mm256_blendv_epi8(p0.iy, p1.iy, skip1),
+                      iz = _mm256_blendv_epi8(p0.iz, p1.iz, skip1);
+        kn = _mm256_blendv_epi8(kn, simd_past_brick(L, G, ix, iy, iz, kn), jump);
+      }
+      simd_sti(L.k, kn);
+      // Rays done: terminated, or no sample left.
+      const __m256i more = _mm256_cmpgt_epi32(n, kn);
+      const int dm =
+          simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
+      simd_finish_lanes<false>(vol, termination, pf_ahead, L, st, dm, next, finish);
     }
   }
 }

@@ -109,16 +109,30 @@ TSUBU_AVX2_INLINE void simd_load_pairs(const float* const* p, std::ptrdiff_t o, 
   hi = _mm256_shuffle_ps(a, d, _MM_SHUFFLE(3, 1, 3, 1));
 }
 
+// p[l] = v + idx[l] for the 8 lanes, as two vector stores (the compiler's
+// per-lane extracts, sign extensions and spills cost about four times as
+// many instructions).
+template <class T>
+TSUBU_AVX2_INLINE void simd_lane_pointers(const T* v, __m256i idx, const T** p) {
+  static_assert(sizeof(T) == 1 || sizeof(T) == 2 || sizeof(T) == 4 || sizeof(T) == 8);
+  constexpr int shift = sizeof(T) == 8 ? 3 : sizeof(T) == 4 ? 2 : sizeof(T) == 2 ? 1 : 0;
+  const __m256i vb = _mm256_set1_epi64x(std::int64_t(reinterpret_cast<std::intptr_t>(v)));
+  const __m256i lo = _mm256_cvtepi32_epi64(_mm256_castsi256_si128(idx));
+  const __m256i hi = _mm256_cvtepi32_epi64(_mm256_extracti128_si256(idx, 1));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(p),
+                      _mm256_add_epi64(vb, _mm256_slli_epi64(lo, shift)));
+  _mm256_storeu_si256(reinterpret_cast<__m256i*>(p + 4),
+                      _mm256_add_epi64(vb, _mm256_slli_epi64(hi, shift)));
+}
+
 // simd_fetch_cell of float values whose x corner offset is 1, every lane:
 // per lane the corner pairs (x, x + 1) at the four (y, z) corners as 64-bit
 // loads (32 loads and 32 shuffles instead of eight 8-element gathers). The
 // same values as the gathers.
 TSUBU_AVX2_INLINE SimdCell simd_fetch_cell_pairs(const float* v, __m256i base, std::ptrdiff_t oy,
                                                  std::ptrdiff_t oz) {
-  alignas(32) std::int32_t b[8];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(b), base);
-  const float* p[8];
-  for (int l = 0; l < 8; ++l) p[l] = v + b[l];
+  alignas(32) const float* p[8];
+  simd_lane_pointers(v, base, p);
   const std::ptrdiff_t off[2][2] = {{0, oz}, {oy, oy + oz}};
   SimdCell c;
   for (int k = 0; k < 2; ++k)

@@ -165,6 +165,27 @@ TEST(VolumeSimd, QueuedHitsWithAPointLightAlone) {
   }
 }
 
+// The unshaded march takes two consecutive samples of each lane's ray per
+// round (march_exact_simd_pairs): the second only where the first was not
+// skipped and did not end the ray; a skip at either jumps past that sample's
+// macro-cell; either can be the partial last step. Small macro-cells (many
+// jumps from the second sample), steps with odd and even sample counts, and
+// terminations low enough that the first sample of a round often ends its ray.
+TEST(VolumeSimd, TwoSamplesPerRoundUnshaded) {
+  const StructuredVolumeObject v = marschner_lobb(26);
+  for (int brick : {2, 8})
+    for (float step : {0.5f, 0.93f, 1.7f})
+      for (float term : {1.0f, 0.6f, 0.25f}) {
+        SCOPED_TRACE(testing::Message() << "brick " << brick << " step " << step << " term " << term);
+        VolumeRenderParams p = params(step, false, true, term);
+        p.macro_cell_voxels = brick;
+        p.transfer_function =
+            TransferFunction({{0.0f, {0.2f, 0.3f, 0.9f}}, {1.0f, {0.9f, 0.6f, 0.1f}}},
+                             {{0.0f, 0.0f}, {0.55f, 0.0f}, {0.6f, 0.7f}, {1.0f, 0.95f}});
+        expect_same_bytes(scene_of(v, p, oblique(v.bounds(), 36)));
+      }
+}
+
 TEST(VolumeSimd, NoSkippingNoTerminationAndThreads) {
   const StructuredVolumeObject v = marschner_lobb(24);
   expect_same_bytes(scene_of(v, params(0.8f, false, false, 1.0f), oblique(v.bounds(), 40)));
