@@ -279,52 +279,76 @@ TSUBU_AVX2_INLINE void simd_value_node_gradient(const float* v, std::ptrdiff_t o
   }
 }
 
-// simd_value_node_gradient for many lanes at once: the same differences
-// and lerps, vertical (lanes outside `lanes` read the first lane's cell and
-// their results are left to be overwritten).
-TSUBU_AVX2_INLINE void simd_value_node_gradient_soa(const float* v, std::ptrdiff_t oy,
-                                                    std::ptrdiff_t oz, int lanes,
-                                                    const std::int32_t* base, __m256 fx, __m256 fy,
-                                                    __m256 fz, float* gx, float* gy, float* gz) {
-  const int first = __builtin_ctz(unsigned(lanes));
+// Per lane l the 4 floats at p[l] + o, transposed: r[i] holds each lane's
+// float i (8 loads of 16 bytes, 8 shuffles).
+TSUBU_AVX2_INLINE void simd_load_quads_t(const float* const* p, std::ptrdiff_t o, __m256* r) {
+  const __m256 a = simd_load_quads(p[0] + o, p[4] + o), b = simd_load_quads(p[1] + o, p[5] + o);
+  const __m256 c = simd_load_quads(p[2] + o, p[6] + o), d = simd_load_quads(p[3] + o, p[7] + o);
+  const __m256 ab0 = _mm256_unpacklo_ps(a, b), ab1 = _mm256_unpackhi_ps(a, b);
+  const __m256 cd0 = _mm256_unpacklo_ps(c, d), cd1 = _mm256_unpackhi_ps(c, d);
+  r[0] = _mm256_shuffle_ps(ab0, cd0, _MM_SHUFFLE(1, 0, 1, 0));
+  r[1] = _mm256_shuffle_ps(ab0, cd0, _MM_SHUFFLE(3, 2, 3, 2));
+  r[2] = _mm256_shuffle_ps(ab1, cd1, _MM_SHUFFLE(1, 0, 1, 0));
+  r[3] = _mm256_shuffle_ps(ab1, cd1, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+// y[k][i] (already along y) lerped along z, then x.
+TSUBU_AVX2_INLINE __m256 simd_lerp_zx(const __m256 (&y)[2][2], __m256 fz, __m256 fx) {
+  return simd_lerp(simd_lerp(y[0][0], y[1][0], fz), simd_lerp(y[0][1], y[1][1], fz), fx);
+}
+
+// simd_value_node_gradient for 8 lanes at once, every lane's cell interior
+// (`base` its node index): the same differences and lerps, vertical. Per
+// lane 32 values: the rows x - 1 ... x + 2 at the cell's four (y, z) by one
+// 16-byte load each (the cell's own values among them), and the (x, x + 1)
+// pairs at y - 1, y + 2 and z - 1, z + 2 by 8-byte loads. Each component is
+// finished (its differences lerped along y, z, x) before the next is begun,
+// so that few registers are live.
+TSUBU_AVX2_INLINE void simd_value_node_gradient_lanes(const float* v, std::ptrdiff_t oy,
+                                                      std::ptrdiff_t oz, const std::int32_t* base,
+                                                      __m256 fx, __m256 fy, __m256 fz, __m256& gx,
+                                                      __m256& gy, __m256& gz) {
   const float* p[8];
-  for (int l = 0; l < 8; ++l) p[l] = v + base[lanes >> l & 1 ? l : first];
-  __m256 G[3][2][2][2], V[2][2][2];
-  for (int k = 0; k < 2; ++k)
+  for (int l = 0; l < 8; ++l) p[l] = v + base[l];
+  // d/dx; V[i][j][k]: the cell's values.
+  __m256 V[2][2][2], yl[2][2];  // yl[k][i]: along y
+  for (int k = 0; k < 2; ++k) {
+    __m256 G[2][2];  // [j][i]
     for (int j = 0; j < 2; ++j) {
-      __m256 a0, a1, b0, b1;
-      simd_load_pairs(p, -1 + j * oy + k * oz, a0, a1);
-      simd_load_pairs(p, 1 + j * oy + k * oz, b0, b1);
-      G[0][0][j][k] = simd_half_difference(b0, a0);
-      G[0][1][j][k] = simd_half_difference(b1, a1);
-      V[0][j][k] = a1, V[1][j][k] = b0;
+      __m256 r[4];
+      simd_load_quads_t(p, -1 + j * oy + k * oz, r);
+      G[j][0] = simd_half_difference(r[2], r[0]);
+      G[j][1] = simd_half_difference(r[3], r[1]);
+      V[0][j][k] = r[1], V[1][j][k] = r[2];
     }
-  // d/dy and d/dz: per axis a and node u along the other axis, the pairs at
-  // -1 and +2 along a against the cell's values.
-  for (int a = 1; a < 3; ++a) {
-    const std::ptrdiff_t o = a == 1 ? oy : oz, other = a == 1 ? oz : oy;
-    for (int u = 0; u < 2; ++u) {
-      __m256 m[2], q[2];
-      simd_load_pairs(p, -o + u * other, m[0], m[1]);
-      simd_load_pairs(p, 2 * o + u * other, q[0], q[1]);
-      for (int i = 0; i < 2; ++i) {
-        const __m256 v0 = a == 1 ? V[i][0][u] : V[i][u][0];
-        const __m256 v1 = a == 1 ? V[i][1][u] : V[i][u][1];
-        (a == 1 ? G[1][i][0][u] : G[2][i][u][0]) = simd_half_difference(v1, m[i]);
-        (a == 1 ? G[1][i][1][u] : G[2][i][u][1]) = simd_half_difference(q[i], v0);
-      }
-    }
+    for (int i = 0; i < 2; ++i) yl[k][i] = simd_lerp(G[0][i], G[1][i], fy);
   }
-  float* out[3] = {gx, gy, gz};
-  for (int c = 0; c < 3; ++c) {
-    __m256 zs[2];
+  gx = simd_lerp_zx(yl, fz, fx);
+  // d/dy at (x + i, y + j, z + k): j = 0 is v[y + 1] - v[y - 1], j = 1
+  // v[y + 2] - v[y].
+  for (int k = 0; k < 2; ++k) {
+    __m256 m[2], q[2];
+    simd_load_pairs(p, -oy + k * oz, m[0], m[1]);
+    simd_load_pairs(p, 2 * oy + k * oz, q[0], q[1]);
+    for (int i = 0; i < 2; ++i)
+      yl[k][i] = simd_lerp(simd_half_difference(V[i][1][k], m[i]),
+                           simd_half_difference(q[i], V[i][0][k]), fy);
+  }
+  gy = simd_lerp_zx(yl, fz, fx);
+  // d/dz: k = 0 is v[z + 1] - v[z - 1], k = 1 v[z + 2] - v[z].
+  __m256 G[2][2][2];  // [i][j][k]
+  for (int j = 0; j < 2; ++j) {
+    __m256 m[2], q[2];
+    simd_load_pairs(p, -oz + j * oy, m[0], m[1]);
+    simd_load_pairs(p, 2 * oz + j * oy, q[0], q[1]);
     for (int i = 0; i < 2; ++i) {
-      const __m256 y0 = simd_lerp(G[c][i][0][0], G[c][i][1][0], fy);
-      const __m256 y1 = simd_lerp(G[c][i][0][1], G[c][i][1][1], fy);
-      zs[i] = simd_lerp(y0, y1, fz);
+      G[i][j][0] = simd_half_difference(V[i][j][1], m[i]);
+      G[i][j][1] = simd_half_difference(q[i], V[i][j][0]);
     }
-    _mm256_store_ps(out[c], simd_lerp(zs[0], zs[1], fx));
   }
+  for (int k = 0; k < 2; ++k)
+    for (int i = 0; i < 2; ++i) yl[k][i] = simd_lerp(G[i][0][k], G[i][1][k], fy);
+  gz = simd_lerp_zx(yl, fz, fx);
 }
 
 // slab_exit for one axis that bounds, in lanes: the brick of cell i spans
