@@ -126,8 +126,8 @@ BENCHMARK(BM_VolumeExact)
 // gradients are built in the untimed first frame).
 void BM_VolumeShadedGradient(benchmark::State& state) {
   VolumeRenderParams p = ml_params(true, 1.0f);
-  p.gradient = state.range(0) != 0 ? VolumeGradient::NodeDifferences
-                                   : VolumeGradient::SampleDifferences;
+  p.gradient =
+      state.range(0) != 0 ? VolumeGradient::NodeDifferences : VolumeGradient::SampleDifferences;
   run_frames(state, make_scene(ml256_object(), std::make_shared<RayCastingRenderer>(p)), 1,
              int(state.range(1)), ml256().spacing.x);
 }
@@ -246,6 +246,36 @@ void BM_TrilinearFetch(benchmark::State& state) {
 BENCHMARK(BM_TrilinearFetch)
     ->ArgsProduct({{1, 2}, {0, 1}})
     ->ArgNames({"threads", "bricked"})
+    ->Iterations(kFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The macro-cell size (VolumeRenderParams::macro_cell_voxels) on the ML frames
+// (unshaded, shaded) and the MRI exact frame, one thread: the images do not
+// depend on it (skipping only leaves out zero-opacity samples), the time does.
+void BM_VolumeMacroCells(benchmark::State& state) {
+  const int scene_kind = int(state.range(0));
+  VolumeRenderParams p;
+  std::shared_ptr<const Object> obj;
+  float ds = ml256().spacing.x;
+  if (scene_kind < 2) {
+    p = ml_params(scene_kind == 1, 1.0f);
+    obj = ml256_object();
+  } else {
+    obj = mri_object();
+    if (!obj) {
+      state.SkipWithError("MRI volume not found: run bench/fetch_data.sh");
+      return;
+    }
+    p.step_voxels = 0.5f;
+    ds = 0.5f;
+  }
+  p.macro_cell_voxels = int(state.range(1));
+  run_frames(state, make_scene(obj, std::make_shared<RayCastingRenderer>(p)), 1, 1, ds);
+}
+BENCHMARK(BM_VolumeMacroCells)
+    ->ArgsProduct({{0, 1, 2}, {8, 16, 32}})
+    ->ArgNames({"scene", "voxels"})
     ->Iterations(kFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
