@@ -17,6 +17,7 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
   const std::vector<float>& a = tf.opacity_table();
   n_ = int(a.size());
   h_ = 1.0 / double(n_ - 1);
+  last_node_ = float(n_ - 1);
   tau_.resize(a.size());
   for (std::size_t i = 0; i < a.size(); ++i)
     tau_[i] = float(-std::log(1.0 - std::min(double(a[i]), 1.0 - 1e-6)) / double(unit_distance));
@@ -69,6 +70,7 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
   }
 
   nc_ = std::max(color_resolution, 2);
+  last_color_ = float(nc_ - 1);
   color_.resize(std::size_t(nc_) * std::size_t(nc_));
   constexpr int kSteps = 32;
   const double step = double(reference_length_) / kSteps;
@@ -99,6 +101,39 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
         mean = glm::dvec3(glm::vec3(tf.sample_normalized(float(0.5 * (u0 + u1)))));
       color_[std::size_t(j) * std::size_t(nc_) + std::size_t(i)] = glm::vec4(glm::vec3(mean), 0.0f);
     }
+}
+
+PreIntegration::ValueRuns PreIntegration::value_runs(float offset, float scale) const {
+  ValueRuns r;
+  r.offset = offset, r.scale = scale;
+  r.lo.assign(zero_run_lo_.size(), INFINITY);
+  r.hi.assign(zero_run_hi_.size(), -INFINITY);
+  if (!std::isfinite(offset) || !(scale > 0.0f) || !std::isfinite(scale)) return r;
+  // The non-NaN floats in order as unsigned keys (-inf first, +inf last).
+  const auto key = [](float v) {
+    const auto b = std::bit_cast<std::uint32_t>(v);
+    return (b & 0x80000000u) != 0u ? ~b : b | 0x80000000u;
+  };
+  const auto value = [](std::uint32_t k) {
+    return std::bit_cast<float>((k & 0x80000000u) != 0u ? k & 0x7fffffffu : ~k);
+  };
+  // The least v with normalize(v) >= b: normalize is monotone (a difference
+  // and a product by a positive factor, each rounded monotonically) and gives
+  // +inf for v = +inf, so the least such v exists.
+  const auto least = [&](float b) {
+    std::uint32_t lo = key(-INFINITY), hi = key(INFINITY);
+    while (lo < hi) {
+      const std::uint32_t mid = lo + (hi - lo) / 2;
+      if (r.normalize(value(mid)) >= b)
+        hi = mid;
+      else
+        lo = mid + 1;
+    }
+    return value(lo);
+  };
+  for (std::size_t i = 0; i < zero_run_lo_.size(); ++i)
+    r.lo[i] = least(zero_run_lo_[i]), r.hi[i] = least(zero_run_hi_[i]);
+  return r;
 }
 
 float PreIntegration::extinction(float u) const {

@@ -31,6 +31,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "tsubu/render/transfer_function.hpp"
@@ -67,18 +68,22 @@ class PreIntegration {
     e.u = u;
     e.finite = std::isfinite(u);
     if (!e.finite) return;  // int(f) of a NaN would be undefined
-    e.f = std::clamp(u, 0.0f, 1.0f) * float(n_ - 1);
+    e.f = clamp01(u) * last_node_;
     e.i = std::min(int(e.f), n_ - 2);
-    e.inside = u >= 0.0f && u <= 1.0f;
+    e.inside = (u >= 0.0f) & (u <= 1.0f);
   }
   // The values u whose table interval lies in the run of zero-extinction
   // intervals around e's, [lo, hi) (an empty range if e's interval has
   // extinction or e is not finite): for e0 = e and any finite u1 in it,
   // mean_extinction gives 0 by its first test.
   void zero_run(const End& e, float& lo, float& hi) const {
+    run_at(e, zero_run_lo_.data(), zero_run_hi_.data(), lo, hi);
+  }
+  // The same from the bounds run_lo, run_hi per interval (zero_run's or ValueRuns').
+  static void run_at(const End& e, const float* run_lo, const float* run_hi, float& lo, float& hi) {
     lo = INFINITY, hi = -INFINITY;
     if (!e.finite) return;
-    lo = zero_run_lo_[std::size_t(e.i)], hi = zero_run_hi_[std::size_t(e.i)];
+    lo = run_lo[std::size_t(e.i)], hi = run_hi[std::size_t(e.i)];
   }
   // The mean extinction over a linear segment from u0 to u1 (any order).
   // Inline: it runs once per cell step of both renderers.
@@ -150,14 +155,10 @@ class PreIntegration {
     }
     // The segment from the last end to u1, not in its zero run.
     float integrate(float u1) {
-      if (stale_) t_->set_end(last_, u_);
-      End e1;
-      t_->set_end(e1, u1);
-      const float tau = t_->mean_extinction(last_, e1);
-      last_ = e1;
+      const float tau = t_->advance(last_, u_, stale_, u1, run_lo_, run_hi_, t_->zero_run_lo_.data(),
+                                    t_->zero_run_hi_.data());
       u_ = u1;
       stale_ = false;
-      t_->zero_run(e1, run_lo_, run_hi_);
       return tau;
     }
 
@@ -166,6 +167,89 @@ class PreIntegration {
     float u_ = 0.0f;  // the last segment's u1
     float run_lo_ = 0.0f, run_hi_ = 0.0f;  // the zero run of u_'s interval (see zero_run)
     bool has_last_ = false, stale_ = false;
+  };
+
+  // The zero runs (zero_run) in the raw values v of a frame whose normalised
+  // value is u = (v - offset) * scale: lo[i] and hi[i] are the least v with
+  // u >= zero_run's lo and hi of interval i (by bisection over the ordered
+  // floats; u is monotone in v), so that lo[i] <= v < hi[i] exactly when
+  // lo <= u < hi, and a segment's end is tested before it is normalised.
+  // Empty runs everywhere unless offset is finite and scale positive and
+  // finite (then u could be NaN or not monotone; the runs are only a shortcut).
+  struct ValueRuns {
+    std::vector<float> lo, hi;
+    float offset = 0.0f, scale = 1.0f;
+    float normalize(float v) const { return (v - offset) * scale; }
+  };
+  ValueRuns value_runs(float offset, float scale) const;
+
+  // The sweeps of four rays side by side, one per lane of the walk in lanes
+  // (walk_rays_in_lanes), over raw values: Sweep's results for the
+  // normalised values, segment by segment. The state the zero-run test reads
+  // (the last end's raw value, its zero run in raw values) is kept in lanes,
+  // so that take_zero_runs tests the four lanes' segments at once; a
+  // segment it does not take goes to segment(), one lane at a time.
+  class SweepLanes {
+   public:
+    SweepLanes(const PreIntegration& table, const ValueRuns& runs) : t_(&table), runs_(&runs) {
+      for (int l = 0; l < 4; ++l) reset(l);
+    }
+    // A new ray in lane l. The last end is a NaN (finite false, an empty zero
+    // run): what set_end and zero_run give for that value, so a first v0
+    // with the same bits may skip the reset.
+    void reset(int l) {
+      last_[l] = std::numeric_limits<float>::quiet_NaN();
+      lo_[l] = INFINITY, hi_[l] = -INFINITY;
+      stale_[l] = 0;
+      end_[l] = End{};
+    }
+    // Lane l's segment from raw v0 to v1 of length L: premultiplied colour
+    // (rgb) and opacity (a), as Sweep::segment of the normalised values.
+    [[gnu::always_inline]] glm::vec4 segment(int l, float v0, float v1, float length) {
+      const float u0 = runs_->normalize(v0);
+      if (std::bit_cast<std::uint32_t>(v0) != std::bit_cast<std::uint32_t>(last_[l])) {
+        t_->set_end(end_[l], u0);
+        run_at(end_[l], runs_->lo.data(), runs_->hi.data(), lo_[l], hi_[l]);
+        last_[l] = v0;
+        stale_[l] = 0;
+      }
+      if ((unsigned(v1 >= lo_[l]) & unsigned(v1 < hi_[l])) != 0u) {
+        last_[l] = v1;
+        stale_[l] = -1;
+        return glm::vec4(0.0f);
+      }
+      const float u1 = runs_->normalize(v1);
+      const float tau = t_->advance(end_[l], runs_->normalize(last_[l]), stale_[l] != 0, u1, lo_[l],
+                                    hi_[l], runs_->lo.data(), runs_->hi.data());
+      last_[l] = v1;
+      stale_[l] = 0;
+      return t_->segment_of(tau, u0, u1, length);
+    }
+#if defined(__SSE2__)
+    // The lanes among `candidates` (all bits set) whose segment from v0 to
+    // v1 starts at the lane's last end (same bits) and ends in its zero run:
+    // empty segments, taken here (segment() would return 0 for them and
+    // leave the same state). Returned as bits.
+    int take_zero_runs(__m128i candidates, __m128 v0, __m128 v1) {
+      const __m128 last = _mm_load_ps(last_);
+      const __m128 in = _mm_and_ps(_mm_cmpge_ps(v1, _mm_load_ps(lo_)), _mm_cmplt_ps(v1, _mm_load_ps(hi_)));
+      const __m128 take = _mm_and_ps(
+          _mm_and_ps(_mm_castsi128_ps(candidates), in),
+          _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_castps_si128(v0), _mm_castps_si128(last))));
+      _mm_store_ps(last_, _mm_or_ps(_mm_and_ps(take, v1), _mm_andnot_ps(take, last)));
+      _mm_store_ps(reinterpret_cast<float*>(stale_),
+                   _mm_or_ps(_mm_load_ps(reinterpret_cast<const float*>(stale_)), take));
+      return _mm_movemask_ps(take);
+    }
+#endif
+
+   private:
+    alignas(16) float last_[4];  // the last end's raw value
+    alignas(16) float lo_[4], hi_[4];  // its zero run in raw values
+    alignas(16) std::int32_t stale_[4];  // all bits: end_ is not the last end's
+    End end_[4];
+    const PreIntegration* t_;
+    const ValueRuns* runs_;
   };
 
   // 1 - exp(-x) for x >= 0 (0 otherwise): a Taylor polynomial below 1/32
@@ -194,20 +278,57 @@ class PreIntegration {
     if (!(tau > 0.0f) || !(length > 0.0f)) return glm::vec4(0.0f);
     // tau * length >= 0 and finite: the opacity is in [0, 1].
     const float alpha = opacity_of_depth(tau * length);
+#if defined(__SSE2__)
+    // glm's alpha * colour in one register, alpha put in lane 3 by two shuffles.
+    const glm::vec4 color = mean_color4(u0, u1);
+    const __m128 a = _mm_set1_ps(alpha), c = _mm_mul_ps(a, _mm_loadu_ps(&color.x));
+    glm::vec4 out;
+    _mm_storeu_ps(&out.x, _mm_shuffle_ps(c, _mm_shuffle_ps(c, a, _MM_SHUFFLE(0, 0, 2, 2)),
+                                         _MM_SHUFFLE(2, 0, 1, 0)));
+    return out;
+#else
     glm::vec4 c = alpha * mean_color4(u0, u1);
     c.a = alpha;
     return c;
+#endif
   }
   glm::vec3 mean_color(float u0, float u1) const { return glm::vec3(mean_color4(u0, u1)); }
   // The same in the first three of four lanes (the table rows are 16 B, so
   // that the compiler can do the four channels at once; the fourth is 0).
   glm::vec4 mean_color4(float u0, float u1) const {
+#if defined(__SSE2__)
+    // Both ends at once, the same operations: clamp01's, then min(int(f),
+    // nc - 2) as int(min(f, nc - 2)) (f >= 0), and f - float(i).
+    const __m128 u = _mm_unpacklo_ps(_mm_set_ss(u0), _mm_set_ss(u1));
+    const __m128 f = _mm_mul_ps(_mm_min_ps(_mm_set1_ps(1.0f), _mm_max_ps(_mm_setzero_ps(), u)),
+                                _mm_set1_ps(last_color_));
+    const __m128i ij = _mm_cvttps_epi32(_mm_min_ps(f, _mm_set1_ps(last_color_ - 1.0f)));
+    const __m128 xy = _mm_sub_ps(f, _mm_cvtepi32_ps(ij));
+    const int i = _mm_cvtsi128_si32(ij), j = _mm_cvtsi128_si32(_mm_shuffle_epi32(ij, 1));
+    const float x = _mm_cvtss_f32(xy), y = _mm_cvtss_f32(_mm_shuffle_ps(xy, xy, 1));
+    const glm::vec4* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
+    return blend(row0 + i, row0 + nc_ + i, x, y);
+#else
+    return mean_color4_scalar(u0, u1);
+#endif
+  }
+  glm::vec4 mean_color4_scalar(float u0, float u1) const {
     const float f0 = std::clamp(u0, 0.0f, 1.0f) * float(nc_ - 1),
                 f1 = std::clamp(u1, 0.0f, 1.0f) * float(nc_ - 1);
     const int i = std::min(int(f0), nc_ - 2), j = std::min(int(f1), nc_ - 2);
     const float x = f0 - float(i), y = f1 - float(j);
     const glm::vec4* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
     return blend(row0 + i, row0 + nc_ + i, x, y);
+  }
+  // std::clamp(u, 0, 1) without a branch (GCC branches on the references of
+  // its std::min(std::max(u, 0), 1)): maxss and minss in the operand order
+  // of those (0 > u ? 0 : u, then 1 < m ? 1 : m), a NaN and -0 included.
+  static float clamp01(float u) {
+#if defined(__SSE2__)
+    return _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(1.0f), _mm_max_ss(_mm_setzero_ps(), _mm_set_ss(u))));
+#else
+    return std::clamp(u, 0.0f, 1.0f);
+#endif
   }
   // (1 - y) ((1 - x) a[0] + x a[1]) + y ((1 - x) b[0] + x b[1]) per channel,
   // as glm's vec4 arithmetic computes it (blend_scalar); on SSE2 in one
@@ -249,6 +370,20 @@ class PreIntegration {
   float unit_distance() const { return unit_distance_; }
 
  private:
+  // The segment from the last end (its value u_last; `last` holds its End
+  // unless stale) to u1, outside the last end's zero run: its mean
+  // extinction; `last` becomes u1's End and [lo, hi) u1's zero run, read
+  // from the bounds run_lo, run_hi (zero_run's, or ValueRuns').
+  float advance(End& last, float u_last, bool stale, float u1, float& lo, float& hi,
+                const float* run_lo, const float* run_hi) const {
+    if (stale) set_end(last, u_last);
+    End e1;
+    set_end(e1, u1);
+    const float tau = mean_extinction(last, e1);
+    last = e1;
+    run_at(e1, run_lo, run_hi, lo, hi);
+    return tau;
+  }
   // C(u), the integral of tau from 0 (linear beyond [0, 1], where tau clamps).
   double cumulative(double u) const {
     if (!(u > 0.0)) return u * tau_.front();  // u <= 0; NaN gives NaN, never used
@@ -264,12 +399,14 @@ class PreIntegration {
 
   float unit_distance_, reference_length_;
   int n_;
+  float last_node_;  // float(n_ - 1)
   double h_;
   std::vector<float> tau_;
   std::vector<double> cum_;
   std::vector<std::uint32_t> nonzero_before_;
   std::vector<float> zero_run_lo_, zero_run_hi_;  // zero_run's bounds per table interval
   int nc_;
+  float last_color_;  // float(nc_ - 1)
   std::vector<glm::vec4> color_;
 };
 

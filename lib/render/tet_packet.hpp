@@ -46,6 +46,12 @@ struct TetRayStart {
 //     ray (then neither segments nor end come for it);
 //   on_segment(lane, const TetSegment&) -> bool: as TetWalker::walk's;
 //   end(lane, i): ray i's walk is over (called once per begun ray).
+// Optionally on_segment.lanes(lanes, t0, t1, v0, v1) -> int: after each step
+//   of the lanes (bits) whose next segments are [t0[l], t1[l]] with values
+//   v0[l], v1[l], the lanes whose segments it took at once, as bits: it may
+//   take a segment only where on_segment would get exactly that segment
+//   (t1 > t0 within the ray's [t_min, t_max], a mesh with node values) and
+//   return true; those lanes walk on without on_segment.
 // hint: as TetWalker::walk's, used by the rays in index order.
 template <class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
@@ -305,6 +311,9 @@ void TetPacket::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on
     for (int l = 0; l < 4; ++l)
       if (cur[l].steps_left == 0) held |= 1 << l;  // the scalar step stops the walk
     const int scalar = (avx2 ? step_avx2(mesh, P, held, out) : step(mesh, P, held, out)) & active;
+    int taken = 0;
+    if constexpr (requires { on_segment.lanes(0, out.t0, out.t1, out.v0, out.v1); })
+      taken = on_segment.lanes(active & ~scalar, out.t0, out.t1, out.v0, out.v1);
     // Unrolled: each lane's branches (the loop's own, the sweep's zero-run
     // test, the compositing) at their own address, so that each is
     // predicted from its own ray's history.
@@ -318,6 +327,7 @@ void TetPacket::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on
         more = scalar_step(P, l, *w[l], c, seg);
       } else {
         --c.steps_left, ++c.steps;
+        if (taken >> l & 1) continue;
         more = w[l]->emit_inline(c, cells[l], out.t0[l], out.t1[l], out.v0[l], out.v1[l], seg);
       }
       if (!more) {

@@ -122,6 +122,7 @@ TetVolumeFrame make_tet_volume_frame(const Object& object, const FrameContext& f
   }
   f.value_min = float(lo);
   f.inv_span = hi > lo ? float(1.0 / (hi - lo)) : 0.0f;
+  f.value_runs = f.table->value_runs(f.value_min, f.inv_span);
   f.empty = f.mesh->tets.empty();
   if (!f.perspective) {
     const float dl = glm::length(f.inv_linear * f.cam.forward);

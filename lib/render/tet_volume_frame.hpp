@@ -77,6 +77,7 @@ struct TetVolumeFrame {
                        : std::span<const std::uint32_t>();
   }
   float value_min = 0.0f, inv_span = 0.0f;
+  PreIntegration::ValueRuns value_runs;  // the table's zero runs in raw values (normalize's)
   bool empty = false;
   // Orthographic: the parameter distance a ray starting inside the bounds is
   // moved back by (the bounds' diagonal over |d|; d is the same for every pixel).

@@ -1,0 +1,264 @@
+// PreIntegration's forms for the exact frame's four lanes: the zero runs in
+// raw values, the sweeps in lanes, the branch-free clamp and colour index,
+// each against the form it replaces, bit for bit; and the walk in lanes'
+// optional batch of segments.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <vector>
+
+#include "render/pre_integration.hpp"
+#include "render/tet_packet.hpp"
+#include "tet_test_meshes.hpp"
+#include "tsubu/core/random.hpp"
+
+namespace tsubu {
+namespace {
+
+TransferFunction plateau_tf() {
+  return TransferFunction(
+      {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
+}
+
+std::uint32_t bits(float x) { return std::bit_cast<std::uint32_t>(x); }
+
+// Values a frame's segments take: the raw values of the table's nodes and
+// their neighbours, the bounds of the runs in raw values and theirs, values
+// beyond the range, zeros, infinities and a NaN.
+std::vector<float> probe_values(const detail::PreIntegration::ValueRuns& runs, int n) {
+  std::vector<float> v = {0.0f, -0.0f, INFINITY, -INFINITY, NAN, 1e30f, -1e30f};
+  const auto near = [&](float x) {
+    if (!std::isfinite(x)) return;
+    v.push_back(x);
+    v.push_back(std::nextafter(x, -INFINITY));
+    v.push_back(std::nextafter(x, INFINITY));
+  };
+  for (int k = 0; k < n; ++k) near(runs.offset + (float(k) / float(n - 1)) / runs.scale);
+  for (std::size_t i = 0; i < runs.lo.size(); ++i) near(runs.lo[i]), near(runs.hi[i]);
+  return v;
+}
+
+// A raw value v lies in the raw-value run of interval i exactly when its
+// normalised value lies in the table's run (zero_run's bounds, got from an
+// End of that interval), for frames with several offsets and scales.
+TEST(PreIntegration, ValueRunsHoldTheValuesWhoseNormalisedValueIsInTheRun) {
+  const TransferFunction tf = plateau_tf();
+  const detail::PreIntegration table(tf, 0.01f, 0.02f);
+  const int n = int(tf.opacity_table().size());
+  std::size_t checked = 0, inside = 0;
+  for (const auto& [offset, scale] : std::vector<std::pair<float, float>>{
+           {0.0f, 1.0f}, {-0.73f, 1.0f / 1.37f}, {1e6f, 1e-3f}, {-3.0f, 7.0f}, {0.1f, 3e5f}}) {
+    const detail::PreIntegration::ValueRuns runs = table.value_runs(offset, scale);
+    const std::vector<float> values = probe_values(runs, n);
+    for (int i = 0; i + 1 < n; ++i) {
+      detail::PreIntegration::End e;
+      table.set_end(e, (float(i) + 0.5f) / float(n - 1));
+      ASSERT_EQ(e.i, i);
+      float lo, hi;
+      table.zero_run(e, lo, hi);
+      for (const float v : values) {
+        const float u = runs.normalize(v);
+        const bool want = u >= lo && u < hi, got = v >= runs.lo[std::size_t(i)] && v < runs.hi[std::size_t(i)];
+        ASSERT_EQ(got, want) << "offset " << offset << " scale " << scale << " interval " << i
+                             << " v " << v << " u " << u;
+        ++checked;
+        inside += want;
+      }
+    }
+  }
+  EXPECT_GT(checked, 100000u);
+  EXPECT_GT(inside, 10000u);
+  // No runs where the normalisation is not monotone (a zero or infinite scale).
+  for (const float scale : {0.0f, INFINITY, -1.0f}) {
+    const auto runs = table.value_runs(0.0f, scale);
+    for (std::size_t i = 0; i < runs.lo.size(); ++i) ASSERT_FALSE(runs.lo[i] < runs.hi[i]);
+  }
+}
+
+// Four lanes of chains of joined segments in raw values, each lane's
+// segments taken either four lanes at once (take_zero_runs, where it takes
+// them) or one by one (segment): the colour and opacity of Sweep::segment
+// and of the table's own segment on the normalised values, bit for bit.
+TEST(PreIntegration, SweepLanesGiveTheSweepsSegments) {
+  const TransferFunction tf = plateau_tf();
+  const detail::PreIntegration table(tf, 0.01f, 0.02f);
+  const int n = int(tf.opacity_table().size());
+  const detail::PreIntegration::ValueRuns runs = table.value_runs(-0.73f, 1.0f / 1.37f);
+  const std::vector<float> values = probe_values(runs, n);
+  detail::PreIntegration::SweepLanes lanes(table, runs);
+  std::vector<detail::PreIntegration::Sweep> sweeps(4, detail::PreIntegration::Sweep(table));
+  float last[4] = {0.0f, 0.0f, 0.0f, 0.0f};
+  std::size_t taken = 0, one_by_one = 0, nonempty = 0;
+  for (std::uint32_t step = 0; step < 40000; ++step) {
+    const RandomStream rng(21, 0, step, 0);
+    alignas(16) float v0[4], v1[4];
+    for (int l = 0; l < 4; ++l) {
+      if (step % 61 == std::uint32_t(l) * 7) {  // a new ray in the lane
+        lanes.reset(l);
+        sweeps[std::size_t(l)] = detail::PreIntegration::Sweep(table);
+      }
+      const float r = rng.uniform(std::uint64_t(l), 0), q = rng.uniform(std::uint64_t(l), 1);
+      float next;
+      if (r < 0.6f)  // a small step (most of a walk's)
+        next = last[l] + 0.02f * (q - 0.5f);
+      else if (r < 0.9f)
+        next = values[std::size_t(q * float(values.size())) % values.size()];
+      else
+        next = 2.0f * q - 1.0f;
+      if (!std::isfinite(next) && std::isfinite(last[l]) && r < 0.6f) next = 0.5f;
+      // Now and then a segment that does not join the last.
+      v0[l] = rng.uniform(std::uint64_t(l), 2) < 0.05f ? 2.0f * rng.uniform(std::uint64_t(l), 3) - 1.0f
+                                                       : last[l];
+      v1[l] = next;
+      last[l] = next;
+    }
+    const int candidates = int(rng.uniform(9, 0) * 16.0f) & 15;
+#if defined(__SSE2__)
+    const __m128i mask = _mm_setr_epi32(-(candidates & 1), -(candidates >> 1 & 1),
+                                        -(candidates >> 2 & 1), -(candidates >> 3 & 1));
+    const int took = lanes.take_zero_runs(mask, _mm_load_ps(v0), _mm_load_ps(v1));
+    ASSERT_EQ(took & ~candidates, 0);
+#else
+    const int took = 0;
+#endif
+    for (int l = 0; l < 4; ++l) {
+      const float len = 0.001f + 0.05f * rng.uniform(std::uint64_t(l), 4);
+      const float u0 = runs.normalize(v0[l]), u1 = runs.normalize(v1[l]);
+      const glm::vec4 want = sweeps[std::size_t(l)].segment(u0, u1, len);
+      const glm::vec4 direct = table.segment(u0, u1, len);
+      glm::vec4 got(0.0f);
+      if (took >> l & 1) {
+        ++taken;
+      } else {
+        got = lanes.segment(l, v0[l], v1[l], len);
+        ++one_by_one;
+      }
+      for (int c = 0; c < 4; ++c) {
+        ASSERT_EQ(bits(got[c]), bits(want[c])) << "step " << step << " lane " << l << " v0 " << v0[l]
+                                               << " v1 " << v1[l] << " channel " << c;
+        ASSERT_EQ(bits(direct[c]), bits(want[c]));
+      }
+      nonempty += want.a > 0.0f;
+    }
+  }
+#if defined(__SSE2__)
+  EXPECT_GT(taken, 20000u);
+#endif
+  EXPECT_GT(one_by_one, 40000u);
+  EXPECT_GT(nonempty, 20000u);
+}
+
+// The branch-free clamp and the colour index of both ends in one register
+// against std::clamp and the scalar form, bit for bit.
+TEST(PreIntegration, ColourIndexMatchesTheScalarForm) {
+  const detail::PreIntegration table(plateau_tf(), 0.01f, 0.02f, 37);
+  std::vector<float> us = {0.0f, -0.0f, 1.0f, -1e-30f, 1e-30f, 2.0f, -2.0f, 1e30f, -1e30f};
+  for (int k = 0; k < 37; ++k) {
+    const float node = float(k) / 36.0f;
+    us.insert(us.end(), {node, std::nextafter(node, -1.0f), std::nextafter(node, 2.0f)});
+  }
+  for (std::uint32_t k = 0; k < 4000; ++k) us.push_back(1.4f * RandomStream(22, 0, k, 0).uniform(0, 0) - 0.2f);
+  for (const float u : us) {
+    ASSERT_EQ(bits(detail::PreIntegration::clamp01(u)), bits(std::clamp(u, 0.0f, 1.0f))) << u;
+  }
+  ASSERT_TRUE(std::isnan(detail::PreIntegration::clamp01(NAN)));
+  for (std::size_t a = 0; a < us.size(); a += 3)
+    for (std::size_t b = 0; b < us.size(); b += 5) {
+      const glm::vec4 got = table.mean_color4(us[a], us[b]), want = table.mean_color4_scalar(us[a], us[b]);
+      for (int c = 0; c < 4; ++c) ASSERT_EQ(bits(got[c]), bits(want[c])) << us[a] << " " << us[b];
+    }
+}
+
+// The walk in lanes with a consumer that takes whole segments four lanes at
+// once (on_segment.lanes): each ray gets the same segments, in the same
+// order, as from a consumer without it, and lanes() is offered only whole
+// segments of walking lanes.
+TEST(TetrahedraRenderer, LaneBatchGetsEachRaysSegmentsInOrder) {
+  UnstructuredVolumeObject v = test::cube_of_tets(6);
+  Array<float> values(v.values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) values[i] = std::sin(0.41f * float(i));
+  v.values = values;
+  const auto m = detail::prepare_tet_mesh(v);
+  struct Ray {
+    glm::vec3 o, d;
+    float t_min, t_max;
+  };
+  std::vector<Ray> rays;
+  for (std::uint64_t i = 0; i < 3000; ++i) {
+    const glm::vec3 d = test::random_direction(i + 900);
+    const RandomStream rng(23, 0, i, 0);
+    const glm::vec3 p(rng.uniform(0, 0), rng.uniform(0, 1), rng.uniform(0, 2));
+    Ray r{glm::vec3(glm::dvec3(1.2f * p - 0.1f - 2.0f * d) - m->origin), d, 0.0f, INFINITY};
+    if (i % 4 == 1) r.t_min = 1.5f + 0.5f * p.x, r.t_max = 2.0f + p.y;  // clipped at both ends
+    rays.push_back(r);
+  }
+  using Segments = std::vector<std::vector<detail::TetSegment>>;
+  const auto walk = [&](bool batch, std::size_t& batched) {
+    Segments got(rays.size());
+    int ray_of[4] = {-1, -1, -1, -1};
+    struct Consumer {
+      Segments& got;
+      int* ray_of;
+      const std::vector<Ray>& rays;
+      bool batch;
+      std::size_t& batched;
+      bool operator()(int lane, const detail::TetSegment& s) {
+        got[std::size_t(ray_of[lane])].push_back(s);
+        return true;
+      }
+      int lanes(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+        int took = 0;
+        for (int l = 0; l < 4; ++l) {
+          if (!(mask >> l & 1)) continue;
+          EXPECT_GE(ray_of[l], 0);
+          const Ray& r = rays[std::size_t(ray_of[l])];
+          // Take the whole segments of odd steps (the others go one by one).
+          if (!batch || !(t1[l] > t0[l] && t0[l] >= r.t_min && t1[l] <= r.t_max) ||
+              got[std::size_t(ray_of[l])].size() % 2 == 0)
+            continue;
+          got[std::size_t(ray_of[l])].push_back(
+              detail::TetSegment{got[std::size_t(ray_of[l])].back().cell, t0[l], t1[l], v0[l], v1[l]});
+          took |= 1 << l;
+          ++batched;
+        }
+        return took;
+      }
+    } consumer{got, ray_of, rays, batch, batched};
+    detail::walk_rays_in_lanes(
+        *m, int(rays.size()),
+        [&](int lane, int i, detail::TetRayStart& r) {
+          ray_of[lane] = i;
+          r.o = rays[std::size_t(i)].o, r.d = rays[std::size_t(i)].d;
+          r.t_min = rays[std::size_t(i)].t_min, r.t_max = rays[std::size_t(i)].t_max;
+          return true;
+        },
+        consumer, [&](int lane, int) { ray_of[lane] = -1; });
+    return got;
+  };
+  std::size_t none = 0, batched = 0;
+  const Segments plain = walk(false, none), mixed = walk(true, batched);
+  EXPECT_EQ(none, 0u);
+#if defined(__SSE2__)
+  EXPECT_GT(batched, 10000u);
+#endif
+  std::size_t differ = 0, segments = 0;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    segments += plain[i].size();
+    bool same = plain[i].size() == mixed[i].size();
+    // The batch does not get the cell: compare t and values (the cell of a
+    // batched segment is its predecessor's in `mixed`).
+    for (std::size_t k = 0; same && k < plain[i].size(); ++k)
+      same = std::memcmp(&plain[i][k].t0, &mixed[i][k].t0, 4 * sizeof(float)) == 0;
+    differ += !same;
+  }
+  EXPECT_EQ(differ, 0u) << "of " << rays.size() << " rays";
+  EXPECT_GT(segments, 5u * rays.size());
+}
+
+}  // namespace
+}  // namespace tsubu
