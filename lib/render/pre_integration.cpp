@@ -1,11 +1,25 @@
 #include "render/pre_integration.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 
 namespace tsubu::detail {
+
+#if defined(__x86_64__)
+namespace {
+std::atomic<bool> g_fma_exp_off{false};
+}  // namespace
+
+bool fma_exp() {
+  static const bool cpu = __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2");
+  return cpu && !g_fma_exp_off.load(std::memory_order_relaxed);
+}
+
+void set_fma_exp(bool on) { g_fma_exp_off.store(!on, std::memory_order_relaxed); }
+#endif
 
 PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
                                float reference_length, int color_resolution)

@@ -39,8 +39,57 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace tsubu::detail {
+
+// exp(x) as std::exp.
+struct StdExp {
+  float operator()(float x) const { return std::exp(x); }
+};
+#if defined(__x86_64__)
+// Whether FmaExp is glibc's expf on this CPU (and may be used): glibc takes
+// its FMA form (__expf_fma) where the CPU has FMA and AVX2; set_fma_exp(false)
+// turns FmaExp off (for tests: then the callers use StdExp).
+bool fma_exp();
+void set_fma_exp(bool on);
+// exp(x) for x in [-88, 0] by the operations of glibc's __expf_fma (2.27 and
+// later: x / ln 2 in 32nds rounded by a shift, 2^(k/32) from a table, a cubic
+// in double, FMA where it uses FMA), so the same bits, inline; only in code
+// compiled for FMA (target("avx2,fma")). Below -88 (and for -inf) the value
+// at -88, below 2^-126: 1 - exp(x) is 1 either way, which is all that
+// opacity_of_depth asks. Not for x > 0 or a NaN.
+struct FmaExp {
+  __attribute__((target("avx2,fma"))) float operator()(float x) const {
+    // glibc's __exp2f_data: tab[i] = bits(2^(i/32)) - (i << 47), then its
+    // constants 32 / ln 2, the shift 1.5 2^52 and the cubic's coefficients.
+    static constexpr std::uint64_t tab[32] = {
+        0x3ff0000000000000, 0x3fefd9b0d3158574, 0x3fefb5586cf9890f, 0x3fef9301d0125b51,
+        0x3fef72b83c7d517b, 0x3fef54873168b9aa, 0x3fef387a6e756238, 0x3fef1e9df51fdee1,
+        0x3fef06fe0a31b715, 0x3feef1a7373aa9cb, 0x3feedea64c123422, 0x3feece086061892d,
+        0x3feebfdad5362a27, 0x3feeb42b569d4f82, 0x3feeab07dd485429, 0x3feea47eb03a5585,
+        0x3feea09e667f3bcd, 0x3fee9f75e8ec5f74, 0x3feea11473eb0187, 0x3feea589994cce13,
+        0x3feeace5422aa0db, 0x3feeb737b0cdc5e5, 0x3feec49182a3f090, 0x3feed503b23e255d,
+        0x3feee89f995ad3ad, 0x3feeff76f2fb5e47, 0x3fef199bdd85529c, 0x3fef3720dcef9069,
+        0x3fef5818dcfba487, 0x3fef7c97337b9b5f, 0x3fefa4afa2a490da, 0x3fefd0765b6e4540};
+    const auto d = [](std::uint64_t b) { return _mm_castsi128_pd(_mm_cvtsi64_si128(std::int64_t(b))); };
+    const __m128d inv_ln2 = d(0x40471547652b82fe), shift = d(0x4338000000000000),
+                  c0 = d(0x3ebc6af84b912394), c1 = d(0x3f2ebfce50fac4f3), c2 = d(0x3f962e42ff0c52d6),
+                  one = d(0x3ff0000000000000);
+    const __m128d xd = _mm_cvtss_sd(_mm_setzero_pd(), _mm_max_ss(_mm_set_ss(x), _mm_set_ss(-88.0f)));
+    const __m128d z = _mm_fmadd_sd(inv_ln2, xd, shift);
+    const auto ki = std::uint64_t(_mm_cvtsi128_si64(_mm_castpd_si128(z)));
+    const __m128d kd = _mm_sub_sd(z, shift);
+    const __m128d r = _mm_fmsub_sd(inv_ln2, xd, kd);
+    const __m128d sc = d(tab[ki % 32] + (ki << 47));
+    const __m128d p = _mm_fmadd_sd(r, c0, c1), r2 = _mm_mul_sd(r, r), q = _mm_fmadd_sd(r, c2, one);
+    const __m128d y = _mm_mul_sd(_mm_fmadd_sd(p, r2, q), sc);
+    return _mm_cvtss_f32(_mm_cvtsd_ss(_mm_setzero_ps(), y));
+  }
+};
+#endif
 
 class PreIntegration {
  public:
@@ -154,7 +203,7 @@ class PreIntegration {
       return true;
     }
     // The segment from the last end to u1, not in its zero run.
-    float integrate(float u1) {
+    [[gnu::noinline]] float integrate(float u1) {
       const float tau = t_->advance(last_, u_, stale_, u1, run_lo_, run_hi_, t_->zero_run_lo_.data(),
                                     t_->zero_run_hi_.data());
       u_ = u1;
@@ -205,7 +254,8 @@ class PreIntegration {
     }
     // Lane l's segment from raw v0 to v1 of length L: premultiplied colour
     // (rgb) and opacity (a), as Sweep::segment of the normalised values.
-    [[gnu::always_inline]] glm::vec4 segment(int l, float v0, float v1, float length) {
+    template <class Exp = StdExp>
+    [[gnu::always_inline]] glm::vec4 segment(int l, float v0, float v1, float length, Exp exp = {}) {
       const float u0 = runs_->normalize(v0);
       if (std::bit_cast<std::uint32_t>(v0) != std::bit_cast<std::uint32_t>(last_[l])) {
         t_->set_end(end_[l], u0);
@@ -223,7 +273,7 @@ class PreIntegration {
                                     hi_[l], runs_->lo.data(), runs_->hi.data());
       last_[l] = v1;
       stale_[l] = 0;
-      return t_->segment_of(tau, u0, u1, length);
+      return t_->segment_of(tau, u0, u1, length, exp);
     }
 #if defined(__SSE2__)
     // The lanes among `candidates` (all bits set) whose segment from v0 to
@@ -259,11 +309,12 @@ class PreIntegration {
   // Both forms are computed and one is selected without a branch: which one
   // applies changes from segment to segment (a third of the branches
   // mispredicted, 91 k of 253 k segments with extinction at 128^2).
-  static float opacity_of_depth(float x) {
+  template <class Exp = StdExp>
+  [[gnu::always_inline]] static float opacity_of_depth(float x, Exp exp = {}) {
     if (!(x > 0.0f)) return 0.0f;
     const float series =
         x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
-    const float complement = 1.0f - std::exp(-x);
+    const float complement = 1.0f - exp(-x);
     // By a mask of bits: GCC compiles a ternary on floats into a branch.
     const std::uint32_t small = 0u - std::uint32_t(x < 0.03125f);
     return std::bit_cast<float>((std::bit_cast<std::uint32_t>(series) & small) |
@@ -274,10 +325,12 @@ class PreIntegration {
     return segment_of(mean_extinction(u0, u1), u0, u1, length);
   }
   // ... whose mean extinction is tau.
-  glm::vec4 segment_of(float tau, float u0, float u1, float length) const {
+  template <class Exp = StdExp>
+  [[gnu::always_inline]] glm::vec4 segment_of(float tau, float u0, float u1, float length,
+                                              Exp exp = {}) const {
     if (!(tau > 0.0f) || !(length > 0.0f)) return glm::vec4(0.0f);
     // tau * length >= 0 and finite: the opacity is in [0, 1].
-    const float alpha = opacity_of_depth(tau * length);
+    const float alpha = opacity_of_depth(tau * length, exp);
 #if defined(__SSE2__)
     // glm's alpha * colour in one register, alpha put in lane 3 by two shuffles.
     const glm::vec4 color = mean_color4(u0, u1);
@@ -374,7 +427,7 @@ class PreIntegration {
   // unless stale) to u1, outside the last end's zero run: its mean
   // extinction; `last` becomes u1's End and [lo, hi) u1's zero run, read
   // from the bounds run_lo, run_hi (zero_run's, or ValueRuns').
-  float advance(End& last, float u_last, bool stale, float u1, float& lo, float& hi,
+  [[gnu::always_inline]] float advance(End& last, float u_last, bool stale, float u1, float& lo, float& hi,
                 const float* run_lo, const float* run_hi) const {
     if (stale) set_end(last, u_last);
     End e1;

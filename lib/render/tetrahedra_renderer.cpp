@@ -35,6 +35,90 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   }
 
  private:
+  // A pixel in a lane: its rays, where its walk starts, what it has gathered.
+  struct Pixel : detail::TetLanePixel {
+    using TetLanePixel::TetLanePixel;
+    glm::vec4 acc{0.0f};  // premultiplied colour and alpha
+    float t_first = 0.0f;
+  };
+  // The four lanes' segments. Most lie in a run of table intervals without
+  // extinction (71% of an exact frame's): `lanes` takes those of the four
+  // lanes at once (the sweeps' state in lanes), the others come one lane at
+  // a time, to composite().
+  template <bool Shaded>
+  struct Segments {
+    const TetrahedraDrawable& d;
+    Pixel* pixels;
+    detail::PreIntegration::SweepLanes sweeps;
+    bool fma = false;  // composite_fma (detail::fma_exp())
+    alignas(16) float t_min[4] = {}, t_max[4] = {};
+    alignas(16) std::int32_t plain[4] = {};  // all bits: a segment goes to the sweep as it comes
+    bool operator()(int lane, const detail::TetSegment& segment) {
+#if defined(__x86_64__)
+      if (fma) return d.composite_fma<Shaded>(pixels[lane], sweeps, lane, segment);
+#endif
+      return d.composite_std<Shaded>(pixels[lane], sweeps, lane, segment);
+    }
+#if defined(__SSE2__)
+    // The lanes whose segments lie in the zero run of their sweep (the
+    // packet walk's optional batch, see walk_rays_in_lanes): a segment
+    // composite() would take whole (within [t_min, t_max], t1 > t0, a lane
+    // not moved back, node values) and leave empty.
+    int lanes(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+      const __m128 a = _mm_loadu_ps(t0), b = _mm_loadu_ps(t1);
+      const __m128i bits = _mm_setr_epi32(1, 2, 4, 8);
+      const __m128i in_mask = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(mask), bits), bits);
+      const __m128 whole = _mm_and_ps(
+          _mm_and_ps(_mm_cmpgt_ps(b, a), _mm_cmpge_ps(a, _mm_load_ps(t_min))),
+          _mm_and_ps(_mm_cmple_ps(b, _mm_load_ps(t_max)), _mm_load_ps(reinterpret_cast<const float*>(plain))));
+      return sweeps.take_zero_runs(_mm_and_si128(in_mask, _mm_castps_si128(whole)), _mm_loadu_ps(v0),
+                                   _mm_loadu_ps(v1));
+    }
+#endif
+  };
+
+  // Front-to-back "over" of lane pixel p's segment: C += (1 - A) c_i,
+  // A += (1 - A) a_i (the four channels at once); false when p is opaque
+  // enough to stop. Out of line, in two forms: with std::exp, and compiled
+  // for AVX2 and FMA with glibc's expf inline (FmaExp, the same bits) where
+  // glibc's expf is that one.
+  template <bool Shaded, class Exp>
+  [[gnu::always_inline]] bool composite(Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane,
+                                        const detail::TetSegment& segment) const {
+    detail::TetSegment s = segment;
+    if (!f_.lane_segment(p, s)) return true;
+    glm::vec4 c = sweeps.segment(lane, s.v0, s.v1, s.t1 - s.t0, Exp{});
+    if (!(c.a > 0.0f)) return true;
+    if constexpr (Shaded) {
+      // Shade the segment's mean colour at its midpoint, then premultiply again.
+      const glm::vec3 q = p.world.origin + (0.5f * (s.t0 + s.t1)) * p.world.direction;
+      const glm::vec3 color = f_.table->mean_color(f_.normalize(s.v0), f_.normalize(s.v1));
+      c = glm::vec4(c.a * f_.shade_cell(color, s.cell, q, p.world.direction), c.a);
+    }
+    if (p.acc.a == 0.0f) p.t_first = s.t0;
+#if defined(__SSE2__)
+    // glm's acc += (1 - acc.a) c in one register.
+    const __m128 acc = _mm_loadu_ps(&p.acc.x);
+    const __m128 w = _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(3, 3, 3, 3)));
+    _mm_storeu_ps(&p.acc.x, _mm_add_ps(acc, _mm_mul_ps(w, _mm_loadu_ps(&c.x))));
+#else
+    p.acc += (1.0f - p.acc.a) * c;
+#endif
+    return p.acc.a < early_;
+  }
+  template <bool Shaded>
+  [[gnu::noinline]] bool composite_std(Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane,
+                                       const detail::TetSegment& segment) const {
+    return composite<Shaded, detail::StdExp>(p, sweeps, lane, segment);
+  }
+#if defined(__x86_64__)
+  template <bool Shaded>
+  [[gnu::noinline]] __attribute__((target("avx2,fma"))) bool composite_fma(
+      Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane, const detail::TetSegment& segment) const {
+    return composite<Shaded, detail::FmaExp>(p, sweeps, lane, segment);
+  }
+#endif
+
   // The tile's pixels walked four at a time, one in each lane
   // (walk_rays_in_lanes): the four walks' cell chains run side by side. One
   // pixel's walk after the other, with whole walkers interleaved, had been
@@ -43,67 +127,11 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   void render(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
-    struct Pixel : detail::TetLanePixel {
-      using TetLanePixel::TetLanePixel;
-      glm::vec4 acc{0.0f};  // premultiplied colour and alpha
-      float t_first = 0.0f;
-    };
     Pixel pixels[4] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
-    // The four lanes' segments. Most lie in a run of table intervals without
-    // extinction (71% of an exact frame's): `lanes` takes those of the four
-    // lanes at once (the sweeps' state in lanes), the others come one lane
-    // at a time.
-    struct Segments {
-      const TetrahedraDrawable& d;
-      Pixel* pixels;
-      detail::PreIntegration::SweepLanes sweeps;
-      alignas(16) float t_min[4] = {}, t_max[4] = {};
-      alignas(16) std::int32_t plain[4] = {};  // all bits: a segment goes to the sweep as it comes
-      // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i (the four
-      // channels at once). Forced inline: GCC had called it out of line (+4%
-      // instructions, 606-650 against 571-587 CPU-ms per 512^2 frame).
-      [[gnu::always_inline]] bool operator()(int lane, const detail::TetSegment& segment) {
-        Pixel& p = pixels[lane];
-        detail::TetSegment s = segment;
-        if (!d.f_.lane_segment(p, s)) return true;
-        glm::vec4 c = sweeps.segment(lane, s.v0, s.v1, s.t1 - s.t0);
-        if (!(c.a > 0.0f)) return true;
-        if constexpr (Shaded) {
-          // Shade the segment's mean colour at its midpoint, then premultiply again.
-          const glm::vec3 q = p.world.origin + (0.5f * (s.t0 + s.t1)) * p.world.direction;
-          const glm::vec3 color = d.f_.table->mean_color(d.f_.normalize(s.v0), d.f_.normalize(s.v1));
-          c = glm::vec4(c.a * d.f_.shade_cell(color, s.cell, q, p.world.direction), c.a);
-        }
-        if (p.acc.a == 0.0f) p.t_first = s.t0;
-#if defined(__SSE2__)
-        // glm's acc += (1 - acc.a) c in one register.
-        const __m128 acc = _mm_loadu_ps(&p.acc.x);
-        const __m128 w = _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(3, 3, 3, 3)));
-        _mm_storeu_ps(&p.acc.x, _mm_add_ps(acc, _mm_mul_ps(w, _mm_loadu_ps(&c.x))));
-#else
-        p.acc += (1.0f - p.acc.a) * c;
+    Segments<Shaded> segments{*this, pixels, detail::PreIntegration::SweepLanes(table, f_.value_runs)};
+#if defined(__x86_64__)
+    segments.fma = detail::fma_exp();
 #endif
-        return p.acc.a < d.early_;
-      }
-#if defined(__SSE2__)
-      // The lanes whose segments lie in the zero run of their sweep (the
-      // packet walk's optional batch, see walk_rays_in_lanes): a segment
-      // operator() would take whole (within [t_min, t_max], t1 > t0, a lane
-      // not moved back, node values) and leave empty.
-      int lanes(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
-        const __m128 a = _mm_loadu_ps(t0), b = _mm_loadu_ps(t1);
-        const __m128i bits = _mm_setr_epi32(1, 2, 4, 8);
-        const __m128i in_mask = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(mask), bits), bits);
-        const __m128 whole = _mm_and_ps(
-            _mm_and_ps(_mm_cmpgt_ps(b, a), _mm_cmpge_ps(a, _mm_load_ps(t_min))),
-            _mm_and_ps(_mm_cmple_ps(b, _mm_load_ps(t_max)),
-                       _mm_load_ps(reinterpret_cast<const float*>(plain))));
-        return sweeps.take_zero_runs(_mm_and_si128(in_mask, _mm_castps_si128(whole)),
-                                     _mm_loadu_ps(v0), _mm_loadu_ps(v1));
-      }
-#endif
-    };
-    Segments segments{*this, pixels, detail::PreIntegration::SweepLanes(table, f_.value_runs)};
     const bool node_values = f_.mesh->cell_values.empty();
     detail::walk_rays_in_lanes(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),

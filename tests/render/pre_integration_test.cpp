@@ -174,6 +174,30 @@ TEST(PreIntegration, ColourIndexMatchesTheScalarForm) {
     }
 }
 
+#if defined(__x86_64__)
+// FmaExp against std::exp, bit for bit, where glibc takes its FMA form:
+// every 97th float of [-88, 0] and the ends; below -88, 1 - exp(x) (which is
+// all opacity_of_depth asks there).
+__attribute__((target("avx2,fma"))) float fma_exp_of(float x) { return detail::FmaExp{}(x); }
+
+TEST(PreIntegration, FmaExpIsTheLibrarysExpf) {
+  if (!detail::fma_exp()) GTEST_SKIP() << "the CPU has no FMA and AVX2";
+  std::size_t compared = 0;
+  const std::uint32_t last = bits(-88.0f);
+  for (std::uint32_t b = bits(-0.0f);; b += 97) {
+    const float x = std::bit_cast<float>(std::min(b, last));
+    ASSERT_EQ(bits(fma_exp_of(x)), bits(std::exp(x))) << x;
+    ++compared;
+    if (b >= last) break;
+  }
+  for (const float x : {0.0f, -1e-30f, -0.03125f, -1.0f, -17.0f, -87.99f})
+    ASSERT_EQ(bits(fma_exp_of(x)), bits(std::exp(x))) << x;
+  for (const float x : {-88.5f, -100.0f, -103.9f, -104.0f, -1e30f, -INFINITY})
+    ASSERT_EQ(bits(1.0f - fma_exp_of(x)), bits(1.0f - std::exp(x))) << x;
+  EXPECT_GT(compared, 10000000u);
+}
+#endif
+
 // The walk in lanes with a consumer that takes whole segments four lanes at
 // once (on_segment.lanes): each ray gets the same segments, in the same
 // order, as from a consumer without it, and lanes() is offered only whole

@@ -5,7 +5,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 
+#include "render/pre_integration.hpp"
 #include "support/image_compare.hpp"
 #include "support/test_scenes.hpp"
 #include "tet_test_meshes.hpp"
@@ -386,6 +388,33 @@ TEST(GoldenTetrahedra, ExactMarschnerLobb) {
   s.background = {0.1f, 0.1f, 0.15f, 1.0f};
   EXPECT_TRUE(test::matches_golden(render(s).image, "tetrahedra_exact_ml24_128"));
 }
+
+#if defined(__x86_64__)
+// The exact frame's segments composited with glibc's expf inline (FmaExp,
+// where the CPU takes glibc's FMA form) and with std::exp: the same bytes.
+TEST(TetrahedraRenderer, InlineExpGivesTheSameImage) {
+  if (!detail::fma_exp()) GTEST_SKIP() << "the CPU has no FMA and AVX2";
+  TetrahedraRenderer::Params p;
+  p.transfer_function = ml_tf();
+  p.opacity_unit_distance = 0.02f;  // opaque enough for early termination
+  Scene s = volume_scene(ml_mesh(24), std::make_shared<TetrahedraRenderer>(p), 128);
+  RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderer's own tiles, not the fused compositor's rays
+  o.passes = 1;
+  const Image inline_exp = render(s, o).image;
+  detail::set_fma_exp(false);
+  const Image std_exp = render(s, o).image;
+  detail::set_fma_exp(true);
+  ASSERT_EQ(inline_exp.color.size(), std_exp.color.size());
+  std::size_t differ = 0, lit = 0;
+  for (std::size_t i = 0; i < std_exp.color.size(); ++i) {
+    differ += std::memcmp(&inline_exp.color[i], &std_exp.color[i], sizeof(glm::vec4)) != 0;
+    lit += std_exp.color[i].a > 0.0f;
+  }
+  EXPECT_EQ(differ, 0u);
+  EXPECT_GT(lit, 5000u);
+}
+#endif
 
 Scene ml_stochastic_scene(bool share_walk) {
   StochasticTetrahedraRenderer::Params p;
