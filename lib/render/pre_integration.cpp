@@ -31,7 +31,7 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
   const std::vector<float>& a = tf.opacity_table();
   n_ = int(a.size());
   h_ = 1.0 / double(n_ - 1);
-  last_node_ = float(n_ - 1);
+  last_node_ = float(n_ - 1), last_node_d_ = double(n_ - 1), last_interval_ = n_ - 2;
   tau_.resize(a.size());
   for (std::size_t i = 0; i < a.size(); ++i)
     tau_[i] = float(-std::log(1.0 - std::min(double(a[i]), 1.0 - 1e-6)) / double(unit_distance));

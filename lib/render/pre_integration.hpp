@@ -118,7 +118,7 @@ class PreIntegration {
     e.finite = std::isfinite(u);
     if (!e.finite) return;  // int(f) of a NaN would be undefined
     e.f = clamp01(u) * last_node_;
-    e.i = std::min(int(e.f), n_ - 2);
+    e.i = std::min(int(e.f), last_interval_);
     e.inside = (u >= 0.0f) & (u <= 1.0f);
   }
   // The values u whose table interval lies in the run of zero-extinction
@@ -240,7 +240,9 @@ class PreIntegration {
   // segment it does not take goes to segment(), one lane at a time.
   class SweepLanes {
    public:
-    SweepLanes(const PreIntegration& table, const ValueRuns& runs) : t_(&table), runs_(&runs) {
+    SweepLanes(const PreIntegration& table, const ValueRuns& runs)
+        : t_(&table), run_lo_(runs.lo.data()), run_hi_(runs.hi.data()), offset_(runs.offset),
+          scale_(runs.scale) {
       for (int l = 0; l < 4; ++l) reset(l);
     }
     // A new ray in lane l. The last end is a NaN (finite false, an empty zero
@@ -256,10 +258,10 @@ class PreIntegration {
     // (rgb) and opacity (a), as Sweep::segment of the normalised values.
     template <class Exp = StdExp>
     [[gnu::always_inline]] glm::vec4 segment(int l, float v0, float v1, float length, Exp exp = {}) {
-      const float u0 = runs_->normalize(v0);
+      const float u0 = normalize(v0);
       if (std::bit_cast<std::uint32_t>(v0) != std::bit_cast<std::uint32_t>(last_[l])) {
         t_->set_end(end_[l], u0);
-        run_at(end_[l], runs_->lo.data(), runs_->hi.data(), lo_[l], hi_[l]);
+        run_at(end_[l], run_lo_, run_hi_, lo_[l], hi_[l]);
         last_[l] = v0;
         stale_[l] = 0;
       }
@@ -268,9 +270,9 @@ class PreIntegration {
         stale_[l] = -1;
         return glm::vec4(0.0f);
       }
-      const float u1 = runs_->normalize(v1);
-      const float tau = t_->advance(end_[l], runs_->normalize(last_[l]), stale_[l] != 0, u1, lo_[l],
-                                    hi_[l], runs_->lo.data(), runs_->hi.data());
+      const float u1 = normalize(v1);
+      const float tau = t_->advance(end_[l], normalize(last_[l]), stale_[l] != 0, u1, lo_[l], hi_[l],
+                                    run_lo_, run_hi_);
       last_[l] = v1;
       stale_[l] = 0;
       return t_->segment_of(tau, u0, u1, length, exp);
@@ -299,7 +301,9 @@ class PreIntegration {
     alignas(16) std::int32_t stale_[4];  // all bits: end_ is not the last end's
     End end_[4];
     const PreIntegration* t_;
-    const ValueRuns* runs_;
+    const float *run_lo_, *run_hi_;  // the ValueRuns' bounds
+    float offset_, scale_;  // and its normalisation, as ValueRuns::normalize
+    float normalize(float v) const { return (v - offset_) * scale_; }
   };
 
   // 1 - exp(-x) for x >= 0 (0 otherwise): a Taylor polynomial below 1/32
@@ -441,8 +445,8 @@ class PreIntegration {
   double cumulative(double u) const {
     if (!(u > 0.0)) return u * tau_.front();  // u <= 0; NaN gives NaN, never used
     if (u >= 1.0) return cum_.back() + (u - 1.0) * tau_.back();
-    const double f = u * (n_ - 1);
-    const int i = std::min(int(f), n_ - 2);
+    const double f = u * last_node_d_;
+    const int i = std::min(int(f), last_interval_);
     const double x = f - i;
     const double t0 = tau_[std::size_t(i)], t1 = tau_[std::size_t(i) + 1];
     return cum_[std::size_t(i)] + h_ * x * (t0 + 0.5 * x * (t1 - t0));
@@ -453,6 +457,8 @@ class PreIntegration {
   float unit_distance_, reference_length_;
   int n_;
   float last_node_;  // float(n_ - 1)
+  double last_node_d_;  // double(n_ - 1)
+  int last_interval_;  // n_ - 2
   double h_;
   std::vector<float> tau_;
   std::vector<double> cum_;
