@@ -31,6 +31,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "tsubu/render/transfer_function.hpp"
@@ -38,8 +39,57 @@
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 
 namespace tsubu::detail {
+
+// exp(x) as std::exp.
+struct StdExp {
+  float operator()(float x) const { return std::exp(x); }
+};
+#if defined(__x86_64__)
+// Whether FmaExp is glibc's expf on this CPU (and may be used): glibc takes
+// its FMA form (__expf_fma) where the CPU has FMA and AVX2; set_fma_exp(false)
+// turns FmaExp off (for tests: then the callers use StdExp).
+bool fma_exp();
+void set_fma_exp(bool on);
+// exp(x) for x in [-88, 0] by the operations of glibc's __expf_fma (2.27 and
+// later: x / ln 2 in 32nds rounded by a shift, 2^(k/32) from a table, a cubic
+// in double, FMA where it uses FMA), so the same bits, inline; only in code
+// compiled for FMA (target("avx2,fma")). Below -88 (and for -inf) the value
+// at -88, below 2^-126: 1 - exp(x) is 1 either way, which is all that
+// opacity_of_depth asks. Not for x > 0 or a NaN.
+struct FmaExp {
+  __attribute__((target("avx2,fma"))) float operator()(float x) const {
+    // glibc's __exp2f_data: tab[i] = bits(2^(i/32)) - (i << 47), then its
+    // constants 32 / ln 2, the shift 1.5 2^52 and the cubic's coefficients.
+    static constexpr std::uint64_t tab[32] = {
+        0x3ff0000000000000, 0x3fefd9b0d3158574, 0x3fefb5586cf9890f, 0x3fef9301d0125b51,
+        0x3fef72b83c7d517b, 0x3fef54873168b9aa, 0x3fef387a6e756238, 0x3fef1e9df51fdee1,
+        0x3fef06fe0a31b715, 0x3feef1a7373aa9cb, 0x3feedea64c123422, 0x3feece086061892d,
+        0x3feebfdad5362a27, 0x3feeb42b569d4f82, 0x3feeab07dd485429, 0x3feea47eb03a5585,
+        0x3feea09e667f3bcd, 0x3fee9f75e8ec5f74, 0x3feea11473eb0187, 0x3feea589994cce13,
+        0x3feeace5422aa0db, 0x3feeb737b0cdc5e5, 0x3feec49182a3f090, 0x3feed503b23e255d,
+        0x3feee89f995ad3ad, 0x3feeff76f2fb5e47, 0x3fef199bdd85529c, 0x3fef3720dcef9069,
+        0x3fef5818dcfba487, 0x3fef7c97337b9b5f, 0x3fefa4afa2a490da, 0x3fefd0765b6e4540};
+    const auto d = [](std::uint64_t b) { return _mm_castsi128_pd(_mm_cvtsi64_si128(std::int64_t(b))); };
+    const __m128d inv_ln2 = d(0x40471547652b82fe), shift = d(0x4338000000000000),
+                  c0 = d(0x3ebc6af84b912394), c1 = d(0x3f2ebfce50fac4f3), c2 = d(0x3f962e42ff0c52d6),
+                  one = d(0x3ff0000000000000);
+    const __m128d xd = _mm_cvtss_sd(_mm_setzero_pd(), _mm_max_ss(_mm_set_ss(x), _mm_set_ss(-88.0f)));
+    const __m128d z = _mm_fmadd_sd(inv_ln2, xd, shift);
+    const auto ki = std::uint64_t(_mm_cvtsi128_si64(_mm_castpd_si128(z)));
+    const __m128d kd = _mm_sub_sd(z, shift);
+    const __m128d r = _mm_fmsub_sd(inv_ln2, xd, kd);
+    const __m128d sc = d(tab[ki % 32] + (ki << 47));
+    const __m128d p = _mm_fmadd_sd(r, c0, c1), r2 = _mm_mul_sd(r, r), q = _mm_fmadd_sd(r, c2, one);
+    const __m128d y = _mm_mul_sd(_mm_fmadd_sd(p, r2, q), sc);
+    return _mm_cvtss_f32(_mm_cvtsd_ss(_mm_setzero_ps(), y));
+  }
+};
+#endif
 
 class PreIntegration {
  public:
@@ -67,18 +117,22 @@ class PreIntegration {
     e.u = u;
     e.finite = std::isfinite(u);
     if (!e.finite) return;  // int(f) of a NaN would be undefined
-    e.f = std::clamp(u, 0.0f, 1.0f) * float(n_ - 1);
-    e.i = std::min(int(e.f), n_ - 2);
-    e.inside = u >= 0.0f && u <= 1.0f;
+    e.f = clamp01(u) * last_node_;
+    e.i = std::min(int(e.f), last_interval_);
+    e.inside = (u >= 0.0f) & (u <= 1.0f);
   }
   // The values u whose table interval lies in the run of zero-extinction
   // intervals around e's, [lo, hi) (an empty range if e's interval has
   // extinction or e is not finite): for e0 = e and any finite u1 in it,
   // mean_extinction gives 0 by its first test.
   void zero_run(const End& e, float& lo, float& hi) const {
+    run_at(e, zero_run_lo_.data(), zero_run_hi_.data(), lo, hi);
+  }
+  // The same from the bounds run_lo, run_hi per interval (zero_run's or ValueRuns').
+  static void run_at(const End& e, const float* run_lo, const float* run_hi, float& lo, float& hi) {
     lo = INFINITY, hi = -INFINITY;
     if (!e.finite) return;
-    lo = zero_run_lo_[std::size_t(e.i)], hi = zero_run_hi_[std::size_t(e.i)];
+    lo = run_lo[std::size_t(e.i)], hi = run_hi[std::size_t(e.i)];
   }
   // The mean extinction over a linear segment from u0 to u1 (any order).
   // Inline: it runs once per cell step of both renderers.
@@ -149,15 +203,11 @@ class PreIntegration {
       return true;
     }
     // The segment from the last end to u1, not in its zero run.
-    float integrate(float u1) {
-      if (stale_) t_->set_end(last_, u_);
-      End e1;
-      t_->set_end(e1, u1);
-      const float tau = t_->mean_extinction(last_, e1);
-      last_ = e1;
+    [[gnu::noinline]] float integrate(float u1) {
+      const float tau = t_->advance(last_, u_, stale_, u1, run_lo_, run_hi_, t_->zero_run_lo_.data(),
+                                    t_->zero_run_hi_.data());
       u_ = u1;
       stale_ = false;
-      t_->zero_run(e1, run_lo_, run_hi_);
       return tau;
     }
 
@@ -168,6 +218,98 @@ class PreIntegration {
     bool has_last_ = false, stale_ = false;
   };
 
+  // The zero runs (zero_run) in the raw values v of a frame whose normalised
+  // value is u = (v - offset) * scale: lo[i] and hi[i] are the least v with
+  // u >= zero_run's lo and hi of interval i (by bisection over the ordered
+  // floats; u is monotone in v), so that lo[i] <= v < hi[i] exactly when
+  // lo <= u < hi, and a segment's end is tested before it is normalised.
+  // Empty runs everywhere unless offset is finite and scale positive and
+  // finite (then u could be NaN or not monotone; the runs are only a shortcut).
+  struct ValueRuns {
+    std::vector<float> lo, hi;
+    float offset = 0.0f, scale = 1.0f;
+    float normalize(float v) const { return (v - offset) * scale; }
+  };
+  ValueRuns value_runs(float offset, float scale) const;
+
+  // The sweeps of up to eight rays side by side (kLanes), one per lane of
+  // the walk in lanes (walk_rays_in_lanes), over raw values: Sweep's results
+  // for the normalised values, segment by segment. The state the zero-run
+  // test reads (the last end's raw value, its zero run in raw values) is kept
+  // in lanes, so that take_zero_runs tests four lanes' segments at once; a
+  // segment it does not take goes to segment(), one lane at a time.
+  class SweepLanes {
+   public:
+    static constexpr int kLanes = 8;  // kTetWideLanes (tet_packet.hpp)
+    SweepLanes(const PreIntegration& table, const ValueRuns& runs)
+        : t_(&table), run_lo_(runs.lo.data()), run_hi_(runs.hi.data()), offset_(runs.offset),
+          scale_(runs.scale) {
+      for (int l = 0; l < kLanes; ++l) reset(l);
+    }
+    // A new ray in lane l. The last end is a NaN (finite false, an empty zero
+    // run): what set_end and zero_run give for that value, so a first v0
+    // with the same bits may skip the reset.
+    void reset(int l) {
+      last_[l] = std::numeric_limits<float>::quiet_NaN();
+      lo_[l] = INFINITY, hi_[l] = -INFINITY;
+      stale_[l] = 0;
+      end_[l] = End{};
+    }
+    // Lane l's segment from raw v0 to v1 of length L: premultiplied colour
+    // (rgb) and opacity (a), as Sweep::segment of the normalised values.
+    template <class Exp = StdExp>
+    [[gnu::always_inline]] glm::vec4 segment(int l, float v0, float v1, float length, Exp exp = {}) {
+      const float u0 = normalize(v0);
+      if (std::bit_cast<std::uint32_t>(v0) != std::bit_cast<std::uint32_t>(last_[l])) {
+        t_->set_end(end_[l], u0);
+        run_at(end_[l], run_lo_, run_hi_, lo_[l], hi_[l]);
+        last_[l] = v0;
+        stale_[l] = 0;
+      }
+      if ((unsigned(v1 >= lo_[l]) & unsigned(v1 < hi_[l])) != 0u) {
+        last_[l] = v1;
+        stale_[l] = -1;
+        return glm::vec4(0.0f);
+      }
+      const float u1 = normalize(v1);
+      const float tau = t_->advance(end_[l], normalize(last_[l]), stale_[l] != 0, u1, lo_[l], hi_[l],
+                                    run_lo_, run_hi_);
+      last_[l] = v1;
+      stale_[l] = 0;
+      return t_->segment_of(tau, u0, u1, length, exp);
+    }
+#if defined(__SSE2__)
+    // Of lanes first .. first + 3 (first 0 or 4), those among `candidates`
+    // (all bits set) whose segment from v0 to v1 starts at the lane's last
+    // end (same bits) and ends in its zero run: empty segments, taken here
+    // (segment() would return 0 for them and leave the same state). Returned
+    // as bits, lane first + l at bit l.
+    int take_zero_runs(int first, __m128i candidates, __m128 v0, __m128 v1) {
+      float* const last_at = last_ + first;
+      float* const stale_at = reinterpret_cast<float*>(stale_ + first);
+      const __m128 last = _mm_load_ps(last_at);
+      const __m128 in = _mm_and_ps(_mm_cmpge_ps(v1, _mm_load_ps(lo_ + first)),
+                                   _mm_cmplt_ps(v1, _mm_load_ps(hi_ + first)));
+      const __m128 take = _mm_and_ps(
+          _mm_and_ps(_mm_castsi128_ps(candidates), in),
+          _mm_castsi128_ps(_mm_cmpeq_epi32(_mm_castps_si128(v0), _mm_castps_si128(last))));
+      _mm_store_ps(last_at, _mm_or_ps(_mm_and_ps(take, v1), _mm_andnot_ps(take, last)));
+      _mm_store_ps(stale_at, _mm_or_ps(_mm_load_ps(stale_at), take));
+      return _mm_movemask_ps(take);
+    }
+#endif
+
+   private:
+    alignas(32) float last_[kLanes];  // the last end's raw value
+    alignas(32) float lo_[kLanes], hi_[kLanes];  // its zero run in raw values
+    alignas(32) std::int32_t stale_[kLanes];  // all bits: end_ is not the last end's
+    End end_[kLanes];
+    const PreIntegration* t_;
+    const float *run_lo_, *run_hi_;  // the ValueRuns' bounds
+    float offset_, scale_;  // and its normalisation, as ValueRuns::normalize
+    float normalize(float v) const { return (v - offset_) * scale_; }
+  };
+
   // 1 - exp(-x) for x >= 0 (0 otherwise): a Taylor polynomial below 1/32
   // (relative error below x^6 / 720 < 1.4e-12), 1 - expf(-x) above, where the
   // absolute error of expf (half an ulp of 1) is below 2e-6 of the result.
@@ -175,11 +317,12 @@ class PreIntegration {
   // Both forms are computed and one is selected without a branch: which one
   // applies changes from segment to segment (a third of the branches
   // mispredicted, 91 k of 253 k segments with extinction at 128^2).
-  static float opacity_of_depth(float x) {
+  template <class Exp = StdExp>
+  [[gnu::always_inline]] static float opacity_of_depth(float x, Exp exp = {}) {
     if (!(x > 0.0f)) return 0.0f;
     const float series =
         x * (1.0f - x * (0.5f - x * (1.0f / 6.0f - x * (1.0f / 24.0f - x * (1.0f / 120.0f)))));
-    const float complement = 1.0f - std::exp(-x);
+    const float complement = 1.0f - exp(-x);
     // By a mask of bits: GCC compiles a ternary on floats into a branch.
     const std::uint32_t small = 0u - std::uint32_t(x < 0.03125f);
     return std::bit_cast<float>((std::bit_cast<std::uint32_t>(series) & small) |
@@ -190,24 +333,63 @@ class PreIntegration {
     return segment_of(mean_extinction(u0, u1), u0, u1, length);
   }
   // ... whose mean extinction is tau.
-  glm::vec4 segment_of(float tau, float u0, float u1, float length) const {
+  template <class Exp = StdExp>
+  [[gnu::always_inline]] glm::vec4 segment_of(float tau, float u0, float u1, float length,
+                                              Exp exp = {}) const {
     if (!(tau > 0.0f) || !(length > 0.0f)) return glm::vec4(0.0f);
     // tau * length >= 0 and finite: the opacity is in [0, 1].
-    const float alpha = opacity_of_depth(tau * length);
+    const float alpha = opacity_of_depth(tau * length, exp);
+#if defined(__SSE2__)
+    // glm's alpha * colour in one register, alpha put in lane 3 by two shuffles.
+    const glm::vec4 color = mean_color4(u0, u1);
+    const __m128 a = _mm_set1_ps(alpha), c = _mm_mul_ps(a, _mm_loadu_ps(&color.x));
+    glm::vec4 out;
+    _mm_storeu_ps(&out.x, _mm_shuffle_ps(c, _mm_shuffle_ps(c, a, _MM_SHUFFLE(0, 0, 2, 2)),
+                                         _MM_SHUFFLE(2, 0, 1, 0)));
+    return out;
+#else
     glm::vec4 c = alpha * mean_color4(u0, u1);
     c.a = alpha;
     return c;
+#endif
   }
   glm::vec3 mean_color(float u0, float u1) const { return glm::vec3(mean_color4(u0, u1)); }
   // The same in the first three of four lanes (the table rows are 16 B, so
   // that the compiler can do the four channels at once; the fourth is 0).
   glm::vec4 mean_color4(float u0, float u1) const {
+#if defined(__SSE2__)
+    // Both ends at once, the same operations: clamp01's, then min(int(f),
+    // nc - 2) as int(min(f, nc - 2)) (f >= 0), and f - float(i).
+    const __m128 u = _mm_unpacklo_ps(_mm_set_ss(u0), _mm_set_ss(u1));
+    const __m128 f = _mm_mul_ps(_mm_min_ps(_mm_set1_ps(1.0f), _mm_max_ps(_mm_setzero_ps(), u)),
+                                _mm_set1_ps(last_color_));
+    const __m128i ij = _mm_cvttps_epi32(_mm_min_ps(f, _mm_set1_ps(last_color_ - 1.0f)));
+    const __m128 xy = _mm_sub_ps(f, _mm_cvtepi32_ps(ij));
+    const int i = _mm_cvtsi128_si32(ij), j = _mm_cvtsi128_si32(_mm_shuffle_epi32(ij, 1));
+    const float x = _mm_cvtss_f32(xy), y = _mm_cvtss_f32(_mm_shuffle_ps(xy, xy, 1));
+    const glm::vec4* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
+    return blend(row0 + i, row0 + nc_ + i, x, y);
+#else
+    return mean_color4_scalar(u0, u1);
+#endif
+  }
+  glm::vec4 mean_color4_scalar(float u0, float u1) const {
     const float f0 = std::clamp(u0, 0.0f, 1.0f) * float(nc_ - 1),
                 f1 = std::clamp(u1, 0.0f, 1.0f) * float(nc_ - 1);
     const int i = std::min(int(f0), nc_ - 2), j = std::min(int(f1), nc_ - 2);
     const float x = f0 - float(i), y = f1 - float(j);
     const glm::vec4* row0 = &color_[std::size_t(j) * std::size_t(nc_)];
     return blend(row0 + i, row0 + nc_ + i, x, y);
+  }
+  // std::clamp(u, 0, 1) without a branch (GCC branches on the references of
+  // its std::min(std::max(u, 0), 1)): maxss and minss in the operand order
+  // of those (0 > u ? 0 : u, then 1 < m ? 1 : m), a NaN and -0 included.
+  static float clamp01(float u) {
+#if defined(__SSE2__)
+    return _mm_cvtss_f32(_mm_min_ss(_mm_set_ss(1.0f), _mm_max_ss(_mm_setzero_ps(), _mm_set_ss(u))));
+#else
+    return std::clamp(u, 0.0f, 1.0f);
+#endif
   }
   // (1 - y) ((1 - x) a[0] + x a[1]) + y ((1 - x) b[0] + x b[1]) per channel,
   // as glm's vec4 arithmetic computes it (blend_scalar); on SSE2 in one
@@ -249,12 +431,26 @@ class PreIntegration {
   float unit_distance() const { return unit_distance_; }
 
  private:
+  // The segment from the last end (its value u_last; `last` holds its End
+  // unless stale) to u1, outside the last end's zero run: its mean
+  // extinction; `last` becomes u1's End and [lo, hi) u1's zero run, read
+  // from the bounds run_lo, run_hi (zero_run's, or ValueRuns').
+  [[gnu::always_inline]] float advance(End& last, float u_last, bool stale, float u1, float& lo, float& hi,
+                const float* run_lo, const float* run_hi) const {
+    if (stale) set_end(last, u_last);
+    End e1;
+    set_end(e1, u1);
+    const float tau = mean_extinction(last, e1);
+    last = e1;
+    run_at(e1, run_lo, run_hi, lo, hi);
+    return tau;
+  }
   // C(u), the integral of tau from 0 (linear beyond [0, 1], where tau clamps).
   double cumulative(double u) const {
     if (!(u > 0.0)) return u * tau_.front();  // u <= 0; NaN gives NaN, never used
     if (u >= 1.0) return cum_.back() + (u - 1.0) * tau_.back();
-    const double f = u * (n_ - 1);
-    const int i = std::min(int(f), n_ - 2);
+    const double f = u * last_node_d_;
+    const int i = std::min(int(f), last_interval_);
     const double x = f - i;
     const double t0 = tau_[std::size_t(i)], t1 = tau_[std::size_t(i) + 1];
     return cum_[std::size_t(i)] + h_ * x * (t0 + 0.5 * x * (t1 - t0));
@@ -264,12 +460,16 @@ class PreIntegration {
 
   float unit_distance_, reference_length_;
   int n_;
+  float last_node_;  // float(n_ - 1)
+  double last_node_d_;  // double(n_ - 1)
+  int last_interval_;  // n_ - 2
   double h_;
   std::vector<float> tau_;
   std::vector<double> cum_;
   std::vector<std::uint32_t> nonzero_before_;
   std::vector<float> zero_run_lo_, zero_run_hi_;  // zero_run's bounds per table interval
   int nc_;
+  float last_color_;  // float(nc_ - 1)
   std::vector<glm::vec4> color_;
 };
 
