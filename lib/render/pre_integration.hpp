@@ -259,7 +259,14 @@ class PreIntegration {
     // (rgb) and opacity (a), as Sweep::segment of the normalised values.
     template <class Exp = StdExp>
     [[gnu::always_inline]] glm::vec4 segment(int l, float v0, float v1, float length, Exp exp = {}) {
-      const float u0 = normalize(v0);
+      float u0, u1;
+      const float tau = mean_extinction(l, v0, v1, u0, u1);
+      return t_->segment_of(tau, u0, u1, length, exp);
+    }
+    // Its mean extinction, as Sweep::mean_extinction of the normalised values
+    // u0, u1 (given; in the zero run, where it is 0, u1 is u0).
+    [[gnu::always_inline]] float mean_extinction(int l, float v0, float v1, float& u0, float& u1) {
+      u0 = normalize(v0);
       if (std::bit_cast<std::uint32_t>(v0) != std::bit_cast<std::uint32_t>(last_[l])) {
         t_->set_end(end_[l], u0);
         run_at(end_[l], run_lo_, run_hi_, lo_[l], hi_[l]);
@@ -269,14 +276,15 @@ class PreIntegration {
       if ((unsigned(v1 >= lo_[l]) & unsigned(v1 < hi_[l])) != 0u) {
         last_[l] = v1;
         stale_[l] = -1;
-        return glm::vec4(0.0f);
+        u1 = u0;
+        return 0.0f;
       }
-      const float u1 = normalize(v1);
+      u1 = normalize(v1);
       const float tau = t_->advance(end_[l], normalize(last_[l]), stale_[l] != 0, u1, lo_[l], hi_[l],
                                     run_lo_, run_hi_);
       last_[l] = v1;
       stale_[l] = 0;
-      return t_->segment_of(tau, u0, u1, length, exp);
+      return tau;
     }
 #if defined(__SSE2__)
     // Of lanes first .. first + 3 (first 0 or 4), those among `candidates`

@@ -108,16 +108,54 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
   // One pass alone: accept segments one by one, the tile's pixels walked
   // eight at a time (four without AVX2), one in each lane
   // (walk_rays_in_lanes).
+  struct Pixel : detail::TetLanePixel {
+    using TetLanePixel::TetLanePixel;
+    RandomStream rng{0, 0, 0, 0};
+  };
+  // The lanes' segments: accepted or not one by one (a segment without
+  // extinction is never accepted and draws nothing), those in a run of
+  // table intervals without extinction (71% of the pass's) taken four lanes
+  // at once by `lanes` (the packet walk's optional batch).
+  template <bool Shaded>
+  struct Segments {
+    const StochasticTetrahedraDrawable& d;
+    Pixel* pixels;
+    PassBuffer& out;
+    detail::TetZeroRunLanes runs;
+    // Inlined in each lane's copy of the lane loop (GCC would call it out
+    // of line with eight lanes: the segment through memory).
+    [[gnu::always_inline]] bool operator()(int lane, const detail::TetSegment& segment) {
+      Pixel& p = pixels[lane];
+      detail::TetSegment s = segment;
+      if (!d.f_.lane_segment(p, s)) return true;
+      float u0, u1;
+      const float tau = runs.sweeps.mean_extinction(lane, s.v0, s.v1, u0, u1);
+      if (!(tau > 0.0f)) return true;
+      // alpha = 1 - exp(-tau len) <= tau len: a number not below the
+      // optical depth rejects without the exponential (same decision).
+      const float len = s.t1 - s.t0;
+      const float xi = p.rng.uniform(s.cell, 0), optical = tau * len;
+      if (!(xi < optical)) return true;
+      const float alpha = detail::PreIntegration::opacity_of_depth(optical);
+      if (!(xi < alpha)) return true;
+      d.stop<Shaded>(p, s, u0, u1, len, alpha, out);
+      return false;
+    }
+#if defined(__SSE2__)
+    int lanes(int first, int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+      return runs.take(first, mask, t0, t1, v0, v1);
+    }
+#endif
+  };
+
   template <bool Shaded>
   void render_walk(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
-    struct Pixel : detail::TetLanePixel {
-      using TetLanePixel::TetLanePixel;
-      RandomStream rng{0, 0, 0, 0};
-    };
     Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
                                            Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
+    Segments<Shaded> segments{*this, pixels, out, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
+    const bool node_values = f_.mesh->cell_values.empty();
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
@@ -136,26 +174,10 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
                                std::uint32_t(p.y) * std::uint32_t(f_.cam.width) + std::uint32_t(p.x),
                                object_id_);
           p.moved = f_.ray_start(p.o, p.d, t_max, r, p.back);
+          segments.runs.begin(lane, r.t_min, r.t_max, !p.moved && node_values);
           return true;
         },
-        // Inlined in each lane's copy of the lane loop (GCC would call it out
-        // of line with eight lanes: the segment through memory).
-        [&](int lane, const detail::TetSegment& segment) __attribute__((always_inline)) {
-          Pixel& p = pixels[lane];
-          detail::TetSegment s = segment;
-          if (!f_.lane_segment(p, s)) return true;
-          const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1), len = s.t1 - s.t0;
-          const float tau = p.sweep.mean_extinction(u0, u1);
-          if (!(tau > 0.0f)) return true;
-          // alpha = 1 - exp(-tau len) <= tau len: a number not below the
-          // optical depth rejects without the exponential (same decision).
-          const float xi = p.rng.uniform(s.cell, 0), optical = tau * len;
-          if (!(xi < optical)) return true;
-          const float alpha = detail::PreIntegration::opacity_of_depth(optical);
-          if (!(xi < alpha)) return true;
-          stop<Shaded>(p, s, u0, u1, len, alpha, out);
-          return false;
-        },
+        segments,
         [](int, int) {}, &hint);
   }
 

@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <cstdint>
 #include <optional>
 
 #include "render/pre_integration.hpp"
@@ -60,6 +61,41 @@ struct TetLanePixel {
   float back = 0.0f;  // see TetVolumeFrame::ray_start
   bool moved = false;
   int x = 0, y = 0;
+};
+
+// The walk in lanes' zero-run batch (walk_rays_in_lanes' on_segment.lanes)
+// for a consumer whose segments' effect is nothing where their mean
+// extinction is 0: each lane's sweep over raw values (SweepLanes) and the
+// bounds its segments must lie in to be taken whole.
+struct TetZeroRunLanes {
+  static constexpr int kLanes = PreIntegration::SweepLanes::kLanes;
+  PreIntegration::SweepLanes sweeps;
+  alignas(32) float t_min[kLanes] = {}, t_max[kLanes] = {};
+  alignas(32) std::int32_t plain[kLanes] = {};  // all bits: a segment goes to the sweep as it comes
+  // A new ray in lane l, walked over [t_min, t_max]; plain: its segments
+  // reach the sweep unchanged (a ray not moved back, a mesh with node values).
+  void begin(int l, float t0, float t1, bool plain_ray) {
+    sweeps.reset(l);
+    t_min[l] = t0, t_max[l] = t1;
+    plain[l] = plain_ray ? -1 : 0;
+  }
+#if defined(__SSE2__)
+  // Of lanes first .. first + 3 (bits of mask), those whose segments lie in
+  // the zero run of their sweep, taken (as bits): a segment the consumer
+  // would take whole (within [t_min, t_max], t1 > t0, a plain lane) and
+  // find empty.
+  int take(int first, int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+    const __m128 a = _mm_loadu_ps(t0), b = _mm_loadu_ps(t1);
+    const __m128i bits = _mm_setr_epi32(1, 2, 4, 8);
+    const __m128i in_mask = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(mask), bits), bits);
+    const __m128 whole = _mm_and_ps(
+        _mm_and_ps(_mm_cmpgt_ps(b, a), _mm_cmpge_ps(a, _mm_load_ps(t_min + first))),
+        _mm_and_ps(_mm_cmple_ps(b, _mm_load_ps(t_max + first)),
+                   _mm_load_ps(reinterpret_cast<const float*>(plain + first))));
+    return sweeps.take_zero_runs(first, _mm_and_si128(in_mask, _mm_castps_si128(whole)), _mm_loadu_ps(v0),
+                                 _mm_loadu_ps(v1));
+  }
+#endif
 };
 
 struct TetVolumeFrame {

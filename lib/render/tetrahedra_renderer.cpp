@@ -49,31 +49,20 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   struct Segments {
     const TetrahedraDrawable& d;
     Pixel* pixels;
-    detail::PreIntegration::SweepLanes sweeps;
+    detail::TetZeroRunLanes runs;
     bool fma = false;  // composite_fma (detail::fma_exp())
-    alignas(32) float t_min[detail::kTetWideLanes] = {}, t_max[detail::kTetWideLanes] = {};
-    alignas(32) std::int32_t plain[detail::kTetWideLanes] = {};  // all bits: a segment goes to the sweep as it comes
     bool operator()(int lane, const detail::TetSegment& segment) {
 #if defined(__x86_64__)
-      if (fma) return d.composite_fma<Shaded>(pixels[lane], sweeps, lane, segment);
+      if (fma) return d.composite_fma<Shaded>(pixels[lane], runs.sweeps, lane, segment);
 #endif
-      return d.composite_std<Shaded>(pixels[lane], sweeps, lane, segment);
+      return d.composite_std<Shaded>(pixels[lane], runs.sweeps, lane, segment);
     }
 #if defined(__SSE2__)
     // The lanes whose segments lie in the zero run of their sweep (the
-    // packet walk's optional batch, see walk_rays_in_lanes): a segment
-    // composite() would take whole (within [t_min, t_max], t1 > t0, a lane
-    // not moved back, node values) and leave empty; lanes first .. first + 3.
+    // packet walk's optional batch, see walk_rays_in_lanes): segments
+    // composite() would leave empty.
     int lanes(int first, int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
-      const __m128 a = _mm_loadu_ps(t0), b = _mm_loadu_ps(t1);
-      const __m128i bits = _mm_setr_epi32(1, 2, 4, 8);
-      const __m128i in_mask = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(mask), bits), bits);
-      const __m128 whole = _mm_and_ps(
-          _mm_and_ps(_mm_cmpgt_ps(b, a), _mm_cmpge_ps(a, _mm_load_ps(t_min + first))),
-          _mm_and_ps(_mm_cmple_ps(b, _mm_load_ps(t_max + first)),
-                     _mm_load_ps(reinterpret_cast<const float*>(plain + first))));
-      return sweeps.take_zero_runs(first, _mm_and_si128(in_mask, _mm_castps_si128(whole)), _mm_loadu_ps(v0),
-                                   _mm_loadu_ps(v1));
+      return runs.take(first, mask, t0, t1, v0, v1);
     }
 #endif
   };
@@ -130,7 +119,7 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
     detail::EntryHint hint;  // the previous pixel's entry face
     Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
                                            Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
-    Segments<Shaded> segments{*this, pixels, detail::PreIntegration::SweepLanes(table, f_.value_runs)};
+    Segments<Shaded> segments{*this, pixels, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
 #if defined(__x86_64__)
     segments.fma = detail::fma_exp();
 #endif
@@ -142,9 +131,7 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
           f_.start_lane(ctx.tile, i, p, table);
           p.acc = glm::vec4(0.0f), p.t_first = 0.0f;
           p.moved = f_.ray_start(p.o, p.d, INFINITY, r, p.back);
-          segments.sweeps.reset(lane);
-          segments.t_min[lane] = r.t_min, segments.t_max[lane] = r.t_max;
-          segments.plain[lane] = !p.moved && node_values ? -1 : 0;
+          segments.runs.begin(lane, r.t_min, r.t_max, !p.moved && node_values);
           return true;
         },
         segments,

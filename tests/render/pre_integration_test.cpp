@@ -84,83 +84,102 @@ TEST(PreIntegration, ValueRunsHoldTheValuesWhoseNormalisedValueIsInTheRun) {
 
 // Eight lanes of chains of joined segments in raw values, each lane's
 // segments taken either four lanes at once (take_zero_runs on lanes 0-3 and
-// 4-7, where it takes them) or one by one (segment): the colour and opacity of Sweep::segment
-// and of the table's own segment on the normalised values, bit for bit.
+// 4-7, where it takes them) or one by one (segment): the colour and opacity
+// of Sweep::segment and of the table's own segment on the normalised values,
+// bit for bit; and the same with mean_extinction against Sweep's.
 TEST(PreIntegration, SweepLanesGiveTheSweepsSegments) {
   const TransferFunction tf = plateau_tf();
   const detail::PreIntegration table(tf, 0.01f, 0.02f);
   const int n = int(tf.opacity_table().size());
   const detail::PreIntegration::ValueRuns runs = table.value_runs(-0.73f, 1.0f / 1.37f);
   const std::vector<float> values = probe_values(runs, n);
-  detail::PreIntegration::SweepLanes lanes(table, runs);
-  constexpr int kL = detail::PreIntegration::SweepLanes::kLanes;
-  static_assert(kL == 8);
-  std::vector<detail::PreIntegration::Sweep> sweeps(kL, detail::PreIntegration::Sweep(table));
-  float last[kL] = {};
-  std::size_t taken = 0, took_high = 0, one_by_one = 0, nonempty = 0;
-  for (std::uint32_t step = 0; step < 40000; ++step) {
-    const RandomStream rng(21, 0, step, 0);
-    alignas(16) float v0[kL], v1[kL];
-    for (int l = 0; l < kL; ++l) {
-      if (step % 61 == std::uint32_t(l) * 7) {  // a new ray in the lane
-        lanes.reset(l);
-        sweeps[std::size_t(l)] = detail::PreIntegration::Sweep(table);
+  // Colour and opacity (segment), then the mean extinction alone.
+  for (const bool extinction : {false, true}) {
+    detail::PreIntegration::SweepLanes lanes(table, runs);
+    constexpr int kL = detail::PreIntegration::SweepLanes::kLanes;
+    static_assert(kL == 8);
+    std::vector<detail::PreIntegration::Sweep> sweeps(kL, detail::PreIntegration::Sweep(table));
+    float last[kL] = {};
+    std::size_t taken = 0, took_high = 0, one_by_one = 0, nonempty = 0;
+    for (std::uint32_t step = 0; step < 40000; ++step) {
+      const RandomStream rng(21, 0, step, 0);
+      alignas(16) float v0[kL], v1[kL];
+      for (int l = 0; l < kL; ++l) {
+        if (step % 61 == std::uint32_t(l) * 7) {  // a new ray in the lane
+          lanes.reset(l);
+          sweeps[std::size_t(l)] = detail::PreIntegration::Sweep(table);
+        }
+        const float r = rng.uniform(std::uint64_t(l), 0), q = rng.uniform(std::uint64_t(l), 1);
+        float next;
+        if (r < 0.6f)  // a small step (most of a walk's)
+          next = last[l] + 0.02f * (q - 0.5f);
+        else if (r < 0.9f)
+          next = values[std::size_t(q * float(values.size())) % values.size()];
+        else
+          next = 2.0f * q - 1.0f;
+        if (!std::isfinite(next) && std::isfinite(last[l]) && r < 0.6f) next = 0.5f;
+        // Now and then a segment that does not join the last.
+        v0[l] = rng.uniform(std::uint64_t(l), 2) < 0.05f ? 2.0f * rng.uniform(std::uint64_t(l), 3) - 1.0f
+                                                         : last[l];
+        v1[l] = next;
+        last[l] = next;
       }
-      const float r = rng.uniform(std::uint64_t(l), 0), q = rng.uniform(std::uint64_t(l), 1);
-      float next;
-      if (r < 0.6f)  // a small step (most of a walk's)
-        next = last[l] + 0.02f * (q - 0.5f);
-      else if (r < 0.9f)
-        next = values[std::size_t(q * float(values.size())) % values.size()];
-      else
-        next = 2.0f * q - 1.0f;
-      if (!std::isfinite(next) && std::isfinite(last[l]) && r < 0.6f) next = 0.5f;
-      // Now and then a segment that does not join the last.
-      v0[l] = rng.uniform(std::uint64_t(l), 2) < 0.05f ? 2.0f * rng.uniform(std::uint64_t(l), 3) - 1.0f
-                                                       : last[l];
-      v1[l] = next;
-      last[l] = next;
-    }
-    const int candidates = int(rng.uniform(9, 0) * 256.0f) & 255;
+      const int candidates = int(rng.uniform(9, 0) * 256.0f) & 255;
 #if defined(__SSE2__)
-    int took = 0;
-    for (int h = 0; h < kL; h += 4) {
-      const int c = candidates >> h;
-      const __m128i mask = _mm_setr_epi32(-(c & 1), -(c >> 1 & 1), -(c >> 2 & 1), -(c >> 3 & 1));
-      const int half = lanes.take_zero_runs(h, mask, _mm_load_ps(v0 + h), _mm_load_ps(v1 + h));
-      ASSERT_EQ(half & ~15, 0);
-      took |= half << h;
-    }
-    ASSERT_EQ(took & ~candidates, 0);
+      int took = 0;
+      for (int h = 0; h < kL; h += 4) {
+        const int c = candidates >> h;
+        const __m128i mask = _mm_setr_epi32(-(c & 1), -(c >> 1 & 1), -(c >> 2 & 1), -(c >> 3 & 1));
+        const int half = lanes.take_zero_runs(h, mask, _mm_load_ps(v0 + h), _mm_load_ps(v1 + h));
+        ASSERT_EQ(half & ~15, 0);
+        took |= half << h;
+      }
+      ASSERT_EQ(took & ~candidates, 0);
 #else
-    const int took = 0;
+      const int took = 0;
 #endif
-    for (int l = 0; l < kL; ++l) {
-      const float len = 0.001f + 0.05f * rng.uniform(std::uint64_t(l), 4);
-      const float u0 = runs.normalize(v0[l]), u1 = runs.normalize(v1[l]);
-      const glm::vec4 want = sweeps[std::size_t(l)].segment(u0, u1, len);
-      const glm::vec4 direct = table.segment(u0, u1, len);
-      glm::vec4 got(0.0f);
-      if (took >> l & 1) {
-        ++taken, took_high += l >= 4;
-      } else {
-        got = lanes.segment(l, v0[l], v1[l], len);
-        ++one_by_one;
+      for (int l = 0; l < kL; ++l) {
+        const float len = 0.001f + 0.05f * rng.uniform(std::uint64_t(l), 4);
+        const float u0 = runs.normalize(v0[l]), u1 = runs.normalize(v1[l]);
+        if (extinction) {  // the stochastic pass's use: the mean extinction alone
+          const float want = sweeps[std::size_t(l)].mean_extinction(u0, u1);
+          float got = 0.0f, gu0 = u0, gu1 = u1;
+          if (took >> l & 1)
+            ++taken, took_high += l >= 4;
+          else
+            got = lanes.mean_extinction(l, v0[l], v1[l], gu0, gu1), ++one_by_one;
+          ASSERT_EQ(bits(got), bits(want)) << "step " << step << " lane " << l;
+          ASSERT_EQ(bits(gu0), bits(u0));
+          if (want > 0.0f) {
+            ASSERT_EQ(bits(gu1), bits(u1));
+          }
+          nonempty += want > 0.0f;
+          continue;
+        }
+        const glm::vec4 want = sweeps[std::size_t(l)].segment(u0, u1, len);
+        const glm::vec4 direct = table.segment(u0, u1, len);
+        glm::vec4 got(0.0f);
+        if (took >> l & 1) {
+          ++taken, took_high += l >= 4;
+        } else {
+          got = lanes.segment(l, v0[l], v1[l], len);
+          ++one_by_one;
+        }
+        for (int c = 0; c < 4; ++c) {
+          ASSERT_EQ(bits(got[c]), bits(want[c])) << "step " << step << " lane " << l << " v0 " << v0[l]
+                                                 << " v1 " << v1[l] << " channel " << c;
+          ASSERT_EQ(bits(direct[c]), bits(want[c]));
+        }
+        nonempty += want.a > 0.0f;
       }
-      for (int c = 0; c < 4; ++c) {
-        ASSERT_EQ(bits(got[c]), bits(want[c])) << "step " << step << " lane " << l << " v0 " << v0[l]
-                                               << " v1 " << v1[l] << " channel " << c;
-        ASSERT_EQ(bits(direct[c]), bits(want[c]));
-      }
-      nonempty += want.a > 0.0f;
     }
-  }
 #if defined(__SSE2__)
-  EXPECT_GT(taken, 40000u);
-  EXPECT_GT(took_high, 20000u);
+    EXPECT_GT(taken, 40000u);
+    EXPECT_GT(took_high, 20000u);
 #endif
-  EXPECT_GT(one_by_one, 80000u);
-  EXPECT_GT(nonempty, 40000u);
+    EXPECT_GT(one_by_one, 80000u);
+    EXPECT_GT(nonempty, 40000u);
+  }
 }
 
 // The branch-free clamp and the colour index of both ends in one register
