@@ -52,6 +52,14 @@ inline constexpr int kTetWideLanes = 8;
 //     ray (then neither segments nor end come for it);
 //   on_segment(lane, const TetSegment&) -> bool: as TetWalker::walk's;
 //   end(lane, i): ray i's walk is over (called once per begun ray).
+// Optionally on_segment.lanes(first, lanes, t0, t1, v0, v1) -> int: after
+//   each step, for each four lanes first .. first + 3 (first = 0, and 4 with
+//   eight lanes), of the lanes (bits, lane first + l at bit l) whose next
+//   segments are [t0[l], t1[l]] with values v0[l], v1[l] (the arrays start at
+//   lane first), the lanes whose segments it took at once, as bits: it may
+//   take a segment only where on_segment would get exactly that segment
+//   (t1 > t0 within the ray's [t_min, t_max], a mesh with node values) and
+//   return true; those lanes walk on without on_segment.
 // hint: as TetWalker::walk's, used by the rays in index order.
 template <int Lanes = 4, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
@@ -473,6 +481,15 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
     for (int l = 0; l < W; ++l)
       if (cur[l].steps_left == 0) held |= 1 << l;  // the scalar step stops the walk
     const int scalar = packet_step(avx2, mesh, P, held, out) & active;
+    int taken = 0;
+    if constexpr (requires { on_segment.lanes(0, 0, out.t0, out.t1, out.v0, out.v1); }) {
+      // In four-lane halves (SSE registers), each at its lanes' offset.
+      const int walking = active & ~scalar;
+#pragma GCC unroll 2
+      for (int h = 0; h < W; h += 4)
+        taken |= on_segment.lanes(h, walking >> h & 15, out.t0 + h, out.t1 + h, out.v0 + h, out.v1 + h)
+                 << h;
+    }
     // Unrolled: each lane's branches (the loop's own, the sweep's zero-run
     // test, the compositing) at their own address, so that each is
     // predicted from its own ray's history.
@@ -486,6 +503,7 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
         more = scalar_step(P, l, *w[l], c, seg);
       } else {
         --c.steps_left, ++c.steps;
+        if (taken >> l & 1) continue;
         more = w[l]->emit_inline(c, cells[l], out.t0[l], out.t1[l], out.v0[l], out.v1[l], seg);
       }
       if (!more) {

@@ -35,6 +35,80 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   }
 
  private:
+  // A pixel in a lane: its rays, where its walk starts, what it has gathered.
+  struct Pixel : detail::TetLanePixel {
+    using TetLanePixel::TetLanePixel;
+    glm::vec4 acc{0.0f};  // premultiplied colour and alpha
+    float t_first = 0.0f;
+  };
+  // The lanes' segments (eight lanes, or four without AVX2). Most lie in a
+  // run of table intervals without extinction (71% of an exact frame's):
+  // `lanes` takes those of four lanes at once (the sweeps' state in lanes),
+  // the others come one lane at a time, to composite().
+  template <bool Shaded>
+  struct Segments {
+    const TetrahedraDrawable& d;
+    Pixel* pixels;
+    detail::TetZeroRunLanes runs;
+    bool fma = false;  // composite_fma (detail::fma_exp())
+    bool operator()(int lane, const detail::TetSegment& segment) {
+#if defined(__x86_64__)
+      if (fma) return d.composite_fma<Shaded>(pixels[lane], runs.sweeps, lane, segment);
+#endif
+      return d.composite_std<Shaded>(pixels[lane], runs.sweeps, lane, segment);
+    }
+#if defined(__SSE2__)
+    // The lanes whose segments lie in the zero run of their sweep (the
+    // packet walk's optional batch, see walk_rays_in_lanes): segments
+    // composite() would leave empty.
+    int lanes(int first, int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+      return runs.take(first, mask, t0, t1, v0, v1);
+    }
+#endif
+  };
+
+  // Front-to-back "over" of lane pixel p's segment: C += (1 - A) c_i,
+  // A += (1 - A) a_i (the four channels at once); false when p is opaque
+  // enough to stop. Out of line, in two forms: with std::exp, and compiled
+  // for AVX2 and FMA with glibc's expf inline (FmaExp, the same bits) where
+  // glibc's expf is that one.
+  template <bool Shaded, class Exp>
+  [[gnu::always_inline]] bool composite(Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane,
+                                        const detail::TetSegment& segment) const {
+    detail::TetSegment s = segment;
+    if (!f_.lane_segment(p, s)) return true;
+    glm::vec4 c = sweeps.segment(lane, s.v0, s.v1, s.t1 - s.t0, Exp{});
+    if (!(c.a > 0.0f)) return true;
+    if constexpr (Shaded) {
+      // Shade the segment's mean colour at its midpoint, then premultiply again.
+      const glm::vec3 q = p.world.origin + (0.5f * (s.t0 + s.t1)) * p.world.direction;
+      const glm::vec3 color = f_.table->mean_color(f_.normalize(s.v0), f_.normalize(s.v1));
+      c = glm::vec4(c.a * f_.shade_cell(color, s.cell, q, p.world.direction), c.a);
+    }
+    if (p.acc.a == 0.0f) p.t_first = s.t0;
+#if defined(__SSE2__)
+    // glm's acc += (1 - acc.a) c in one register.
+    const __m128 acc = _mm_loadu_ps(&p.acc.x);
+    const __m128 w = _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(3, 3, 3, 3)));
+    _mm_storeu_ps(&p.acc.x, _mm_add_ps(acc, _mm_mul_ps(w, _mm_loadu_ps(&c.x))));
+#else
+    p.acc += (1.0f - p.acc.a) * c;
+#endif
+    return p.acc.a < early_;
+  }
+  template <bool Shaded>
+  [[gnu::noinline]] bool composite_std(Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane,
+                                       const detail::TetSegment& segment) const {
+    return composite<Shaded, detail::StdExp>(p, sweeps, lane, segment);
+  }
+#if defined(__x86_64__)
+  template <bool Shaded>
+  [[gnu::noinline]] __attribute__((target("avx2,fma"))) bool composite_fma(
+      Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane, const detail::TetSegment& segment) const {
+    return composite<Shaded, detail::FmaExp>(p, sweeps, lane, segment);
+  }
+#endif
+
   // The tile's pixels walked eight at a time (four without AVX2), one in each
   // lane (walk_rays_in_lanes): the walks' cell chains run side by side. One
   // pixel's walk after the other, with whole walkers interleaved, had been
@@ -43,13 +117,13 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   void render(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
-    struct Pixel : detail::TetLanePixel {
-      using TetLanePixel::TetLanePixel;
-      glm::vec4 acc{0.0f};  // premultiplied colour and alpha
-      float t_first = 0.0f;
-    };
     Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
                                            Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
+    Segments<Shaded> segments{*this, pixels, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
+#if defined(__x86_64__)
+    segments.fma = detail::fma_exp();
+#endif
+    const bool node_values = f_.mesh->cell_values.empty();
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
@@ -57,29 +131,10 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
           f_.start_lane(ctx.tile, i, p, table);
           p.acc = glm::vec4(0.0f), p.t_first = 0.0f;
           p.moved = f_.ray_start(p.o, p.d, INFINITY, r, p.back);
+          segments.runs.begin(lane, r.t_min, r.t_max, !p.moved && node_values);
           return true;
         },
-        // Front-to-back "over": C += (1 - A) c_i, A += (1 - A) a_i (the four
-        // lanes at once). Forced inline: with the sweep's zero-run test GCC
-        // called the lambda out of line (+4% instructions, 606-650 against
-        // 571-587 CPU-ms per 512^2 frame).
-        [&](int lane, const detail::TetSegment& segment) __attribute__((always_inline)) {
-          Pixel& p = pixels[lane];
-          detail::TetSegment s = segment;
-          if (!f_.lane_segment(p, s)) return true;
-          const float u0 = f_.normalize(s.v0), u1 = f_.normalize(s.v1);
-          glm::vec4 c = p.sweep.segment(u0, u1, s.t1 - s.t0);
-          if (!(c.a > 0.0f)) return true;
-          if constexpr (Shaded) {
-            // Shade the segment's mean colour at its midpoint, then premultiply again.
-            const glm::vec3 q = p.world.origin + (0.5f * (s.t0 + s.t1)) * p.world.direction;
-            c = glm::vec4(
-                c.a * f_.shade_cell(table.mean_color(u0, u1), s.cell, q, p.world.direction), c.a);
-          }
-          if (p.acc.a == 0.0f) p.t_first = s.t0;
-          p.acc += (1.0f - p.acc.a) * c;
-          return p.acc.a < early_;
-        },
+        segments,
         [&](int lane, int) {
           const Pixel& p = pixels[lane];
           if (p.acc.a > 0.0f) out.write(p.x, p.y, p.acc, f_.depth(p.world, p.t_first));
