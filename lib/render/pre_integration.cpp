@@ -13,12 +13,33 @@ namespace {
 std::atomic<bool> g_fma_exp_off{false};
 }  // namespace
 
+namespace {
+// FmaExp against this process's std::exp on 4,000-odd arguments spread over
+// [-88, -0] (bit patterns 272,183 apart, then -88 itself): a C library whose
+// expf is not glibc's FMA form (another version, another library) fails here
+// and the callers keep std::exp, so the bytes never depend on which one runs.
+// About 40 microseconds, once per process.
+__attribute__((target("avx2,fma"))) bool fma_exp_matches_library() {
+  const std::uint32_t first = std::bit_cast<std::uint32_t>(-0.0f),
+                      last = std::bit_cast<std::uint32_t>(-88.0f);
+  for (std::uint32_t b = first;; b += 272183u) {
+    const float x = std::bit_cast<float>(std::min(b, last));
+    if (std::bit_cast<std::uint32_t>(FmaExp{}(x)) != std::bit_cast<std::uint32_t>(std::exp(x)))
+      return false;
+    if (b >= last) return true;
+  }
+}
+}  // namespace
+
 bool fma_exp() {
-  static const bool cpu = __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2");
-  return cpu && !g_fma_exp_off.load(std::memory_order_relaxed);
+  static const bool usable =
+      __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2") && fma_exp_matches_library();
+  return usable && !g_fma_exp_off.load(std::memory_order_relaxed);
 }
 
-void set_fma_exp(bool on) { g_fma_exp_off.store(!on, std::memory_order_relaxed); }
+void set_fma_exp(bool on) {
+  g_fma_exp_off.store(!on, std::memory_order_relaxed);
+}
 #endif
 
 PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,

@@ -51,7 +51,9 @@ struct StdExp {
 };
 #if defined(__x86_64__)
 // Whether FmaExp is glibc's expf on this CPU (and may be used): glibc takes
-// its FMA form (__expf_fma) where the CPU has FMA and AVX2; set_fma_exp(false)
+// its FMA form (__expf_fma) where the CPU has FMA and AVX2, and on first use
+// FmaExp is compared with the process's std::exp bit for bit on 4,000-odd
+// arguments (off if one differs: another C library); set_fma_exp(false)
 // turns FmaExp off (for tests: then the callers use StdExp).
 bool fma_exp();
 void set_fma_exp(bool on);
@@ -74,11 +76,14 @@ struct FmaExp {
         0x3feeace5422aa0db, 0x3feeb737b0cdc5e5, 0x3feec49182a3f090, 0x3feed503b23e255d,
         0x3feee89f995ad3ad, 0x3feeff76f2fb5e47, 0x3fef199bdd85529c, 0x3fef3720dcef9069,
         0x3fef5818dcfba487, 0x3fef7c97337b9b5f, 0x3fefa4afa2a490da, 0x3fefd0765b6e4540};
-    const auto d = [](std::uint64_t b) { return _mm_castsi128_pd(_mm_cvtsi64_si128(std::int64_t(b))); };
+    const auto d = [](std::uint64_t b) {
+      return _mm_castsi128_pd(_mm_cvtsi64_si128(std::int64_t(b)));
+    };
     const __m128d inv_ln2 = d(0x40471547652b82fe), shift = d(0x4338000000000000),
-                  c0 = d(0x3ebc6af84b912394), c1 = d(0x3f2ebfce50fac4f3), c2 = d(0x3f962e42ff0c52d6),
-                  one = d(0x3ff0000000000000);
-    const __m128d xd = _mm_cvtss_sd(_mm_setzero_pd(), _mm_max_ss(_mm_set_ss(x), _mm_set_ss(-88.0f)));
+                  c0 = d(0x3ebc6af84b912394), c1 = d(0x3f2ebfce50fac4f3),
+                  c2 = d(0x3f962e42ff0c52d6), one = d(0x3ff0000000000000);
+    const __m128d xd =
+        _mm_cvtss_sd(_mm_setzero_pd(), _mm_max_ss(_mm_set_ss(x), _mm_set_ss(-88.0f)));
     const __m128d z = _mm_fmadd_sd(inv_ln2, xd, shift);
     const auto ki = std::uint64_t(_mm_cvtsi128_si64(_mm_castpd_si128(z)));
     const __m128d kd = _mm_sub_sd(z, shift);
@@ -106,8 +111,8 @@ class PreIntegration {
   // differences of C at 128^2) than a second C costs.
   struct End {
     float u = 0.0f;
-    float f = 0.0f;  // clamp(u, 0, 1) (n - 1)
-    int i = 0;       // the table interval min(int(f), n - 2)
+    float f = 0.0f;                       // clamp(u, 0, 1) (n - 1)
+    int i = 0;                            // the table interval min(int(f), n - 2)
     bool finite = false, inside = false;  // inside: 0 <= u <= 1
   };
   // Written field by field in place: a copy of a freshly built End was read
@@ -204,16 +209,16 @@ class PreIntegration {
     }
     // The segment from the last end to u1, not in its zero run.
     [[gnu::noinline]] float integrate(float u1) {
-      const float tau = t_->advance(last_, u_, stale_, u1, run_lo_, run_hi_, t_->zero_run_lo_.data(),
-                                    t_->zero_run_hi_.data());
+      const float tau = t_->advance(last_, u_, stale_, u1, run_lo_, run_hi_,
+                                    t_->zero_run_lo_.data(), t_->zero_run_hi_.data());
       u_ = u1;
       stale_ = false;
       return tau;
     }
 
     const PreIntegration* t_;
-    End last_;  // the last segment's u1 end, unless stale_
-    float u_ = 0.0f;  // the last segment's u1
+    End last_;                             // the last segment's u1 end, unless stale_
+    float u_ = 0.0f;                       // the last segment's u1
     float run_lo_ = 0.0f, run_hi_ = 0.0f;  // the zero run of u_'s interval (see zero_run)
     bool has_last_ = false, stale_ = false;
   };
@@ -242,7 +247,10 @@ class PreIntegration {
    public:
     static constexpr int kLanes = 8;  // kTetWideLanes (tet_packet.hpp)
     SweepLanes(const PreIntegration& table, const ValueRuns& runs)
-        : t_(&table), run_lo_(runs.lo.data()), run_hi_(runs.hi.data()), offset_(runs.offset),
+        : t_(&table),
+          run_lo_(runs.lo.data()),
+          run_hi_(runs.hi.data()),
+          offset_(runs.offset),
           scale_(runs.scale) {
       for (int l = 0; l < kLanes; ++l) reset(l);
     }
@@ -258,7 +266,8 @@ class PreIntegration {
     // Lane l's segment from raw v0 to v1 of length L: premultiplied colour
     // (rgb) and opacity (a), as Sweep::segment of the normalised values.
     template <class Exp = StdExp>
-    [[gnu::always_inline]] glm::vec4 segment(int l, float v0, float v1, float length, Exp exp = {}) {
+    [[gnu::always_inline]] glm::vec4 segment(int l, float v0, float v1, float length,
+                                             Exp exp = {}) {
       float u0, u1;
       const float tau = mean_extinction(l, v0, v1, u0, u1);
       return t_->segment_of(tau, u0, u1, length, exp);
@@ -280,8 +289,8 @@ class PreIntegration {
         return 0.0f;
       }
       u1 = normalize(v1);
-      const float tau = t_->advance(end_[l], normalize(last_[l]), stale_[l] != 0, u1, lo_[l], hi_[l],
-                                    run_lo_, run_hi_);
+      const float tau = t_->advance(end_[l], normalize(last_[l]), stale_[l] != 0, u1, lo_[l],
+                                    hi_[l], run_lo_, run_hi_);
       last_[l] = v1;
       stale_[l] = 0;
       return tau;
@@ -308,14 +317,16 @@ class PreIntegration {
 #endif
 
    private:
-    alignas(32) float last_[kLanes];  // the last end's raw value
+    alignas(32) float last_[kLanes];             // the last end's raw value
     alignas(32) float lo_[kLanes], hi_[kLanes];  // its zero run in raw values
-    alignas(32) std::int32_t stale_[kLanes];  // all bits: end_ is not the last end's
+    alignas(32) std::int32_t stale_[kLanes];     // all bits: end_ is not the last end's
     End end_[kLanes];
     const PreIntegration* t_;
     const float *run_lo_, *run_hi_;  // the ValueRuns' bounds
-    float offset_, scale_;  // and its normalisation, as ValueRuns::normalize
-    float normalize(float v) const { return (v - offset_) * scale_; }
+    float offset_, scale_;           // and its normalisation, as ValueRuns::normalize
+    float normalize(float v) const {
+      return (v - offset_) * scale_;
+    }
   };
 
   // 1 - exp(-x) for x >= 0 (0 otherwise): a Taylor polynomial below 1/32
@@ -361,7 +372,9 @@ class PreIntegration {
     return c;
 #endif
   }
-  glm::vec3 mean_color(float u0, float u1) const { return glm::vec3(mean_color4(u0, u1)); }
+  glm::vec3 mean_color(float u0, float u1) const {
+    return glm::vec3(mean_color4(u0, u1));
+  }
   // The same in the first three of four lanes (the table rows are 16 B, so
   // that the compiler can do the four channels at once; the fourth is 0).
   glm::vec4 mean_color4(float u0, float u1) const {
@@ -407,7 +420,8 @@ class PreIntegration {
 #if defined(__SSE2__)
     const __m128 x1 = _mm_set1_ps(1.0f - x), x0 = _mm_set1_ps(x);
     const auto lerp = [&](const glm::vec4* r) {
-      return _mm_add_ps(_mm_mul_ps(x1, _mm_loadu_ps(&r[0].x)), _mm_mul_ps(x0, _mm_loadu_ps(&r[1].x)));
+      return _mm_add_ps(_mm_mul_ps(x1, _mm_loadu_ps(&r[0].x)),
+                        _mm_mul_ps(x0, _mm_loadu_ps(&r[1].x)));
     };
     glm::vec4 c;
     _mm_storeu_ps(&c.x, _mm_add_ps(_mm_mul_ps(_mm_set1_ps(1.0f - y), lerp(a)),
@@ -435,16 +449,20 @@ class PreIntegration {
   DepthInverse depth_inverse(float u0, float u1, float length, float mean_tau) const;
   float fraction(const DepthInverse& s, float depth) const;
 
-  float reference_length() const { return reference_length_; }
-  float unit_distance() const { return unit_distance_; }
+  float reference_length() const {
+    return reference_length_;
+  }
+  float unit_distance() const {
+    return unit_distance_;
+  }
 
  private:
   // The segment from the last end (its value u_last; `last` holds its End
   // unless stale) to u1, outside the last end's zero run: its mean
   // extinction; `last` becomes u1's End and [lo, hi) u1's zero run, read
   // from the bounds run_lo, run_hi (zero_run's, or ValueRuns').
-  [[gnu::always_inline]] float advance(End& last, float u_last, bool stale, float u1, float& lo, float& hi,
-                const float* run_lo, const float* run_hi) const {
+  [[gnu::always_inline]] float advance(End& last, float u_last, bool stale, float u1, float& lo,
+                                       float& hi, const float* run_lo, const float* run_hi) const {
     if (stale) set_end(last, u_last);
     End e1;
     set_end(e1, u1);
@@ -468,9 +486,9 @@ class PreIntegration {
 
   float unit_distance_, reference_length_;
   int n_;
-  float last_node_;  // float(n_ - 1)
+  float last_node_;     // float(n_ - 1)
   double last_node_d_;  // double(n_ - 1)
-  int last_interval_;  // n_ - 2
+  int last_interval_;   // n_ - 2
   double h_;
   std::vector<float> tau_;
   std::vector<double> cum_;

@@ -142,7 +142,8 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       return false;
     }
 #if defined(__SSE2__)
-    int lanes(int first, int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+    int lanes(int first, int mask, const float* t0, const float* t1, const float* v0,
+              const float* v1) {
       return runs.take(first, mask, t0, t1, v0, v1);
     }
 #endif
@@ -154,7 +155,8 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
     detail::EntryHint hint;  // the previous pixel's entry face
     Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
                                            Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
-    Segments<Shaded> segments{*this, pixels, out, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
+    Segments<Shaded> segments{
+        *this, pixels, out, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
     const bool node_values = f_.mesh->cell_values.empty();
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
@@ -170,15 +172,14 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
           if (std::isfinite(z_there) && cos > 0.0f)
             t_max = (z_there - glm::dot(p.world.origin - f_.cam.eye, f_.cam.forward)) / cos;
           if (!(t_max > 0.0f)) return false;
-          p.rng = RandomStream(seed_, ctx.pass,
-                               std::uint32_t(p.y) * std::uint32_t(f_.cam.width) + std::uint32_t(p.x),
-                               object_id_);
+          p.rng = RandomStream(
+              seed_, ctx.pass,
+              std::uint32_t(p.y) * std::uint32_t(f_.cam.width) + std::uint32_t(p.x), object_id_);
           p.moved = f_.ray_start(p.o, p.d, t_max, r, p.back);
           segments.runs.begin(lane, r.t_min, r.t_max, !p.moved && node_values);
           return true;
         },
-        segments,
-        [](int, int) {}, &hint);
+        segments, [](int, int) {}, &hint);
   }
 
   detail::TetVolumeFrame f_;

@@ -126,13 +126,16 @@ class TetPacket {
     return step_body(m, P, scalar, out);
   }
   __attribute__((target("avx2"))) static int step_avx2(const TetMesh& m, State& P, int scalar,
-                                                      Out& out) {
+                                                       Out& out) {
     return step_body(m, P, scalar, out);
   }
-  __attribute__((target("avx2"))) static int step8(const TetMesh& m, State& P, int scalar, Out& out);
+  __attribute__((target("avx2"))) static int step8(const TetMesh& m, State& P, int scalar,
+                                                   Out& out);
   static int packet_step(bool avx2, const TetMesh& m, State& P, int scalar, Out& out) {
-    if constexpr (W == 8) return step8(m, P, scalar, out);
-    else return avx2 ? step_avx2(m, P, scalar, out) : step(m, P, scalar, out);
+    if constexpr (W == 8)
+      return step8(m, P, scalar, out);
+    else
+      return avx2 ? step_avx2(m, P, scalar, out) : step(m, P, scalar, out);
   }
 };
 
@@ -207,12 +210,13 @@ inline int TetPacket<W>::step_body(const TetMesh& m, State& P, int scalar, Out& 
   }
   const __m128 zero = _mm_setzero_ps();
   __m128 pos[3], neg[3], m2[3];
-  for (int k = 0; k < 3; ++k) pos[k] = _mm_cmpgt_ps(ts[k], zero), neg[k] = _mm_cmplt_ps(ts[k], zero);
+  for (int k = 0; k < 3; ++k)
+    pos[k] = _mm_cmpgt_ps(ts[k], zero), neg[k] = _mm_cmplt_ps(ts[k], zero);
   // The left-out vertex k2 (SseLanes::left_out_mask): s_{k2+2} > 0 and s_{k2+1} < 0.
   for (int j = 0; j < 3; ++j) m2[j] = _mm_and_ps(pos[(j + 2) % 3], neg[(j + 1) % 3]);
   // The common path: no side is 0 and a face fits (else the scalar step's ties).
-  const __m128 nonzero = _mm_and_ps(_mm_and_ps(_mm_or_ps(pos[0], neg[0]), _mm_or_ps(pos[1], neg[1])),
-                                    _mm_or_ps(pos[2], neg[2]));
+  const __m128 nonzero = _mm_and_ps(
+      _mm_and_ps(_mm_or_ps(pos[0], neg[0]), _mm_or_ps(pos[1], neg[1])), _mm_or_ps(pos[2], neg[2]));
   __m128i ok = _mm_castps_si128(_mm_and_ps(nonzero, _mm_or_ps(_mm_or_ps(m2[0], m2[1]), m2[2])));
   // The left-out vertex's id, and the neighbour across the face opposite it
   // (the cell's local index whose id matches: a cell holds it once).
@@ -221,8 +225,9 @@ inline int TetPacket<W>::step_body(const TetMesh& m, State& P, int scalar, Out& 
     g[k] = _mm_load_si128(reinterpret_cast<const __m128i*>(P.g[k]));
     mi[k] = _mm_castps_si128(m2[k]);
   }
-  const __m128i gl = _mm_or_si128(_mm_or_si128(_mm_and_si128(mi[0], g[0]), _mm_and_si128(mi[1], g[1])),
-                                  _mm_and_si128(mi[2], g[2]));
+  const __m128i gl =
+      _mm_or_si128(_mm_or_si128(_mm_and_si128(mi[0], g[0]), _mm_and_si128(mi[1], g[1])),
+                   _mm_and_si128(mi[2], g[2]));
   const __m128i nb = _mm_or_si128(
       _mm_or_si128(_mm_and_si128(_mm_cmpeq_epi32(_mm_castps_si128(t0), gl), _mm_castps_si128(n0)),
                    _mm_and_si128(_mm_cmpeq_epi32(_mm_castps_si128(t1), gl), _mm_castps_si128(n1))),
@@ -292,16 +297,19 @@ inline int TetPacket<W>::step_body(const TetMesh& m, State& P, int scalar, Out& 
   return ~okbits & 15;
 }
 
-
 // Eight 16-byte rows, transposed: a gets element 0 of rows 0..7, b element 1,
 // and so on (rows 0..3 in the low half, 4..7 in the high half: lane order).
 // Data movement only.
 [[gnu::always_inline]] __attribute__((target("avx2"))) inline void tet_transpose_rows8(
     const float* const r[8], __m256& a, __m256& b, __m256& c, __m256& d) {
-  const __m256 r0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[0])), _mm_loadu_ps(r[4]), 1);
-  const __m256 r1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[1])), _mm_loadu_ps(r[5]), 1);
-  const __m256 r2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[2])), _mm_loadu_ps(r[6]), 1);
-  const __m256 r3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[3])), _mm_loadu_ps(r[7]), 1);
+  const __m256 r0 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[0])), _mm_loadu_ps(r[4]), 1);
+  const __m256 r1 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[1])), _mm_loadu_ps(r[5]), 1);
+  const __m256 r2 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[2])), _mm_loadu_ps(r[6]), 1);
+  const __m256 r3 =
+      _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(r[3])), _mm_loadu_ps(r[7]), 1);
   const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpacklo_ps(r2, r3);
   const __m256 t2 = _mm256_unpackhi_ps(r0, r1), t3 = _mm256_unpackhi_ps(r2, r3);
   a = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
@@ -316,7 +324,7 @@ inline int TetPacket<W>::step_body(const TetMesh& m, State& P, int scalar, Out& 
 // cell ids by the apex's local index, the next cell and apex kept as vectors.
 template <int W>
 __attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State& P, int scalar,
-                                                       Out& out) {
+                                                        Out& out) {
   static_assert(W == 8);
   const glm::uvec4* tets = m.tets.data();
   const glm::uvec4* nbs = m.neighbors.data();
@@ -332,12 +340,14 @@ __attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State&
   tet_transpose_rows8(rows, n0, n1, n2, n3);
   // The apex's id: the cell id at the apex's local index.
   const __m256i ga = _mm256_or_si256(
-      _mm256_or_si256(
-          _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_setzero_si256()), _mm256_castps_si256(t0)),
-          _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_set1_epi32(1)), _mm256_castps_si256(t1))),
+      _mm256_or_si256(_mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_setzero_si256()),
+                                       _mm256_castps_si256(t0)),
+                      _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_set1_epi32(1)),
+                                       _mm256_castps_si256(t1))),
       _mm256_or_si256(
           _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_set1_epi32(2)), _mm256_castps_si256(t2)),
-          _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_set1_epi32(3)), _mm256_castps_si256(t3))));
+          _mm256_and_si256(_mm256_cmpeq_epi32(apex, _mm256_set1_epi32(3)),
+                           _mm256_castps_si256(t3))));
   alignas(32) std::uint32_t gav[8];
   _mm256_store_si256(reinterpret_cast<__m256i*>(gav), ga);
   for (int l = 0; l < 8; ++l) rows[l] = &nodes[gav[l]].x;
@@ -359,30 +369,38 @@ __attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State&
   const __m256 zero = _mm256_setzero_ps();
   __m256 pos[3], neg[3], m2[3];
   for (int k = 0; k < 3; ++k)
-    pos[k] = _mm256_cmp_ps(ts[k], zero, _CMP_GT_OQ), neg[k] = _mm256_cmp_ps(ts[k], zero, _CMP_LT_OQ);
+    pos[k] = _mm256_cmp_ps(ts[k], zero, _CMP_GT_OQ),
+    neg[k] = _mm256_cmp_ps(ts[k], zero, _CMP_LT_OQ);
   for (int j = 0; j < 3; ++j) m2[j] = _mm256_and_ps(pos[(j + 2) % 3], neg[(j + 1) % 3]);
-  const __m256 nonzero = _mm256_and_ps(
-      _mm256_and_ps(_mm256_or_ps(pos[0], neg[0]), _mm256_or_ps(pos[1], neg[1])), _mm256_or_ps(pos[2], neg[2]));
-  __m256i ok = _mm256_castps_si256(_mm256_and_ps(nonzero, _mm256_or_ps(_mm256_or_ps(m2[0], m2[1]), m2[2])));
+  const __m256 nonzero =
+      _mm256_and_ps(_mm256_and_ps(_mm256_or_ps(pos[0], neg[0]), _mm256_or_ps(pos[1], neg[1])),
+                    _mm256_or_ps(pos[2], neg[2]));
+  __m256i ok =
+      _mm256_castps_si256(_mm256_and_ps(nonzero, _mm256_or_ps(_mm256_or_ps(m2[0], m2[1]), m2[2])));
   __m256i g[3];
   for (int k = 0; k < 3; ++k) g[k] = _mm256_load_si256(reinterpret_cast<const __m256i*>(P.g[k]));
-  const __m256i gl = _mm256_or_si256(
-      _mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(m2[0]), g[0]),
-                      _mm256_and_si256(_mm256_castps_si256(m2[1]), g[1])),
-      _mm256_and_si256(_mm256_castps_si256(m2[2]), g[2]));
+  const __m256i gl =
+      _mm256_or_si256(_mm256_or_si256(_mm256_and_si256(_mm256_castps_si256(m2[0]), g[0]),
+                                      _mm256_and_si256(_mm256_castps_si256(m2[1]), g[1])),
+                      _mm256_and_si256(_mm256_castps_si256(m2[2]), g[2]));
   const __m256i nb = _mm256_or_si256(
-      _mm256_or_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t0), gl), _mm256_castps_si256(n0)),
-                      _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t1), gl), _mm256_castps_si256(n1))),
-      _mm256_or_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t2), gl), _mm256_castps_si256(n2)),
-                      _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t3), gl), _mm256_castps_si256(n3))));
+      _mm256_or_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t0), gl),
+                                       _mm256_castps_si256(n0)),
+                      _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t1), gl),
+                                       _mm256_castps_si256(n1))),
+      _mm256_or_si256(_mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t2), gl),
+                                       _mm256_castps_si256(n2)),
+                      _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t3), gl),
+                                       _mm256_castps_si256(n3))));
   ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(nb, _mm256_set1_epi32(-1)), ok);
   const __m256i bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
   const __m256i keep = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(scalar), bits), bits);
   ok = _mm256_andnot_si256(keep, ok);
   const __m256 okf = _mm256_castsi256_ps(ok);
-  const __m256 qa = _mm256_mul_ps(
-      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ax, dx), _mm256_mul_ps(ay, dy)), _mm256_mul_ps(az, dz)),
-      _mm256_load_ps(P.inv_dd));
+  const __m256 qa =
+      _mm256_mul_ps(_mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ax, dx), _mm256_mul_ps(ay, dy)),
+                                  _mm256_mul_ps(az, dz)),
+                    _mm256_load_ps(P.inv_dd));
   __m256 qn[3], vn[3], sn[3];
   const __m256 sign = _mm256_set1_ps(-0.0f);
   for (int k = 0; k < 3; ++k) {
@@ -394,7 +412,8 @@ __attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State&
     qn[k] = _mm256_blendv_ps(_mm256_load_ps(P.q[k]), qa, mk);
     vn[k] = _mm256_blendv_ps(_mm256_load_ps(P.v[k]), aw, mk);
     sn[k] = _mm256_blendv_ps(
-        _mm256_blendv_ps(_mm256_load_ps(P.s[k]), _mm256_xor_ps(ts[(k + 1) % 3], sign), mk), ts[k], mk1);
+        _mm256_blendv_ps(_mm256_load_ps(P.s[k]), _mm256_xor_ps(ts[(k + 1) % 3], sign), mk), ts[k],
+        mk1);
     _mm256_store_ps(P.q[k], qn[k]);
     _mm256_store_ps(P.v[k], vn[k]);
     _mm256_store_ps(P.s[k], sn[k]);
@@ -420,7 +439,8 @@ __attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State&
   _mm256_store_ps(out.v0, vin), _mm256_store_ps(out.v1, vc);
   _mm256_store_ps(P.t_in, _mm256_blendv_ps(tin, tout, okf));
   _mm256_store_ps(P.v_in, _mm256_blendv_ps(vin, vc, okf));
-  const __m256i next_cell = _mm256_srli_epi32(nb, 2), next_apex = _mm256_and_si256(nb, _mm256_set1_epi32(3));
+  const __m256i next_cell = _mm256_srli_epi32(nb, 2),
+                next_apex = _mm256_and_si256(nb, _mm256_set1_epi32(3));
   _mm256_store_si256(reinterpret_cast<__m256i*>(P.cell),
                      _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(cell),
                                                           _mm256_castsi256_ps(next_cell), okf)));
@@ -436,8 +456,8 @@ __attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State&
 
 template <int W>
 template <class Begin, class OnSegment, class End>
-void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on_segment, End& end,
-                     EntryHint* hint) {
+void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on_segment,
+                        End& end, EntryHint* hint) {
   State P;
   std::memset(static_cast<void*>(&P), 0, sizeof(P));
   std::optional<Walker> w[W];
@@ -487,8 +507,9 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
       const int walking = active & ~scalar;
 #pragma GCC unroll 2
       for (int h = 0; h < W; h += 4)
-        taken |= on_segment.lanes(h, walking >> h & 15, out.t0 + h, out.t1 + h, out.v0 + h, out.v1 + h)
-                 << h;
+        taken |=
+            on_segment.lanes(h, walking >> h & 15, out.t0 + h, out.t1 + h, out.v0 + h, out.v1 + h)
+            << h;
     }
     // Unrolled: each lane's branches (the loop's own, the sweep's zero-run
     // test, the compositing) at their own address, so that each is
@@ -530,8 +551,9 @@ void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment
     TetRayStart r;
     if (!begin(0, i, r)) continue;
     TetWalker(mesh, r.o, r.d)
-        .walk(r.t_min, r.t_max, r.start_cells,
-              [&](const TetSegment& s) { return on_segment(0, s); }, nullptr, hint);
+        .walk(
+            r.t_min, r.t_max, r.start_cells, [&](const TetSegment& s) { return on_segment(0, s); },
+            nullptr, hint);
     end(0, i);
   }
 }

@@ -15,7 +15,9 @@ bool tet_lanes_avx2() {
   return cpu && !g_lanes_avx2_off.load(std::memory_order_relaxed);
 }
 
-void set_tet_lanes_avx2(bool on) { g_lanes_avx2_off.store(!on, std::memory_order_relaxed); }
+void set_tet_lanes_avx2(bool on) {
+  g_lanes_avx2_off.store(!on, std::memory_order_relaxed);
+}
 #endif
 
 std::vector<glm::vec3> cell_gradients(const TetMesh& mesh, const Threading& threading) {

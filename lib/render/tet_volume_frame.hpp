@@ -13,10 +13,10 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <mutex>
-#include <cstdint>
 #include <optional>
 
 #include "render/pre_integration.hpp"
@@ -84,16 +84,17 @@ struct TetZeroRunLanes {
   // the zero run of their sweep, taken (as bits): a segment the consumer
   // would take whole (within [t_min, t_max], t1 > t0, a plain lane) and
   // find empty.
-  int take(int first, int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+  int take(int first, int mask, const float* t0, const float* t1, const float* v0,
+           const float* v1) {
     const __m128 a = _mm_loadu_ps(t0), b = _mm_loadu_ps(t1);
     const __m128i bits = _mm_setr_epi32(1, 2, 4, 8);
     const __m128i in_mask = _mm_cmpeq_epi32(_mm_and_si128(_mm_set1_epi32(mask), bits), bits);
-    const __m128 whole = _mm_and_ps(
-        _mm_and_ps(_mm_cmpgt_ps(b, a), _mm_cmpge_ps(a, _mm_load_ps(t_min + first))),
-        _mm_and_ps(_mm_cmple_ps(b, _mm_load_ps(t_max + first)),
-                   _mm_load_ps(reinterpret_cast<const float*>(plain + first))));
-    return sweeps.take_zero_runs(first, _mm_and_si128(in_mask, _mm_castps_si128(whole)), _mm_loadu_ps(v0),
-                                 _mm_loadu_ps(v1));
+    const __m128 whole =
+        _mm_and_ps(_mm_and_ps(_mm_cmpgt_ps(b, a), _mm_cmpge_ps(a, _mm_load_ps(t_min + first))),
+                   _mm_and_ps(_mm_cmple_ps(b, _mm_load_ps(t_max + first)),
+                              _mm_load_ps(reinterpret_cast<const float*>(plain + first))));
+    return sweeps.take_zero_runs(first, _mm_and_si128(in_mask, _mm_castps_si128(whole)),
+                                 _mm_loadu_ps(v0), _mm_loadu_ps(v1));
   }
 #endif
 };

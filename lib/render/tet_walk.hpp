@@ -86,7 +86,8 @@ inline constexpr int kPrevLane[3] = {2, 0, 1};
 inline constexpr auto kLeftOutBySigns = [] {
   std::array<std::int8_t, 64> t{};
   for (std::size_t i = 0; i < 64; ++i)
-    t[i] = kExitBySigns[i] < 0 ? std::int8_t(-1) : std::int8_t(kNextLane[kNextLane[kExitBySigns[i]]]);
+    t[i] =
+        kExitBySigns[i] < 0 ? std::int8_t(-1) : std::int8_t(kNextLane[kNextLane[kExitBySigns[i]]]);
   return t;
 }();
 
@@ -99,7 +100,8 @@ struct EntryHint {
 
 template <class Lanes>
 class BasicTetWalker {
-  template <int> friend class TetPacket;  // the same step for rays in lanes (tet_packet.hpp)
+  template <int>
+  friend class TetPacket;  // the same step for rays in lanes (tet_packet.hpp)
 
  public:
   // A mesh-space ray; d need not be unit length, t is in units of d.
@@ -271,8 +273,8 @@ class BasicTetWalker {
   }
   // The exit k of a step whose signs have a zero (ties: the perturbed ray's
   // signs) or fit no face (a degenerate cell: the largest smallest margin).
-  int exit_of_ties(const Face& f, const Lanes& ts, std::uint32_t ga, const glm::vec3& pa,
-                   int pos, int neg) const;
+  int exit_of_ties(const Face& f, const Lanes& ts, std::uint32_t ga, const glm::vec3& pa, int pos,
+                   int neg) const;
 
   const TetMesh& m_;
   glm::vec3 o_, d_, u_, w_;
@@ -411,8 +413,8 @@ bool BasicTetWalker<Lanes>::reenter(std::uint32_t cell, int exit_local, float t_
 template <class Lanes>
 template <class OnSegment>
 bool BasicTetWalker<Lanes>::start(Cursor& c, float t_min, float t_max,
-                                  std::span<const std::uint32_t> start_cells,
-                                  OnSegment& on_segment, EntryHint* hint) const {
+                                  std::span<const std::uint32_t> start_cells, OnSegment& on_segment,
+                                  EntryHint* hint) const {
   c = Cursor{};
   c.t_min = t_min, c.t_max = t_max, c.t_in = t_min;
   if (!(t_min < t_max) || m_.tets.empty()) return false;
@@ -597,9 +599,8 @@ inline bool BasicTetWalker<Lanes>::step(Cursor& c, OnSegment& on_segment) const 
 template <class Lanes>
 template <class OnSegment>
 void BasicTetWalker<Lanes>::walk(float t_min, float t_max,
-                                 std::span<const std::uint32_t> start_cells,
-                                 OnSegment&& on_segment, WalkCounters* counters,
-                                 EntryHint* hint) const {
+                                 std::span<const std::uint32_t> start_cells, OnSegment&& on_segment,
+                                 WalkCounters* counters, EntryHint* hint) const {
   Cursor c;
   if (start(c, t_min, t_max, start_cells, on_segment, hint))
     while (step(c, on_segment)) {

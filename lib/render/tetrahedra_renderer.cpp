@@ -61,7 +61,8 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
     // The lanes whose segments lie in the zero run of their sweep (the
     // packet walk's optional batch, see walk_rays_in_lanes): segments
     // composite() would leave empty.
-    int lanes(int first, int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+    int lanes(int first, int mask, const float* t0, const float* t1, const float* v0,
+              const float* v1) {
       return runs.take(first, mask, t0, t1, v0, v1);
     }
 #endif
@@ -73,8 +74,8 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   // for AVX2 and FMA with glibc's expf inline (FmaExp, the same bits) where
   // glibc's expf is that one.
   template <bool Shaded, class Exp>
-  [[gnu::always_inline]] bool composite(Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane,
-                                        const detail::TetSegment& segment) const {
+  [[gnu::always_inline]] bool composite(Pixel& p, detail::PreIntegration::SweepLanes& sweeps,
+                                        int lane, const detail::TetSegment& segment) const {
     detail::TetSegment s = segment;
     if (!f_.lane_segment(p, s)) return true;
     glm::vec4 c = sweeps.segment(lane, s.v0, s.v1, s.t1 - s.t0, Exp{});
@@ -89,7 +90,8 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
 #if defined(__SSE2__)
     // glm's acc += (1 - acc.a) c in one register.
     const __m128 acc = _mm_loadu_ps(&p.acc.x);
-    const __m128 w = _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(3, 3, 3, 3)));
+    const __m128 w =
+        _mm_sub_ps(_mm_set1_ps(1.0f), _mm_shuffle_ps(acc, acc, _MM_SHUFFLE(3, 3, 3, 3)));
     _mm_storeu_ps(&p.acc.x, _mm_add_ps(acc, _mm_mul_ps(w, _mm_loadu_ps(&c.x))));
 #else
     p.acc += (1.0f - p.acc.a) * c;
@@ -97,14 +99,15 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
     return p.acc.a < early_;
   }
   template <bool Shaded>
-  [[gnu::noinline]] bool composite_std(Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane,
-                                       const detail::TetSegment& segment) const {
+  [[gnu::noinline]] bool composite_std(Pixel& p, detail::PreIntegration::SweepLanes& sweeps,
+                                       int lane, const detail::TetSegment& segment) const {
     return composite<Shaded, detail::StdExp>(p, sweeps, lane, segment);
   }
 #if defined(__x86_64__)
   template <bool Shaded>
   [[gnu::noinline]] __attribute__((target("avx2,fma"))) bool composite_fma(
-      Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane, const detail::TetSegment& segment) const {
+      Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane,
+      const detail::TetSegment& segment) const {
     return composite<Shaded, detail::FmaExp>(p, sweeps, lane, segment);
   }
 #endif
@@ -119,7 +122,8 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
     detail::EntryHint hint;  // the previous pixel's entry face
     Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
                                            Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
-    Segments<Shaded> segments{*this, pixels, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
+    Segments<Shaded> segments{
+        *this, pixels, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
 #if defined(__x86_64__)
     segments.fma = detail::fma_exp();
 #endif

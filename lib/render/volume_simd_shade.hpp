@@ -221,10 +221,9 @@ TSUBU_AVX2_INLINE void simd_shade_gradient(const VolumeView<T, UniformMap>& vol,
                             _mm256_mul_ps(_mm256_set1_ps(nm[2][r]), ngz));
   const __m256 nl = _mm256_sqrt_ps(simd_dot(nv, nv));
   const __m256 ok = _mm256_and_ps(
-      hit,
-      _mm256_and_ps(
-          _mm256_cmp_ps(nl, zero, _CMP_GT_OQ),
-          _mm256_cmp_ps(nl, _mm256_set1_ps(std::numeric_limits<float>::infinity()), _CMP_LT_OQ)));
+      hit, _mm256_and_ps(_mm256_cmp_ps(nl, zero, _CMP_GT_OQ),
+                         _mm256_cmp_ps(nl, _mm256_set1_ps(std::numeric_limits<float>::infinity()),
+                                       _CMP_LT_OQ)));
   if (_mm256_movemask_ps(ok) == 0) return;
   const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl), _mm256_div_ps(nv.z, nl)};
   SimdVec3 pw{zero, zero, zero};
@@ -372,15 +371,16 @@ __attribute__((target("avx2"), noinline)) void simd_flush_hits(const VolumeView<
   if constexpr (std::is_same_v<T, float>) {
     if (simd_values_give_node_gradients(g)) {
       const __m256i base = _mm256_add_epi32(
-          ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(std::int32_t(g.stride_y))),
-                               _mm256_mullo_epi32(iz, _mm256_set1_epi32(std::int32_t(g.stride_z)))));
+          ix,
+          _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(std::int32_t(g.stride_y))),
+                           _mm256_mullo_epi32(iz, _mm256_set1_epi32(std::int32_t(g.stride_z)))));
       const __m256i inside = simd_interior_cells(hit, ix, iy, iz, vin_max);
       const int im = simd_bits(inside);
       alignas(32) std::int32_t b[8];
       if (__builtin_popcount(unsigned(im)) >= 3) {
         // The other lanes take the first interior lane's cell.
-        const __m256i first = _mm256_permutevar8x32_epi32(
-            base, _mm256_set1_epi32(__builtin_ctz(unsigned(im))));
+        const __m256i first =
+            _mm256_permutevar8x32_epi32(base, _mm256_set1_epi32(__builtin_ctz(unsigned(im))));
         simd_sti(b, _mm256_blendv_epi8(first, base, inside));
         __m256 vx, vy, vz;
         simd_value_node_gradient_lanes(g.values, g.oy, g.oz, b, fx, fy, fz, vx, vy, vz);

@@ -27,7 +27,9 @@ TransferFunction plateau_tf() {
       {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}});
 }
 
-std::uint32_t bits(float x) { return std::bit_cast<std::uint32_t>(x); }
+std::uint32_t bits(float x) {
+  return std::bit_cast<std::uint32_t>(x);
+}
 
 // Values a frame's segments take: the raw values of the table's nodes and
 // their neighbours, the bounds of the runs in raw values and theirs, values
@@ -65,7 +67,8 @@ TEST(PreIntegration, ValueRunsHoldTheValuesWhoseNormalisedValueIsInTheRun) {
       table.zero_run(e, lo, hi);
       for (const float v : values) {
         const float u = runs.normalize(v);
-        const bool want = u >= lo && u < hi, got = v >= runs.lo[std::size_t(i)] && v < runs.hi[std::size_t(i)];
+        const bool want = u >= lo && u < hi,
+                   got = v >= runs.lo[std::size_t(i)] && v < runs.hi[std::size_t(i)];
         ASSERT_EQ(got, want) << "offset " << offset << " scale " << scale << " interval " << i
                              << " v " << v << " u " << u;
         ++checked;
@@ -119,8 +122,9 @@ TEST(PreIntegration, SweepLanesGiveTheSweepsSegments) {
           next = 2.0f * q - 1.0f;
         if (!std::isfinite(next) && std::isfinite(last[l]) && r < 0.6f) next = 0.5f;
         // Now and then a segment that does not join the last.
-        v0[l] = rng.uniform(std::uint64_t(l), 2) < 0.05f ? 2.0f * rng.uniform(std::uint64_t(l), 3) - 1.0f
-                                                         : last[l];
+        v0[l] = rng.uniform(std::uint64_t(l), 2) < 0.05f
+                    ? 2.0f * rng.uniform(std::uint64_t(l), 3) - 1.0f
+                    : last[l];
         v1[l] = next;
         last[l] = next;
       }
@@ -166,8 +170,8 @@ TEST(PreIntegration, SweepLanesGiveTheSweepsSegments) {
           ++one_by_one;
         }
         for (int c = 0; c < 4; ++c) {
-          ASSERT_EQ(bits(got[c]), bits(want[c])) << "step " << step << " lane " << l << " v0 " << v0[l]
-                                                 << " v1 " << v1[l] << " channel " << c;
+          ASSERT_EQ(bits(got[c]), bits(want[c])) << "step " << step << " lane " << l << " v0 "
+                                                 << v0[l] << " v1 " << v1[l] << " channel " << c;
           ASSERT_EQ(bits(direct[c]), bits(want[c]));
         }
         nonempty += want.a > 0.0f;
@@ -191,14 +195,16 @@ TEST(PreIntegration, ColourIndexMatchesTheScalarForm) {
     const float node = float(k) / 36.0f;
     us.insert(us.end(), {node, std::nextafter(node, -1.0f), std::nextafter(node, 2.0f)});
   }
-  for (std::uint32_t k = 0; k < 4000; ++k) us.push_back(1.4f * RandomStream(22, 0, k, 0).uniform(0, 0) - 0.2f);
+  for (std::uint32_t k = 0; k < 4000; ++k)
+    us.push_back(1.4f * RandomStream(22, 0, k, 0).uniform(0, 0) - 0.2f);
   for (const float u : us) {
     ASSERT_EQ(bits(detail::PreIntegration::clamp01(u)), bits(std::clamp(u, 0.0f, 1.0f))) << u;
   }
   ASSERT_TRUE(std::isnan(detail::PreIntegration::clamp01(NAN)));
   for (std::size_t a = 0; a < us.size(); a += 3)
     for (std::size_t b = 0; b < us.size(); b += 5) {
-      const glm::vec4 got = table.mean_color4(us[a], us[b]), want = table.mean_color4_scalar(us[a], us[b]);
+      const glm::vec4 got = table.mean_color4(us[a], us[b]),
+                      want = table.mean_color4_scalar(us[a], us[b]);
       for (int c = 0; c < 4; ++c) ASSERT_EQ(bits(got[c]), bits(want[c])) << us[a] << " " << us[b];
     }
 }
@@ -207,7 +213,9 @@ TEST(PreIntegration, ColourIndexMatchesTheScalarForm) {
 // FmaExp against std::exp, bit for bit, where glibc takes its FMA form:
 // every 97th float of [-88, 0] and the ends; below -88, 1 - exp(x) (which is
 // all opacity_of_depth asks there).
-__attribute__((target("avx2,fma"))) float fma_exp_of(float x) { return detail::FmaExp{}(x); }
+__attribute__((target("avx2,fma"))) float fma_exp_of(float x) {
+  return detail::FmaExp{}(x);
+}
 
 TEST(PreIntegration, FmaExpIsTheLibrarysExpf) {
   if (!detail::fma_exp()) GTEST_SKIP() << "the CPU has no FMA and AVX2";
@@ -252,7 +260,8 @@ TEST(TetrahedraRenderer, LaneBatchGetsEachRaysSegmentsInOrder) {
     rays.push_back(r);
   }
   using Segments = std::vector<std::vector<detail::TetSegment>>;
-  const auto walk = [&]<int Lanes>(std::integral_constant<int, Lanes>, bool batch, std::size_t& batched) {
+  const auto walk = [&]<int Lanes>(std::integral_constant<int, Lanes>, bool batch,
+                                   std::size_t& batched) {
     Segments got(rays.size());
     int ray_of[detail::kTetWideLanes] = {-1, -1, -1, -1, -1, -1, -1, -1};
     struct Consumer {
@@ -266,7 +275,8 @@ TEST(TetrahedraRenderer, LaneBatchGetsEachRaysSegmentsInOrder) {
         got[std::size_t(ray_of[lane])].push_back(s);
         return true;
       }
-      int lanes(int first, int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+      int lanes(int first, int mask, const float* t0, const float* t1, const float* v0,
+                const float* v1) {
         EXPECT_TRUE(first == 0 || first == 4) << first;
         EXPECT_EQ(mask & ~15, 0);
         int took = 0;

@@ -339,10 +339,12 @@ std::shared_ptr<const detail::TetMesh> wavy_cube() {
 }
 
 // The same cells, t and values, bit for bit.
-bool same_segments(const std::vector<detail::TetSegment>& a, const std::vector<detail::TetSegment>& b) {
+bool same_segments(const std::vector<detail::TetSegment>& a,
+                   const std::vector<detail::TetSegment>& b) {
   bool same = a.size() == b.size();
   for (std::size_t i = 0; same && i < a.size(); ++i)
-    same = a[i].cell == b[i].cell && std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;  // t0, t1, v0, v1
+    same = a[i].cell == b[i].cell &&
+           std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;  // t0, t1, v0, v1
   return same;
 }
 
@@ -384,7 +386,8 @@ TEST(TetWalk, SseAndScalarLanesGiveTheSameSegments) {
 // mask on SSE2) against the scalar twin and the truth: each position of
 // distinct ids, ids with the high bit set, and an id the cell does not hold.
 TEST(TetWalk, LocalIndexMatchesTheScalarTwin) {
-  const glm::uvec4 cells[] = {{7, 3, 11, 5}, {0, 1, 2, 3}, {0xfffffff0u, 0x80000000u, 12, 0x7fffffffu}};
+  const glm::uvec4 cells[] = {
+      {7, 3, 11, 5}, {0, 1, 2, 3}, {0xfffffff0u, 0x80000000u, 12, 0x7fffffffu}};
   for (const glm::uvec4& ids : cells) {
     for (int k = 0; k < 4; ++k) {
       EXPECT_EQ(detail::WalkLanes::local_index(ids, ids[k]), k);
@@ -427,7 +430,8 @@ TEST(TetWalk, LeftOutMaskMatchesTheTableAndTheScalarTwin) {
 }
 
 // Two meshes in one object (the second's node ids shifted).
-UnstructuredVolumeObject merged(const UnstructuredVolumeObject& a, const UnstructuredVolumeObject& b) {
+UnstructuredVolumeObject merged(const UnstructuredVolumeObject& a,
+                                const UnstructuredVolumeObject& b) {
   UnstructuredVolumeObject m = a.clone();
   std::vector<glm::vec3> p(a.positions.begin(), a.positions.end());
   p.insert(p.end(), b.positions.begin(), b.positions.end());
@@ -455,7 +459,8 @@ TEST(TetWalk, ConvexMeshesAreRecognised) {
   const auto two = prepare_tet_mesh(merged(a, b));
   // ... so a ray through both enters twice.
   // through (0.5, 0.6, 0.7) in the first cube and (2.5, 2.6, 2.7) in the second
-  const auto r = test::walk_ray(*two, glm::vec3(-1.0f, -0.9f, -0.8f), glm::normalize(glm::vec3(1.0f)));
+  const auto r =
+      test::walk_ray(*two, glm::vec3(-1.0f, -0.9f, -0.8f), glm::normalize(glm::vec3(1.0f)));
   EXPECT_EQ(r.counters.entries, 2u);
 }
 
@@ -475,8 +480,8 @@ TEST(TetWalk, EntryHintGivesTheSameWalk) {
   std::size_t differing = 0;
   for (int y = 0; y < 96; ++y)
     for (int x = 0; x < 96; ++x) {
-      const glm::vec3 d = fwd + (float(x) / 48.0f - 1.0f) * 0.45f * right +
-                          (float(y) / 48.0f - 1.0f) * 0.45f * up;
+      const glm::vec3 d =
+          fwd + (float(x) / 48.0f - 1.0f) * 0.45f * right + (float(y) / 48.0f - 1.0f) * 0.45f * up;
       std::vector<detail::TetSegment> a, b;
       detail::TetWalker(*m, o, d).walk(
           0.0f, INFINITY, {},
@@ -570,7 +575,6 @@ TEST(TetWalk, TetGenMeshOfAClosedSurface) {
 }
 #endif
 
-
 // Rays in lanes (tet_packet.hpp: four in SSE2 or VEX, eight in AVX2) against
 // the scalar walk, ray by ray and
 // segment by segment, bit for bit: random rays, rays along grid lines and
@@ -617,10 +621,13 @@ std::size_t lane_walk_differences(const detail::TetMesh& m, const std::vector<La
     const LaneRay& q = rays[i];
     if (i % 97 != 5)
       detail::TetWalker(m, q.o, q.d)
-          .walk(q.t_min, q.t_max, q.start, [&](const detail::TetSegment& s) {
-            scalar[i].push_back(s);
-            return scalar[i].size() < q.stop_after;
-          }, nullptr, &hint_scalar);
+          .walk(
+              q.t_min, q.t_max, q.start,
+              [&](const detail::TetSegment& s) {
+                scalar[i].push_back(s);
+                return scalar[i].size() < q.stop_after;
+              },
+              nullptr, &hint_scalar);
     EXPECT_EQ(ended[i], i % 97 == 5 ? 0 : 1) << "ray " << i;
     segments += scalar[i].size();
     differing += !same_segments(lanes[i], scalar[i]);
@@ -638,7 +645,7 @@ TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
                       to_unit_float(mix64(3 * i + 9)));
     LaneRay r{rel(1.2f * p - 0.1f - 2.0f * d), d};
     if (i % 5 == 1) r.t_min = 1.5f + 0.5f * p.x, r.t_max = 2.0f + p.y;  // clipped at both ends
-    if (i % 7 == 2) r.stop_after = 1 + i % 6;                            // stopped by the callback
+    if (i % 7 == 2) r.stop_after = 1 + i % 6;                           // stopped by the callback
     rays.push_back(r);
   }
   for (int i = 0; i <= 6; ++i)
@@ -695,7 +702,8 @@ TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
       hr.emplace_back(glm::vec3(glm::dvec3(p - 2.0f * d) - hm->origin), d);
     }
     std::size_t hs = 0, hs8 = 0;
-    EXPECT_EQ(lane_walk_differences<4>(*hm, hr, hs), 0u) << (cell_values ? "cell values" : "node values");
+    EXPECT_EQ(lane_walk_differences<4>(*hm, hr, hs), 0u)
+        << (cell_values ? "cell values" : "node values");
     EXPECT_GT(hs, hr.size());
     EXPECT_EQ(lane_walk_differences<detail::kTetWideLanes>(*hm, hr, hs8), 0u)
         << (cell_values ? "cell values" : "node values") << ", eight lanes";
