@@ -92,8 +92,11 @@ inline void simd_load_lane(const VolumeView<T, UniformMap>& vol, float terminati
     L.nf[l] = std::int32_t(m.full_steps());
     // RayMarch::step's tail sample: float(n_full) + 0.5 rem.
     L.kf_tail[l] = float(L.nf[l]) + 0.5f * L.rem[l];
+    // Rounded to nearest by cvtss2si (ties to even), not std::lround's call
+    // (three calls a ray were 1.7% of the frame): the offset only aims the
+    // prefetch, no value depends on it.
     const auto node_step = [&](float d, std::ptrdiff_t o) {
-      return std::int32_t(std::lround(pf_ahead * d)) * std::int32_t(o);
+      return std::int32_t(_mm_cvtss_si32(_mm_set_ss(pf_ahead * d))) * std::int32_t(o);
     };
     const auto& gr = vol.grid;
     L.pf_step[l] = node_step(r.d.x, gr.ox) + node_step(r.d.y, gr.oy) + node_step(r.d.z, gr.oz);
