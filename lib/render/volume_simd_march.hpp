@@ -59,9 +59,8 @@ struct alignas(32) SimdLanes {
 // int32 sample count run the scalar march here); a lane left without a ray
 // has k = n = 0.
 template <bool Shaded, class T, class State, class Next, class Finish>
-inline void simd_load_lane(const VolumeView<T, UniformMap>& vol, float termination,
-                           float pf_ahead, SimdLanes& L, State* st, int l, Next& next,
-                           Finish& finish) {
+inline void simd_load_lane(const VolumeView<T, UniformMap>& vol, float termination, float pf_ahead,
+                           SimdLanes& L, State* st, int l, Next& next, Finish& finish) {
   L.k[l] = L.n[l] = L.nf[l] = 0;
   L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
   L.first[l] = -1.0f;
@@ -129,7 +128,7 @@ struct SimdGridLanes {
   const float* alpha_tab;
   const float* color_tab;
   int sh;
-  bool pairs;                  // float values with x-stride 1: corner pairs by 64-bit loads
+  bool pairs;                   // float values with x-stride 1: corner pairs by 64-bit loads
   bool slab_x, slab_y, slab_z;  // the axes with two nodes or more
 };
 
@@ -174,8 +173,8 @@ struct SimdSampleAt {
   __m256i ix, iy, iz, base, empty;
 };
 
-TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGridLanes& G,
-                                              __m256i k, __m256i tail) {
+TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGridLanes& G, __m256i k,
+                                              __m256i tail) {
   SimdSampleAt p;
   const __m256 kf = _mm256_blendv_ps(_mm256_add_ps(_mm256_cvtepi32_ps(k), G.half),
                                      simd_ldf(L.kf_tail), _mm256_castsi256_ps(tail));
@@ -195,8 +194,8 @@ TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGrid
                            G.nbx),
         _mm256_srai_epi32(p.ix, sh));
     const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(G.empty, b, 1), G.byte);
-    p.empty = _mm256_xor_si256(_mm256_cmpeq_epi32(e, _mm256_setzero_si256()),
-                               _mm256_set1_epi32(-1));
+    p.empty =
+        _mm256_xor_si256(_mm256_cmpeq_epi32(e, _mm256_setzero_si256()), _mm256_set1_epi32(-1));
   }
   p.base = _mm256_add_epi32(
       p.ix, _mm256_add_epi32(_mm256_mullo_epi32(p.iy, G.sy), _mm256_mullo_epi32(p.iz, G.sz)));
@@ -259,8 +258,8 @@ TSUBU_AVX2_INLINE __m256i simd_classify(const GridSampler<T>& g, const SimdGridL
   __m256 e0, e1;
   simd_load_pairs(pa, 0, e0, e1);
   a = simd_lerp(e0, e1, tt);
-  return _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(a, _mm256_setzero_ps(),
-                                                                  _CMP_GT_OQ)));
+  return _mm256_and_si256(cand,
+                          _mm256_castps_si256(_mm256_cmp_ps(a, _mm256_setzero_ps(), _CMP_GT_OQ)));
 }
 
 // The partial last step's opacity (VolumeClassifier::partial_opacity, scalar)
@@ -291,8 +290,8 @@ TSUBU_AVX2_INLINE void simd_color(const float* color_tab, __m256i ti, __m256 tt,
 
 // c += w v in the lanes of `mask`.
 TSUBU_AVX2_INLINE void simd_add_weighted(float* c, __m256 w, __m256 v, __m256 mask) {
-  _mm256_store_ps(c, _mm256_blendv_ps(simd_ldf(c), _mm256_add_ps(simd_ldf(c), _mm256_mul_ps(w, v)),
-                                      mask));
+  _mm256_store_ps(
+      c, _mm256_blendv_ps(simd_ldf(c), _mm256_add_ps(simd_ldf(c), _mm256_mul_ps(w, v)), mask));
 }
 
 // integrate_exact's step for the lanes `hit` (opacity a, colour from ti, tt,
@@ -308,10 +307,10 @@ TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __
   simd_add_weighted(L.g, w, cg, hmask);
   simd_add_weighted(L.b, w, cb, hmask);
   const __m256 first = simd_ldf(L.first);
-  _mm256_store_ps(L.first,
-                  _mm256_blendv_ps(first, s,
-                                   _mm256_and_ps(hmask, _mm256_cmp_ps(first, _mm256_setzero_ps(),
-                                                                      _CMP_LT_OQ))));
+  _mm256_store_ps(
+      L.first,
+      _mm256_blendv_ps(
+          first, s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, _mm256_setzero_ps(), _CMP_LT_OQ))));
   return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
 }
 
@@ -395,8 +394,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       // and macro-cell.
       const __m256i tail = _mm256_cmpeq_epi32(k, simd_ldi(L.nf));
       const SimdSampleAt at = simd_sample_at(L, G, k, tail);
-      const __m256 s = at.s, px = at.px, py = at.py, pz = at.pz, fx = at.fx, fy = at.fy,
-                   fz = at.fz;
+      const __m256 s = at.s, px = at.px, py = at.py, pz = at.pz, fx = at.fx, fy = at.fy, fz = at.fz;
       const __m256i ix = at.ix, iy = at.iy, iz = at.iz, base = at.base;
       const __m256i skip = _mm256_and_si256(at.empty, active);
       const __m256i sampling = _mm256_andnot_si256(skip, active);
@@ -460,7 +458,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
         term = _mm256_and_si256(hit, _mm256_castps_si256(_mm256_cmp_ps(An, vterm, _CMP_GE_OQ)));
       }
       if (simd_bits(skip))
-        simd_sti(L.k, _mm256_blendv_epi8(simd_ldi(L.k), simd_past_brick(L, G, ix, iy, iz, k), skip));
+        simd_sti(L.k,
+                 _mm256_blendv_epi8(simd_ldi(L.k), simd_past_brick(L, G, ix, iy, iz, k), skip));
       // Rays done: terminated, or no sample left.
       const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
       const int dm =
@@ -527,8 +526,7 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       SimdCell cell;
       const __m256i hit0 =
           simd_bits(samp0) ? simd_classify(g, G, samp0, p0, cell, ti0, tt0, a0) : izero;
-      __m256i hit1 =
-          simd_bits(samp1) ? simd_classify(g, G, samp1, p1, cell, ti1, tt1, a1) : izero;
+      __m256i hit1 = simd_bits(samp1) ? simd_classify(g, G, samp1, p1, cell, ti1, tt1, a1) : izero;
       __m256i term = izero;
       if (simd_bits(_mm256_or_si256(hit0, hit1))) {
         if (const int th = simd_bits(_mm256_and_si256(hit0, tail0)))

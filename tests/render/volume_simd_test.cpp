@@ -98,9 +98,10 @@ TEST(VolumeSimd, MarschnerLobbUnshadedAndShaded) {
     for (float step : {1.0f, 0.37f})
       for (VolumeGradient g : kGradients) {
         if (!shaded && g != kGradients[0]) continue;
-        SCOPED_TRACE(testing::Message() << "shaded " << shaded << " step " << step << " gradient "
-                                        << int(g));
-        expect_same_bytes(scene_of(v, with_gradient(params(step, shaded), g), oblique(v.bounds(), 48)));
+        SCOPED_TRACE(testing::Message()
+                     << "shaded " << shaded << " step " << step << " gradient " << int(g));
+        expect_same_bytes(
+            scene_of(v, with_gradient(params(step, shaded), g), oblique(v.bounds(), 48)));
       }
 }
 
@@ -109,8 +110,8 @@ TEST(VolumeSimd, EveryShadingModel) {
   for (ShadingModel m : {ShadingModel::Lambert, ShadingModel::Phong, ShadingModel::BlinnPhong})
     for (bool two_sided : {true, false})
       for (VolumeGradient g : kGradients) {
-        SCOPED_TRACE(testing::Message() << "model " << int(m) << " two-sided " << two_sided
-                                        << " gradient " << int(g));
+        SCOPED_TRACE(testing::Message()
+                     << "model " << int(m) << " two-sided " << two_sided << " gradient " << int(g));
         VolumeRenderParams p = with_gradient(params(0.6f, true), g);
         p.shading.model = m;
         p.shading.two_sided = two_sided;
@@ -176,7 +177,8 @@ TEST(VolumeSimd, TwoSamplesPerRoundUnshaded) {
   for (int brick : {2, 8})
     for (float step : {0.5f, 0.93f, 1.7f})
       for (float term : {1.0f, 0.6f, 0.25f}) {
-        SCOPED_TRACE(testing::Message() << "brick " << brick << " step " << step << " term " << term);
+        SCOPED_TRACE(testing::Message()
+                     << "brick " << brick << " step " << step << " term " << term);
         VolumeRenderParams p = params(step, false, true, term);
         p.macro_cell_voxels = brick;
         p.transfer_function =
@@ -222,7 +224,8 @@ TEST(VolumeSimd, NanAndInfiniteVoxels) {
   });
   for (bool shaded : {false, true})
     for (VolumeGradient g : kGradients)
-      expect_same_bytes(scene_of(v, with_gradient(params(0.5f, shaded), g), oblique(v.bounds(), 32)));
+      expect_same_bytes(
+          scene_of(v, with_gradient(params(0.5f, shaded), g), oblique(v.bounds(), 32)));
 }
 
 TEST(VolumeSimd, TinyVolumesAndSingleNodeAxes) {
