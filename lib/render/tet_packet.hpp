@@ -516,15 +516,18 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
     // predicted from its own ray's history.
 #pragma GCC unroll 8
     for (int l = 0; l < W; ++l) {
-      if (!(active >> l & 1)) continue;
       Cursor& c = cur[l];
+      if (taken >> l & 1) {  // a packet step whose segment the batch took (active, not scalar)
+        --c.steps_left, ++c.steps;
+        continue;
+      }
+      if (!(active >> l & 1)) continue;
       LaneSegment<OnSegment> seg{&on_segment, l};
       bool more;
       if (scalar >> l & 1) [[unlikely]] {
         more = scalar_step(P, l, *w[l], c, seg);
       } else {
         --c.steps_left, ++c.steps;
-        if (taken >> l & 1) continue;
         more = w[l]->emit_inline(c, cells[l], out.t0[l], out.t1[l], out.v0[l], out.v1[l], seg);
       }
       if (!more) {
