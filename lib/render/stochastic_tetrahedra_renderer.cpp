@@ -109,7 +109,6 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
   // eight at a time (four without AVX2), one in each lane
   // (walk_rays_in_lanes).
   struct Pixel : detail::TetLanePixel {
-    using TetLanePixel::TetLanePixel;
     RandomStream rng{0, 0, 0, 0};
   };
   // The lanes' segments: accepted or not one by one (a segment without
@@ -153,8 +152,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
   void render_walk(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
-    Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
-                                           Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
+    Pixel pixels[detail::kTetWideLanes];
     Segments<Shaded> segments{
         *this, pixels, out, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
     const bool node_values = f_.mesh->cell_values.empty();
@@ -162,7 +160,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
           Pixel& p = pixels[lane];
-          f_.start_lane(ctx.tile, i, p, table);
+          f_.start_lane(ctx.tile, i, p);
           // Nothing behind a fragment already in the pass buffer can win the
           // depth test: stop the walk there.
           float t_max = INFINITY;

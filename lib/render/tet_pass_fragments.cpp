@@ -34,18 +34,15 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
     EntryHint hint;  // the previous pixel's entry face
     const Tile rows{0, int(y0), w, int(y1), 0};
     struct Pixel : TetLanePixel {
-      using TetLanePixel::TetLanePixel;
       std::optional<PassFragmentSampler> sampler;
       std::size_t index = 0;
     };
-    const PreIntegration& t = *f.table;
-    Pixel lanes[kTetWideLanes] = {Pixel(t), Pixel(t), Pixel(t), Pixel(t),
-                                  Pixel(t), Pixel(t), Pixel(t), Pixel(t)};
+    Pixel lanes[kTetWideLanes];
     walk_rays_in_lanes<kTetWideLanes>(
         *f.mesh, int(y1 - y0) * w,
         [&](int lane, int i, TetRayStart& r) {
           Pixel& p = lanes[lane];
-          f.start_lane(rows, i, p, *f.table);
+          f.start_lane(rows, i, p);
           p.index = std::size_t(p.y) * std::size_t(w) + std::size_t(p.x);
           p.sampler.emplace(f, RandomStream(seed, 0, std::uint32_t(p.index), object), passes,
                             &orders[std::size_t(lane) * passes]);

@@ -51,14 +51,13 @@ class TetVolumeCache {
   std::size_t gradient_builds_ = 0;
 };
 
-// One pixel of a tile walked in a lane (walk_rays_in_lanes): its rays, the
-// sweep over its segments and where its walk starts (TetVolumeFrame::start_lane).
+// One pixel of a tile walked in a lane (walk_rays_in_lanes): its rays and
+// where its walk starts (TetVolumeFrame::start_lane); the sweeps over the
+// lanes' segments are the consumer's (TetZeroRunLanes).
 struct TetLanePixel {
-  explicit TetLanePixel(const PreIntegration& table) : sweep(table) {}
   Ray world;
   glm::vec3 o{0.0f}, d{0.0f};  // mesh space
-  PreIntegration::Sweep sweep;
-  float back = 0.0f;  // see TetVolumeFrame::ray_start
+  float back = 0.0f;           // see TetVolumeFrame::ray_start
   bool moved = false;
   int x = 0, y = 0;
 };
@@ -177,12 +176,11 @@ struct TetVolumeFrame {
     r.o = o - back * d, r.t_max = t_max + back, r.start_cells = {};
     return true;
   }
-  // Pixel i of the tile (row by row) in lane pixel p: its rays and a new sweep.
-  void start_lane(const Tile& tile, int i, TetLanePixel& p, const PreIntegration& table) const {
+  // Pixel i of the tile (row by row) in lane pixel p: its rays.
+  void start_lane(const Tile& tile, int i, TetLanePixel& p) const {
     const int width = tile.x1 - tile.x0;
     p.x = tile.x0 + i % width, p.y = tile.y0 + i / width;
     pixel_ray(p.x, p.y, p.world, p.o, p.d);
-    p.sweep = PreIntegration::Sweep(table);
   }
   // A segment of lane pixel p's walk in the ray's own t; false when it is to
   // be skipped (before an orthographic ray's origin).

@@ -37,7 +37,6 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
  private:
   // A pixel in a lane: its rays, where its walk starts, what it has gathered.
   struct Pixel : detail::TetLanePixel {
-    using TetLanePixel::TetLanePixel;
     glm::vec4 acc{0.0f};  // premultiplied colour and alpha
     float t_first = 0.0f;
   };
@@ -120,8 +119,7 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   void render(const TileContext& ctx, PassBuffer& out) const {
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
-    Pixel pixels[detail::kTetWideLanes] = {Pixel(table), Pixel(table), Pixel(table), Pixel(table),
-                                           Pixel(table), Pixel(table), Pixel(table), Pixel(table)};
+    Pixel pixels[detail::kTetWideLanes];
     Segments<Shaded> segments{
         *this, pixels, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
 #if defined(__x86_64__)
@@ -132,7 +130,7 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
           Pixel& p = pixels[lane];
-          f_.start_lane(ctx.tile, i, p, table);
+          f_.start_lane(ctx.tile, i, p);
           p.acc = glm::vec4(0.0f), p.t_first = 0.0f;
           p.moved = f_.ray_start(p.o, p.d, INFINITY, r, p.back);
           segments.runs.begin(lane, r.t_min, r.t_max, !p.moved && node_values);
