@@ -292,8 +292,8 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     };
     RayState st[16];
     if constexpr (Shaded)
-      march_exact_simd<true>(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st,
-                             next, finish);
+      march_exact_simd(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st, next,
+                       finish);
     else
       march_exact_simd_pairs(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st,
                              next, finish);

@@ -341,8 +341,9 @@ TSUBU_AVX2_INLINE __m256i simd_past_brick(const SimdLanes& L, const SimdGridLane
 // st_all has 16 of them, one per lane.
 // The grid's node count must fit in int32 (the caller checks).
 // prefetch_steps: how many steps ahead of each lane's sample its cells are
-// prefetched (0: none).
-template <bool Shaded, class T, class State, class Next, class Finish>
+// prefetched (0: none). The shaded march, one sample of each ray per round
+// (the unshaded frames take march_exact_simd_pairs below).
+template <class T, class State, class Next, class Finish>
 TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float termination,
                                  int prefetch_steps, State* st_all, Next&& next, Finish&& finish) {
   // Two groups of 8 lanes, stepped one after the other in each round: their
@@ -352,13 +353,13 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   SimdLanes lanes[kGroups]{};
   // With node gradients the hits are queued and shaded 8 at a time
   // (simd_queue_hits); the sample-difference gradient shades in the round.
-  const bool queued = Shaded && vol.node_gradients;
+  const bool queued = vol.node_gradients != nullptr;
   SimdHitQueue queue[kGroups]{};
   const float pf_ahead = float(prefetch_steps) * vol.ds;
   for (int grp = 0; grp < kGroups; ++grp)
     for (int l = 0; l < 8; ++l)
-      simd_load_lane<Shaded>(vol, termination, pf_ahead, lanes[grp], st_all + 8 * grp, l, next,
-                             finish);
+      simd_load_lane<true>(vol, termination, pf_ahead, lanes[grp], st_all + 8 * grp, l, next,
+                           finish);
 
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
@@ -373,7 +374,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   const float ahead = pf_ahead;
   const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
                        line_z = g.oz * std::ptrdiff_t(sizeof(T)), line_yz = line_y + line_z;
-  const NodeGradients* ng = Shaded ? vol.node_gradients : nullptr;
+  const NodeGradients* ng = vol.node_gradients;
   // Their prefetch is for the gradient cache's reads: none in interior cells
   // where the shading takes the gradients from the values.
   const glm::vec4* grad_base =
@@ -425,11 +426,9 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
         if (const int th = hm & simd_bits(tail)) a = simd_partial_opacity(cls, L, th, ti, tt, a);
         __m256 cr, cg, cb;
         simd_color(G.color_tab, ti, tt, cr, cg, cb);
-        if constexpr (Shaded) {
-          if (!queued)
-            simd_shade_round(vol, L, hit, hm, s, px, py, pz, fx, fy, fz, ix, iy, iz, base, cell, sy,
-                             sz, vin_max, cr, cg, cb);
-        }
+        if (!queued)
+          simd_shade_round(vol, L, hit, hm, s, px, py, pz, fx, fy, fz, ix, iy, iz, base, cell, sy,
+                           sz, vin_max, cr, cg, cb);
         // integrate_exact: w = (1 - A) α', C += w c, A += w.
         const __m256 hmask = _mm256_castsi256_ps(hit);
         const __m256 A = simd_ldf(L.a);
@@ -466,7 +465,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
           simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
       if (dm && queued && queue[grp].count)
         simd_flush_hits(vol, queue[grp], queue[grp].count, L, vin_max);
-      simd_finish_lanes<Shaded>(vol, termination, pf_ahead, L, st, dm, next, finish);
+      simd_finish_lanes<true>(vol, termination, pf_ahead, L, st, dm, next, finish);
     }
   }
 }

@@ -243,7 +243,7 @@ TSUBU_AVX2_INLINE void simd_shade_gradient(const VolumeView<T, UniformMap>& vol,
   cr = c.x, cg = c.y, cb = c.z;
 }
 
-// One round of march_exact_simd<true> with VolumeGradient::SampleDifferences
+// One round of march_exact_simd with VolumeGradient::SampleDifferences
 // (node gradients queue their hits: simd_flush_hits): the gradient, normal
 // and shade() of the lanes in `hit` (bits `hm`), sample distance s,
 // index-space position p, cell (ix, iy, iz) with fractions f, node index
