@@ -37,11 +37,12 @@ Validation LineObject::validate() const {
       return invalid_object("connections must hold pairs, has " +
                             std::to_string(connections.size()) + " entries");
   }
-  for (std::size_t i = 0; i < connections.size(); ++i)
-    if (connections[i] >= n)
-      return invalid_object("connections[" + std::to_string(i) +
-                            "] = " + std::to_string(connections[i]) + " is out of range (" +
-                            std::to_string(n) + " vertices)");
+  if (const std::size_t i =
+          detail::first_index_not_below(connections.data(), connections.size(), n);
+      i < connections.size())
+    return invalid_object("connections[" + std::to_string(i) +
+                          "] = " + std::to_string(connections[i]) + " is out of range (" +
+                          std::to_string(n) + " vertices)");
   if (type == LineType::Polyline) {
     for (std::size_t i = 0; i + 1 < connections.size(); i += 2)
       if (connections[i] > connections[i + 1])

@@ -24,12 +24,13 @@ Validation PolygonObject::validate() const {
   const std::size_t n = positions.size();
   const std::size_t f = triangles.size();
   if (auto e = detail::check_finite_positions(positions, "positions")) return e;
-  for (std::size_t t = 0; t < f; ++t)
-    for (int c = 0; c < 3; ++c)
-      if (triangles[t][c] >= n)
-        return invalid_object("triangles[" + std::to_string(t) + "] refers to vertex " +
-                              std::to_string(triangles[t][c]) + ", but there are " +
-                              std::to_string(n) + " vertices");
+  // A triangle is three packed indices (glm::uvec3), so the triangles are 3f of them.
+  static_assert(sizeof(glm::uvec3) == 3 * sizeof(std::uint32_t));
+  const std::uint32_t* idx = f ? &triangles[0][0] : nullptr;
+  if (const std::size_t i = detail::first_index_not_below(idx, 3 * f, n); i < 3 * f)
+    return invalid_object("triangles[" + std::to_string(i / 3) + "] refers to vertex " +
+                          std::to_string(idx[i]) + ", but there are " + std::to_string(n) +
+                          " vertices");
   if (auto e = check_binding(color_binding, colors.size(), n, f, "colors")) return e;
   if (auto e = check_binding(opacity_binding, opacities.size(), n, f, "opacities")) return e;
   for (std::size_t i = 0; i < opacities.size(); ++i)

@@ -98,11 +98,12 @@ Validation UnstructuredVolumeObject::validate() const {
                             std::string(to_string(cell_type)) + ")");
     cells = connectivity.size() / k;
   }
-  for (std::size_t i = 0; i < connectivity.size(); ++i)
-    if (connectivity[i] >= n)
-      return invalid_object("connectivity[" + std::to_string(i) +
-                            "] = " + std::to_string(connectivity[i]) + " is out of range (" +
-                            std::to_string(n) + " nodes)");
+  if (const std::size_t i =
+          detail::first_index_not_below(connectivity.data(), connectivity.size(), n);
+      i < connectivity.size())
+    return invalid_object("connectivity[" + std::to_string(i) +
+                          "] = " + std::to_string(connectivity[i]) + " is out of range (" +
+                          std::to_string(n) + " nodes)");
   if (!values.empty() && values.size() != n * std::size_t(veclen))
     return invalid_object(detail::count_message("values", values.size(),
                                                 std::to_string(n * veclen) + " (nodes x veclen)"));

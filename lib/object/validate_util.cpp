@@ -137,6 +137,27 @@ Validation check_finite_positions(const Array<glm::vec3>& p, const char* what) {
   return std::nullopt;
 }
 
+std::size_t first_index_not_below(const std::uint32_t* idx, std::size_t count, std::size_t n) {
+  if (count == 0 || n > std::numeric_limits<std::uint32_t>::max()) return count;
+  const std::uint32_t limit = std::uint32_t(n);
+  const std::size_t blocks = block_count(count);
+  std::vector<std::uint8_t> bad(blocks, 0);
+  parallel_for(blocks, 1, Threading{}, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      const std::size_t end = std::min(count, (b + 1) * kBlock);
+      std::uint32_t m = 0;
+      for (std::size_t i = b * kBlock; i < end; ++i) m = std::max(m, idx[i]);
+      bad[b] = m >= limit ? 1 : 0;
+    }
+  });
+  for (std::size_t b = 0; b < blocks; ++b) {
+    if (!bad[b]) continue;
+    for (std::size_t i = b * kBlock; i < std::min(count, (b + 1) * kBlock); ++i)
+      if (idx[i] >= limit) return i;
+  }
+  return count;
+}
+
 Bounds bounds_of_points(const Array<glm::vec3>& p, const glm::mat4& xform) {
   if (const PositionSweepMemo* memo = t_memo; memo && p.size() >= PositionSweepMemo::kMinPoints)
     for (const PositionSweepMemo::Entry& e : memo->entries_)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,6 +33,12 @@ Validation check_optional_count(const Array<T>& a, std::size_t n, const char* wh
 // The results do not depend on the blocks or threads: the first bad index,
 // and the minima and maxima Bounds::extend gives (up to the sign of a zero).
 Validation check_finite_positions(const Array<glm::vec3>& p, const char* what);
+// The first of idx[0, count) that is n or more, or count when there is none:
+// the index arrays of meshes and lines (4 M entries for a mesh of 1 M
+// tetrahedra, which a serial loop with an early exit took ~3 ms to check every
+// frame). Blocks in parallel, each a branch-free maximum the compiler
+// vectorises; only a block whose maximum is out of range is searched.
+std::size_t first_index_not_below(const std::uint32_t* idx, std::size_t count, std::size_t n);
 // The bounds of the finite positions (empty when there are none), transformed.
 Bounds bounds_of_points(const Array<glm::vec3>& p, const glm::mat4& xform);
 

@@ -15,6 +15,9 @@ Image::Image(int w, int h)
       color(std::size_t(w) * h, glm::vec4(0.0f)),
       depth(std::size_t(w) * h, kFar) {}
 
+Image::Image(int w, int h, Uninitialized)
+    : width(w), height(h), color(std::size_t(w) * h), depth(std::size_t(w) * h) {}
+
 std::vector<std::uint8_t> Image::to_rgba8() const {
   std::vector<std::uint8_t> out(color.size() * 4);
   for (std::size_t i = 0; i < color.size(); ++i)
@@ -76,16 +79,19 @@ void AccumulationBuffer::add_rect(const PassBuffer& pass, int x0, int y0, int x1
   }
 }
 
-Image AccumulationBuffer::average(const glm::vec4& background) const {
-  Image img(width, height);
-  if (passes == 0) return img;
+Image AccumulationBuffer::average(const glm::vec4& background, const Threading& threading) const {
+  if (passes == 0) return Image(width, height);
+  Image img(width, height, Uninitialized{});
   const double inv = 1.0 / double(passes);
   const glm::dvec4 bg(background);
-  for (std::size_t i = 0; i < sum.size(); ++i) {
-    const glm::dvec4 c = sum[i] * inv;
-    img.color[i] = glm::vec4(c + (1.0 - c.a) * bg);
-    img.depth[i] = nearest[i];
-  }
+  const std::size_t w = std::size_t(width);
+  parallel_for(std::size_t(height), 16, threading, [&](std::size_t y0, std::size_t y1) {
+    for (std::size_t i = y0 * w; i < y1 * w; ++i) {
+      const glm::dvec4 c = sum[i] * inv;
+      img.color[i] = glm::vec4(c + (1.0 - c.a) * bg);
+      img.depth[i] = nearest[i];
+    }
+  });
   return img;
 }
 

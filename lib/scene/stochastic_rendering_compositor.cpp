@@ -315,7 +315,8 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
                                 " passes");
       break;
     }
-    if (options_.preview && !options_.preview(accum.average(scene.background), pass + 1)) {
+    if (options_.preview &&
+        !options_.preview(accum.average(scene.background, options_.threading), pass + 1)) {
       stats.decisions.push_back("stopped by the viewer after " + std::to_string(pass + 1) +
                                 " passes");
       break;
@@ -339,7 +340,7 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   }
   stats.passes = accum.passes;
   stats.estimated_psnr_db = mse_to_psnr(accum.estimated_mse());
-  result.image = accum.average(scene.background);
+  result.image = accum.average(scene.background, options_.threading);
   stats.true_psnr_db = options_.reference ? psnr_db(result.image, *options_.reference)
                                           : std::numeric_limits<double>::quiet_NaN();
   stats.total_ms = ms_since(t_start);

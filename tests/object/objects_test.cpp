@@ -3,6 +3,7 @@
 #include <cstring>
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "object/validate_util.hpp"
 #include "tsubu/object/object.hpp"
@@ -193,6 +194,45 @@ TEST(ObjectSweeps, BoundsAndFiniteCheckMatchAPlainLoop) {
     EXPECT_NE(e->message().find("positions[" + std::to_string(c) + "]"), std::string::npos)
         << e->message();
   }
+}
+
+// The index check runs over blocks of 32768 in parallel: the first index out
+// of range is named wherever it lies (in any block, the last element, several
+// bad ones), as a plain loop would, for meshes, lines and triangles.
+TEST(ObjectSweeps, FirstIndexOutOfRangeMatchesAPlainLoop) {
+  using namespace tsubu;
+  for (std::size_t count : {std::size_t(1), std::size_t(32767), std::size_t(32768),
+                            std::size_t(32769), std::size_t(100003)}) {
+    std::vector<std::uint32_t> idx(count);
+    for (std::size_t i = 0; i < count; ++i) idx[i] = std::uint32_t((i * 7919u) % 1000u);
+    EXPECT_EQ(detail::first_index_not_below(idx.data(), count, 1000), count) << count;
+    EXPECT_EQ(detail::first_index_not_below(idx.data(), count, std::size_t(1) << 40), count);
+    for (std::size_t bad : {count - 1, count / 2, std::size_t(0)}) {
+      idx[bad] = 1000;
+      EXPECT_EQ(detail::first_index_not_below(idx.data(), count, 1000), bad) << count;
+    }
+    EXPECT_EQ(detail::first_index_not_below(idx.data(), count, 1001), count) << count;
+  }
+  // Through the objects: a bad index in the third block of a large mesh, and a
+  // later one that must not be named.
+  UnstructuredVolumeObject u;
+  u.positions = Array<glm::vec3>(10, glm::vec3(0.0f));
+  u.connectivity = Array<std::uint32_t>(4 * 30000, 3u);
+  u.connectivity[70001] = 10;
+  u.connectivity[100000] = 11;
+  EXPECT_EQ(problem(u), "connectivity[70001] = 10 is out of range (10 nodes)");
+  PolygonObject m;
+  m.positions = Array<glm::vec3>(5, glm::vec3(0.0f));
+  m.triangles = Array<glm::uvec3>(20000, glm::uvec3(0, 1, 2));
+  m.triangles[15000].z = 5;
+  m.triangles[19999].x = 6;
+  EXPECT_EQ(problem(m), "triangles[15000] refers to vertex 5, but there are 5 vertices");
+  LineObject l;
+  l.type = LineType::Segment;
+  l.positions = Array<glm::vec3>(4, glm::vec3(0.0f));
+  l.connections = Array<std::uint32_t>(40000, 1u);
+  l.connections[39999] = 4;
+  EXPECT_EQ(problem(l), "connections[39999] = 4 is out of range (4 vertices)");
 }
 
 // While a PositionSweepMemo is alive (the compositor keeps one per frame),

@@ -11,6 +11,7 @@
 
 #include "tsubu/core/default_init_allocator.hpp"
 #include "tsubu/core/math.hpp"
+#include "tsubu/core/parallel.hpp"
 
 namespace tsubu {
 
@@ -23,6 +24,7 @@ struct Image {
 
   Image() = default;
   Image(int w, int h);
+  Image(int w, int h, Uninitialized);  // for a caller that writes every pixel
   // 8-bit RGBA, rounded to nearest; NaN never appears (it maps to 0).
   std::vector<std::uint8_t> to_rgba8() const;
 };
@@ -66,7 +68,9 @@ struct AccumulationBuffer {
   // Adds a pass's pixels in the rectangle; `first` assigns instead of adding.
   void add_rect(const PassBuffer& pass, int x0, int y0, int x1, int y1, bool first = false);
   // Averages once and composites over the background: out = c + (1 - a) * bg.
-  Image average(const glm::vec4& background) const;
+  // Rows in parallel (each pixel on its own: the bytes do not depend on the
+  // threads); the compositor passes its frame's threading.
+  Image average(const glm::vec4& background, const Threading& threading = {}) const;
   // The mean squared error of the running mean against its limit, estimated
   // from the sample variance of each pixel's RGB over passes: mean over pixels
   // and channels of s^2 / n. 0 with fewer than 2 passes.
