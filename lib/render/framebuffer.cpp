@@ -7,7 +7,13 @@ namespace tsubu {
 
 namespace {
 constexpr float kFar = std::numeric_limits<float>::infinity();
+
+// A pixel of the average: the mean c = sum / n over the background.
+glm::vec4 over_background(const glm::dvec4& sum, double inv, const glm::dvec4& bg) {
+  const glm::dvec4 c = sum * inv;
+  return glm::vec4(c + (1.0 - c.a) * bg);
 }
+}  // namespace
 
 Image::Image(int w, int h)
     : width(w),
@@ -87,12 +93,24 @@ Image AccumulationBuffer::average(const glm::vec4& background, const Threading& 
   const std::size_t w = std::size_t(width);
   parallel_for(std::size_t(height), 16, threading, [&](std::size_t y0, std::size_t y1) {
     for (std::size_t i = y0 * w; i < y1 * w; ++i) {
-      const glm::dvec4 c = sum[i] * inv;
-      img.color[i] = glm::vec4(c + (1.0 - c.a) * bg);
+      img.color[i] = over_background(sum[i], inv, bg);
       img.depth[i] = nearest[i];
     }
   });
   return img;
+}
+
+void AccumulationBuffer::average_one_pass(const PassBuffer& pass, const glm::vec4& background,
+                                          Image& out, int x0, int y0, int x1, int y1) {
+  const glm::dvec4 bg(background);
+  for (int y = y0; y < y1; ++y) {
+    const std::size_t row = std::size_t(y) * std::size_t(pass.width);
+    for (int x = x0; x < x1; ++x) {
+      const std::size_t i = row + std::size_t(x);
+      out.color[i] = over_background(glm::dvec4(pass.color[i]), 1.0, bg);
+      out.depth[i] = pass.depth[i];
+    }
+  }
 }
 
 double AccumulationBuffer::estimated_mse() const {

@@ -262,7 +262,10 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   // assigns the accumulation, all inside the parallel tile loop. A single pass
   // needs no variance.
   PassBuffer pass_buffer(w, h, Uninitialized{});
-  AccumulationBuffer accum(w, h, passes > 1, Uninitialized{});
+  // One pass with no viewer: the tiles write the image itself, no sums.
+  const bool one_pass = passes == 1 && !options_.preview;
+  AccumulationBuffer accum(one_pass ? 0 : w, one_pass ? 0 : h, passes > 1, Uninitialized{});
+  if (one_pass) result.image = Image(w, h, Uninitialized{});
   const TileGrid grid{w, h, options_.tile_size};
   const float stop = options_.termination_alpha;
   constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -306,7 +309,11 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
             pass_buffer.depth[i] = std::min(z, z0 + f.t_first * cos);
           }
       }
-      accum.add_rect(pass_buffer, tile.x0, tile.y0, tile.x1, tile.y1, pass == 0);
+      if (one_pass)
+        AccumulationBuffer::average_one_pass(pass_buffer, scene.background, result.image, tile.x0,
+                                             tile.y0, tile.x1, tile.y1);
+      else
+        accum.add_rect(pass_buffer, tile.x0, tile.y0, tile.x1, tile.y1, pass == 0);
     });
     accum.passes = pass + 1;
     stats.pass_ms.push_back(ms_since(t_pass));
@@ -340,7 +347,7 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
   }
   stats.passes = accum.passes;
   stats.estimated_psnr_db = mse_to_psnr(accum.estimated_mse());
-  result.image = accum.average(scene.background, options_.threading);
+  if (!one_pass) result.image = accum.average(scene.background, options_.threading);
   stats.true_psnr_db = options_.reference ? psnr_db(result.image, *options_.reference)
                                           : std::numeric_limits<double>::quiet_NaN();
   stats.total_ms = ms_since(t_start);

@@ -47,6 +47,32 @@ TEST(Compositor, StochasticSceneRunsAllPasses) {
   EXPECT_TRUE(decided(r.stats, "'particles': stochastic"));
 }
 
+// A frame of one pass writes its image in the tile loop (no sums); a viewer
+// (preview) keeps the accumulation path: the two give the same bytes, colour
+// and depth, in the stochastic and the fused modes, over a coloured background.
+TEST(Compositor, OnePassWritesTheAverageItself) {
+  for (RenderMode mode : {RenderMode::Stochastic, RenderMode::Hybrid}) {
+    Scene s = demo_scene({48, 40, 1});
+    s.background = {0.2f, 0.3f, 0.7f, 1.0f};
+    RenderOptions opt;
+    opt.mode = mode;
+    opt.passes = 1;
+    const RenderResult direct = render(s, opt);
+    int previews = 0;
+    opt.preview = [&](const Image&, std::uint32_t) { return ++previews > 0; };
+    const RenderResult summed = render(s, opt);
+    EXPECT_EQ(previews, 1);
+    ASSERT_EQ(direct.image.color.size(), summed.image.color.size());
+    EXPECT_EQ(direct.stats.passes, 1u);
+    EXPECT_EQ(direct.stats.estimated_psnr_db, summed.stats.estimated_psnr_db);
+    EXPECT_TRUE(std::equal(direct.image.color.begin(), direct.image.color.end(),
+                           summed.image.color.begin()));
+    EXPECT_TRUE(std::equal(direct.image.depth.begin(), direct.image.depth.end(),
+                           summed.image.depth.begin()));
+    EXPECT_NE(direct.image.color.front(), glm::vec4(0.0f));  // the background is there
+  }
+}
+
 TEST(Compositor, ProgressCanStopEarly) {
   RenderOptions opt;
   opt.passes = 10;
@@ -182,8 +208,9 @@ TEST(ProgressiveRefinement, StopsAtTargetPsnr) {
   const RenderResult r = render(noisy_scene(), o);
   EXPECT_LT(r.stats.passes, 4000u);
   EXPECT_GE(r.stats.estimated_psnr_db, 30.0);
-  EXPECT_TRUE(std::any_of(r.stats.decisions.begin(), r.stats.decisions.end(),
-                          [](const std::string& d) { return d.find("reached the target") != std::string::npos; }));
+  EXPECT_TRUE(std::any_of(
+      r.stats.decisions.begin(), r.stats.decisions.end(),
+      [](const std::string& d) { return d.find("reached the target") != std::string::npos; }));
 }
 
 TEST(ProgressiveRefinement, EstimateTracksTrueError) {

@@ -71,6 +71,11 @@ struct AccumulationBuffer {
   // Rows in parallel (each pixel on its own: the bytes do not depend on the
   // threads); the compositor passes its frame's threading.
   Image average(const glm::vec4& background, const Threading& threading = {}) const;
+  // What average() gives for one pass, for the pixels of a rectangle, straight
+  // from the pass (the same operations, so the same bytes): a frame of one pass
+  // writes its image in the tile loop and keeps no sums.
+  static void average_one_pass(const PassBuffer& pass, const glm::vec4& background, Image& out,
+                               int x0, int y0, int x1, int y1);
   // The mean squared error of the running mean against its limit, estimated
   // from the sample variance of each pixel's RGB over passes: mean over pixels
   // and channels of s^2 / n. 0 with fewer than 2 passes.
