@@ -84,8 +84,9 @@ void build_typed(const T* v, glm::ivec3 n, MacroCells& mc, const Threading& thre
 MacroCells build_macro_cells(const StructuredVolumeObject& volume, int brick_size,
                              const Threading& threading) {
   if (brick_size < 2 || brick_size > 64 || (brick_size & (brick_size - 1)) != 0)
-    throw invalid_argument("macro_cell_voxels must be a power of two in [2, 64], got " +
-                           std::to_string(brick_size));
+    throw invalid_argument(
+        "macro_cell_voxels must be 0 (automatic) or a power of two in [2, 64], got " +
+        std::to_string(brick_size));
   MacroCells mc;
   mc.size = brick_size;
   mc.shift = 0;
@@ -103,10 +104,41 @@ std::vector<std::uint8_t> empty_bricks(const MacroCells& cells, const VolumeClas
   return e;
 }
 
+double modelled_brick_cost(double empty_share, int brick_size) {
+  return (1.0 - empty_share) * (1.0 + kBrickCrossingCost / double(brick_size));
+}
+
+int choose_brick_size(const double (&empty_share)[3]) {
+  int best = 0;
+  for (int i = 1; i < 3; ++i)
+    if (modelled_brick_cost(empty_share[i], kAutoBrickSizes[i]) <
+        modelled_brick_cost(empty_share[best], kAutoBrickSizes[best]))
+      best = i;
+  return kAutoBrickSizes[best];
+}
+
 MacroCellCache::Result MacroCellCache::get(const StructuredVolumeObject& volume, int brick_size,
                                            const VolumeClassifier& cls,
                                            const Threading& threading) {
   std::lock_guard<std::mutex> lock(mutex_);
+  if (brick_size != 0) return get_locked(volume, brick_size, cls, threading);
+  Result r[3];
+  double share[3];
+  for (int i = 0; i < 3; ++i) {
+    r[i] = get_locked(volume, kAutoBrickSizes[i], cls, threading);
+    const std::size_t n = r[i].cells->min.size();  // the flags hold 3 bytes of padding past n
+    const auto empty = std::count(r[i].empty->begin(), r[i].empty->begin() + std::ptrdiff_t(n), 1);
+    share[i] = n ? double(empty) / double(n) : 0.0;
+  }
+  const int chosen = choose_brick_size(share);
+  for (const Result& x : r)
+    if (x.cells->size == chosen) return x;
+  return r[0];
+}
+
+MacroCellCache::Result MacroCellCache::get_locked(const StructuredVolumeObject& volume,
+                                                  int brick_size, const VolumeClassifier& cls,
+                                                  const Threading& threading) {
   auto it = std::find_if(entries_.begin(), entries_.end(), [&](const std::unique_ptr<Entry>& e) {
     return e->pin.identity() == volume.values.identity() && e->dims == volume.dims &&
            e->brick_size == brick_size && e->pin.type() == volume.values.type();
@@ -118,8 +150,9 @@ MacroCellCache::Result MacroCellCache::get(const StructuredVolumeObject& volume,
     e->brick_size = brick_size;
     e->cells = std::make_shared<const MacroCells>(build_macro_cells(volume, brick_size, threading));
     ++cell_builds_;
-    // A few volumes per renderer at most: drop the least recently used.
-    if (entries_.size() >= 4) entries_.erase(entries_.begin());
+    // A few volumes per renderer at most (three brick sizes each when the size
+    // is automatic): drop the least recently used.
+    if (entries_.size() >= 12) entries_.erase(entries_.begin());
     entries_.push_back(std::move(e));
   } else {
     std::rotate(it, it + 1, entries_.end());
@@ -168,9 +201,9 @@ std::shared_ptr<const NodeGradients> MacroCellCache::node_gradients(
   if (it == gradients_.end()) {
     // Drop the least recently used first: it may be hundreds of megabytes.
     if (gradients_.size() >= 2) gradients_.erase(gradients_.begin());
-    gradients_.push_back(std::make_unique<GradientEntry>(
-        GradientEntry{volume.values, volume.dims,
-                      std::make_shared<const NodeGradients>(build_node_gradients(volume, threading))}));
+    gradients_.push_back(std::make_unique<GradientEntry>(GradientEntry{
+        volume.values, volume.dims,
+        std::make_shared<const NodeGradients>(build_node_gradients(volume, threading))}));
     ++gradient_builds_;
   } else {
     std::rotate(it, it + 1, gradients_.end());

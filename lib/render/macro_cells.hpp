@@ -50,6 +50,20 @@ MacroCells build_macro_cells(const StructuredVolumeObject& volume, int brick_siz
 // One flag per brick: 1 when the brick is transparent under `cls`.
 std::vector<std::uint8_t> empty_bricks(const MacroCells& cells, const VolumeClassifier& cls);
 
+// The automatic brick size (macro_cell_voxels = 0): one of kAutoBrickSizes,
+// the one of least modelled frame cost (1 - e)(1 + kBrickCrossingCost / B),
+// where e is the share of the bricks of size B that are transparent (the
+// samples left to march) and kBrickCrossingCost / B what a ray's crossing of a
+// brick every B samples costs, in samples. kBrickCrossingCost was fitted to
+// the frames measured on this machine (docs/structured_volumes.md: ML 256³
+// under the peer's transfer function takes 16, the MRI volume 8). Ties take
+// the smaller size. Only the time depends on it, never the image.
+inline constexpr int kAutoBrickSizes[3] = {8, 16, 32};
+inline constexpr double kBrickCrossingCost = 1.2;
+double modelled_brick_cost(double empty_share, int brick_size);
+// The size among kAutoBrickSizes of least cost, from the empty share of each.
+int choose_brick_size(const double (&empty_share)[3]);
+
 // Thread-safe cache of macro-cells and their empty flags across frames (and
 // of the renderer's other per-data state: the data range, and the fragment
 // store of the shared stochastic march, recycled so that a frame does not
@@ -71,6 +85,8 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
     // One flag per brick, then three zero bytes (for 32-bit gathers).
     std::shared_ptr<const std::vector<std::uint8_t>> empty;
   };
+  // brick_size 0: the automatic size (choose_brick_size), from the flags of
+  // every size in kAutoBrickSizes under `cls` (each built once and cached).
   Result get(const StructuredVolumeObject& volume, int brick_size, const VolumeClassifier& cls,
              const Threading& threading);
   // The volume's range(): its value_range, else the finite range of its
@@ -98,6 +114,8 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
     float flags_lo = 0.0f, flags_hi = 0.0f;
     std::shared_ptr<const std::vector<std::uint8_t>> empty;
   };
+  Result get_locked(const StructuredVolumeObject& volume, int brick_size,
+                    const VolumeClassifier& cls, const Threading& threading);
   mutable std::mutex mutex_;
   // Most recently used last; a few at most. Held by pointer so that reordering
   // never moves an Entry.
@@ -113,7 +131,7 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
     std::shared_ptr<const NodeGradients> gradients;
   };
   std::vector<std::unique_ptr<GradientEntry>> gradients_;  // most recently used last
-  Store spare_;  // most recently used last, a few at most
+  Store spare_;                                            // most recently used last, a few at most
   std::size_t cell_builds_ = 0, flag_builds_ = 0, range_builds_ = 0, gradient_builds_ = 0;
 };
 

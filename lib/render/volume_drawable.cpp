@@ -77,6 +77,7 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     t.shaded = f_.shaded;
     t.empty = f_.cls.all_transparent();
     t.skips_empty_space = view_.empty != nullptr;
+    t.macro_cell_voxels = view_.empty ? f_.cells.cells->size : 0;
     return t;
   }
 

@@ -45,7 +45,7 @@ VolumeRenderParams volume_params(const JsonAt& j, const SceneResources& r) {
   if (auto v = j.find("termination")) p.termination_alpha = float(v->number_in(0, 1));
   if (auto v = j.find("shading")) p.shading = parse_shading(*v);
   if (auto v = j.find("empty_space_skipping")) p.empty_space_skipping = v->boolean();
-  if (auto v = j.find("macro_cell_voxels")) p.macro_cell_voxels = int(v->integer_in(1, 1024));
+  if (auto v = j.find("macro_cell_voxels")) p.macro_cell_voxels = int(v->integer_in(0, 1024));
   return p;
 }
 Made ray_casting(const JsonAt& j, const SceneResources& r) {
@@ -57,13 +57,14 @@ Made stochastic_grid(const JsonAt& j, const SceneResources& r) {
 
 void tetrahedra_params(const JsonAt& j, const SceneResources& r, TetrahedraParams& p) {
   if (auto v = j.find("transfer_function")) p.transfer_function = transfer_function_ref(*v, r);
-  if (auto v = j.find("opacity_unit_distance")) p.opacity_unit_distance = float(v->number_in(0, 1e9));
+  if (auto v = j.find("opacity_unit_distance"))
+    p.opacity_unit_distance = float(v->number_in(0, 1e9));
   if (auto v = j.find("morton_order")) p.morton_order = v->boolean();
   if (auto v = j.find("shading")) p.shading = parse_shading(*v);
 }
 Made tetrahedra(const JsonAt& j, const SceneResources& r) {
-  j.allow_only({"type", "transfer_function", "opacity_unit_distance", "morton_order",
-                "shading", "early_termination"});
+  j.allow_only({"type", "transfer_function", "opacity_unit_distance", "morton_order", "shading",
+                "early_termination"});
   TetrahedraRenderer::Params p;
   tetrahedra_params(j, r, p);
   if (auto v = j.find("early_termination")) p.early_termination = float(v->number_in(0, 1));

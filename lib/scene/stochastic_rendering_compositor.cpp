@@ -175,7 +175,8 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
                  : scene.lights.empty() ? ": unshaded (no light in the scene)"
                                         : ": unshaded (the renderer does not ask for shading)"));
     if (p.traits.skips_empty_space)
-      stats.decisions.push_back(label + ": empty space skipped (transparent macro-cells)");
+      stats.decisions.push_back(label + ": empty space skipped (transparent macro-cells of " +
+                                std::to_string(p.traits.macro_cell_voxels) + "³ cells)");
     drawables.push_back(std::move(p));
   }
   stats.prepare_ms = ms_since(t_prep);

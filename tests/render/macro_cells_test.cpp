@@ -2,6 +2,7 @@
 // and that skipping never changes an image.
 #include "render/macro_cells.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
 
@@ -152,6 +153,47 @@ TEST(EmptySpaceSkipping, CacheRebuildsOnlyWhenDataChanges) {
   cache.get(v, 4, b, {});
   EXPECT_EQ(cache.cell_builds(), 1u);
   EXPECT_EQ(cache.flag_builds(), 2u);
+}
+
+// The automatic brick size: the model's choice, checked on the empty shares
+// measured for the benchmark volumes (ML 256³: 0.323 / 0.312 / 0.250 of the
+// bricks of 8 / 16 / 32 transparent, where 16 was measured fastest; the MRI:
+// 0.545 / 0.496 / 0.400, where 8 was), then through the cache and a frame.
+TEST(EmptySpaceSkipping, AutomaticBrickSizeFollowsTheCostModel) {
+  EXPECT_EQ(detail::choose_brick_size({0.323, 0.312, 0.250}), 16);
+  EXPECT_EQ(detail::choose_brick_size({0.545, 0.496, 0.400}), 8);
+  EXPECT_EQ(detail::choose_brick_size({0.0, 0.0, 0.0}), 32);  // nothing to skip: fewest crossings
+  EXPECT_EQ(detail::choose_brick_size({0.9, 0.9, 0.9}), 32);
+  EXPECT_EQ(detail::choose_brick_size({0.9, 0.5, 0.1}), 8);
+  // Through the cache: the size whose flags give the least modelled cost, from
+  // the flags built for each size (each once, then cached).
+  const auto v = marschner_lobb(65);
+  const detail::VolumeClassifier cls(skip_params(true).transfer_function, 0.0, 1.0, 1.0f);
+  detail::MacroCellCache cache;
+  double share[3];
+  for (int i = 0; i < 3; ++i) {
+    const auto r = cache.get(v, detail::kAutoBrickSizes[i], cls, {});
+    const std::size_t n = r.cells->min.size();
+    share[i] = double(std::count(r.empty->begin(), r.empty->begin() + long(n), 1)) / double(n);
+  }
+  const auto chosen = cache.get(v, 0, cls, {});
+  EXPECT_EQ(chosen.cells->size, detail::choose_brick_size(share));
+  EXPECT_EQ(cache.cell_builds(), 3u);
+  EXPECT_EQ(cache.flag_builds(), 3u);
+  // A frame says which size it used, and the image is the one of any size.
+  const Camera cam = Camera::look_at_bounds(v.bounds(), {1.0f, -1.6f, 0.9f}, 24, 24);
+  VolumeRenderParams p = skip_params(true);
+  p.macro_cell_voxels = 0;
+  const RenderResult automatic =
+      test::render_once(test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), cam));
+  p.macro_cell_voxels = 4;
+  const RenderResult four =
+      test::render_once(test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), cam));
+  EXPECT_EQ(automatic.image.color, four.image.color);
+  const std::string said = "macro-cells of " + std::to_string(chosen.cells->size) + "³ cells";
+  EXPECT_TRUE(std::any_of(automatic.stats.decisions.begin(), automatic.stats.decisions.end(),
+                          [&](const std::string& d) { return d.find(said) != std::string::npos; }))
+      << said;
 }
 
 // The data range (when neither the transfer function nor the volume sets one)

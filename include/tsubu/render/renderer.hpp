@@ -40,6 +40,7 @@ struct DrawableTraits {
   bool empty = false;
   // Skips empty space (macro-cells whose transfer function is transparent).
   bool skips_empty_space = false;
+  int macro_cell_voxels = 0;  // the brick edge in cells, when it skips empty space
 };
 
 // Everything fixed for one frame.

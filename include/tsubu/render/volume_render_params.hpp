@@ -51,7 +51,10 @@ struct VolumeRenderParams {
   // Skip macro-cells (bricks of macro_cell_voxels³ cells) whose value range
   // maps to zero opacity. Never changes the image, only the time.
   bool empty_space_skipping = true;
-  int macro_cell_voxels = 8;
+  // The brick edge in cells: a power of two in [2, 64], or 0 for the automatic
+  // size, chosen per volume and transfer function among 8, 16 and 32 by a cost
+  // model of the share of bricks each leaves to march (docs/structured_volumes.md).
+  int macro_cell_voxels = 0;
   // Stochastic renderer with several passes: one march per pixel answers all
   // the passes of a frame (the same fragments as marching every pass; stored
   // per pass and pixel, so only for images up to 4096² and at most 2^25
