@@ -274,17 +274,40 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     const CameraFrame& cam = *f_.frame.camera;
     const glm::mat3 inv_lin(f_.inv_model);
     int bx = tile.x0, by = tile.y0, j = 0;  // packet corner, ray within the packet
+    // The next 8 pixels of the tile in packet order are set up at once in
+    // lanes (simd_start_rays); `pending` has the lanes not yet handed out,
+    // `scalar` those the scalar start_ray takes.
+    alignas(32) std::int32_t px[8] = {}, py[8] = {};
+    SimdRayStarts starts;
+    int pending = 0, scalar = 0;
     const auto next = [&](RayState& r) {
-      while (by < tile.y1) {
-        const int x = bx + j % kPacket, y = by + j / kPacket;
-        if (++j == kRays) {
-          j = 0;
-          bx += kPacket;
-          if (bx >= tile.x1) bx = tile.x0, by += kPacket;
+      for (;;) {
+        while (pending != 0) {
+          const int l = __builtin_ctz(unsigned(pending));
+          pending &= pending - 1;
+          if (!(scalar >> l & 1)) {
+            start_from_lanes(starts, l, px[l], py[l], r);
+            return true;
+          }
+          if (start_ray(cam, inv_lin, px[l], py[l], r)) return true;
         }
-        if (x < tile.x1 && y < tile.y1 && start_ray(cam, inv_lin, x, y, r)) return true;
+        if (by >= tile.y1) return false;
+        int want = 0;
+        for (int c = 0; c < 8 && by < tile.y1;) {
+          const int x = bx + j % kPacket, y = by + j / kPacket;
+          if (++j == kRays) {
+            j = 0;
+            bx += kPacket;
+            if (bx >= tile.x1) bx = tile.x0, by += kPacket;
+          }
+          if (x < tile.x1 && y < tile.y1) {
+            px[c] = x, py[c] = y;
+            want |= 1 << c++;
+          }
+        }
+        simd_start_rays(cam, f_.inv_model, f_.box, view_.map, view_.ds, px, py, want, starts,
+                        pending, scalar);
       }
-      return false;
     };
     const auto finish = [&](const RayState& r, const Composite& c) {
       if (c.rgba.a > 0.0f)
@@ -303,23 +326,37 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
   // when it misses.
   bool start_ray(const CameraFrame& cam, const glm::mat3& inv_lin, int x, int y,
                  RayState& r) const {
-    r.world = cam.ray(float(x) + 0.5f, float(y) + 0.5f);
-    r.ray.origin = glm::vec3(f_.inv_model * glm::vec4(r.world.origin, 1.0f));
-    const glm::vec3 d = inv_lin * r.world.direction;
-    r.scale = glm::length(d);
-    if (!(r.scale > 0.0f) || !std::isfinite(r.scale)) return false;
-    r.ray.direction = d / r.scale;
-    r.ray.view_dir = r.world.direction;
-    Ray orr;
-    orr.origin = r.ray.origin;
-    orr.direction = r.ray.direction;
-    if (!clip_ray_to_box(orr, f_.box, r.ray.s0, r.ray.s1)) return false;
+    if (!start_volume_ray(cam, f_.inv_model, inv_lin, f_.box, x, y, r.world, r.ray, r.scale))
+      return false;
     r.march.begin(view_, r.ray);
     r.sum = Composite{};
     r.crossing = TransmittanceCrossing{};
     r.x = x;
     r.y = y;
     return true;
+  }
+
+  // start_ray's result for lane l of simd_start_rays (a ray with samples).
+  void start_from_lanes(const SimdRayStarts& s, int l, int x, int y, RayState& r) const {
+    r.world = Ray{};
+    r.world.origin = glm::vec3(s.wox[l], s.woy[l], s.woz[l]);
+    r.world.direction = glm::vec3(s.wdx[l], s.wdy[l], s.wdz[l]);
+    r.ray.origin = glm::vec3(s.ox[l], s.oy[l], s.oz[l]);
+    r.ray.direction = glm::vec3(s.dx[l], s.dy[l], s.dz[l]);
+    r.ray.view_dir = r.world.direction;
+    r.ray.s0 = s.s0[l];
+    r.ray.s1 = s.s1[l];
+    r.scale = s.scale[l];
+    typename Map::Ray m;
+    m.o = glm::vec3(s.mox[l], s.moy[l], s.moz[l]);
+    m.d = glm::vec3(s.mdx[l], s.mdy[l], s.mdz[l]);
+    m.inv_d = glm::vec3(s.mix[l], s.miy[l], s.miz[l]);
+    m.dims = view_.map.dims;
+    r.march.begin_with(s.s0[l], view_.ds, s.n_full[l], s.rem[l], m);
+    r.sum = Composite{};
+    r.crossing = TransmittanceCrossing{};
+    r.x = x;
+    r.y = y;
   }
 
   VolumeFrame f_;

@@ -27,7 +27,9 @@
 #include "render/node_gradients.hpp"
 #include "render/volume_classifier.hpp"
 #include "render/volume_sampler.hpp"
+#include "tsubu/core/math.hpp"
 #include "tsubu/core/random.hpp"
+#include "tsubu/render/camera.hpp"
 #include "tsubu/render/light.hpp"
 
 namespace tsubu::detail {
@@ -86,11 +88,21 @@ class RayMarch {
     const float len = ray.s1 - ray.s0;
     if (!(len > 0.0f)) return;
     const double steps = double(len) / double(vol.ds);
-    n_full_ = std::int64_t(steps);
+    const std::int64_t n_full = std::int64_t(steps);
     // The partial step's share; below 1e-6 of a step it is rounding, not length.
-    rem_ = float(steps - double(n_full_));
+    begin_with(ray.s0, vol.ds, n_full, float(steps - double(n_full)),
+               vol.map.start(ray.origin, ray.direction));
+  }
+  // The state begin() leaves for an interval of positive length, from its
+  // values: the SIMD set-up (simd_start_rays) computes them for 8 rays at once.
+  void begin_with(float s0, float ds, std::int64_t n_full, float rem, const typename Map::Ray& r) {
+    s0_ = s0;
+    ds_ = ds;
+    k_ = 0;
+    n_full_ = n_full;
+    rem_ = rem;
     n_ = n_full_ + (rem_ > 1e-6f ? 1 : 0);
-    r_ = vol.map.start(ray.origin, ray.direction);
+    r_ = r;
   }
 
   // Hit: `out` holds a sample with non-zero opacity. Empty: a sample with
@@ -150,6 +162,26 @@ class RayMarch {
   float s0_ = 0.0f, ds_ = 1.0f, rem_ = 0.0f;
   std::int64_t k_ = 0, n_ = 0, n_full_ = 0;
 };
+
+// The ray through the centre of pixel (x, y) in object space (inv_model the
+// node's inverse transform, inv_lin its linear part), its direction unit
+// length, clipped to the box: `world` the camera's ray, `scale` the object
+// distance per world distance. False when it misses the box.
+inline bool start_volume_ray(const CameraFrame& cam, const glm::mat4& inv_model,
+                             const glm::mat3& inv_lin, const Bounds& box, int x, int y, Ray& world,
+                             VolumeRay& ray, float& scale) {
+  world = cam.ray(float(x) + 0.5f, float(y) + 0.5f);
+  ray.origin = glm::vec3(inv_model * glm::vec4(world.origin, 1.0f));
+  const glm::vec3 d = inv_lin * world.direction;
+  scale = glm::length(d);
+  if (!(scale > 0.0f) || !std::isfinite(scale)) return false;
+  ray.direction = d / scale;
+  ray.view_dir = world.direction;
+  Ray orr;
+  orr.origin = ray.origin;
+  orr.direction = ray.direction;
+  return clip_ray_to_box(orr, box, ray.s0, ray.s1);
+}
 
 // Calls visit(sample) for every sample with non-zero opacity, in order, until
 // visit returns true.

@@ -55,6 +55,132 @@ struct alignas(32) SimdLanes {
   float rox[8], roy[8], roz[8], rdx[8], rdy[8], rdz[8], vdx[8], vdy[8], vdz[8];
 };
 
+// The set-up of 8 rays in lanes: start_volume_ray (CameraFrame::ray, the
+// inverse model's affine product, the length, the division, clip_ray_to_box)
+// and RayMarch::begin with UniformMap::start, each lane running the scalar
+// code's float operations in its order: glm sums a + b + c as (a + b) + c, a
+// 3 x 3 product as (m0 x + m1 y) + m2 z and a 4 x 4 one as
+// (m0 x + m1 y) + (m2 z + m3 w); the step count's division in double.
+struct alignas(32) SimdRayStarts {
+  float wox[8], woy[8], woz[8], wdx[8], wdy[8], wdz[8];  // the camera's ray
+  float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];        // object space, d unit length
+  float scale[8], s0[8], s1[8], rem[8];
+  std::int32_t n_full[8];
+  float mox[8], moy[8], moz[8], mdx[8], mdy[8], mdz[8], mix[8], miy[8], miz[8];  // index space
+};
+
+// CameraFrame::ray's (base + sx right) + sy up along one axis.
+TSUBU_AVX2_INLINE __m256 simd_camera_plane(float base, __m256 sx, float right, __m256 sy,
+                                           float up) {
+  return _mm256_add_ps(
+      _mm256_add_ps(_mm256_set1_ps(base), _mm256_mul_ps(sx, _mm256_set1_ps(right))),
+      _mm256_mul_ps(sy, _mm256_set1_ps(up)));
+}
+
+// Sets up the rays through the centres of pixels (px[l], py[l]) for the
+// lanes in `want` (a bit per lane). `lanes` gets those whose interval has
+// fewer than 2^30 samples, at least one (out holds their values), `scalar`
+// those with more (the scalar start_volume_ray and begin take them); the
+// others miss the box or have no samples.
+TSUBU_AVX2 inline void simd_start_rays(const CameraFrame& cam, const glm::mat4& inv_model,
+                                       const Bounds& box, const UniformMap& map, float ds,
+                                       const std::int32_t* px, const std::int32_t* py, int want,
+                                       SimdRayStarts& out, int& lanes, int& scalar) {
+  const __m256 one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f), half = _mm256_set1_ps(0.5f);
+  const __m256 x = _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(px)), half);
+  const __m256 y = _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(py)), half);
+  // CameraFrame::ray.
+  const __m256 sx = _mm256_mul_ps(
+      _mm256_sub_ps(_mm256_div_ps(_mm256_mul_ps(two, x), _mm256_set1_ps(float(cam.width))), one),
+      _mm256_set1_ps(cam.half_w));
+  const __m256 sy = _mm256_mul_ps(
+      _mm256_sub_ps(one, _mm256_div_ps(_mm256_mul_ps(two, y), _mm256_set1_ps(float(cam.height)))),
+      _mm256_set1_ps(cam.half_h));
+  __m256 wo[3], wd[3];
+  if (cam.projection == Projection::Perspective) {
+    for (int a = 0; a < 3; ++a)
+      wd[a] = simd_camera_plane(cam.forward[a], sx, cam.right[a], sy, cam.up[a]);
+    const __m256 dd =
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(wd[0], wd[0]), _mm256_mul_ps(wd[1], wd[1])),
+                      _mm256_mul_ps(wd[2], wd[2]));
+    const __m256 inv = _mm256_div_ps(one, _mm256_sqrt_ps(dd));
+    for (int a = 0; a < 3; ++a) {
+      wo[a] = _mm256_set1_ps(cam.eye[a]);
+      wd[a] = _mm256_mul_ps(wd[a], inv);
+    }
+  } else {
+    for (int a = 0; a < 3; ++a) {
+      wo[a] = simd_camera_plane(cam.eye[a], sx, cam.right[a], sy, cam.up[a]);
+      wd[a] = _mm256_set1_ps(cam.forward[a]);
+    }
+  }
+  // The object-space ray.
+  __m256 o[3], d[3];
+  for (int a = 0; a < 3; ++a) {
+    const __m256 m0 = _mm256_set1_ps(inv_model[0][a]), m1 = _mm256_set1_ps(inv_model[1][a]),
+                 m2 = _mm256_set1_ps(inv_model[2][a]);
+    o[a] = _mm256_add_ps(
+        _mm256_add_ps(_mm256_mul_ps(m0, wo[0]), _mm256_mul_ps(m1, wo[1])),
+        _mm256_add_ps(_mm256_mul_ps(m2, wo[2]), _mm256_set1_ps(inv_model[3][a] * 1.0f)));
+    d[a] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(m0, wd[0]), _mm256_mul_ps(m1, wd[1])),
+                         _mm256_mul_ps(m2, wd[2]));
+  }
+  const __m256 scale = _mm256_sqrt_ps(
+      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(d[0], d[0]), _mm256_mul_ps(d[1], d[1])),
+                    _mm256_mul_ps(d[2], d[2])));
+  const __m256 finite = _mm256_and_ps(
+      _mm256_cmp_ps(scale, _mm256_setzero_ps(), _CMP_GT_OQ),
+      _mm256_cmp_ps(scale, _mm256_set1_ps(std::numeric_limits<float>::infinity()), _CMP_LT_OQ));
+  // clip_ray_to_box from t in [0, inf).
+  __m256 t0 = _mm256_setzero_ps(), t1 = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  for (int a = 0; a < 3; ++a) {
+    d[a] = _mm256_div_ps(d[a], scale);
+    const __m256 inv = _mm256_div_ps(one, d[a]);
+    const __m256 n = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(box.min[a]), o[a]), inv);
+    const __m256 f = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(box.max[a]), o[a]), inv);
+    const __m256 swap = _mm256_cmp_ps(n, f, _CMP_GT_OQ);
+    const __m256 tn = _mm256_blendv_ps(n, f, swap), tf = _mm256_blendv_ps(f, n, swap);
+    t0 = _mm256_blendv_ps(t0, tn, _mm256_cmp_ps(tn, t0, _CMP_GT_OQ));
+    t1 = _mm256_blendv_ps(t1, tf, _mm256_cmp_ps(tf, t1, _CMP_LT_OQ));
+  }
+  // RayMarch::begin: steps = len / ds in double, truncated.
+  const __m256 len = _mm256_sub_ps(t1, t0);
+  const __m256 meets =
+      _mm256_and_ps(finite, _mm256_and_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OQ),
+                                          _mm256_cmp_ps(len, _mm256_setzero_ps(), _CMP_GT_OQ)));
+  const __m256d dds = _mm256_set1_pd(double(ds)), big = _mm256_set1_pd(double(1 << 30));
+  const __m256d st_lo = _mm256_div_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(len)), dds);
+  const __m256d st_hi = _mm256_div_pd(_mm256_cvtps_pd(_mm256_extractf128_ps(len, 1)), dds);
+  const __m128i nf_lo = _mm256_cvttpd_epi32(st_lo), nf_hi = _mm256_cvttpd_epi32(st_hi);
+  const __m128 rem_lo = _mm256_cvtpd_ps(_mm256_sub_pd(st_lo, _mm256_cvtepi32_pd(nf_lo)));
+  const __m128 rem_hi = _mm256_cvtpd_ps(_mm256_sub_pd(st_hi, _mm256_cvtepi32_pd(nf_hi)));
+  const int small = _mm256_movemask_pd(_mm256_cmp_pd(st_lo, big, _CMP_LT_OQ)) |
+                    (_mm256_movemask_pd(_mm256_cmp_pd(st_hi, big, _CMP_LT_OQ)) << 4);
+  const int met = _mm256_movemask_ps(meets) & want;
+  lanes = met & small;
+  scalar = met & ~small;
+  _mm256_store_ps(out.wox, wo[0]), _mm256_store_ps(out.woy, wo[1]), _mm256_store_ps(out.woz, wo[2]);
+  _mm256_store_ps(out.wdx, wd[0]), _mm256_store_ps(out.wdy, wd[1]), _mm256_store_ps(out.wdz, wd[2]);
+  _mm256_store_ps(out.ox, o[0]), _mm256_store_ps(out.oy, o[1]), _mm256_store_ps(out.oz, o[2]);
+  _mm256_store_ps(out.dx, d[0]), _mm256_store_ps(out.dy, d[1]), _mm256_store_ps(out.dz, d[2]);
+  _mm256_store_ps(out.scale, scale);
+  _mm256_store_ps(out.s0, t0);
+  _mm256_store_ps(out.s1, t1);
+  _mm256_store_ps(out.rem, _mm256_set_m128(rem_hi, rem_lo));
+  simd_sti(out.n_full, _mm256_set_m128i(nf_hi, nf_lo));
+  // UniformMap::start.
+  float* const mo[3] = {out.mox, out.moy, out.moz};
+  float* const md[3] = {out.mdx, out.mdy, out.mdz};
+  float* const mi[3] = {out.mix, out.miy, out.miz};
+  for (int a = 0; a < 3; ++a) {
+    const __m256 is = _mm256_set1_ps(map.inv_spacing[a]);
+    const __m256 m = _mm256_mul_ps(d[a], is);
+    _mm256_store_ps(mo[a], _mm256_mul_ps(_mm256_sub_ps(o[a], _mm256_set1_ps(map.origin[a])), is));
+    _mm256_store_ps(md[a], m);
+    _mm256_store_ps(mi[a], _mm256_div_ps(one, m));
+  }
+}
+
 // Fills lane l of L with the next ray that has samples (rays too long for an
 // int32 sample count run the scalar march here); a lane left without a ray
 // has k = n = 0.

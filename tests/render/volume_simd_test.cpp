@@ -3,12 +3,14 @@
 // colour and depth exactly. Skipped on a CPU without AVX2 (the scalar path is
 // then the only one, and the goldens check it).
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 
 #include <gtest/gtest.h>
 
 #include "render/volume_simd.hpp"
+#include "render/volume_simd_march.hpp"
 #include "render/volume_test_util.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
 
@@ -90,6 +92,154 @@ void expect_same_bytes(const Scene& s, int threads = 1, int tile = 16) {
   }
   EXPECT_EQ(diff, 0u) << "pixels differing between the scalar and the SIMD march";
   EXPECT_GT(sum, 0.0) << "nothing drawn: the comparison would prove nothing";
+}
+
+bool same_bits(float a, float b) {
+  return std::memcmp(&a, &b, sizeof(float)) == 0;
+}
+bool same_bits(const glm::vec3& a, const glm::vec3& b) {
+  return same_bits(a.x, b.x) && same_bits(a.y, b.y) && same_bits(a.z, b.z);
+}
+
+struct StartCounts {
+  int lanes = 0, scalar = 0, misses = 0;
+};
+
+// The lanes' ray set-up (simd_start_rays) against the scalar one
+// (start_volume_ray, RayMarch::begin) for every pixel of the camera's image,
+// 8 pixels of a row at a time (the last group of a row partial): the same
+// lanes taken and the same bits in every value.
+StartCounts expect_same_starts(const Camera& c, const glm::mat4& model, const Bounds& box,
+                               const detail::UniformMap& map, float ds) {
+  StartCounts n;
+  const CameraFrame cam(c);
+  const glm::mat4 inv_model = glm::inverse(model);
+  const glm::mat3 inv_lin(inv_model);
+  detail::VolumeView<float, detail::UniformMap> view;
+  view.map = map;
+  view.ds = ds;
+  int failed = 0;
+  for (int y = 0; y < c.height; ++y)
+    for (int x0 = 0; x0 < c.width; x0 += 8) {
+      alignas(32) std::int32_t px[8] = {}, py[8] = {};
+      int want = 0;
+      for (int l = 0; l < 8 && x0 + l < c.width; ++l) {
+        px[l] = x0 + l, py[l] = y;
+        want |= 1 << l;
+      }
+      detail::SimdRayStarts s;
+      int lanes = 0, scalar = 0;
+      detail::simd_start_rays(cam, inv_model, box, map, ds, px, py, want, s, lanes, scalar);
+      EXPECT_EQ(lanes & scalar, 0);
+      EXPECT_EQ((lanes | scalar) & ~want, 0);
+      for (int l = 0; l < 8 && x0 + l < c.width; ++l) {
+        Ray w;
+        detail::VolumeRay r;
+        float scale = 0.0f;
+        detail::RayMarch<float, detail::UniformMap> m;
+        const bool met =
+            detail::start_volume_ray(cam, inv_model, inv_lin, box, px[l], y, w, r, scale);
+        if (met) m.begin(view, r);
+        const bool has = met && m.count() > 0;
+        const bool in_lanes = has && m.full_steps() < (std::int64_t(1) << 30);
+        const bool lane = (lanes >> l & 1) != 0, sc = (scalar >> l & 1) != 0;
+        n.lanes += lane, n.scalar += sc, n.misses += !has;
+        if (lane != in_lanes || sc != (has && !in_lanes)) {
+          ADD_FAILURE() << "pixel (" << px[l] << ", " << y << "): lane " << lane << " scalar " << sc
+                        << ", expected " << in_lanes << " " << (has && !in_lanes);
+          if (++failed > 5) return n;
+          continue;
+        }
+        if (!lane) continue;
+        const auto& mr = m.map_ray();
+        const bool same =
+            same_bits(w.origin, {s.wox[l], s.woy[l], s.woz[l]}) &&
+            same_bits(w.direction, {s.wdx[l], s.wdy[l], s.wdz[l]}) &&
+            same_bits(r.origin, {s.ox[l], s.oy[l], s.oz[l]}) &&
+            same_bits(r.direction, {s.dx[l], s.dy[l], s.dz[l]}) && same_bits(scale, s.scale[l]) &&
+            same_bits(r.s0, s.s0[l]) && same_bits(r.s1, s.s1[l]) && m.full_steps() == s.n_full[l] &&
+            same_bits(m.remainder(), s.rem[l]) && same_bits(mr.o, {s.mox[l], s.moy[l], s.moz[l]}) &&
+            same_bits(mr.d, {s.mdx[l], s.mdy[l], s.mdz[l]}) &&
+            same_bits(mr.inv_d, {s.mix[l], s.miy[l], s.miz[l]});
+        if (!same) {
+          ADD_FAILURE() << "pixel (" << px[l] << ", " << y << "): the lanes' set-up differs";
+          if (++failed > 5) return n;
+        }
+      }
+    }
+  return n;
+}
+
+TEST(VolumeSimd, RaySetUpInLanes) {
+  if (!detail::volume_simd_available()) GTEST_SKIP() << "no AVX2: the scalar set-up only";
+  // A uniform grid's box and map: origin, spacing, dims.
+  const glm::vec3 org(-1.3f, 0.2f, 0.7f), sp(0.5f, 0.75f, 1.25f);
+  const glm::vec3 ext = sp * glm::vec3(20 - 1, 11 - 1, 7 - 1);
+  const Bounds box{org, org + ext};
+  detail::UniformMap map;
+  map.origin = org;
+  map.inv_spacing = 1.0f / sp;
+  map.dims = {20, 11, 7};
+  const glm::mat4 id(1.0f);
+  const glm::mat4 node = glm::scale(glm::rotate(glm::translate(id, glm::vec3(0.4f, -0.2f, 1.1f)),
+                                                0.7f, glm::vec3(0.3f, 1.0f, 0.2f)),
+                                    glm::vec3(1.3f, 0.6f, 2.1f));
+  const auto expect_some = [](const StartCounts& n, bool misses, int line) {
+    EXPECT_GT(n.lanes, 20) << "case at line " << line;
+    if (misses) {
+      EXPECT_GT(n.misses, 0) << "case at line " << line;
+    }
+  };
+  // Perspective from outside, the image's width not a multiple of 8.
+  Camera persp = oblique(box, 37);
+  persp.height = 29;
+  expect_some(expect_same_starts(persp, id, box, map, 0.37f), true, __LINE__);
+  expect_some(expect_same_starts(persp, id, box, map, 1.0f), true, __LINE__);
+  // Inside the box, and the eye on its face (x = min.x).
+  Camera inside = persp;
+  inside.eye = box.center() + glm::vec3(0.3f, -0.2f, 0.1f);
+  expect_some(expect_same_starts(inside, id, box, map, 0.5f), false, __LINE__);
+  Camera face = persp;
+  face.eye = glm::vec3(box.min.x, box.center().y, box.center().z);
+  face.center = face.eye + glm::vec3(0.05f, 1.0f, -0.1f);  // rays out of it and into it
+  expect_some(expect_same_starts(face, id, box, map, 0.5f), true, __LINE__);
+  // Orthographic along -z, 8 x 8 pixels 0.25 apart: pixel centres at
+  // ±0.125, ±0.375, ..., so rays run in the planes x = -0.375 and y = 0.125
+  // (the box's faces, parallel to the rays) and along their edge.
+  Camera ortho;
+  ortho.projection = Projection::Orthographic;
+  ortho.width = ortho.height = 8;
+  ortho.eye = {0.0f, 0.0f, 5.0f};
+  ortho.center = {0.0f, 0.0f, 0.0f};
+  ortho.up = {0.0f, 1.0f, 0.0f};
+  ortho.ortho_height = 2.0f;
+  const Bounds graze{{-0.375f, -0.625f, -1.0f}, {0.625f, 0.125f, 1.0f}};
+  detail::UniformMap gmap;
+  gmap.origin = graze.min;
+  gmap.inv_spacing = glm::vec3(4.0f);
+  gmap.dims = {5, 4, 9};
+  const StartCounts g = expect_same_starts(ortho, id, graze, gmap, 0.25f);
+  EXPECT_GT(g.lanes, 10);
+  EXPECT_GT(g.misses, 10);
+  // Along -y: a row of rays in the face plane z = max.z, two of them on its
+  // edges x = -0.375 and x = 0.625.
+  Camera edge = ortho;
+  edge.eye = {0.0f, 5.0f, 1.125f};
+  edge.center = {0.0f, 0.0f, 1.125f};
+  edge.up = {0.0f, 0.0f, 1.0f};
+  const StartCounts e = expect_same_starts(edge, id, graze, gmap, 0.25f);
+  EXPECT_GT(e.lanes, 10);
+  EXPECT_GT(e.misses, 10);
+  // A rotated, scaled and moved node, perspective and orthographic.
+  Camera far = oblique({{-4, -4, -4}, {6, 6, 6}}, 40);
+  expect_some(expect_same_starts(far, node, box, map, 0.3f), true, __LINE__);
+  Camera far_ortho = far;
+  far_ortho.projection = Projection::Orthographic;
+  far_ortho.ortho_height = 9.0f;
+  expect_some(expect_same_starts(far_ortho, node, box, map, 0.3f), true, __LINE__);
+  // Steps so short that the sample counts pass 2^30: the scalar set-up's.
+  const StartCounts tiny = expect_same_starts(persp, id, box, map, 1e-9f);
+  EXPECT_GT(tiny.scalar, 20);
 }
 
 TEST(VolumeSimd, MarschnerLobbUnshadedAndShaded) {
