@@ -293,7 +293,15 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
         }
         if (by >= tile.y1) return false;
         int want = 0;
-        for (int c = 0; c < 8 && by < tile.y1;) {
+        if (j % 8 == 0 && bx + kPacket <= tile.x1 && by + kPacket <= tile.y1) {
+          // Half of a packet inside the tile: its 8 pixels in order.
+          static_assert(kRays % 8 == 0);
+          for (int c = 0; c < 8; ++c)
+            px[c] = bx + (j + c) % kPacket, py[c] = by + (j + c) / kPacket;
+          want = 0xff;
+          j += 8;
+        }
+        for (int c = 0; want != 0xff && c < 8 && by < tile.y1;) {
           const int x = bx + j % kPacket, y = by + j / kPacket;
           if (++j == kRays) {
             j = 0;
@@ -304,6 +312,11 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
             px[c] = x, py[c] = y;
             want |= 1 << c++;
           }
+        }
+        if (j == kRays) {
+          j = 0;
+          bx += kPacket;
+          if (bx >= tile.x1) bx = tile.x0, by += kPacket;
         }
         simd_start_rays(cam, f_.inv_model, f_.box, view_.map, view_.ds, px, py, want, starts,
                         pending, scalar);
