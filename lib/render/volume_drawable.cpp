@@ -295,9 +295,9 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
         int want = 0;
         if (j % 8 == 0 && bx + kPacket <= tile.x1 && by + kPacket <= tile.y1) {
           // Half of a packet inside the tile: its 8 pixels in order.
-          static_assert(kRays % 8 == 0);
-          for (int c = 0; c < 8; ++c)
-            px[c] = bx + (j + c) % kPacket, py[c] = by + (j + c) / kPacket;
+          static_assert(kRays % 8 == 0 && 8 % kPacket == 0);
+          const int y0 = by + j / kPacket;  // j is 0 or 8: whole rows
+          for (int c = 0; c < 8; ++c) px[c] = bx + c % kPacket, py[c] = y0 + c / kPacket;
           want = 0xff;
           j += 8;
         }
