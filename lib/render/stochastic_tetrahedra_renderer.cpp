@@ -1,6 +1,7 @@
 #include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
 
 #include "render/ray_segments.hpp"
+#include "render/tet_footprint.hpp"
 #include "render/tet_pass_fragments.hpp"
 #include "render/tet_volume_frame.hpp"
 #include "tsubu/core/random.hpp"
@@ -18,6 +19,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
         seed_(frame.seed),
         object_id_(frame.object_id),
         medium_(f_.table, f_.tf, false),
+        footprint_(*f_.mesh, f_.inv_model, f_.cam),
         pool_(std::move(pool)),
         share_walk_(params.share_walk),
         shared_walk_bytes_(params.shared_walk_bytes) {}
@@ -150,6 +152,12 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
 
   template <bool Shaded>
   void render_walk(const TileContext& ctx, PassBuffer& out) const {
+    // A pixel whose ray misses the mesh writes nothing: a tile outside the
+    // mesh's footprint has nothing to do, and on its edge each pixel is tested.
+    const Tile& tile = ctx.tile;
+    const auto cover = footprint_.cover(tile.x0, tile.y0, tile.x1, tile.y1);
+    if (cover == detail::TetMeshFootprint::Cover::None) return;
+    const bool test = cover == detail::TetMeshFootprint::Cover::Some;
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
     Pixel pixels[detail::kTetWideLanes];
@@ -159,8 +167,10 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
+          const int width = tile.x1 - tile.x0;
+          if (test && !footprint_.may_meet(tile.x0 + i % width, tile.y0 + i / width)) return false;
           Pixel& p = pixels[lane];
-          f_.start_lane(ctx.tile, i, p);
+          f_.start_lane(tile, i, p);
           // Nothing behind a fragment already in the pass buffer can win the
           // depth test: stop the walk there.
           float t_max = INFINITY;
@@ -184,6 +194,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
   std::uint64_t seed_;
   std::uint32_t object_id_;
   detail::TetMedium medium_;
+  detail::TetMeshFootprint footprint_;
   std::shared_ptr<detail::TetFragmentPool> pool_;
   bool share_walk_;
   std::size_t shared_walk_bytes_;

@@ -1,6 +1,7 @@
 #include "tsubu/render/tetrahedra_renderer.hpp"
 
 #include "render/ray_segments.hpp"
+#include "render/tet_footprint.hpp"
 #include "render/tet_volume_frame.hpp"
 
 namespace tsubu {
@@ -10,7 +11,10 @@ namespace {
 class TetrahedraDrawable final : public Drawable, public RayTraversable {
  public:
   TetrahedraDrawable(detail::TetVolumeFrame f, float early_termination)
-      : f_(std::move(f)), early_(early_termination), medium_(f_.table, f_.tf, true) {}
+      : f_(std::move(f)),
+        early_(early_termination),
+        medium_(f_.table, f_.tf, true),
+        footprint_(*f_.mesh, f_.inv_model, f_.cam) {}
 
   // Shaded cells are not traced: the fused media carry no per-cell shading
   // yet, so a shaded mesh is drawn by its own passes (hybrid or stochastic).
@@ -117,6 +121,12 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   // slower (the interleaved cursors lived in memory).
   template <bool Shaded>
   void render(const TileContext& ctx, PassBuffer& out) const {
+    // A pixel whose ray misses the mesh writes nothing: a tile outside the
+    // mesh's footprint has nothing to do, and on its edge each pixel is tested.
+    const Tile& tile = ctx.tile;
+    const auto cover = footprint_.cover(tile.x0, tile.y0, tile.x1, tile.y1);
+    if (cover == detail::TetMeshFootprint::Cover::None) return;
+    const bool test = cover == detail::TetMeshFootprint::Cover::Some;
     const detail::PreIntegration& table = *f_.table;
     detail::EntryHint hint;  // the previous pixel's entry face
     Pixel pixels[detail::kTetWideLanes];
@@ -129,8 +139,10 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
         [&](int lane, int i, detail::TetRayStart& r) {
+          const int width = tile.x1 - tile.x0;
+          if (test && !footprint_.may_meet(tile.x0 + i % width, tile.y0 + i / width)) return false;
           Pixel& p = pixels[lane];
-          f_.start_lane(ctx.tile, i, p);
+          f_.start_lane(tile, i, p);
           p.acc = glm::vec4(0.0f), p.t_first = 0.0f;
           p.moved = f_.ray_start(p.o, p.d, INFINITY, r, p.back);
           segments.runs.begin(lane, r.t_min, r.t_max, !p.moved && node_values);
@@ -147,6 +159,7 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   detail::TetVolumeFrame f_;
   float early_;
   detail::TetMedium medium_;
+  detail::TetMeshFootprint footprint_;
 };
 
 }  // namespace
