@@ -143,10 +143,44 @@ void build_boundary(TetMesh& m) {
           c(m.nodes[v[kFaceVerts[f][2]]]), apex(m.nodes[v[f]]);
       glm::vec3 nrm = glm::cross(b - a, c - a);
       // Outward: away from the cell's own fourth vertex, whatever the cell's orientation.
-      if (glm::dot(nrm, apex - a) > 0.0f) nrm = -nrm;
+      const bool inward = glm::dot(nrm, apex - a) > 0.0f;
+      if (inward) nrm = -nrm;
       m.boundary_codes.push_back(std::uint32_t(4 * t + std::size_t(f)));
       m.boundary_normals.push_back(nrm);
+      const std::uint32_t ga = v[kFaceVerts[f][0]], gb = v[kFaceVerts[f][1]],
+                          gc = v[kFaceVerts[f][2]];
+      m.boundary_nodes.push_back(inward ? glm::uvec3(ga, gc, gb) : glm::uvec3(ga, gb, gc));
     }
+  // Edge adjacency: the boundary's edges sorted by their (lower, higher)
+  // node, the faces of an edge met exactly twice made neighbours.
+  {
+    struct Edge {
+      std::uint64_t key;
+      std::uint32_t face, k;
+    };
+    std::vector<Edge> edges;
+    edges.reserve(3 * m.boundary_nodes.size());
+    for (std::size_t b = 0; b < m.boundary_nodes.size(); ++b)
+      for (std::uint32_t k = 0; k < 3; ++k) {
+        const std::uint32_t i = m.boundary_nodes[b][int(k)],
+                            j = m.boundary_nodes[b][int((k + 1) % 3)];
+        edges.push_back(
+            {std::uint64_t(std::min(i, j)) << 32 | std::max(i, j), std::uint32_t(b), k});
+      }
+    std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
+      return x.key != y.key ? x.key < y.key : x.face < y.face;
+    });
+    m.boundary_adjacent.assign(m.boundary_nodes.size(), glm::uvec3(kNoNeighbor));
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+      if (j - i == 2) {
+        m.boundary_adjacent[edges[i].face][int(edges[i].k)] = edges[i + 1].face;
+        m.boundary_adjacent[edges[i + 1].face][int(edges[i + 1].k)] = edges[i].face;
+      }
+      i = j;
+    }
+  }
   m.boundary_star_offsets.assign(m.nodes.size() + 1, 0);
   for (std::uint32_t code : m.boundary_codes)
     for (int k = 0; k < 3; ++k)
@@ -226,8 +260,8 @@ bool fills_convex_region(const TetMesh& m) {
     normals[b] = n;
     for (int k = 0; k < 3; ++k) {
       const std::uint32_t i = verts[b][std::size_t(k)], j = verts[b][std::size_t((k + 1) % 3)];
-      edges.push_back({std::min(i, j), std::max(i, j), std::uint32_t(b),
-                       verts[b][std::size_t((k + 2) % 3)]});
+      edges.push_back(
+          {std::min(i, j), std::max(i, j), std::uint32_t(b), verts[b][std::size_t((k + 2) % 3)]});
     }
   }
   std::sort(edges.begin(), edges.end(), [](const Edge& x, const Edge& y) {
@@ -266,7 +300,8 @@ std::size_t TetMesh::memory_bytes() const {
   return nodes.size() * sizeof(glm::vec4) + tets.size() * (sizeof(glm::uvec4) * 2) +
          cell_values.size() * sizeof(float) +
          boundary_codes.size() * (sizeof(std::uint32_t) + sizeof(glm::vec3) + 12 + 32 + 12) +
-         boundary_star_offsets.size() * sizeof(std::uint32_t) + nodes.size() * 12;
+         boundary_star_offsets.size() * sizeof(std::uint32_t) + nodes.size() * 12 +
+         boundary_nodes.size() * (sizeof(glm::uvec3) * 2);
 }
 
 bool TetMesh::next_entry(const glm::vec3& o, const glm::vec3& d, float t_from, float t_max,

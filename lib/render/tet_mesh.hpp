@@ -57,6 +57,13 @@ struct TetMesh {
   // it: node n's are boundary_star[boundary_star_offsets[n] .. [n + 1]).
   std::vector<std::uint32_t> boundary_star_offsets;
   std::vector<std::uint32_t> boundary_star;
+  // Per boundary face, its nodes in the order that winds counter-clockwise
+  // seen from outside ((p1 - p0) x (p2 - p0) along the outward normal), and
+  // the boundary face across its edge (node k, node k + 1), or kNoNeighbor
+  // where that edge has not exactly two boundary faces: the entry hint's
+  // walk over the boundary (TetWalker::enter_near).
+  std::vector<glm::uvec3> boundary_nodes;
+  std::vector<glm::uvec3> boundary_adjacent;
   std::unique_ptr<BoundaryBvh> bvh;
   // The mesh fills one convex region (no flat cell, a closed, connected,
   // convex boundary): a ray that leaves it does not come back, so the walk

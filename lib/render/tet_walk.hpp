@@ -203,6 +203,15 @@ class BasicTetWalker {
   // through it, well inside [t_min, t_max]: on a convex mesh, the face Embree
   // would lead to (the one front-facing face the ray's line crosses).
   bool enter_by_hint(std::uint32_t b, float t_min, float t_max, Entry& e) const;
+  // The same from face b or a boundary face near it (on a convex mesh): a
+  // walk over the boundary, from each front-facing face across the edge the
+  // ray passes furthest outside of, until a face the ray passes inside of
+  // every edge, given to enter_by_hint. Only enter_by_hint decides; the
+  // walk's three side products per face (no load_face, no ties) only choose
+  // the face it is given, and a walk that leaves the front faces or takes
+  // more than kHintFaces faces gives up (Embree is asked).
+  bool enter_near(std::uint32_t b, float t_min, float t_max, Entry& e) const;
+  static constexpr int kHintFaces = 8;
   // Leaves the cursor's cell through its local face `exit_local` at t_out
   // to `nb`, its neighbour entry there (neighbors[c.cell][exit_local]);
   // false when the ray has left the mesh for good.
@@ -466,7 +475,7 @@ bool BasicTetWalker<Lanes>::start(Cursor& c, float t_min, float t_max,
   }
   Entry e;
   if (hint && m_.convex && hint->boundary < m_.boundary_codes.size() &&
-      enter_by_hint(hint->boundary, t_min, t_max, e)) {
+      enter_near(hint->boundary, t_min, t_max, e)) {
     ++c.hinted;
   } else {
     std::uint32_t code;
@@ -494,6 +503,41 @@ bool BasicTetWalker<Lanes>::enter_by_hint(std::uint32_t b, float t_min, float t_
   e.apex_local = int(code & 3);
   e.boundary = b;
   return true;
+}
+
+template <class Lanes>
+bool BasicTetWalker<Lanes>::enter_near(std::uint32_t b, float t_min, float t_max, Entry& e) const {
+  for (int n = 0; n < kHintFaces; ++n) {
+    const bool facing = glm::dot(m_.boundary_normals[b], d_) < 0.0f;
+    const glm::uvec3& g = m_.boundary_nodes[b];
+    const glm::vec3 p0 = rel(g.x), p1 = rel(g.y), p2 = rel(g.z);
+    // Wound counter-clockwise from outside: a ray going in through the
+    // face has every side < 0; side > 0 is an edge it passes outside of.
+    const float s[3] = {side(p0, p1), side(p1, p2), side(p2, p0)};
+    int out = -1;
+    float most = 0.0f;
+    for (int k = 0; k < 3; ++k)
+      if (s[k] > most) most = s[k], out = k;
+    const bool mixed = out >= 0 && (s[0] < 0.0f || s[1] < 0.0f || s[2] < 0.0f);
+    if (n == 0) {
+      // The hint's own face, tested as before unless the signs already
+      // rule it out (strictly both signs: no orientation passes).
+      if (!(facing && mixed) && enter_by_hint(b, t_min, t_max, e)) return true;
+    } else if (out < 0) {
+      // A face near the hint, taken only where the ray passes well inside
+      // it (each barycentric weight, the opposite side over their sum, at
+      // least 2^-10): there Embree certainly finds this face too, which
+      // keeps the walk's entries Embree's near the silhouette, where the
+      // perturbed ray and Embree's edge rule could part.
+      const float sum = s[0] + s[1] + s[2], inner = 0x1p-10f * sum;
+      return facing && s[0] <= inner && s[1] <= inner && s[2] <= inner &&
+             enter_by_hint(b, t_min, t_max, e);
+    }
+    if (!facing || out < 0) return false;
+    b = reinterpret_cast<const std::uint32_t*>(&m_.boundary_adjacent[b])[out];
+    if (b == kNoNeighbor) return false;
+  }
+  return false;
 }
 
 template <class Lanes>
