@@ -22,6 +22,7 @@
 // take the lane.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <optional>
@@ -357,12 +358,15 @@ __attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State&
   ax = _mm256_sub_ps(ax, _mm256_load_ps(P.ox));
   ay = _mm256_sub_ps(ay, _mm256_load_ps(P.oy));
   az = _mm256_sub_ps(az, _mm256_load_ps(P.oz));
-  __m256 fx[3], fy[3], fz[3], ts[3];
+  // The face's positions are read where they are used (here and in the
+  // selects below), not kept: nine more live registers spill.
+  __m256 ts[3];
   for (int k = 0; k < 3; ++k) {
-    fx[k] = _mm256_load_ps(P.x[k]), fy[k] = _mm256_load_ps(P.y[k]), fz[k] = _mm256_load_ps(P.z[k]);
-    const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(fy[k], az), _mm256_mul_ps(ay, fz[k]));
-    const __m256 cy = _mm256_sub_ps(_mm256_mul_ps(fz[k], ax), _mm256_mul_ps(az, fx[k]));
-    const __m256 cz = _mm256_sub_ps(_mm256_mul_ps(fx[k], ay), _mm256_mul_ps(ax, fy[k]));
+    const __m256 fx = _mm256_load_ps(P.x[k]), fy = _mm256_load_ps(P.y[k]),
+                 fz = _mm256_load_ps(P.z[k]);
+    const __m256 cx = _mm256_sub_ps(_mm256_mul_ps(fy, az), _mm256_mul_ps(ay, fz));
+    const __m256 cy = _mm256_sub_ps(_mm256_mul_ps(fz, ax), _mm256_mul_ps(az, fx));
+    const __m256 cz = _mm256_sub_ps(_mm256_mul_ps(fx, ay), _mm256_mul_ps(ax, fy));
     ts[k] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(dx, cx), _mm256_mul_ps(dy, cy)),
                           _mm256_mul_ps(dz, cz));
   }
@@ -406,9 +410,9 @@ __attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State&
   for (int k = 0; k < 3; ++k) {
     const __m256 mk = _mm256_and_ps(m2[k], okf);
     const __m256 mk1 = _mm256_and_ps(m2[(k + 1) % 3], okf);
-    _mm256_store_ps(P.x[k], _mm256_blendv_ps(fx[k], ax, mk));
-    _mm256_store_ps(P.y[k], _mm256_blendv_ps(fy[k], ay, mk));
-    _mm256_store_ps(P.z[k], _mm256_blendv_ps(fz[k], az, mk));
+    _mm256_store_ps(P.x[k], _mm256_blendv_ps(_mm256_load_ps(P.x[k]), ax, mk));
+    _mm256_store_ps(P.y[k], _mm256_blendv_ps(_mm256_load_ps(P.y[k]), ay, mk));
+    _mm256_store_ps(P.z[k], _mm256_blendv_ps(_mm256_load_ps(P.z[k]), az, mk));
     qn[k] = _mm256_blendv_ps(_mm256_load_ps(P.q[k]), qa, mk);
     vn[k] = _mm256_blendv_ps(_mm256_load_ps(P.v[k]), aw, mk);
     sn[k] = _mm256_blendv_ps(
@@ -466,6 +470,10 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
   for (int l = 0; l < W; ++l) ray[l] = -1;
   int active = 0;  // lanes with a walk (bits)
   int next = 0;
+  // No active lane's steps_left is below this (each lane's falls by one a
+  // packet step, as this does), so the lanes' step limits need a look only
+  // when it is 0.
+  std::uint64_t check_in = UINT64_MAX;
   // Gives lane l the next ray that has something to walk, if any.
   const auto refill = [&](int l) {
     while (next < count) {
@@ -478,6 +486,7 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
         load_lane(P, l, cur[l], *w[l]);
         ray[l] = i;
         active |= 1 << l;
+        check_in = std::min(check_in, cur[l].steps_left);
         return;
       }
       end(l, i);
@@ -498,8 +507,17 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
     else
       for (int l = 0; l < W; ++l) cells[l] = P.cell[l];
     int held = ~active & all;
-    for (int l = 0; l < W; ++l)
-      if (cur[l].steps_left == 0) held |= 1 << l;  // the scalar step stops the walk
+    if (check_in == 0) [[unlikely]] {
+      check_in = UINT64_MAX;
+      for (int l = 0; l < W; ++l) {
+        if (!(active >> l & 1)) continue;
+        if (cur[l].steps_left == 0)
+          held |= 1 << l;  // the scalar step stops the walk
+        else
+          check_in = std::min(check_in, cur[l].steps_left);
+      }
+    }
+    --check_in;
     const int scalar = packet_step(avx2, mesh, P, held, out) & active;
     int taken = 0;
     if constexpr (requires { on_segment.lanes(0, 0, out.t0, out.t1, out.v0, out.v1); }) {
