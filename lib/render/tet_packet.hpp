@@ -130,8 +130,10 @@ class TetPacket {
                                                        Out& out) {
     return step_body(m, P, scalar, out);
   }
-  __attribute__((target("avx2"))) static int step8(const TetMesh& m, State& P, int scalar,
-                                                   Out& out);
+  __attribute__((target("avx2"), optimize("no-tree-vectorize"))) static int step8(const TetMesh& m,
+                                                                                  State& P,
+                                                                                  int scalar,
+                                                                                  Out& out);
   static int packet_step(bool avx2, const TetMesh& m, State& P, int scalar, Out& out) {
     if constexpr (W == 8)
       return step8(m, P, scalar, out);
@@ -323,9 +325,13 @@ inline int TetPacket<W>::step_body(const TetMesh& m, State& P, int scalar, Out& 
 // lane, in the same order. Selects are blends by all-ones or all-zeros masks
 // (the same bits as and/andnot/or); the apex id is picked from the transposed
 // cell ids by the apex's local index, the next cell and apex kept as vectors.
+// Not vectorised by GCC: it computes the row addresses in ymm registers
+// (widen, multiply by 16, add, extract: ~12 cycles before the first load,
+// 18% of the instructions); scalar loads of P.cell and shifts start the
+// loads sooner with fewer instructions.
 template <int W>
-__attribute__((target("avx2"))) int TetPacket<W>::step8(const TetMesh& m, State& P, int scalar,
-                                                        Out& out) {
+__attribute__((target("avx2"), optimize("no-tree-vectorize"))) int TetPacket<W>::step8(
+    const TetMesh& m, State& P, int scalar, Out& out) {
   static_assert(W == 8);
   const glm::uvec4* tets = m.tets.data();
   const glm::uvec4* nbs = m.neighbors.data();
