@@ -67,6 +67,14 @@ void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment
                         End&& end, EntryHint* hint = nullptr);
 
 #if defined(__SSE2__)
+// step8's attributes: AVX2, and with GCC not vectorised by the compiler
+// (see step8; clang has no optimize attribute).
+#if defined(__GNUC__) && !defined(__clang__)
+#define TSUBU_TET_STEP8_ATTRIBUTES __attribute__((target("avx2"), optimize("no-tree-vectorize")))
+#else
+#define TSUBU_TET_STEP8_ATTRIBUTES __attribute__((target("avx2")))
+#endif
+
 // Whether the lanes' step runs in its AVX2 (VEX) form: the CPU has AVX2 and
 // set_tet_lanes_avx2(false) was not called (for tests: both forms give the
 // same bytes).
@@ -130,10 +138,7 @@ class TetPacket {
                                                        Out& out) {
     return step_body(m, P, scalar, out);
   }
-  __attribute__((target("avx2"), optimize("no-tree-vectorize"))) static int step8(const TetMesh& m,
-                                                                                  State& P,
-                                                                                  int scalar,
-                                                                                  Out& out);
+  TSUBU_TET_STEP8_ATTRIBUTES static int step8(const TetMesh& m, State& P, int scalar, Out& out);
   static int packet_step(bool avx2, const TetMesh& m, State& P, int scalar, Out& out) {
     if constexpr (W == 8)
       return step8(m, P, scalar, out);
@@ -330,8 +335,8 @@ inline int TetPacket<W>::step_body(const TetMesh& m, State& P, int scalar, Out& 
 // 18% of the instructions); scalar loads of P.cell and shifts start the
 // loads sooner with fewer instructions.
 template <int W>
-__attribute__((target("avx2"), optimize("no-tree-vectorize"))) int TetPacket<W>::step8(
-    const TetMesh& m, State& P, int scalar, Out& out) {
+TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, State& P, int scalar,
+                                                   Out& out) {
   static_assert(W == 8);
   const glm::uvec4* tets = m.tets.data();
   const glm::uvec4* nbs = m.neighbors.data();
