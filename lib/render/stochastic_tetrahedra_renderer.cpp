@@ -32,8 +32,8 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
     const std::size_t fit = per_pass > 0 ? shared_walk_bytes_ / per_pass : 0;
     const auto passes = std::uint32_t(std::min<std::size_t>(pass_count, fit));
     if (share_walk_ && !f_.empty && passes >= 2)
-      shared_ = detail::gather_pass_fragments(f_, seed_, object_id_, passes, f_.shaded, threading,
-                                              pool_->take());
+      shared_ = detail::gather_pass_fragments(f_, footprint_, seed_, object_id_, passes, f_.shaded,
+                                              threading, pool_->take());
   }
   ~StochasticTetrahedraDrawable() override {
     if (shared_.fragments) pool_->give(std::move(shared_));

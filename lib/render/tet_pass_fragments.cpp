@@ -5,8 +5,9 @@
 
 namespace tsubu::detail {
 
-TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t seed,
-                                       std::uint32_t object, std::uint32_t passes, bool with_cells,
+TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, const TetMeshFootprint& footprint,
+                                       std::uint64_t seed, std::uint32_t object,
+                                       std::uint32_t passes, bool with_cells,
                                        const Threading& threading, TetPassFragments reuse) {
   TetPassFragments out = std::move(reuse);
   const int w = f.cam.width, h = f.cam.height;
@@ -30,6 +31,17 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
   // without AVX2), one in each lane (walk_rays_in_lanes).
   parallel_for(std::size_t(h), 4, threading, [&](std::size_t y0, std::size_t y1) {
     if (passes == 0) return;
+    // No fragment in any pass: a pixel whose ray misses the mesh.
+    const auto none = [&](std::size_t index) {
+      for (std::uint32_t k = 0; k < passes; ++k)
+        frags[std::size_t(k) * pixels + index] = TetFragment{INFINITY, 0.0f};
+    };
+    const auto cover = footprint.cover(0, int(y0), w, int(y1));
+    if (cover == TetMeshFootprint::Cover::None) {
+      for (std::size_t i = y0 * std::size_t(w); i < y1 * std::size_t(w); ++i) none(i);
+      return;
+    }
+    const bool test = cover == TetMeshFootprint::Cover::Some;
     std::vector<std::uint32_t> orders(std::size_t(kTetWideLanes) * passes);
     EntryHint hint;  // the previous pixel's entry face
     const Tile rows{0, int(y0), w, int(y1), 0};
@@ -41,6 +53,11 @@ TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t se
     walk_rays_in_lanes<kTetWideLanes>(
         *f.mesh, int(y1 - y0) * w,
         [&](int lane, int i, TetRayStart& r) {
+          const int x = i % w, y = int(y0) + i / w;
+          if (test && !footprint.may_meet(x, y)) {
+            none(std::size_t(y) * std::size_t(w) + std::size_t(x));
+            return false;
+          }
           Pixel& p = lanes[lane];
           f.start_lane(rows, i, p);
           p.index = std::size_t(p.y) * std::size_t(w) + std::size_t(p.x);

@@ -25,6 +25,7 @@
 #include <memory>
 #include <mutex>
 
+#include "render/tet_footprint.hpp"
 #include "render/tet_volume_frame.hpp"
 #include "tsubu/core/random.hpp"
 
@@ -103,8 +104,9 @@ std::uint32_t sample_pass_fragments(const TetVolumeFrame& f, const RandomStream&
                                     EntryHint* hint = nullptr) {
   if (passes == 0) return 0;
   PassFragmentSampler sampler(f, rng, passes, order);
-  f.walk_pixel(o, d, INFINITY, [&](const TetSegment& s) { return sampler.segment(s, on_fragment); },
-               nullptr, hint);
+  f.walk_pixel(
+      o, d, INFINITY, [&](const TetSegment& s) { return sampler.segment(s, on_fragment); }, nullptr,
+      hint);
   return sampler.found();
 }
 
@@ -130,9 +132,12 @@ inline std::size_t pass_fragment_bytes(bool with_cells) {
   return sizeof(TetFragment) + (with_cells ? sizeof(std::uint32_t) : 0);
 }
 
-// `reuse`: arrays of an earlier frame, used again when large enough.
-TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, std::uint64_t seed,
-                                       std::uint32_t object, std::uint32_t passes, bool with_cells,
+// `reuse`: arrays of an earlier frame, used again when large enough. A pixel
+// outside `footprint` (whose ray cannot meet the mesh) is not walked: it gets
+// no fragment in any pass, as its walk would give.
+TetPassFragments gather_pass_fragments(const TetVolumeFrame& f, const TetMeshFootprint& footprint,
+                                       std::uint64_t seed, std::uint32_t object,
+                                       std::uint32_t passes, bool with_cells,
                                        const Threading& threading, TetPassFragments reuse = {});
 
 // The arrays of the last frame's drawable, for the next one (thread-safe).

@@ -6,9 +6,12 @@
 // inside the mesh or beside it, a model transform and a non-convex mesh.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstring>
 #include <utility>
 
 #include "render/tet_footprint.hpp"
+#include "render/tet_pass_fragments.hpp"
 #include "render/tet_volume_frame.hpp"
 #include "tet_test_meshes.hpp"
 
@@ -183,6 +186,46 @@ TEST(TetFootprint, NonConvexMeshUnderAModelTransformIsKept) {
     EXPECT_GT(c.meets, 300);
     EXPECT_GT(c.silhouette, 40);
     EXPECT_EQ(c.dropped, 0);
+  }
+}
+
+// The shared walk of several passes (gather_pass_fragments) skips the pixels
+// outside the footprint: they get no fragment in any pass, as their walk
+// gives, even in arrays reused from another frame: the same bytes as a walk
+// of every pixel.
+TEST(TetFootprint, SharedWalkGivesTheFragmentsOfEveryPixelsWalk) {
+  const auto cube = test::cube_of_tets(4);
+  detail::TetVolumeCache cache;
+  TetrahedraParams params;
+  const std::uint32_t passes = 5;
+  detail::TetPassFragments reused;
+  for (std::uint64_t i = 0; i < 4; ++i) {
+    SCOPED_TRACE(i);
+    const CameraFrame cam(Camera::look_at_bounds(Bounds{glm::vec3(0.0f), glm::vec3(1.0f)},
+                                                 test::random_direction(20 + i), 53, 41, 25.0f));
+    FrameContext fc;
+    fc.camera = &cam;
+    const detail::TetVolumeFrame f =
+        detail::make_tet_volume_frame(Object(cube), fc, params, cache, "test");
+    const detail::TetMeshFootprint footprint(*f.mesh, f.inv_model, f.cam);
+    ASSERT_FALSE(footprint.everywhere());
+    const auto every = detail::gather_pass_fragments(f, detail::TetMeshFootprint(), 7, 1, passes,
+                                                     true, Threading{2});
+    // Arrays of the previous camera's frame (and the first time new ones).
+    reused = detail::gather_pass_fragments(f, footprint, 7, 1, passes, true, Threading{2},
+                                           std::move(reused));
+    const std::size_t n = every.pixels * passes;
+    ASSERT_EQ(reused.pixels * passes, n);
+    std::size_t none = 0, differ = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      none += std::isinf(every.fragments[k].t);
+      differ += std::memcmp(&every.fragments[k], &reused.fragments[k],
+                            sizeof(detail::TetFragment)) != 0 ||
+                (std::isfinite(every.fragments[k].t) && every.cells[k] != reused.cells[k]);
+    }
+    EXPECT_GT(none, n / 4);
+    EXPECT_LT(none, n);
+    EXPECT_EQ(differ, 0u);
   }
 }
 
