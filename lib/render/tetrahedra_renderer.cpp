@@ -138,7 +138,7 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
     const bool node_values = f_.mesh->cell_values.empty();
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),
-        [&](int lane, int i, detail::TetRayStart& r) {
+        [&](int lane, int i, detail::TetRayStart& r) __attribute__((always_inline)) {
           const int width = tile.x1 - tile.x0;
           if (test && !footprint_.may_meet(tile.x0 + i % width, tile.y0 + i / width)) return false;
           Pixel& p = pixels[lane];
