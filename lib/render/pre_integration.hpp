@@ -315,6 +315,26 @@ class PreIntegration {
       return _mm_movemask_ps(take);
     }
 #endif
+#if defined(__x86_64__)
+    // All eight lanes at once in AVX2 registers (the eight-lane walk's
+    // batch; only in code compiled for AVX2): take_zero_runs on lanes 0-3
+    // and on lanes 4-7, the same compares and state, lane l at bit l.
+    // PreIntegration.SweepLanesTakeTheSameInBothForms compares the two.
+    [[gnu::always_inline]] __attribute__((target("avx2"))) int take_zero_runs8(__m256i candidates,
+                                                                               __m256 v0,
+                                                                               __m256 v1) {
+      const __m256 last = _mm256_load_ps(last_);
+      const __m256 in = _mm256_and_ps(_mm256_cmp_ps(v1, _mm256_load_ps(lo_), _CMP_GE_OQ),
+                                      _mm256_cmp_ps(v1, _mm256_load_ps(hi_), _CMP_LT_OQ));
+      const __m256 take = _mm256_and_ps(_mm256_and_ps(_mm256_castsi256_ps(candidates), in),
+                                        _mm256_castsi256_ps(_mm256_cmpeq_epi32(
+                                            _mm256_castps_si256(v0), _mm256_castps_si256(last))));
+      _mm256_store_ps(last_, _mm256_blendv_ps(last, v1, take));
+      float* const stale = reinterpret_cast<float*>(stale_);
+      _mm256_store_ps(stale, _mm256_or_ps(_mm256_load_ps(stale), take));
+      return _mm256_movemask_ps(take);
+    }
+#endif
 
    private:
     alignas(32) float last_[kLanes];             // the last end's raw value

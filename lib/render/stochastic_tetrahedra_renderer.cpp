@@ -148,6 +148,12 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       return runs.take(first, mask, t0, t1, v0, v1);
     }
 #endif
+#if defined(__x86_64__)
+    // The same for the eight-lane walk's lanes in one AVX2 call.
+    int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+      return runs.take8(mask, t0, t1, v0, v1);
+    }
+#endif
   };
 
   template <bool Shaded>

@@ -61,6 +61,9 @@ inline constexpr int kTetWideLanes = 8;
 //   take a segment only where on_segment would get exactly that segment
 //   (t1 > t0 within the ray's [t_min, t_max], a mesh with node values) and
 //   return true; those lanes walk on without on_segment.
+// Optionally on_segment.lanes8(lanes, t0, t1, v0, v1) -> int: the same for
+//   all eight lanes in one call (lane l at bit l), used instead of `lanes`
+//   by the eight-lane (AVX2) walk.
 // hint: as TetWalker::walk's, used by the rays in index order.
 template <int Lanes = 4, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
@@ -485,6 +488,15 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
   // packet step, as this does), so the lanes' step limits need a look only
   // when it is 0.
   std::uint64_t check_in = UINT64_MAX;
+  // The packet steps done, and per lane the count up to which its cursor's
+  // steps and steps_left hold its packet steps: they are added where they
+  // are read (the scalar step, the step-limit look), not each packet step.
+  std::uint64_t packets = 0, synced[W] = {};
+  const auto sync = [&](int l, std::uint64_t upto) {
+    const std::uint64_t k = upto - synced[l];
+    cur[l].steps_left -= k, cur[l].steps += k;
+    synced[l] = upto;
+  };
   // Gives lane l the next ray that has something to walk, if any.
   const auto refill = [&](int l) {
     while (next < count) {
@@ -497,6 +509,7 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
         load_lane(P, l, cur[l], *w[l]);
         ray[l] = i;
         active |= 1 << l;
+        synced[l] = packets;
         check_in = std::min(check_in, cur[l].steps_left);
         return;
       }
@@ -522,6 +535,7 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
       check_in = UINT64_MAX;
       for (int l = 0; l < W; ++l) {
         if (!(active >> l & 1)) continue;
+        sync(l, packets);
         if (cur[l].steps_left == 0)
           held |= 1 << l;  // the scalar step stops the walk
         else
@@ -530,8 +544,12 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
     }
     --check_in;
     const int scalar = packet_step(avx2, mesh, P, held, out) & active;
+    ++packets;
     int taken = 0;
-    if constexpr (requires { on_segment.lanes(0, 0, out.t0, out.t1, out.v0, out.v1); }) {
+    if constexpr (W == 8 && requires { on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1); }) {
+      // Eight lanes in one call (AVX2 registers).
+      taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1);
+    } else if constexpr (requires { on_segment.lanes(0, 0, out.t0, out.t1, out.v0, out.v1); }) {
       // In four-lane halves (SSE registers), each at its lanes' offset.
       const int walking = active & ~scalar;
 #pragma GCC unroll 2
@@ -546,17 +564,15 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
 #pragma GCC unroll 8
     for (int l = 0; l < W; ++l) {
       Cursor& c = cur[l];
-      if (taken >> l & 1) {  // a packet step whose segment the batch took (active, not scalar)
-        --c.steps_left, ++c.steps;
-        continue;
-      }
-      if (!(active >> l & 1)) continue;
+      // Not the lanes whose segment the batch took (active, not scalar).
+      if (!((active & ~taken) >> l & 1)) continue;
       LaneSegment<OnSegment> seg{&on_segment, l};
       bool more;
       if (scalar >> l & 1) [[unlikely]] {
+        sync(l, packets - 1);  // the scalar step counts this one
         more = scalar_step(P, l, *w[l], c, seg);
+        synced[l] = packets;
       } else {
-        --c.steps_left, ++c.steps;
         more = w[l]->emit_inline(c, cells[l], out.t0[l], out.t1[l], out.v0[l], out.v1[l], seg);
       }
       if (!more) {

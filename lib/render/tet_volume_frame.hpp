@@ -96,6 +96,25 @@ struct TetZeroRunLanes {
                                  _mm_loadu_ps(v0), _mm_loadu_ps(v1));
   }
 #endif
+#if defined(__x86_64__)
+  // The same for all eight lanes in one call (the eight-lane walk's batch,
+  // AVX2 only): take on lanes 0-3 and on lanes 4-7, lane l at bit l of mask
+  // and of the result (two SSE halves cost ~87 instructions a packet step).
+  __attribute__((target("avx2"))) int take8(int mask, const float* t0, const float* t1,
+                                            const float* v0, const float* v1) {
+    const __m256 a = _mm256_loadu_ps(t0), b = _mm256_loadu_ps(t1);
+    const __m256i bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+    const __m256i in_mask =
+        _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(mask), bits), bits);
+    const __m256 whole =
+        _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(b, a, _CMP_GT_OQ),
+                                    _mm256_cmp_ps(a, _mm256_load_ps(t_min), _CMP_GE_OQ)),
+                      _mm256_and_ps(_mm256_cmp_ps(b, _mm256_load_ps(t_max), _CMP_LE_OQ),
+                                    _mm256_load_ps(reinterpret_cast<const float*>(plain))));
+    return sweeps.take_zero_runs8(_mm256_and_si256(in_mask, _mm256_castps_si256(whole)),
+                                  _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
+  }
+#endif
 };
 
 struct TetVolumeFrame {

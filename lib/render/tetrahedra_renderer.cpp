@@ -69,6 +69,12 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
       return runs.take(first, mask, t0, t1, v0, v1);
     }
 #endif
+#if defined(__x86_64__)
+    // The same for the eight-lane walk's lanes in one AVX2 call.
+    int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+      return runs.take8(mask, t0, t1, v0, v1);
+    }
+#endif
   };
 
   // Front-to-back "over" of lane pixel p's segment: C += (1 - A) c_i,

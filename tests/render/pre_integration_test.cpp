@@ -15,6 +15,7 @@
 
 #include "render/pre_integration.hpp"
 #include "render/tet_packet.hpp"
+#include "render/tet_volume_frame.hpp"
 #include "tet_test_meshes.hpp"
 #include "tsubu/core/random.hpp"
 
@@ -186,6 +187,91 @@ TEST(PreIntegration, SweepLanesGiveTheSweepsSegments) {
   }
 }
 
+#if defined(__x86_64__)
+// The zero-run batch in both forms, TetZeroRunLanes::take on lanes 0-3 and
+// 4-7 (SSE2) and take8 on all eight (AVX2), on the same lanes' chains of
+// segments: the same lanes taken, bit for bit, and the same sweeps after
+// (the segments neither takes, given to each one's mean_extinction, give the
+// same bits). The segments' bounds hit the rays' [t_min, t_max] exactly, run
+// backwards, are empty or NaN; the values hit the runs' bounds exactly.
+TEST(PreIntegration, SweepLanesTakeTheSameInBothForms) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "the CPU has no AVX2";
+  const TransferFunction tf = plateau_tf();
+  const detail::PreIntegration table(tf, 0.01f, 0.02f);
+  const int n = int(tf.opacity_table().size());
+  const detail::PreIntegration::ValueRuns runs = table.value_runs(-0.73f, 1.0f / 1.37f);
+  const std::vector<float> values = probe_values(runs, n);
+  constexpr int kL = detail::TetZeroRunLanes::kLanes;
+  static_assert(kL == 8);
+  detail::TetZeroRunLanes halves{detail::PreIntegration::SweepLanes(table, runs)},
+      wide{detail::PreIntegration::SweepLanes(table, runs)};
+  float last_v[kL] = {}, last_t[kL] = {}, t_min[kL] = {}, t_max[kL] = {};
+  std::size_t taken = 0, taken_high = 0, left = 0, nonempty = 0, refused = 0;
+  for (std::uint32_t step = 0; step < 60000; ++step) {
+    const RandomStream rng(24, 0, step, 0);
+    alignas(32) float t0[kL], t1[kL], v0[kL], v1[kL];
+    for (int l = 0; l < kL; ++l) {
+      const auto u = [&](int k) { return rng.uniform(std::uint64_t(l), std::uint32_t(k)); };
+      if (step % 53 == std::uint32_t(l) * 5) {  // a new ray in the lane
+        t_min[l] = u(0), t_max[l] = t_min[l] + 2.0f * u(1);
+        const bool plain = u(2) < 0.85f;
+        halves.begin(l, t_min[l], t_max[l], plain), wide.begin(l, t_min[l], t_max[l], plain);
+        last_t[l] = t_min[l] - 0.1f * u(3);
+      }
+      const float r = u(4), q = u(5), p = u(6);
+      v0[l] = u(7) < 0.05f ? 2.0f * u(8) - 1.0f : last_v[l];
+      if (r < 0.6f)  // a small step (most of a walk's)
+        v1[l] = last_v[l] + 0.02f * (q - 0.5f);
+      else if (r < 0.9f)
+        v1[l] = values[std::size_t(q * float(values.size())) % values.size()];
+      else
+        v1[l] = 2.0f * q - 1.0f;
+      if (!std::isfinite(v1[l]) && std::isfinite(last_v[l]) && r < 0.6f) v1[l] = 0.5f;
+      last_v[l] = v1[l];
+      t0[l] = last_t[l];
+      if (p < 0.80f)
+        t1[l] = t0[l] + 0.05f * u(9);
+      else if (p < 0.86f)
+        t1[l] = t_max[l];
+      else if (p < 0.90f)
+        t0[l] = t_min[l], t1[l] = t0[l] + 0.01f * u(9);
+      else if (p < 0.94f)
+        t1[l] = t0[l];
+      else if (p < 0.97f)
+        t1[l] = t0[l] - 0.01f;
+      else
+        t1[l] = p < 0.985f ? NAN : std::nextafter(t_max[l], INFINITY);
+      last_t[l] = std::isfinite(t1[l]) ? t1[l] : t0[l];
+    }
+    const int mask = rng.uniform(9, 0) < 0.7f ? 255 : int(rng.uniform(9, 1) * 256.0f) & 255;
+    const int want = halves.take(0, mask & 15, t0, t1, v0, v1) |
+                     halves.take(4, mask >> 4 & 15, t0 + 4, t1 + 4, v0 + 4, v1 + 4) << 4;
+    const int got = wide.take8(mask, t0, t1, v0, v1);
+    ASSERT_EQ(got, want) << "step " << step << " mask " << mask;
+    ASSERT_EQ(want & ~mask, 0);
+    for (int l = 0; l < kL; ++l) {
+      if (want >> l & 1) {
+        ++taken, taken_high += l >= 4;
+        continue;
+      }
+      refused += mask >> l & 1;
+      float a0, a1, b0, b1;
+      const float a = halves.sweeps.mean_extinction(l, v0[l], v1[l], a0, a1);
+      const float b = wide.sweeps.mean_extinction(l, v0[l], v1[l], b0, b1);
+      ASSERT_EQ(bits(a), bits(b)) << "step " << step << " lane " << l;
+      ASSERT_EQ(bits(a0), bits(b0));
+      ASSERT_EQ(bits(a1), bits(b1));
+      ++left, nonempty += a > 0.0f;
+    }
+  }
+  EXPECT_GT(taken, 35000u);
+  EXPECT_GT(taken_high, 17000u);
+  EXPECT_GT(refused, 300000u);
+  EXPECT_GT(nonempty, 250000u);
+  EXPECT_GT(left, 400000u);
+}
+#endif
+
 // The branch-free clamp and the colour index of both ends in one register
 // against std::clamp and the scalar form, bit for bit.
 TEST(PreIntegration, ColourIndexMatchesTheScalarForm) {
@@ -260,8 +346,9 @@ TEST(TetrahedraRenderer, LaneBatchGetsEachRaysSegmentsInOrder) {
     rays.push_back(r);
   }
   using Segments = std::vector<std::vector<detail::TetSegment>>;
-  const auto walk = [&]<int Lanes>(std::integral_constant<int, Lanes>, bool batch,
-                                   std::size_t& batched) {
+  const auto walk = [&]<int Lanes, bool Wide>(std::integral_constant<int, Lanes>,
+                                              std::bool_constant<Wide>, bool batch,
+                                              std::size_t& batched) {
     Segments got(rays.size());
     int ray_of[detail::kTetWideLanes] = {-1, -1, -1, -1, -1, -1, -1, -1};
     struct Consumer {
@@ -298,7 +385,19 @@ TEST(TetrahedraRenderer, LaneBatchGetsEachRaysSegmentsInOrder) {
         }
         return took;
       }
-    } consumer{got, ray_of, rays, batch, batched};
+    };
+    // Offering lanes8 too: the eight-lane walk's one call for all lanes.
+    struct WideConsumer : Consumer {
+      std::size_t wide = 0;  // lanes8 calls
+      int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+        EXPECT_EQ(mask & ~255, 0);
+        ++wide;
+        return this->lanes(0, mask & 15, t0, t1, v0, v1) |
+               this->lanes(4, mask >> 4 & 15, t0 + 4, t1 + 4, v0 + 4, v1 + 4) << 4;
+      }
+    };
+    const Consumer base{got, ray_of, rays, batch, batched};
+    std::conditional_t<Wide, WideConsumer, Consumer> consumer{base};
     detail::walk_rays_in_lanes<Lanes>(
         *m, int(rays.size()),
         [&](int lane, int i, detail::TetRayStart& r) {
@@ -308,12 +407,20 @@ TEST(TetrahedraRenderer, LaneBatchGetsEachRaysSegmentsInOrder) {
           return true;
         },
         consumer, [&](int lane, int) { ray_of[lane] = -1; });
+    std::size_t wide = 0;
+    if constexpr (Wide) wide = consumer.wide;
+    // lanes8 is called by the eight-lane walk only, and by it every packet step.
+    if (Lanes == 4 || !detail::tet_lanes_avx2()) {
+      EXPECT_EQ(wide, 0u);
+    } else if (Wide) {
+      EXPECT_GT(wide, 1000u);
+    }
     return std::pair(got, consumer.high);
   };
-  const auto check = [&](auto lanes, const char* form) {
+  const auto check = [&](auto lanes, const char* form, auto wide) {
     std::size_t none = 0, batched = 0;
-    const Segments plain = walk(lanes, false, none).first;
-    const auto [mixed, high] = walk(lanes, true, batched);
+    const Segments plain = walk(lanes, wide, false, none).first;
+    const auto [mixed, high] = walk(lanes, wide, true, batched);
     EXPECT_EQ(none, 0u) << form;
 #if defined(__SSE2__)
     EXPECT_GT(batched, 10000u) << form;
@@ -335,19 +442,26 @@ TEST(TetrahedraRenderer, LaneBatchGetsEachRaysSegmentsInOrder) {
   const std::integral_constant<int, 4> four;
   const std::integral_constant<int, detail::kTetWideLanes> eight;
 #if defined(__SSE2__)
-  detail::set_tet_lanes_avx2(false);
-  EXPECT_EQ(check(four, "four lanes, SSE2"), 0u);
-  EXPECT_EQ(check(eight, "eight asked, four in SSE2"), 0u);
-  detail::set_tet_lanes_avx2(true);
+  const auto sse2 = [&](auto wide) {
+    detail::set_tet_lanes_avx2(false);
+    EXPECT_EQ(check(four, "four lanes, SSE2", wide), 0u);
+    EXPECT_EQ(check(eight, "eight asked, four in SSE2", wide), 0u);
+    detail::set_tet_lanes_avx2(true);
+  };
+  sse2(std::false_type{}), sse2(std::true_type{});
 #endif
-  EXPECT_EQ(check(four, "four lanes"), 0u);
-  const std::size_t high = check(eight, "eight lanes where the CPU has AVX2");
+  EXPECT_EQ(check(four, "four lanes", std::false_type{}), 0u);
+  EXPECT_EQ(check(four, "four lanes, lanes8 offered", std::true_type{}), 0u);
+  const std::size_t high = check(eight, "eight lanes where the CPU has AVX2", std::false_type{});
+  const std::size_t wide_high =
+      check(eight, "eight lanes where the CPU has AVX2, lanes8 offered", std::true_type{});
 #if defined(__SSE2__)
   if (detail::tet_lanes_avx2()) {
     EXPECT_GT(high, 3000u);
+    EXPECT_GT(wide_high, 3000u);
   }
 #endif
-  (void)high;
+  (void)high, (void)wide_high;
 }
 
 }  // namespace
