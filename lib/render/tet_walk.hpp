@@ -203,6 +203,16 @@ class BasicTetWalker {
   // through it, well inside [t_min, t_max]: on a convex mesh, the face Embree
   // would lead to (the one front-facing face the ray's line crosses).
   bool enter_by_hint(std::uint32_t b, float t_min, float t_max, Entry& e) const;
+  // The same for a face whose wound sides s_k (side(p_k, p_k+1) of
+  // TetMesh::boundary_nodes[b]'s positions p relative to the origin, as
+  // enter_near computes them) are all < 0: load_face's face is then these
+  // nodes in the reverse order from the cell's first face vertex, with the
+  // sides negated (the same floats: the sides of the reversed edges are
+  // exactly the negations, and none is 0), so they are not computed again.
+  bool enter_by_sides(std::uint32_t b, float s0, float s1, float s2, float t_min, float t_max,
+                      Entry& e) const;
+  // The entry through oriented face e.face of boundary face b, if well inside [t_min, t_max].
+  bool enter_face(std::uint32_t b, float t_min, float t_max, Entry& e) const;
   // The same from face b or a boundary face near it (on a convex mesh): a
   // walk over the boundary, from each front-facing face across the edge the
   // ray passes furthest outside of, until a face the ray passes inside of
@@ -494,11 +504,44 @@ bool BasicTetWalker<Lanes>::enter_by_hint(std::uint32_t b, float t_min, float t_
                                           Entry& e) const {
   const std::uint32_t code = m_.boundary_codes[b];
   e.face = load_face(code >> 2, int(code & 3));
-  if (!enters(e.face, b) || !cross_face(e.face, e.t_in, e.v_in)) return false;
+  return enters(e.face, b) && enter_face(b, t_min, t_max, e);
+}
+
+template <class Lanes>
+bool BasicTetWalker<Lanes>::enter_by_sides(std::uint32_t b, float s0, float s1, float s2,
+                                           float t_min, float t_max, Entry& e) const {
+  const std::uint32_t code = m_.boundary_codes[b];
+  const std::uint32_t g0 = at(m_.tets[code >> 2], kTetFaceVerts[code & 3][0]);
+  const glm::uvec3& g = m_.boundary_nodes[b];
+  // Face vertex k is wound vertex j - k; face side k, side(j - k, j - k - 1),
+  // is -s[j - k - 1].
+  const int j = g0 == g.x ? 0 : g0 == g.y ? 1 : 2;
+  const int i0 = j, i1 = kPrevLane[j], i2 = kNextLane[j];
+  const std::uint32_t n[3] = {g.x, g.y, g.z};
+  const float s[3] = {s0, s1, s2};
+  const glm::vec3 p0 = rel(n[i0]), p1 = rel(n[i1]), p2 = rel(n[i2]);
+  Face& f = e.face;
+  f.x = Lanes::set(p0.x, p1.x, p2.x, 0.0f);
+  f.y = Lanes::set(p0.y, p1.y, p2.y, 0.0f);
+  f.z = Lanes::set(p0.z, p1.z, p2.z, 0.0f);
+  f.q = Lanes::set(glm::dot(p0, d_) * inv_dd_, glm::dot(p1, d_) * inv_dd_,
+                   glm::dot(p2, d_) * inv_dd_, 0.0f);
+  f.v = Lanes::set(m_.nodes[n[i0]].w, m_.nodes[n[i1]].w, m_.nodes[n[i2]].w, 0.0f);
+  f.s = Lanes::set(-s[i1], -s[i2], -s[i0], 0.0f);
+  f.g[0] = n[i0], f.g[1] = n[i1], f.g[2] = n[i2];
+  // passes(f): every side > 0.
+  if (!(glm::dot(m_.boundary_normals[b], glm::cross(p1 - p0, p2 - p0)) < 0.0f)) return false;
+  return enter_face(b, t_min, t_max, e);
+}
+
+template <class Lanes>
+bool BasicTetWalker<Lanes>::enter_face(std::uint32_t b, float t_min, float t_max, Entry& e) const {
+  if (!cross_face(e.face, e.t_in, e.v_in)) return false;
   // Far from the ends of [t_min, t_max] (a 1e-4 of the mesh's size), where
   // Embree's t and this one could fall on different sides of an end.
   const float margin = 1e-4f * m_.bounds.diagonal() * std::sqrt(inv_dd_);
   if (!(e.t_in >= t_min + margin && e.t_in <= t_max - margin)) return false;
+  const std::uint32_t code = m_.boundary_codes[b];
   e.cell = code >> 2;
   e.apex_local = int(code & 3);
   e.boundary = b;
@@ -514,6 +557,7 @@ bool BasicTetWalker<Lanes>::enter_near(std::uint32_t b, float t_min, float t_max
     // Wound counter-clockwise from outside: a ray going in through the
     // face has every side < 0; side > 0 is an edge it passes outside of.
     const float s[3] = {side(p0, p1), side(p1, p2), side(p2, p0)};
+    const bool inside = s[0] < 0.0f && s[1] < 0.0f && s[2] < 0.0f;
     int out = -1;
     float most = 0.0f;
     for (int k = 0; k < 3; ++k)
@@ -522,7 +566,9 @@ bool BasicTetWalker<Lanes>::enter_near(std::uint32_t b, float t_min, float t_max
     if (n == 0) {
       // The hint's own face, tested as before unless the signs already
       // rule it out (strictly both signs: no orientation passes).
-      if (!(facing && mixed) && enter_by_hint(b, t_min, t_max, e)) return true;
+      if (inside ? enter_by_sides(b, s[0], s[1], s[2], t_min, t_max, e)
+                 : !(facing && mixed) && enter_by_hint(b, t_min, t_max, e))
+        return true;
     } else if (out < 0) {
       // A face near the hint, taken only where the ray passes well inside
       // it (each barycentric weight, the opposite side over their sum, at
@@ -531,7 +577,8 @@ bool BasicTetWalker<Lanes>::enter_near(std::uint32_t b, float t_min, float t_max
       // perturbed ray and Embree's edge rule could part.
       const float sum = s[0] + s[1] + s[2], inner = 0x1p-10f * sum;
       return facing && s[0] <= inner && s[1] <= inner && s[2] <= inner &&
-             enter_by_hint(b, t_min, t_max, e);
+             (inside ? enter_by_sides(b, s[0], s[1], s[2], t_min, t_max, e)
+                     : enter_by_hint(b, t_min, t_max, e));
     }
     if (!facing || out < 0) return false;
     b = reinterpret_cast<const std::uint32_t*>(&m_.boundary_adjacent[b])[out];
