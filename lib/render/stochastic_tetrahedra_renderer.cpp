@@ -118,7 +118,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
   // table intervals without extinction (71% of the pass's) taken four lanes
   // at once by `lanes` (the packet walk's optional batch).
   template <bool Shaded>
-  struct Segments {
+  struct Segments : detail::TetZeroRunBatch<Segments<Shaded>> {
     const StochasticTetrahedraDrawable& d;
     Pixel* pixels;
     PassBuffer& out;
@@ -142,18 +142,8 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       d.stop<Shaded>(p, s, u0, u1, len, alpha, out);
       return false;
     }
-#if defined(__SSE2__)
-    int lanes(int first, int mask, const float* t0, const float* t1, const float* v0,
-              const float* v1) {
-      return runs.take(first, mask, t0, t1, v0, v1);
-    }
-#endif
-#if defined(__x86_64__)
-    // The same for the eight-lane walk's lanes in one AVX2 call.
-    int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
-      return runs.take8(mask, t0, t1, v0, v1);
-    }
-#endif
+    // Zero-extinction segments (no random number, nothing accepted) are
+    // taken by the batch (TetZeroRunBatch).
   };
 
   template <bool Shaded>
@@ -168,7 +158,7 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
     detail::EntryHint hint;  // the previous pixel's entry face
     Pixel pixels[detail::kTetWideLanes];
     Segments<Shaded> segments{
-        *this, pixels, out, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
+        {}, *this, pixels, out, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
     const bool node_values = f_.mesh->cell_values.empty();
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),

@@ -117,6 +117,25 @@ struct TetZeroRunLanes {
 #endif
 };
 
+// The walk's optional zero-run batch hooks (on_segment.lanes and .lanes8, see
+// walk_rays_in_lanes) for a segment consumer that keeps its TetZeroRunLanes
+// as `runs`: a base of the consumer, which names itself (struct Segments :
+// TetZeroRunBatch<Segments>).
+template <class Consumer>
+struct TetZeroRunBatch {
+#if defined(__SSE2__)
+  int lanes(int first, int mask, const float* t0, const float* t1, const float* v0,
+            const float* v1) {
+    return static_cast<Consumer*>(this)->runs.take(first, mask, t0, t1, v0, v1);
+  }
+#endif
+#if defined(__x86_64__)
+  int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+    return static_cast<Consumer*>(this)->runs.take8(mask, t0, t1, v0, v1);
+  }
+#endif
+};
+
 struct TetVolumeFrame {
   std::shared_ptr<const TetMesh> mesh;
   std::shared_ptr<const PreIntegration> table;

@@ -49,7 +49,7 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
   // `lanes` takes those of four lanes at once (the sweeps' state in lanes),
   // the others come one lane at a time, to composite().
   template <bool Shaded>
-  struct Segments {
+  struct Segments : detail::TetZeroRunBatch<Segments<Shaded>> {
     const TetrahedraDrawable& d;
     Pixel* pixels;
     detail::TetZeroRunLanes runs;
@@ -60,21 +60,8 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
 #endif
       return d.composite_std<Shaded>(pixels[lane], runs.sweeps, lane, segment);
     }
-#if defined(__SSE2__)
-    // The lanes whose segments lie in the zero run of their sweep (the
-    // packet walk's optional batch, see walk_rays_in_lanes): segments
-    // composite() would leave empty.
-    int lanes(int first, int mask, const float* t0, const float* t1, const float* v0,
-              const float* v1) {
-      return runs.take(first, mask, t0, t1, v0, v1);
-    }
-#endif
-#if defined(__x86_64__)
-    // The same for the eight-lane walk's lanes in one AVX2 call.
-    int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
-      return runs.take8(mask, t0, t1, v0, v1);
-    }
-#endif
+    // The batch (TetZeroRunBatch) takes the lanes whose segments lie in the
+    // zero run of their sweep: segments composite() would leave empty.
   };
 
   // Front-to-back "over" of lane pixel p's segment: C += (1 - A) c_i,
@@ -137,7 +124,7 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
     detail::EntryHint hint;  // the previous pixel's entry face
     Pixel pixels[detail::kTetWideLanes];
     Segments<Shaded> segments{
-        *this, pixels, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
+        {}, *this, pixels, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
 #if defined(__x86_64__)
     segments.fma = detail::fma_exp();
 #endif
