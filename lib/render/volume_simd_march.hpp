@@ -229,6 +229,18 @@ inline void simd_load_lane(const VolumeView<T, UniformMap>& vol, float terminati
   }
 }
 
+// Fills every lane of the march's groups (8 lanes each, group grp's states
+// at st_all + 8 grp) with its first ray.
+template <bool Shaded, int Groups, class T, class State, class Next, class Finish>
+inline void simd_load_groups(const VolumeView<T, UniformMap>& vol, float termination,
+                             float pf_ahead, SimdLanes (&lanes)[Groups], State* st_all, Next& next,
+                             Finish& finish) {
+  for (int grp = 0; grp < Groups; ++grp)
+    for (int l = 0; l < 8; ++l)
+      simd_load_lane<Shaded>(vol, termination, pf_ahead, lanes[grp], st_all + 8 * grp, l, next,
+                             finish);
+}
+
 // Hands the composites of the lanes in dm (a bit per lane) to finish and
 // fills those lanes with the next rays.
 template <bool Shaded, class T, class State, class Next, class Finish>
@@ -482,10 +494,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   const bool queued = vol.node_gradients != nullptr;
   SimdHitQueue queue[kGroups]{};
   const float pf_ahead = float(prefetch_steps) * vol.ds;
-  for (int grp = 0; grp < kGroups; ++grp)
-    for (int l = 0; l < 8; ++l)
-      simd_load_lane<true>(vol, termination, pf_ahead, lanes[grp], st_all + 8 * grp, l, next,
-                           finish);
+  simd_load_groups<true>(vol, termination, pf_ahead, lanes, st_all, next, finish);
 
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
@@ -611,10 +620,7 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
   constexpr int kGroups = 2;
   SimdLanes lanes[kGroups]{};
   const float pf_ahead = float(prefetch_steps) * vol.ds;
-  for (int grp = 0; grp < kGroups; ++grp)
-    for (int l = 0; l < 8; ++l)
-      simd_load_lane<false>(vol, termination, pf_ahead, lanes[grp], st_all + 8 * grp, l, next,
-                            finish);
+  simd_load_groups<false>(vol, termination, pf_ahead, lanes, st_all, next, finish);
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
   const SimdGridLanes G = simd_grid_lanes(vol);
