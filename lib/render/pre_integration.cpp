@@ -42,6 +42,256 @@ void set_fma_exp(bool on) {
 }
 #endif
 
+#if defined(__x86_64__)
+namespace {
+// Eight floats as two halves of four doubles, and back (float(double) each).
+struct Doubles8 {
+  __m256d lo, hi;
+};
+__attribute__((target("avx2"))) inline Doubles8 widen(__m256 x) {
+  return {_mm256_cvtps_pd(_mm256_castps256_ps128(x)), _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1))};
+}
+__attribute__((target("avx2"))) inline __m256 narrow(__m256d lo, __m256d hi) {
+  return _mm256_set_m128(_mm256_cvtpd_ps(hi), _mm256_cvtpd_ps(lo));
+}
+// Two halves' 64-bit masks as eight 32-bit ones: the shuffle puts lanes
+// 0 1 4 5 | 2 3 6 7 in order of 64-bit pairs, the permute swaps the middle.
+__attribute__((target("avx2"))) inline __m256 narrow_mask(__m256d lo, __m256d hi) {
+  const __m256 s =
+      _mm256_shuffle_ps(_mm256_castpd_ps(lo), _mm256_castpd_ps(hi), _MM_SHUFFLE(2, 0, 2, 0));
+  return _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(s), _MM_SHUFFLE(3, 1, 2, 0)));
+}
+// segments8's lambdas: GCC compiles a lambda for the default target, not
+// for its enclosing function's.
+#define TSUBU_LANES __attribute__((target("avx2,fma"), always_inline))
+__attribute__((target("avx2"))) inline __m256 lane_mask(int bits) {
+  const __m256i b = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+  return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(bits), b), b));
+}
+}  // namespace
+
+__attribute__((target("avx2,fma"))) int PreIntegration::SweepLanes::segments8(
+    int lanes, const float* t0, const float* t1, const float* v0, const float* v1, glm::vec4* c) {
+  const PreIntegration& t = *t_;
+  Loads8& L = loads_;
+  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m256 inf = _mm256_set1_ps(INFINITY),
+               abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff));
+  const __m256 last_node = _mm256_set1_ps(t.last_node_);
+  const __m256i last_interval = _mm256_set1_epi32(t.last_interval_), izero = _mm256_setzero_si256();
+  // normalize(), then set_end's fields of both ends.
+  const __m256 vv0 = _mm256_loadu_ps(v0), vv1 = _mm256_loadu_ps(v1);
+  const __m256 offset = _mm256_set1_ps(offset_), scale = _mm256_set1_ps(scale_);
+  const __m256 u0 = _mm256_mul_ps(_mm256_sub_ps(vv0, offset), scale),
+               u1 = _mm256_mul_ps(_mm256_sub_ps(vv1, offset), scale);
+  struct Ends {
+    __m256 f, finite, inside;
+    __m256i i;
+  };
+  const auto ends = [&](__m256 u) TSUBU_LANES {
+    Ends e;
+    e.finite = _mm256_cmp_ps(_mm256_and_ps(u, abs_mask), inf, _CMP_LT_OQ);
+    e.f = _mm256_mul_ps(_mm256_min_ps(one, _mm256_max_ps(zero, u)), last_node);  // clamp01's order
+    // int(f) of a NaN is 0x80000000: 0 instead (a valid index, never used).
+    e.i = _mm256_and_si256(_mm256_min_epi32(_mm256_cvttps_epi32(e.f), last_interval),
+                           _mm256_castps_si256(e.finite));
+    e.inside = _mm256_and_ps(_mm256_cmp_ps(u, zero, _CMP_GE_OQ), _mm256_cmp_ps(u, one, _CMP_LE_OQ));
+    return e;
+  };
+  const Ends e0 = ends(u0), e1 = ends(u1);
+  // Simpson's midpoint, and C's intervals in double: min(int(f), n - 2),
+  // kept in [0, n - 2] for the loads (unchanged for u in [0, 1)).
+  const __m256 mid = _mm256_mul_ps(_mm256_set1_ps(0.5f), _mm256_add_ps(u0, u1));
+  const __m256i im = _mm256_max_epi32(
+      _mm256_min_epi32(_mm256_cvttps_epi32(_mm256_mul_ps(mid, last_node)), last_interval), izero);
+  const Doubles8 w0 = widen(u0), w1 = widen(u1);
+  const __m256d last_node_d = _mm256_set1_pd(t.last_node_d_);
+  const __m128i last_interval4 = _mm_set1_epi32(t.last_interval_);
+  const auto c_interval = [&](__m256d u, __m256d& f) TSUBU_LANES {
+    f = _mm256_mul_pd(u, last_node_d);
+    return _mm_max_epi32(_mm_min_epi32(_mm256_cvttpd_epi32(f), last_interval4),
+                         _mm_setzero_si128());
+  };
+  __m256d f0lo, f0hi, f1lo, f1hi;
+  const __m128i d0lo = c_interval(w0.lo, f0lo), d0hi = c_interval(w0.hi, f0hi),
+                d1lo = c_interval(w1.lo, f1lo), d1hi = c_interval(w1.hi, f1hi);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.lo), _mm256_min_epi32(e0.i, e1.i));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.hi1),
+                     _mm256_add_epi32(_mm256_max_epi32(e0.i, e1.i), _mm256_set1_epi32(1)));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.i0), e0.i);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.i1), e1.i);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.im), im);
+  _mm_store_si128(reinterpret_cast<__m128i*>(L.d0), d0lo);
+  _mm_store_si128(reinterpret_cast<__m128i*>(L.d0 + 4), d0hi);
+  _mm_store_si128(reinterpret_cast<__m128i*>(L.d1), d1lo);
+  _mm_store_si128(reinterpret_cast<__m128i*>(L.d1 + 4), d1hi);
+  // The table values at those, lane by lane for the lanes asked.
+  const float* tau = t.tau_.data();
+  const double* cum = t.cum_.data();
+  const std::uint32_t* nz = t.nonzero_before_.data();
+  for (int b = lanes; b != 0; b &= b - 1) {
+    const int l = std::countr_zero(unsigned(b));
+    L.nz_lo[l] = nz[L.lo[l]], L.nz_hi1[l] = nz[L.hi1[l]];
+    L.a0[l] = tau[L.i0[l]], L.b0[l] = tau[L.i0[l] + 1];
+    L.a1[l] = tau[L.i1[l]], L.b1[l] = tau[L.i1[l] + 1];
+    L.am[l] = tau[L.im[l]], L.bm[l] = tau[L.im[l] + 1];
+    L.cum0[l] = cum[L.d0[l]], L.ca0[l] = tau[L.d0[l]], L.cb0[l] = tau[L.d0[l] + 1];
+    L.cum1[l] = cum[L.d1[l]], L.ca1[l] = tau[L.d1[l]], L.cb1[l] = tau[L.d1[l] + 1];
+    L.run_lo[l] = run_lo_[L.i1[l]], L.run_hi[l] = run_hi_[L.i1[l]];
+  }
+  const auto load = [&](const float* p) TSUBU_LANES { return _mm256_load_ps(p); };
+  // mean_extinction(e0, e1), its cases from the last to the first.
+  // (5) (C(u1) - C(u0)) / du in double, max with 0.
+  const __m256d h = _mm256_set1_pd(t.h_), one_d = _mm256_set1_pd(1.0), zero_d = _mm256_setzero_pd();
+  const __m256d tau_front = _mm256_set1_pd(double(t.tau_.front())),
+                tau_back = _mm256_set1_pd(double(t.tau_.back())),
+                cum_back = _mm256_set1_pd(t.cum_.back()), half_d = _mm256_set1_pd(0.5);
+  const auto cumulative = [&](__m256d u, __m256d f, __m128i i, const double* cum_at,
+                              const float* ta, const float* tb) TSUBU_LANES {
+    const __m256d x = _mm256_sub_pd(f, _mm256_cvtepi32_pd(i));
+    const __m256d a = _mm256_cvtps_pd(_mm_load_ps(ta)), b = _mm256_cvtps_pd(_mm_load_ps(tb));
+    const __m256d in = _mm256_add_pd(
+        _mm256_load_pd(cum_at),
+        _mm256_mul_pd(_mm256_mul_pd(h, x), _mm256_add_pd(a, _mm256_mul_pd(_mm256_mul_pd(half_d, x),
+                                                                          _mm256_sub_pd(b, a)))));
+    const __m256d above = _mm256_add_pd(cum_back, _mm256_mul_pd(_mm256_sub_pd(u, one_d), tau_back));
+    const __m256d below = _mm256_mul_pd(u, tau_front);
+    const __m256d r = _mm256_blendv_pd(in, above, _mm256_cmp_pd(u, one_d, _CMP_GE_OQ));
+    return _mm256_blendv_pd(r, below, _mm256_cmp_pd(u, zero_d, _CMP_NGT_UQ));
+  };
+  const __m256d sign_d = _mm256_set1_pd(-0.0);
+  __m256d small_lo, small_hi;
+  const auto mean_c = [&](int k, __m256d u0d, __m256d u1d, __m256d f0, __m256d f1, __m128i i0,
+                          __m128i i1, __m256d& small) TSUBU_LANES {
+    const __m256d du = _mm256_sub_pd(u1d, u0d);
+    small = _mm256_cmp_pd(_mm256_andnot_pd(sign_d, du), h, _CMP_LT_OQ);
+    const __m256d c0 = cumulative(u0d, f0, i0, L.cum0 + k, L.ca0 + k, L.cb0 + k),
+                  c1 = cumulative(u1d, f1, i1, L.cum1 + k, L.ca1 + k, L.cb1 + k);
+    // Where Simpson's rule applies du may be 0: divide by 1 there (unused).
+    const __m256d q = _mm256_div_pd(_mm256_sub_pd(c1, c0), _mm256_blendv_pd(du, one_d, small));
+    return _mm256_max_pd(zero_d, q);  // std::max(q, 0.0): q < 0 ? 0 : q
+  };
+  const __m256d clo = mean_c(0, w0.lo, w1.lo, f0lo, f1lo, d0lo, d1lo, small_lo);
+  const __m256d chi = mean_c(4, w0.hi, w1.hi, f0hi, f1hi, d0hi, d1hi, small_hi);
+  __m256 mean = narrow(clo, chi);
+  // (4) below one table step, Simpson's rule of extinction().
+  const __m256 tau_front_f = _mm256_set1_ps(t.tau_.front()),
+               tau_back_f = _mm256_set1_ps(t.tau_.back());
+  const auto extinction = [&](__m256 u, __m256 f, __m256i i, const float* ta,
+                              const float* tb) TSUBU_LANES {
+    const __m256 x = _mm256_sub_ps(f, _mm256_cvtepi32_ps(i));
+    const __m256 a = load(ta);
+    const __m256 e = _mm256_add_ps(a, _mm256_mul_ps(x, _mm256_sub_ps(load(tb), a)));
+    const __m256 r = _mm256_blendv_ps(e, tau_back_f, _mm256_cmp_ps(u, one, _CMP_GE_OQ));
+    return _mm256_blendv_ps(r, tau_front_f, _mm256_cmp_ps(u, zero, _CMP_NGT_UQ));
+  };
+  // For u in (0, 1) extinction's f = u (n - 1) and interval are the End's.
+  const __m256 simpson = _mm256_mul_ps(
+      _mm256_add_ps(_mm256_add_ps(extinction(u0, e0.f, e0.i, L.a0, L.b0),
+                                  _mm256_mul_ps(_mm256_set1_ps(4.0f),
+                                                extinction(mid, _mm256_mul_ps(mid, last_node), im,
+                                                           L.am, L.bm))),
+                    extinction(u1, e1.f, e1.i, L.a1, L.b1)),
+      _mm256_set1_ps(1.0f / 6.0f));
+  mean = _mm256_blendv_ps(mean, simpson, narrow_mask(small_lo, small_hi));
+  // (3) both ends inside one table interval.
+  const __m256 x = _mm256_sub_ps(_mm256_mul_ps(_mm256_set1_ps(0.5f), _mm256_add_ps(e0.f, e1.f)),
+                                 _mm256_cvtepi32_ps(e0.i));
+  const __m256 same =
+      _mm256_add_ps(load(L.a0), _mm256_mul_ps(x, _mm256_sub_ps(load(L.b0), load(L.a0))));
+  const __m256 is_same = _mm256_and_ps(_mm256_castsi256_ps(_mm256_cmpeq_epi32(e0.i, e1.i)),
+                                       _mm256_and_ps(e0.inside, e1.inside));
+  mean = _mm256_blendv_ps(mean, same, is_same);
+  // (2) no extinction on the intervals spanned, (1) an end not finite: 0.
+  const __m256 empty = _mm256_castsi256_ps(
+      _mm256_cmpeq_epi32(_mm256_load_si256(reinterpret_cast<const __m256i*>(L.nz_hi1)),
+                         _mm256_load_si256(reinterpret_cast<const __m256i*>(L.nz_lo))));
+  const __m256 finite = _mm256_and_ps(e0.finite, e1.finite);
+  mean = _mm256_and_ps(_mm256_andnot_ps(empty, finite), mean);
+
+  // The state segment() leaves: the last end is v1 (its End to be set when
+  // needed), its zero run that of v1's interval.
+  const __m256 asked = lane_mask(lanes);
+  _mm256_store_ps(last_, _mm256_blendv_ps(_mm256_load_ps(last_), vv1, asked));
+  float* const stale = reinterpret_cast<float*>(stale_);
+  _mm256_store_ps(stale, _mm256_or_ps(_mm256_load_ps(stale), asked));
+  const __m256 run_lo = _mm256_blendv_ps(inf, load(L.run_lo), e1.finite),
+               run_hi = _mm256_blendv_ps(_mm256_set1_ps(-INFINITY), load(L.run_hi), e1.finite);
+  _mm256_store_ps(lo_, _mm256_blendv_ps(_mm256_load_ps(lo_), run_lo, asked));
+  _mm256_store_ps(hi_, _mm256_blendv_ps(_mm256_load_ps(hi_), run_hi, asked));
+
+  // segment_of: the opacity 1 - exp(-tau L) (opacity_of_depth with FmaExp).
+  const __m256 length = _mm256_sub_ps(_mm256_loadu_ps(t1), _mm256_loadu_ps(t0));
+  const __m256 depth = _mm256_mul_ps(mean, length);
+  const auto k = [&](float v) TSUBU_LANES { return _mm256_set1_ps(v); };
+  const __m256 series = _mm256_mul_ps(
+      depth,
+      _mm256_sub_ps(
+          one, _mm256_mul_ps(
+                   depth,
+                   _mm256_sub_ps(
+                       k(0.5f),
+                       _mm256_mul_ps(
+                           depth, _mm256_sub_ps(
+                                      k(1.0f / 6.0f),
+                                      _mm256_mul_ps(
+                                          depth, _mm256_sub_ps(
+                                                     k(1.0f / 24.0f),
+                                                     _mm256_mul_ps(depth, k(1.0f / 120.0f))))))))));
+  // FmaExp in lanes: its operations on two halves of four doubles.
+  const Doubles8 xd = widen(_mm256_max_ps(_mm256_xor_ps(depth, k(-0.0f)), k(-88.0f)));
+  const auto d = [&](std::uint64_t b) TSUBU_LANES {
+    return _mm256_castsi256_pd(_mm256_set1_epi64x(std::int64_t(b)));
+  };
+  const __m256d inv_ln2 = d(kExp2fInvLn2), shift = d(kExp2fShift), c0 = d(kExp2fC0),
+                c1 = d(kExp2fC1), c2 = d(kExp2fC2);
+  const auto exp4 = [&](__m256d xs) TSUBU_LANES {
+    const __m256d z = _mm256_fmadd_pd(inv_ln2, xs, shift);
+    const __m256i ki = _mm256_castpd_si256(z);
+    const __m256d kd = _mm256_sub_pd(z, shift);
+    const __m256d r = _mm256_fmsub_pd(inv_ln2, xs, kd);
+    const __m256i tab = _mm256_i64gather_epi64(reinterpret_cast<const long long*>(kExp2fTable),
+                                               _mm256_and_si256(ki, _mm256_set1_epi64x(31)), 8);
+    const __m256d sc = _mm256_castsi256_pd(_mm256_add_epi64(tab, _mm256_slli_epi64(ki, 47)));
+    const __m256d p = _mm256_fmadd_pd(r, c0, c1), r2 = _mm256_mul_pd(r, r),
+                  q = _mm256_fmadd_pd(r, c2, one_d);
+    return _mm256_mul_pd(_mm256_fmadd_pd(p, r2, q), sc);
+  };
+  const __m256 complement = _mm256_sub_ps(one, narrow(exp4(xd.lo), exp4(xd.hi)));
+  __m256 alpha =
+      _mm256_blendv_ps(complement, series, _mm256_cmp_ps(depth, k(0.03125f), _CMP_LT_OQ));
+  // 0 unless tau > 0, L > 0 and tau L > 0 (segment_of's and opacity_of_depth's tests).
+  const __m256 positive = _mm256_and_ps(
+      _mm256_and_ps(_mm256_cmp_ps(mean, zero, _CMP_GT_OQ), _mm256_cmp_ps(length, zero, _CMP_GT_OQ)),
+      _mm256_cmp_ps(depth, zero, _CMP_GT_OQ));
+  alpha = _mm256_and_ps(alpha, positive);
+  const int drawn = _mm256_movemask_ps(_mm256_cmp_ps(alpha, zero, _CMP_GT_OQ)) & lanes;
+  if (drawn == 0) return 0;
+  // mean_color4's weights and table entry of both ends, then its blend
+  // lane by lane.
+  const __m256 last_color = k(t.last_color_), last_color1 = k(t.last_color_ - 1.0f);
+  const auto color_at = [&](__m256 u, __m256i& i) TSUBU_LANES {
+    const __m256 f = _mm256_mul_ps(_mm256_min_ps(one, _mm256_max_ps(zero, u)), last_color);
+    i = _mm256_cvttps_epi32(_mm256_min_ps(f, last_color1));
+    return _mm256_sub_ps(f, _mm256_cvtepi32_ps(i));
+  };
+  __m256i ci, cj;
+  _mm256_store_ps(L.x, color_at(u0, ci));
+  _mm256_store_ps(L.y, color_at(u1, cj));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(L.row),
+                     _mm256_add_epi32(_mm256_mullo_epi32(cj, _mm256_set1_epi32(t.nc_)), ci));
+  _mm256_store_ps(L.alpha, alpha);
+  const glm::vec4* color = t.color_.data();
+  for (int b = drawn; b != 0; b &= b - 1) {
+    const int l = std::countr_zero(unsigned(b));
+    const glm::vec4* row = color + L.row[l];
+    c[l] = premultiply(L.alpha[l], blend(row, row + t.nc_, L.x[l], L.y[l]));
+  }
+  return drawn;
+}
+#undef TSUBU_LANES
+#endif
+
 PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
                                float reference_length, int color_resolution)
     : unit_distance_(unit_distance), reference_length_(reference_length) {

@@ -57,6 +57,21 @@ struct StdExp {
 // turns FmaExp off (for tests: then the callers use StdExp).
 bool fma_exp();
 void set_fma_exp(bool on);
+// glibc's __exp2f_data: tab[i] = bits(2^(i/32)) - (i << 47) (FmaExp, and
+// SweepLanes::segments8 in lanes).
+inline constexpr std::uint64_t kExp2fTable[32] = {
+    0x3ff0000000000000, 0x3fefd9b0d3158574, 0x3fefb5586cf9890f, 0x3fef9301d0125b51,
+    0x3fef72b83c7d517b, 0x3fef54873168b9aa, 0x3fef387a6e756238, 0x3fef1e9df51fdee1,
+    0x3fef06fe0a31b715, 0x3feef1a7373aa9cb, 0x3feedea64c123422, 0x3feece086061892d,
+    0x3feebfdad5362a27, 0x3feeb42b569d4f82, 0x3feeab07dd485429, 0x3feea47eb03a5585,
+    0x3feea09e667f3bcd, 0x3fee9f75e8ec5f74, 0x3feea11473eb0187, 0x3feea589994cce13,
+    0x3feeace5422aa0db, 0x3feeb737b0cdc5e5, 0x3feec49182a3f090, 0x3feed503b23e255d,
+    0x3feee89f995ad3ad, 0x3feeff76f2fb5e47, 0x3fef199bdd85529c, 0x3fef3720dcef9069,
+    0x3fef5818dcfba487, 0x3fef7c97337b9b5f, 0x3fefa4afa2a490da, 0x3fefd0765b6e4540};
+// Its constants: 32 / ln 2, the shift 1.5 2^52 and the cubic's coefficients.
+inline constexpr std::uint64_t kExp2fInvLn2 = 0x40471547652b82fe, kExp2fShift = 0x4338000000000000,
+                               kExp2fC0 = 0x3ebc6af84b912394, kExp2fC1 = 0x3f2ebfce50fac4f3,
+                               kExp2fC2 = 0x3f962e42ff0c52d6;
 // exp(x) for x in [-88, 0] by the operations of glibc's __expf_fma (2.27 and
 // later: x / ln 2 in 32nds rounded by a shift, 2^(k/32) from a table, a cubic
 // in double, FMA where it uses FMA), so the same bits, inline; only in code
@@ -65,30 +80,18 @@ void set_fma_exp(bool on);
 // opacity_of_depth asks. Not for x > 0 or a NaN.
 struct FmaExp {
   __attribute__((target("avx2,fma"))) float operator()(float x) const {
-    // glibc's __exp2f_data: tab[i] = bits(2^(i/32)) - (i << 47), then its
-    // constants 32 / ln 2, the shift 1.5 2^52 and the cubic's coefficients.
-    static constexpr std::uint64_t tab[32] = {
-        0x3ff0000000000000, 0x3fefd9b0d3158574, 0x3fefb5586cf9890f, 0x3fef9301d0125b51,
-        0x3fef72b83c7d517b, 0x3fef54873168b9aa, 0x3fef387a6e756238, 0x3fef1e9df51fdee1,
-        0x3fef06fe0a31b715, 0x3feef1a7373aa9cb, 0x3feedea64c123422, 0x3feece086061892d,
-        0x3feebfdad5362a27, 0x3feeb42b569d4f82, 0x3feeab07dd485429, 0x3feea47eb03a5585,
-        0x3feea09e667f3bcd, 0x3fee9f75e8ec5f74, 0x3feea11473eb0187, 0x3feea589994cce13,
-        0x3feeace5422aa0db, 0x3feeb737b0cdc5e5, 0x3feec49182a3f090, 0x3feed503b23e255d,
-        0x3feee89f995ad3ad, 0x3feeff76f2fb5e47, 0x3fef199bdd85529c, 0x3fef3720dcef9069,
-        0x3fef5818dcfba487, 0x3fef7c97337b9b5f, 0x3fefa4afa2a490da, 0x3fefd0765b6e4540};
     const auto d = [](std::uint64_t b) {
       return _mm_castsi128_pd(_mm_cvtsi64_si128(std::int64_t(b)));
     };
-    const __m128d inv_ln2 = d(0x40471547652b82fe), shift = d(0x4338000000000000),
-                  c0 = d(0x3ebc6af84b912394), c1 = d(0x3f2ebfce50fac4f3),
-                  c2 = d(0x3f962e42ff0c52d6), one = d(0x3ff0000000000000);
+    const __m128d inv_ln2 = d(kExp2fInvLn2), shift = d(kExp2fShift), c0 = d(kExp2fC0),
+                  c1 = d(kExp2fC1), c2 = d(kExp2fC2), one = d(0x3ff0000000000000);
     const __m128d xd =
         _mm_cvtss_sd(_mm_setzero_pd(), _mm_max_ss(_mm_set_ss(x), _mm_set_ss(-88.0f)));
     const __m128d z = _mm_fmadd_sd(inv_ln2, xd, shift);
     const auto ki = std::uint64_t(_mm_cvtsi128_si64(_mm_castpd_si128(z)));
     const __m128d kd = _mm_sub_sd(z, shift);
     const __m128d r = _mm_fmsub_sd(inv_ln2, xd, kd);
-    const __m128d sc = d(tab[ki % 32] + (ki << 47));
+    const __m128d sc = d(kExp2fTable[ki % 32] + (ki << 47));
     const __m128d p = _mm_fmadd_sd(r, c0, c1), r2 = _mm_mul_sd(r, r), q = _mm_fmadd_sd(r, c2, one);
     const __m128d y = _mm_mul_sd(_mm_fmadd_sd(p, r2, q), sc);
     return _mm_cvtss_f32(_mm_cvtsd_ss(_mm_setzero_ps(), y));
@@ -334,9 +337,45 @@ class PreIntegration {
       _mm256_store_ps(stale, _mm256_or_ps(_mm256_load_ps(stale), take));
       return _mm256_movemask_ps(take);
     }
+    // The segments of the lanes in `lanes` (bits, lane l at bit l), each
+    // from raw v0[l] to v1[l] over [t0[l], t1[l]], in AVX2 lanes (the
+    // eight-lane walk's whole segments the zero-run batch left; only where
+    // fma_exp()): for each, segment(l, v0[l], v1[l], t1[l] - t0[l], FmaExp{})
+    // bit for bit, and the same state after. A lane's mean extinction is a
+    // function of its (u0, u1) alone (the state is a cache of its first end),
+    // so both ends' table intervals, the empty-space test, the same-interval
+    // form, Simpson's rule and C(u) in double (two halves of four) are
+    // computed for all eight lanes by the scalar operations in their order
+    // and selected by masks, then the opacity (FmaExp's cubic in double
+    // lanes). The table values are loaded lane by lane for the lanes asked
+    // (a hardware gather of eight costs ~12 cycles on Zen 3, and ~2.5 lanes
+    // a step are asked), and the colour is blended lane by lane (SSE) for the
+    // lanes whose opacity is > 0: c[l] gets their premultiplied colour and
+    // opacity, and they are returned as bits (segment() gives the others
+    // a = 0). PreIntegration.SegmentsInLanesAreTheSweepsSegments compares.
+    __attribute__((target("avx2,fma"))) int segments8(int lanes, const float* t0, const float* t1,
+                                                      const float* v0, const float* v1,
+                                                      glm::vec4* c);
 #endif
 
    private:
+#if defined(__x86_64__)
+    // segments8's lanes: the table indices, then what is loaded at them (for
+    // the lanes asked; the others hold values of earlier calls, unused).
+    struct alignas(32) Loads8 {
+      std::int32_t lo[kLanes] = {}, hi1[kLanes] = {};  // the intervals spanned (hi1: one past)
+      std::int32_t i0[kLanes] = {}, i1[kLanes] = {}, im[kLanes] = {};  // u0, u1, the midpoint
+      std::int32_t d0[kLanes] = {}, d1[kLanes] = {};                   // C's intervals (in double)
+      std::uint32_t nz_lo[kLanes] = {}, nz_hi1[kLanes] = {};
+      float a0[kLanes] = {}, b0[kLanes] = {}, a1[kLanes] = {}, b1[kLanes] = {};  // tau at i, i + 1
+      float am[kLanes] = {}, bm[kLanes] = {}, ca0[kLanes] = {}, cb0[kLanes] = {};
+      float ca1[kLanes] = {}, cb1[kLanes] = {}, run_lo[kLanes] = {}, run_hi[kLanes] = {};
+      double cum0[kLanes] = {}, cum1[kLanes] = {};
+      float alpha[kLanes] = {}, x[kLanes] = {}, y[kLanes] = {};  // the colour's weights
+      std::int32_t row[kLanes] = {};                             // and its table entry
+    };
+    Loads8 loads_;
+#endif
     alignas(32) float last_[kLanes];             // the last end's raw value
     alignas(32) float lo_[kLanes], hi_[kLanes];  // its zero run in raw values
     alignas(32) std::int32_t stale_[kLanes];     // all bits: end_ is not the last end's
@@ -378,16 +417,19 @@ class PreIntegration {
     if (!(tau > 0.0f) || !(length > 0.0f)) return glm::vec4(0.0f);
     // tau * length >= 0 and finite: the opacity is in [0, 1].
     const float alpha = opacity_of_depth(tau * length, exp);
+    return premultiply(alpha, mean_color4(u0, u1));
+  }
+  // (alpha * colour.rgb, alpha).
+  [[gnu::always_inline]] static glm::vec4 premultiply(float alpha, const glm::vec4& color) {
 #if defined(__SSE2__)
     // glm's alpha * colour in one register, alpha put in lane 3 by two shuffles.
-    const glm::vec4 color = mean_color4(u0, u1);
     const __m128 a = _mm_set1_ps(alpha), c = _mm_mul_ps(a, _mm_loadu_ps(&color.x));
     glm::vec4 out;
     _mm_storeu_ps(&out.x, _mm_shuffle_ps(c, _mm_shuffle_ps(c, a, _MM_SHUFFLE(0, 0, 2, 2)),
                                          _MM_SHUFFLE(2, 0, 1, 0)));
     return out;
 #else
-    glm::vec4 c = alpha * mean_color4(u0, u1);
+    glm::vec4 c = alpha * color;
     c.a = alpha;
     return c;
 #endif

@@ -23,6 +23,7 @@
 #pragma once
 
 #include <algorithm>
+#include <bit>
 #include <cstdint>
 #include <cstring>
 #include <optional>
@@ -63,7 +64,9 @@ inline constexpr int kTetWideLanes = 8;
 //   return true; those lanes walk on without on_segment.
 // Optionally on_segment.lanes8(lanes, t0, t1, v0, v1) -> int: the same for
 //   all eight lanes in one call (lane l at bit l), used instead of `lanes`
-//   by the eight-lane (AVX2) walk.
+//   by the eight-lane (AVX2) walk; and bits 8-15 (lane l at bit 8 + l): of
+//   the lanes taken, those whose segment on_segment would have answered
+//   false (the ray is done; then its end comes, and the lane takes the next ray).
 // hint: as TetWalker::walk's, used by the rays in index order.
 template <int Lanes = 4, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
@@ -547,8 +550,17 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
     ++packets;
     int taken = 0;
     if constexpr (W == 8 && requires { on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1); }) {
-      // Eight lanes in one call (AVX2 registers).
+      // Eight lanes in one call (AVX2 registers); bits 8-15: taken lanes
+      // whose walk is over.
       taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1);
+      if (taken >> 8 != 0) [[unlikely]] {
+        for (int done = taken >> 8; done != 0; done &= done - 1) {
+          const int l = std::countr_zero(unsigned(done));
+          end(l, ray[l]);
+          refill(l);  // stays in taken: the lane loop below skips it
+        }
+        taken &= all;
+      }
     } else if constexpr (requires { on_segment.lanes(0, 0, out.t0, out.t1, out.v0, out.v1); }) {
       // In four-lane halves (SSE registers), each at its lanes' offset.
       const int walking = active & ~scalar;

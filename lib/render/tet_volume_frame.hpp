@@ -102,6 +102,27 @@ struct TetZeroRunLanes {
   // and of the result (two SSE halves cost ~87 instructions a packet step).
   __attribute__((target("avx2"))) int take8(int mask, const float* t0, const float* t1,
                                             const float* v0, const float* v1) {
+    return sweeps.take_zero_runs8(whole8(mask, t0, t1), _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
+  }
+  // take8, and the whole segments it leaves (in AVX2 lanes, where
+  // fma_exp(): SweepLanes::segments8): all whole segments are taken (as
+  // bits); `drawn` gets those with opacity > 0, c[l] their premultiplied
+  // colour and opacity, as SweepLanes::segment with FmaExp.
+  __attribute__((target("avx2,fma"))) int take_segments8(int mask, const float* t0, const float* t1,
+                                                         const float* v0, const float* v1,
+                                                         glm::vec4* c, int& drawn) {
+    const __m256i whole = whole8(mask, t0, t1);
+    const int empty = sweeps.take_zero_runs8(whole, _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
+    const int rest = _mm256_movemask_ps(_mm256_castsi256_ps(whole)) & ~empty;
+    drawn = rest != 0 ? sweeps.segments8(rest, t0, t1, v0, v1, c) : 0;
+    return empty | rest;
+  }
+
+ private:
+  // Of the lanes in mask, those whose segment the consumer would take whole
+  // (within [t_min, t_max], t1 > t0, a plain lane), as a lane mask.
+  [[gnu::always_inline]] __attribute__((target("avx2"))) __m256i whole8(int mask, const float* t0,
+                                                                        const float* t1) const {
     const __m256 a = _mm256_loadu_ps(t0), b = _mm256_loadu_ps(t1);
     const __m256i bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
     const __m256i in_mask =
@@ -111,8 +132,7 @@ struct TetZeroRunLanes {
                                     _mm256_cmp_ps(a, _mm256_load_ps(t_min), _CMP_GE_OQ)),
                       _mm256_and_ps(_mm256_cmp_ps(b, _mm256_load_ps(t_max), _CMP_LE_OQ),
                                     _mm256_load_ps(reinterpret_cast<const float*>(plain))));
-    return sweeps.take_zero_runs8(_mm256_and_si256(in_mask, _mm256_castps_si256(whole)),
-                                  _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
+    return _mm256_and_si256(in_mask, _mm256_castps_si256(whole));
   }
 #endif
 };

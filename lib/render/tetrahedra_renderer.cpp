@@ -1,5 +1,7 @@
 #include "tsubu/render/tetrahedra_renderer.hpp"
 
+#include <bit>
+
 #include "render/ray_segments.hpp"
 #include "render/tet_footprint.hpp"
 #include "render/tet_volume_frame.hpp"
@@ -61,7 +63,16 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
       return d.composite_std<Shaded>(pixels[lane], runs.sweeps, lane, segment);
     }
     // The batch (TetZeroRunBatch) takes the lanes whose segments lie in the
-    // zero run of their sweep: segments composite() would leave empty.
+    // zero run of their sweep: segments composite() would leave empty. With
+    // eight lanes and FmaExp, unshaded, it composites the other whole
+    // segments too, in AVX2 lanes (composite8).
+#if defined(__x86_64__)
+    int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1) {
+      if constexpr (!Shaded)
+        if (fma) return d.composite8(pixels, runs, mask, t0, t1, v0, v1);
+      return runs.take8(mask, t0, t1, v0, v1);
+    }
+#endif
   };
 
   // Front-to-back "over" of lane pixel p's segment: C += (1 - A) c_i,
@@ -82,7 +93,11 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
       const glm::vec3 color = f_.table->mean_color(f_.normalize(s.v0), f_.normalize(s.v1));
       c = glm::vec4(c.a * f_.shade_cell(color, s.cell, q, p.world.direction), c.a);
     }
-    if (p.acc.a == 0.0f) p.t_first = s.t0;
+    return over(p, c, s.t0);
+  }
+  // p's segment from t0 of premultiplied colour and opacity c (c.a > 0).
+  [[gnu::always_inline]] bool over(Pixel& p, const glm::vec4& c, float t0) const {
+    if (p.acc.a == 0.0f) p.t_first = t0;
 #if defined(__SSE2__)
     // glm's acc += (1 - acc.a) c in one register.
     const __m128 acc = _mm_loadu_ps(&p.acc.x);
@@ -105,6 +120,25 @@ class TetrahedraDrawable final : public Drawable, public RayTraversable {
       Pixel& p, detail::PreIntegration::SweepLanes& sweeps, int lane,
       const detail::TetSegment& segment) const {
     return composite<Shaded, detail::FmaExp>(p, sweeps, lane, segment);
+  }
+  // The eight-lane walk's batch, unshaded, with FmaExp: the segments in a
+  // zero run taken, the other whole segments composited in AVX2 lanes
+  // (TetZeroRunLanes::take_segments8: composite()'s colour and opacity of
+  // each, bit for bit), then over() lane by lane. Returns the lanes taken,
+  // and in bits 8-15 those of them whose pixel became opaque enough to stop
+  // (walk_rays_in_lanes' lanes8).
+  [[gnu::noinline]] __attribute__((target("avx2,fma"))) int composite8(
+      Pixel* pixels, detail::TetZeroRunLanes& runs, int mask, const float* t0, const float* t1,
+      const float* v0, const float* v1) const {
+    glm::vec4 c[detail::kTetWideLanes];
+    int drawn;
+    const int taken = runs.take_segments8(mask, t0, t1, v0, v1, c, drawn);
+    int finished = 0;
+    for (int b = drawn; b != 0; b &= b - 1) {
+      const int l = std::countr_zero(unsigned(b));
+      if (!over(pixels[l], c[l], t0[l])) finished |= 1 << l;
+    }
+    return taken | finished << 8;
   }
 #endif
 

@@ -272,6 +272,144 @@ TEST(PreIntegration, SweepLanesTakeTheSameInBothForms) {
 }
 #endif
 
+#if defined(__x86_64__)
+// The whole segments the zero-run batch leaves, in AVX2 lanes
+// (TetZeroRunLanes::take_segments8, SweepLanes::segments8) against the
+// scalar form the exact frame used for them (take8, then SweepLanes::segment
+// with FmaExp lane by lane), bit for bit: every whole lane taken, the same
+// colour and opacity where the scalar form gives opacity > 0 (and drawn
+// exactly there), and sweeps that give the same after (the segments neither
+// takes, given to both). Values on the table's nodes and one ulp off, one
+// table step apart exactly (a table of 257 entries, h = 1/256, so that the
+// step between Simpson's rule and C's difference is hit), equal, both
+// beyond [0, 1], infinite and NaN; lengths 0, tiny, long (depth past 88), NaN.
+__attribute__((target("avx2,fma"))) glm::vec4 scalar_segment(
+    detail::PreIntegration::SweepLanes& sweeps, int l, float v0, float v1, float length) {
+  return sweeps.segment(l, v0, v1, length, detail::FmaExp{});
+}
+
+TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
+  if (!detail::fma_exp()) GTEST_SKIP() << "the CPU has no FMA and AVX2";
+  constexpr int kL = detail::TetZeroRunLanes::kLanes;
+  static_assert(kL == 8);
+  std::size_t drawn_total = 0, whole_total = 0, empty_total = 0, left_total = 0;
+  for (const int resolution : {256, 257}) {
+    const TransferFunction tf(
+        {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+        {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}},
+        resolution);
+    const detail::PreIntegration table(tf, 0.01f, 0.02f);
+    const int n = int(tf.opacity_table().size());
+    const detail::PreIntegration::ValueRuns runs =
+        resolution == 257 ? table.value_runs(0.0f, 1.0f) : table.value_runs(-0.73f, 1.0f / 1.37f);
+    std::vector<float> values = probe_values(runs, n);
+    values.insert(values.end(), {-0.5f, -2.0f, 1.5f, 3.0f, 0.45f, 0.55f, 0.9f});
+    const float h = 1.0f / float(n - 1);  // one table step in u (exact for 257)
+    detail::TetZeroRunLanes scalar{detail::PreIntegration::SweepLanes(table, runs)},
+        lanes{detail::PreIntegration::SweepLanes(table, runs)};
+    float last_v[kL] = {}, last_t[kL] = {}, t_min[kL] = {}, t_max[kL] = {};
+    bool plain[kL] = {};
+    for (std::uint32_t step = 0; step < 60000; ++step) {
+      const RandomStream rng(25, std::uint32_t(resolution), step, 0);
+      alignas(32) float t0[kL], t1[kL], v0[kL], v1[kL];
+      for (int l = 0; l < kL; ++l) {
+        const auto u = [&](int k) { return rng.uniform(std::uint64_t(l), std::uint32_t(k)); };
+        if (step % 47 == std::uint32_t(l) * 5) {  // a new ray in the lane
+          t_min[l] = u(0), t_max[l] = t_min[l] + 3.0f * u(1);
+          plain[l] = u(2) < 0.9f;
+          scalar.begin(l, t_min[l], t_max[l], plain[l]),
+              lanes.begin(l, t_min[l], t_max[l], plain[l]);
+          last_t[l] = t_min[l];
+          last_v[l] = values[std::size_t(u(3) * float(values.size())) % values.size()];
+        }
+        const float r = u(4), q = u(5), p = u(6);
+        v0[l] = u(7) < 0.05f ? 2.0f * u(8) - 1.0f : last_v[l];
+        const float v = runs.normalize(last_v[l]);
+        if (r < 0.4f)  // a small step (most of a walk's)
+          v1[l] = last_v[l] + 0.05f * (q - 0.5f);
+        else if (r < 0.55f)  // one table step (in u: exact where the runs are the identity)
+          v1[l] = resolution == 257 ? (q < 0.5f ? v + h : v - h) : last_v[l] + (q - 0.5f) * h;
+        else if (r < 0.62f)
+          v1[l] = last_v[l];
+        else if (r < 0.67f)  // a node, or one ulp next to it
+          v1[l] = std::nextafter(std::round(q * float(n - 1)) * h, q < 0.3f ? -1.0f : 2.0f);
+        else if (r < 0.9f)
+          v1[l] = values[std::size_t(q * float(values.size())) % values.size()];
+        else
+          v1[l] = 4.0f * q - 1.5f;
+        if (resolution == 257 && r < 0.67f && u(10) < 0.5f)  // on the table's grid
+          v0[l] = last_v[l] = std::round(v * float(n - 1)) * h,
+          v1[l] = std::round(runs.normalize(v1[l]) * float(n - 1)) * h + (u(11) < 0.5f ? h : 0.0f);
+        last_v[l] = v1[l];
+        t0[l] = last_t[l];
+        if (p < 0.70f)
+          t1[l] = t0[l] + 0.05f * u(9);
+        else if (p < 0.76f)
+          t1[l] = t0[l] + 1e-6f * u(9);
+        else if (p < 0.82f)
+          t1[l] = t0[l] + 40.0f * u(9);  // opaque: the depth beyond 88
+        else if (p < 0.86f)
+          t1[l] = t_max[l];
+        else if (p < 0.90f)
+          t1[l] = t0[l];  // zero length
+        else if (p < 0.94f)
+          t0[l] = t_min[l], t1[l] = t0[l] + 0.01f * u(9);
+        else if (p < 0.97f)
+          t1[l] = std::nextafter(t_max[l], INFINITY);
+        else
+          t1[l] = NAN;
+        last_t[l] = std::isfinite(t1[l]) && t1[l] < t_max[l] ? t1[l] : t_min[l];
+      }
+      const int mask = rng.uniform(9, 0) < 0.7f ? 255 : int(rng.uniform(9, 1) * 256.0f) & 255;
+      // The scalar form: take8, then segment() for the other whole lanes.
+      int whole = 0;
+      for (int l = 0; l < kL; ++l)
+        whole |= int((mask >> l & 1) && t1[l] > t0[l] && t0[l] >= t_min[l] && t1[l] <= t_max[l] &&
+                     plain[l])
+                 << l;
+      const int empty = scalar.take8(mask, t0, t1, v0, v1);
+      ASSERT_EQ(empty & ~whole, 0);
+      glm::vec4 c[kL];
+      int drawn = -1;
+      const int taken = lanes.take_segments8(mask, t0, t1, v0, v1, c, drawn);
+      ASSERT_EQ(taken, whole) << "step " << step;
+      ASSERT_EQ(drawn & ~whole, 0);
+      for (int l = 0; l < kL; ++l) {
+        if (whole >> l & 1) {
+          ++whole_total;
+          glm::vec4 want(0.0f);
+          if (empty >> l & 1)
+            ++empty_total;
+          else
+            want = scalar_segment(scalar.sweeps, l, v0[l], v1[l], t1[l] - t0[l]);
+          ASSERT_EQ(drawn >> l & 1, int(want.a > 0.0f))
+              << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l]
+              << " length " << t1[l] - t0[l] << " a " << want.a;
+          if (!(want.a > 0.0f)) continue;
+          ++drawn_total;
+          for (int k = 0; k < 4; ++k)
+            ASSERT_EQ(bits(c[l][k]), bits(want[k]))
+                << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l]
+                << " length " << t1[l] - t0[l] << " channel " << k;
+          continue;
+        }
+        // Neither takes it: both sweeps give it the same (their states agree).
+        const float len = t1[l] - t0[l];
+        const glm::vec4 a = scalar_segment(scalar.sweeps, l, v0[l], v1[l], len),
+                        b = scalar_segment(lanes.sweeps, l, v0[l], v1[l], len);
+        for (int k = 0; k < 4; ++k)
+          ASSERT_EQ(bits(a[k]), bits(b[k])) << "step " << step << " lane " << l << " channel " << k;
+        ++left_total;
+      }
+    }
+  }
+  EXPECT_GT(whole_total, 400000u);
+  EXPECT_GT(empty_total, 40000u);
+  EXPECT_GT(drawn_total, 150000u);
+  EXPECT_GT(left_total, 150000u);
+}
+#endif
+
 // The branch-free clamp and the colour index of both ends in one register
 // against std::clamp and the scalar form, bit for bit.
 TEST(PreIntegration, ColourIndexMatchesTheScalarForm) {
