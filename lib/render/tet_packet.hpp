@@ -70,8 +70,8 @@ void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment
                         End&& end, EntryHint* hint = nullptr);
 
 #if defined(__SSE2__)
-// step8's attributes: AVX2, and with GCC not vectorised by the compiler
-// (see step8; clang has no optimize attribute).
+// step8's and walk8's attributes: AVX2, and with GCC not vectorised by the
+// compiler (see step8; clang has no optimize attribute).
 #if defined(__GNUC__) && !defined(__clang__)
 #define TSUBU_TET_STEP8_ATTRIBUTES __attribute__((target("avx2"), optimize("no-tree-vectorize")))
 #else
@@ -91,9 +91,15 @@ class TetPacket {
   using Walker = BasicTetWalker<SseLanes>;
   using Cursor = Walker::Cursor;
 
+  // The packet loop (tet_packet_walk.inl): walk for four lanes, in the
+  // build's instruction set (SSE2; the step in SSE2 or VEX by
+  // tet_lanes_avx2()); walk8 for eight, compiled for AVX2 with step8 inline.
   template <class Begin, class OnSegment, class End>
   static void walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on_segment, End& end,
                    EntryHint* hint);
+  template <class Begin, class OnSegment, class End>
+  TSUBU_TET_STEP8_ATTRIBUTES static void walk8(const TetMesh& mesh, int count, Begin& begin,
+                                               OnSegment& on_segment, End& end, EntryHint* hint);
 
  private:
   // One lane's callback in the form the scalar walker takes.
@@ -141,13 +147,9 @@ class TetPacket {
                                                        Out& out) {
     return step_body(m, P, scalar, out);
   }
-  TSUBU_TET_STEP8_ATTRIBUTES static int step8(const TetMesh& m, State& P, int scalar, Out& out);
-  static int packet_step(bool avx2, const TetMesh& m, State& P, int scalar, Out& out) {
-    if constexpr (W == 8)
-      return step8(m, P, scalar, out);
-    else
-      return avx2 ? step_avx2(m, P, scalar, out) : step(m, P, scalar, out);
-  }
+  // Inlined into walk8, the one caller (both compiled for AVX2).
+  [[gnu::always_inline]] TSUBU_TET_STEP8_ATTRIBUTES static int step8(const TetMesh& m, State& P,
+                                                                     int scalar, Out& out);
 };
 
 template <int W>
@@ -338,8 +340,8 @@ inline int TetPacket<W>::step_body(const TetMesh& m, State& P, int scalar, Out& 
 // 18% of the instructions); scalar loads of P.cell and shifts start the
 // loads sooner with fewer instructions.
 template <int W>
-TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, State& P, int scalar,
-                                                   Out& out) {
+inline TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, State& P, int scalar,
+                                                          Out& out) {
   static_assert(W == 8);
   const glm::uvec4* tets = m.tets.data();
   const glm::uvec4* nbs = m.neighbors.data();
@@ -472,123 +474,23 @@ TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, State& P, i
   return ~_mm256_movemask_ps(okf) & 255;
 }
 
-template <int W>
-template <class Begin, class OnSegment, class End>
-void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment& on_segment,
-                        End& end, EntryHint* hint) {
-  State P;
-  std::memset(static_cast<void*>(&P), 0, sizeof(P));
-  std::optional<Walker> w[W];
-  Cursor cur[W];
-  int ray[W];
-  for (int l = 0; l < W; ++l) ray[l] = -1;
-  int active = 0;  // lanes with a walk (bits)
-  int next = 0;
-  // No active lane's steps_left is below this (each lane's falls by one a
-  // packet step, as this does), so the lanes' step limits need a look only
-  // when it is 0.
-  std::uint64_t check_in = UINT64_MAX;
-  // The packet steps done, and per lane the count up to which its cursor's
-  // steps and steps_left hold its packet steps: they are added where they
-  // are read (the scalar step, the step-limit look), not each packet step.
-  std::uint64_t packets = 0, synced[W] = {};
-  const auto sync = [&](int l, std::uint64_t upto) {
-    const std::uint64_t k = upto - synced[l];
-    cur[l].steps_left -= k, cur[l].steps += k;
-    synced[l] = upto;
-  };
-  // Gives lane l the next ray that has something to walk, if any.
-  const auto refill = [&](int l) {
-    while (next < count) {
-      const int i = next++;
-      TetRayStart r;
-      if (!begin(l, i, r)) continue;
-      w[l].emplace(mesh, r.o, r.d);
-      LaneSegment<OnSegment> seg{&on_segment, l};
-      if (w[l]->start(cur[l], r.t_min, r.t_max, r.start_cells, seg, hint)) {
-        load_lane(P, l, cur[l], *w[l]);
-        ray[l] = i;
-        active |= 1 << l;
-        synced[l] = packets;
-        check_in = std::min(check_in, cur[l].steps_left);
-        return;
-      }
-      end(l, i);
-    }
-    active &= ~(1 << l);
-    P.cell[l] = 0, P.apex[l] = 0;  // a valid cell for the loads of an idle lane
-  };
-  for (int l = 0; l < W; ++l) refill(l);
-  const bool avx2 = W == 8 || tet_lanes_avx2();
-  constexpr int all = (1 << W) - 1;
-  Out out;
-  while (active != 0) {
-    // The cells of this step (the packet step writes the next ones). Four
-    // lanes: one load per lane, as the lanes' cells were stored one by one.
-    std::uint32_t cells[W];
-    if constexpr (W == 8)
-      std::memcpy(cells, P.cell, sizeof(cells));
-    else
-      for (int l = 0; l < W; ++l) cells[l] = P.cell[l];
-    int held = ~active & all;
-    if (check_in == 0) [[unlikely]] {
-      check_in = UINT64_MAX;
-      for (int l = 0; l < W; ++l) {
-        if (!(active >> l & 1)) continue;
-        sync(l, packets);
-        if (cur[l].steps_left == 0)
-          held |= 1 << l;  // the scalar step stops the walk
-        else
-          check_in = std::min(check_in, cur[l].steps_left);
-      }
-    }
-    --check_in;
-    const int scalar = packet_step(avx2, mesh, P, held, out) & active;
-    ++packets;
-    int taken = 0;
-    if constexpr (W == 8 && requires { on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1); }) {
-      // Eight lanes in one call (AVX2 registers).
-      taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1);
-    } else if constexpr (requires { on_segment.lanes(0, 0, out.t0, out.t1, out.v0, out.v1); }) {
-      // In four-lane halves (SSE registers), each at its lanes' offset.
-      const int walking = active & ~scalar;
-#pragma GCC unroll 2
-      for (int h = 0; h < W; h += 4)
-        taken |=
-            on_segment.lanes(h, walking >> h & 15, out.t0 + h, out.t1 + h, out.v0 + h, out.v1 + h)
-            << h;
-    }
-    // Unrolled: each lane's branches (the loop's own, the sweep's zero-run
-    // test, the compositing) at their own address, so that each is
-    // predicted from its own ray's history.
-#pragma GCC unroll 8
-    for (int l = 0; l < W; ++l) {
-      Cursor& c = cur[l];
-      // Not the lanes whose segment the batch took (active, not scalar).
-      if (!((active & ~taken) >> l & 1)) continue;
-      LaneSegment<OnSegment> seg{&on_segment, l};
-      bool more;
-      if (scalar >> l & 1) [[unlikely]] {
-        sync(l, packets - 1);  // the scalar step counts this one
-        more = scalar_step(P, l, *w[l], c, seg);
-        synced[l] = packets;
-      } else {
-        more = w[l]->emit_inline(c, cells[l], out.t0[l], out.t1[l], out.v0[l], out.v1[l], seg);
-      }
-      if (!more) {
-        end(l, ray[l]);
-        refill(l);
-      }
-    }
-  }
-}
+#define TSUBU_TET_WALK walk
+#define TSUBU_TET_WALK_ATTRIBUTES
+#include "render/tet_packet_walk.inl"
+#undef TSUBU_TET_WALK
+#undef TSUBU_TET_WALK_ATTRIBUTES
+#define TSUBU_TET_WALK walk8
+#define TSUBU_TET_WALK_ATTRIBUTES TSUBU_TET_STEP8_ATTRIBUTES
+#include "render/tet_packet_walk.inl"
+#undef TSUBU_TET_WALK
+#undef TSUBU_TET_WALK_ATTRIBUTES
 
 template <int Lanes, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
                         End&& end, EntryHint* hint) {
   static_assert(Lanes == 4 || Lanes == kTetWideLanes);
   if constexpr (Lanes == kTetWideLanes)
-    if (tet_lanes_avx2()) return TetPacket<8>::walk(mesh, count, begin, on_segment, end, hint);
+    if (tet_lanes_avx2()) return TetPacket<8>::walk8(mesh, count, begin, on_segment, end, hint);
   TetPacket<4>::walk(mesh, count, begin, on_segment, end, hint);
 }
 #else
