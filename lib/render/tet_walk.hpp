@@ -434,8 +434,13 @@ template <class OnSegment>
 bool BasicTetWalker<Lanes>::start(Cursor& c, float t_min, float t_max,
                                   std::span<const std::uint32_t> start_cells, OnSegment& on_segment,
                                   EntryHint* hint) const {
-  c = Cursor{};
+  // Every field but the face, which is written before start returns true
+  // and read only then (`c = Cursor{}` zeroed ~190 bytes on the stack and
+  // copied them: ~25 instructions a ray).
+  c.cell = kNoCell, c.apex_local = 0, c.v_in = 0.0f;
   c.t_min = t_min, c.t_max = t_max, c.t_in = t_min;
+  c.steps_left = 0, c.steps = 0, c.entries = 0, c.hinted = 0;
+  c.cell_data = false, c.truncated = false;
   if (!(t_min < t_max) || m_.tets.empty()) return false;
   c.cell_data = !m_.cell_values.empty();
   c.steps_left = 2 * std::uint64_t(m_.tets.size()) + 64;
