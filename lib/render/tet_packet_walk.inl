@@ -65,9 +65,12 @@ TSUBU_TET_WALK_ATTRIBUTES void TetPacket<W>::TSUBU_TET_WALK(const TetMesh& mesh,
   while (active != 0) {
     // The cells of this step (the packet step writes the next ones). Four
     // lanes: one load per lane, as the lanes' cells were stored one by one.
-    std::uint32_t cells[W];
+    // Eight: one AVX2 copy (memcpy let GCC split the array into eight
+    // scalars kept in several stack slots: ~25 instructions a packet step).
+    alignas(32) std::uint32_t cells[W];
     if constexpr (W == 8)
-      std::memcpy(cells, P.cell, sizeof(cells));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(cells),
+                         _mm256_load_si256(reinterpret_cast<const __m256i*>(P.cell)));
     else
       for (int l = 0; l < W; ++l) cells[l] = P.cell[l];
     int held = ~active & all;
