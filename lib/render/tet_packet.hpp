@@ -461,15 +461,19 @@ inline TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, Stat
   _mm256_store_ps(P.v_in, _mm256_blendv_ps(vin, vc, okf));
   const __m256i next_cell = _mm256_srli_epi32(nb, 2),
                 next_apex = _mm256_and_si256(nb, _mm256_set1_epi32(3));
-  _mm256_store_si256(reinterpret_cast<__m256i*>(P.cell),
-                     _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(cell),
-                                                          _mm256_castsi256_ps(next_cell), okf)));
+  const __m256i cells_next = _mm256_castps_si256(
+      _mm256_blendv_ps(_mm256_castsi256_ps(cell), _mm256_castsi256_ps(next_cell), okf));
+  _mm256_store_si256(reinterpret_cast<__m256i*>(P.cell), cells_next);
   _mm256_store_si256(reinterpret_cast<__m256i*>(P.apex),
                      _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(apex),
                                                           _mm256_castsi256_ps(next_apex), okf)));
+  // The rows' byte offsets in one shift (32 bits: past 2^28 cells an offset
+  // wraps, and a prefetch of a wrong address is harmless).
+  alignas(32) std::uint32_t row_off[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(row_off), _mm256_slli_epi32(cells_next, 4));
   for (int l = 0; l < 8; ++l) {
-    __builtin_prefetch(&tets[P.cell[l]]);
-    __builtin_prefetch(&nbs[P.cell[l]]);
+    __builtin_prefetch(reinterpret_cast<const char*>(tets) + row_off[l]);
+    __builtin_prefetch(reinterpret_cast<const char*>(nbs) + row_off[l]);
   }
   return ~_mm256_movemask_ps(okf) & 255;
 }
