@@ -711,5 +711,59 @@ TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
   }
 }
 
+TEST(TetWalk, ReusedCursorStartsLikeANewOne) {
+  // start() sets every field of the cursor but the face (which it writes
+  // before returning true): rays walked one after another through one
+  // cursor, filled with junk first, give a new cursor's segments and counts
+  // bit for bit. Boundary re-entries (the holed cube), cell values, rays
+  // clipped to [t_min, t_max] and empty ranges.
+  for (const bool cell_values : {false, true}) {
+    UnstructuredVolumeObject h = holed_cube().volume;
+    if (cell_values) {
+      h.values = ValueArray();
+      Array<float> cv(h.cell_count());
+      for (std::size_t i = 0; i < cv.size(); ++i) cv[i] = float(i % 7);
+      h.cell_values = cv;
+    }
+    const auto m = prepare_tet_mesh(h);
+    using Walker = detail::BasicTetWalker<detail::WalkLanes>;
+    Walker::Cursor reused;
+    std::memset(static_cast<void*>(&reused), 0xff, sizeof(reused));  // NaN floats, all flags set
+    std::size_t differing = 0, entries = 0;
+    for (std::uint64_t i = 0; i < 2000; ++i) {
+      const glm::vec3 d = test::random_direction(i + 70000);
+      const glm::vec3 p(to_unit_float(mix64(3 * i + 11)), to_unit_float(mix64(3 * i + 12)),
+                        to_unit_float(mix64(3 * i + 13)));
+      const Walker w(*m, glm::vec3(glm::dvec3(p - 2.0f * d) - m->origin), d);
+      const float t_min = i % 3 == 1 ? 1.5f + p.x : 0.0f;
+      const float t_max = i % 5 == 2 ? t_min + p.y : i % 11 == 3 ? t_min : INFINITY;
+      std::vector<detail::TetSegment> a, b;
+      detail::WalkCounters ca, cb;
+      const auto run = [&](Walker::Cursor& c, std::vector<detail::TetSegment>& out,
+                           detail::WalkCounters& counters) {
+        auto seg = [&](const detail::TetSegment& s) {
+          out.push_back(s);
+          return true;
+        };
+        if (w.start(c, t_min, t_max, {}, seg))
+          while (w.step(c, seg)) {
+          }
+        Walker::finish(c, &counters);
+      };
+      Walker::Cursor fresh;
+      run(fresh, a, ca);
+      run(reused, b, cb);
+      bool same = a.size() == b.size() && ca.steps == cb.steps && ca.entries == cb.entries &&
+                  ca.hinted == cb.hinted && ca.truncated == cb.truncated;
+      for (std::size_t k = 0; same && k < a.size(); ++k)
+        same = a[k].cell == b[k].cell && std::memcmp(&a[k].t0, &b[k].t0, 4 * sizeof(float)) == 0;
+      differing += !same;
+      entries += ca.entries;
+    }
+    EXPECT_EQ(differing, 0u) << (cell_values ? "cell values" : "node values");
+    EXPECT_GT(entries, 1000u);
+  }
+}
+
 }  // namespace
 }  // namespace tsubu
