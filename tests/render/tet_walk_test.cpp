@@ -255,6 +255,17 @@ HoledCube holed_cube() {
   h.volume.connectivity = Array<std::uint32_t>(conn);
   return h;
 }
+// The holed cube's volume with its node values, or with cell values instead.
+UnstructuredVolumeObject holed_cube_volume(bool cell_values) {
+  UnstructuredVolumeObject h = holed_cube().volume;
+  if (cell_values) {
+    h.values = ValueArray();
+    Array<float> cv(h.cell_count());
+    for (std::size_t i = 0; i < cv.size(); ++i) cv[i] = float(i % 11);
+    h.cell_values = cv;
+  }
+  return h;
+}
 
 TEST(TetWalk, NonConvexMeshWithHoles) {
   const HoledCube h = holed_cube();
@@ -685,14 +696,7 @@ TEST(TetWalk, LaneWalkGivesTheScalarSegments) {
 
   // Boundary exits and re-entries (a tunnel and a notch), and cell values.
   for (const bool cell_values : {false, true}) {
-    UnstructuredVolumeObject h = holed_cube().volume;
-    if (cell_values) {
-      h.values = ValueArray();
-      Array<float> cv(h.cell_count());
-      for (std::size_t i = 0; i < cv.size(); ++i) cv[i] = float(i % 11);
-      h.cell_values = cv;
-    }
-    const auto hm = prepare_tet_mesh(h);
+    const auto hm = prepare_tet_mesh(holed_cube_volume(cell_values));
     ASSERT_FALSE(hm->convex);
     std::vector<LaneRay> hr;
     for (std::uint64_t i = 0; i < 3000; ++i) {
@@ -718,14 +722,7 @@ TEST(TetWalk, ReusedCursorStartsLikeANewOne) {
   // bit for bit. Boundary re-entries (the holed cube), cell values, rays
   // clipped to [t_min, t_max] and empty ranges.
   for (const bool cell_values : {false, true}) {
-    UnstructuredVolumeObject h = holed_cube().volume;
-    if (cell_values) {
-      h.values = ValueArray();
-      Array<float> cv(h.cell_count());
-      for (std::size_t i = 0; i < cv.size(); ++i) cv[i] = float(i % 7);
-      h.cell_values = cv;
-    }
-    const auto m = prepare_tet_mesh(h);
+    const auto m = prepare_tet_mesh(holed_cube_volume(cell_values));
     using Walker = detail::BasicTetWalker<detail::WalkLanes>;
     Walker::Cursor reused;
     std::memset(static_cast<void*>(&reused), 0xff, sizeof(reused));  // NaN floats, all flags set
