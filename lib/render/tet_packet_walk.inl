@@ -87,9 +87,15 @@ TSUBU_TET_WALK_ATTRIBUTES void TetPacket<W>::TSUBU_TET_WALK(const TetMesh& mesh,
     }
     --check_in;
     int scalar;
-    if constexpr (W == 8)
+    if constexpr (W == 8) {
       scalar = step8(mesh, P, held, out) & active;
-    else
+      // The lanes read their segments from memory: with step8 inline, GCC
+      // kept out's four vectors in registers and spilled and reloaded them
+      // around each lane's out-of-line consumer call (~30 instructions a
+      // packet step in the exact frame). The empty asm only says that it
+      // may read and write `out`, so that it is stored here.
+      asm volatile("" : "+m"(out));
+    } else
       scalar = (avx2 ? step_avx2(mesh, P, held, out) : step(mesh, P, held, out)) & active;
     ++packets;
     int taken = 0;
