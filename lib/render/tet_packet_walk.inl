@@ -3,7 +3,7 @@
 // gives its attributes. walk (four lanes) is compiled for the build's target
 // (SSE2), walk8 (eight lanes) for AVX2, so that step8 and the consumer's
 // AVX2 batch are inlined into the loop instead of called each packet step
-// (see docs/unstructured_volumes.md, 2026-12-17 01:00). One text for both,
+// (docs/unstructured_volumes.md, 2026-12-17 00:56). One text for both,
 // so that the two loops cannot drift apart.
 #if !defined(TSUBU_TET_WALK) || !defined(TSUBU_TET_WALK_ATTRIBUTES)
 #error "tet_packet_walk.inl is included by tet_packet.hpp only"
