@@ -274,7 +274,7 @@ void BM_VolumeMacroCells(benchmark::State& state) {
   run_frames(state, make_scene(obj, std::make_shared<RayCastingRenderer>(p)), 1, 1, ds);
 }
 BENCHMARK(BM_VolumeMacroCells)
-    ->ArgsProduct({{0, 1, 2}, {0, 8, 16, 32}})  // 0: the automatic size
+    ->ArgsProduct({{0, 1, 2}, {0, 4, 8, 16, 32}})  // 0: the automatic size
     ->ArgNames({"scene", "voxels"})
     ->Iterations(kFrames)
     ->Unit(benchmark::kMillisecond)

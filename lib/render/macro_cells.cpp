@@ -104,6 +104,41 @@ std::vector<std::uint8_t> empty_bricks(const MacroCells& cells, const VolumeClas
   return e;
 }
 
+std::vector<std::uint8_t> brick_radii(const MacroCells& cells,
+                                      const std::vector<std::uint8_t>& empty) {
+  // The chessboard distance transform by two raster passes over the
+  // 26-neighbourhood (each pass takes the 13 neighbours it has already
+  // visited): r = 0 on a brick that is not transparent, else 1 + the least r
+  // of its neighbours; outside the grid r is the cap.
+  const glm::ivec3 nb = cells.bricks;
+  std::vector<std::uint8_t> r(empty.size());
+  for (std::size_t i = 0; i < r.size(); ++i) r[i] = empty[i] ? std::uint8_t(kMaxBrickRadius) : 0;
+  const auto at = [&](int x, int y, int z) -> int {
+    if (x < 0 || y < 0 || z < 0 || x >= nb.x || y >= nb.y || z >= nb.z) return kMaxBrickRadius;
+    return r[cells.index({x, y, z})];
+  };
+  const auto relax = [&](int x, int y, int z, int dir) {
+    std::uint8_t& c = r[cells.index({x, y, z})];
+    if (c == 0) return;
+    int m = c;
+    // The 13 neighbours before (dir 1) or after (dir -1) in raster order.
+    for (int dz = -1; dz <= 0; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (dz == 0 && (dy > 0 || (dy == 0 && dx >= 0))) continue;
+          m = std::min(m, at(x + dir * dx, y + dir * dy, z + dir * dz) + 1);
+        }
+    c = std::uint8_t(m);
+  };
+  for (int z = 0; z < nb.z; ++z)
+    for (int y = 0; y < nb.y; ++y)
+      for (int x = 0; x < nb.x; ++x) relax(x, y, z, 1);
+  for (int z = nb.z - 1; z >= 0; --z)
+    for (int y = nb.y - 1; y >= 0; --y)
+      for (int x = nb.x - 1; x >= 0; --x) relax(x, y, z, -1);
+  return r;
+}
+
 double modelled_brick_cost(double empty_share, int brick_size) {
   return (1.0 - empty_share) * (1.0 + kBrickCrossingCost / double(brick_size));
 }
@@ -127,7 +162,8 @@ MacroCellCache::Result MacroCellCache::get(const StructuredVolumeObject& volume,
   for (int i = 0; i < 3; ++i) {
     r[i] = get_locked(volume, kAutoBrickSizes[i], cls, threading);
     const std::size_t n = r[i].cells->min.size();  // the flags hold 3 bytes of padding past n
-    const auto empty = std::count(r[i].empty->begin(), r[i].empty->begin() + std::ptrdiff_t(n), 1);
+    const auto empty = std::count_if(r[i].empty->begin(), r[i].empty->begin() + std::ptrdiff_t(n),
+                                     [](std::uint8_t x) { return x != 0; });
     share[i] = n ? double(empty) / double(n) : 0.0;
   }
   const int chosen = choose_brick_size(share);
@@ -160,9 +196,9 @@ MacroCellCache::Result MacroCellCache::get_locked(const StructuredVolumeObject& 
   Entry& e = *entries_.back();
   if (!e.empty || e.flags_alpha != cls.alpha_table() || e.flags_lo != cls.lo() ||
       e.flags_hi != cls.hi()) {
-    // Three bytes of padding past the last flag: the SIMD march reads a flag
+    // Three bytes of padding past the last radius: the SIMD march reads one
     // with a 32-bit gather (lib/render/volume_simd_march.hpp).
-    std::vector<std::uint8_t> flags = empty_bricks(*e.cells, cls);
+    std::vector<std::uint8_t> flags = brick_radii(*e.cells, empty_bricks(*e.cells, cls));
     flags.resize(flags.size() + 3, 0);
     e.empty = std::make_shared<const std::vector<std::uint8_t>>(std::move(flags));
     e.flags_alpha = cls.alpha_table();

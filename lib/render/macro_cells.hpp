@@ -1,6 +1,9 @@
 // Macro-cells for empty-space skipping: the grid's cells grouped into bricks of
 // B^3, each holding the min and max of the node values its samples can read.
-// A brick whose [min, max] maps to zero opacity is skipped by the integrator.
+// A brick whose [min, max] maps to zero opacity is transparent, and each
+// transparent brick holds its Chebyshev radius r: the cube of (2r - 1)^3
+// bricks centred on it is transparent (r - 1 bricks to the nearest brick that
+// is not, in the max norm). The integrator leaps past that whole cube.
 //
 // A brick covers cells [bB, (b+1)B) per axis, so its samples read nodes
 // [bB, (b+1)B]; the range is taken over one more node on every side, so that a
@@ -35,11 +38,13 @@ struct MacroCells {
   std::size_t index(const glm::ivec3& b) const {
     return (std::size_t(b.z) * bricks.y + b.y) * bricks.x + b.x;
   }
-  // The node range of brick b (inclusive), without the one-node margin.
-  void node_range(const glm::ivec3& b, const glm::ivec3& dims, glm::ivec3& lo,
+  // The node range (inclusive, without the one-node margin) of the cube of
+  // bricks of Chebyshev radius r >= 1 about brick b, clipped to the grid; r =
+  // 1 is brick b alone.
+  void node_range(const glm::ivec3& b, int r, const glm::ivec3& dims, glm::ivec3& lo,
                   glm::ivec3& hi) const {
-    lo = b * size;
-    hi = glm::min(lo + size, glm::max(dims - 1, glm::ivec3(0)));
+    lo = glm::max((b - (r - 1)) * size, glm::ivec3(0));
+    hi = glm::min((b + r) * size, glm::max(dims - 1, glm::ivec3(0)));
   }
 };
 
@@ -49,6 +54,16 @@ MacroCells build_macro_cells(const StructuredVolumeObject& volume, int brick_siz
 
 // One flag per brick: 1 when the brick is transparent under `cls`.
 std::vector<std::uint8_t> empty_bricks(const MacroCells& cells, const VolumeClassifier& cls);
+
+// The largest Chebyshev radius a brick's leap may take (one byte).
+inline constexpr int kMaxBrickRadius = 255;
+// Per brick, from the flags of empty_bricks: 0 where the brick is not
+// transparent, else its Chebyshev radius r, capped at kMaxBrickRadius: every
+// brick within r - 1 of it along each axis (the cube of (2r - 1)^3 bricks
+// about it, as far as it lies in the grid) is transparent. Bricks outside the
+// grid count as transparent (a ray never samples there).
+std::vector<std::uint8_t> brick_radii(const MacroCells& cells,
+                                      const std::vector<std::uint8_t>& empty);
 
 // The automatic brick size (macro_cell_voxels = 0): one of kAutoBrickSizes,
 // the one of least modelled frame cost (1 - e)(1 + kBrickCrossingCost / B),
@@ -82,7 +97,8 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
 
   struct Result {
     std::shared_ptr<const MacroCells> cells;
-    // One flag per brick, then three zero bytes (for 32-bit gathers).
+    // Per brick its Chebyshev radius (brick_radii: 0 where not transparent),
+    // then three zero bytes (for 32-bit gathers).
     std::shared_ptr<const std::vector<std::uint8_t>> empty;
   };
   // brick_size 0: the automatic size (choose_brick_size), from the flags of

@@ -11,7 +11,8 @@
 // has the exact transmittance for any step. A sample's index k is its random key.
 //
 // Empty space: when the sample falls in a transparent macro-cell, the march
-// jumps to the first sample past the brick's far face. Samples are computed
+// jumps to the first sample past the far face of the transparent cube of
+// bricks about it (its Chebyshev radius, MacroCells). Samples are computed
 // from k alone (never by accumulating positions), so skipping visits exactly the
 // samples it would otherwise have visited with non-zero opacity.
 //
@@ -116,8 +117,8 @@ class RayMarch {
     if (vol.empty) {
       const int sh = vol.cells->shift;
       const glm::ivec3 b(c.i.x >> sh, c.i.y >> sh, c.i.z >> sh);
-      if (vol.empty[vol.cells->index(b)]) {
-        k_ = past_brick(vol, b);
+      if (const int r = vol.empty[vol.cells->index(b)]) {
+        k_ = past_brick(vol, b, r);
         return Empty;
       }
     }
@@ -134,12 +135,12 @@ class RayMarch {
     return Hit;
   }
 
-  // The index of the first sample past the far face of brick b (which holds
-  // the current sample k), at least k + 1: where the march goes on after
-  // skipping the brick.
-  std::int64_t past_brick(const VolumeView<T, Map>& vol, const glm::ivec3& b) const {
+  // The index of the first sample past the far face of the transparent cube
+  // of Chebyshev radius r about brick b (which holds the current sample k), at
+  // least k + 1: where the march goes on after skipping the cube.
+  std::int64_t past_brick(const VolumeView<T, Map>& vol, const glm::ivec3& b, int r) const {
     glm::ivec3 lo, hi;
-    vol.cells->node_range(b, vol.grid.dims, lo, hi);
+    vol.cells->node_range(b, r, vol.grid.dims, lo, hi);
     const float exit = r_.exit(lo, hi);
     // The first sample past the far face (no NaN: exit is finite or +inf).
     const double next = std::floor(double(exit - s0_) / double(ds_) - 0.5) + 1.0;

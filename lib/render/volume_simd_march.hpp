@@ -260,9 +260,9 @@ inline void simd_finish_lanes(const VolumeView<T, UniformMap>& vol, float termin
 // The grid's, macro-cells' and transfer function's constants in lanes.
 struct SimdGridLanes {
   __m256 ds, half, hix, hiy, hiz, vlo, vhi, vscale;
-  __m256i cmx, cmy, cmz, sy, sz, gox, goy, goz, nbx, nby, byte, vlast, vsize, vnode_max[3];
+  __m256i cmx, cmy, cmz, sy, sz, gox, goy, goz, nbx, nby, byte, vlast, vnode_max[3];
   __m256d dds;
-  const int* empty;  // the macro-cell flags as 32-bit words (null: no skipping)
+  const int* empty;  // the macro-cells' radii as 32-bit words (null: no skipping)
   const float* alpha_tab;
   const float* color_tab;
   int sh;
@@ -289,7 +289,6 @@ TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>&
   G.nby = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.y : 0);
   G.byte = _mm256_set1_epi32(0xff);
   G.vlast = _mm256_set1_epi32(cls.last() - 1);
-  G.vsize = _mm256_set1_epi32(vol.cells ? vol.cells->size : 0);
   G.vnode_max[0] = _mm256_set1_epi32(std::max(g.dims.x - 1, 0));
   G.vnode_max[1] = _mm256_set1_epi32(std::max(g.dims.y - 1, 0));
   G.vnode_max[2] = _mm256_set1_epi32(std::max(g.dims.z - 1, 0));
@@ -304,11 +303,12 @@ TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>&
 }
 
 // Sample k of each lane's ray (RayMarch::step): its distance, index-space
-// position, cell (GridSampler::locate) and node index, and whether its
-// macro-cell is skipped (all ones) or not.
+// position, cell (GridSampler::locate) and node index, whether its
+// macro-cell is skipped (all ones) or not, and the macro-cell's Chebyshev
+// radius (0 where it is not skipped).
 struct SimdSampleAt {
   __m256 s, px, py, pz, fx, fy, fz;
-  __m256i ix, iy, iz, base, empty;
+  __m256i ix, iy, iz, base, empty, radius;
 };
 
 TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGridLanes& G, __m256i k,
@@ -323,7 +323,7 @@ TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGrid
   p.fx = simd_locate_axis(p.px, G.hix, G.cmx, p.ix);
   p.fy = simd_locate_axis(p.py, G.hiy, G.cmy, p.iy);
   p.fz = simd_locate_axis(p.pz, G.hiz, G.cmz, p.iz);
-  p.empty = _mm256_setzero_si256();
+  p.empty = p.radius = _mm256_setzero_si256();
   if (G.empty) {
     const int sh = G.sh;
     const __m256i b = _mm256_add_epi32(
@@ -332,6 +332,7 @@ TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGrid
                            G.nbx),
         _mm256_srai_epi32(p.ix, sh));
     const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(G.empty, b, 1), G.byte);
+    p.radius = e;
     p.empty =
         _mm256_xor_si256(_mm256_cmpeq_epi32(e, _mm256_setzero_si256()), _mm256_set1_epi32(-1));
   }
@@ -452,16 +453,17 @@ TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __
   return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
 }
 
-// RayMarch::past_brick in lanes for the samples in cells (ix, iy, iz), the
-// march at sample k: where the ray leaves the brick's node box (slab_exit),
-// then the first sample past it, at least k + 1.
+// RayMarch::past_brick in lanes for the samples in cells (ix, iy, iz) whose
+// macro-cells have Chebyshev radius r, the march at sample k: where the ray
+// leaves the node box of the radius's cube (slab_exit), then the first
+// sample past it, at least k + 1.
 TSUBU_AVX2_INLINE __m256i simd_past_brick(const SimdLanes& L, const SimdGridLanes& G, __m256i ix,
-                                          __m256i iy, __m256i iz, __m256i k) {
+                                          __m256i iy, __m256i iz, __m256i r, __m256i k) {
   const int sh = G.sh;
   __m256 exit = _mm256_set1_ps(std::numeric_limits<float>::infinity());
-  if (G.slab_x) exit = simd_slab_exit(exit, ix, L.ox, L.ivx, sh, G.vsize, G.vnode_max[0]);
-  if (G.slab_y) exit = simd_slab_exit(exit, iy, L.oy, L.ivy, sh, G.vsize, G.vnode_max[1]);
-  if (G.slab_z) exit = simd_slab_exit(exit, iz, L.oz, L.ivz, sh, G.vsize, G.vnode_max[2]);
+  if (G.slab_x) exit = simd_slab_exit(exit, ix, r, L.ox, L.ivx, sh, G.vnode_max[0]);
+  if (G.slab_y) exit = simd_slab_exit(exit, iy, r, L.oy, L.ivy, sh, G.vnode_max[1]);
+  if (G.slab_z) exit = simd_slab_exit(exit, iz, r, L.oz, L.ivz, sh, G.vnode_max[2]);
   const __m256 rel = _mm256_sub_ps(exit, simd_ldf(L.s0));
   const __m256i nfull = simd_ldi(L.nf);
   const __m128i k_lo =
@@ -592,8 +594,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
         term = _mm256_and_si256(hit, _mm256_castps_si256(_mm256_cmp_ps(An, vterm, _CMP_GE_OQ)));
       }
       if (simd_bits(skip))
-        simd_sti(L.k,
-                 _mm256_blendv_epi8(simd_ldi(L.k), simd_past_brick(L, G, ix, iy, iz, k), skip));
+        simd_sti(L.k, _mm256_blendv_epi8(simd_ldi(L.k),
+                                         simd_past_brick(L, G, ix, iy, iz, at.radius, k), skip));
       // Rays done: terminated, or no sample left.
       const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
       const int dm =
@@ -687,8 +689,9 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       if (simd_bits(jump)) {
         const __m256i ix = _mm256_blendv_epi8(p0.ix, p1.ix, skip1),
                       iy = _mm256_blendv_epi8(p0.iy, p1.iy, skip1),
-                      iz = _mm256_blendv_epi8(p0.iz, p1.iz, skip1);
-        kn = _mm256_blendv_epi8(kn, simd_past_brick(L, G, ix, iy, iz, kn), jump);
+                      iz = _mm256_blendv_epi8(p0.iz, p1.iz, skip1),
+                      r = _mm256_blendv_epi8(p0.radius, p1.radius, skip1);
+        kn = _mm256_blendv_epi8(kn, simd_past_brick(L, G, ix, iy, iz, r, kn), jump);
       }
       simd_sti(L.k, kn);
       // Rays done: terminated, or no sample left.

@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "render/volume_simd.hpp"
 #include "render/volume_test_util.hpp"
 #include "tsubu/core/random.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
@@ -61,6 +62,39 @@ TEST(MacroCells, TransparentImpliesTransferFunctionMaxOpacityZero) {
   EXPECT_TRUE(cls.transparent(1.0f, 0.0f));  // empty range: a brick of NaN only
 }
 
+// brick_radii against brute force: the max-norm distance (in bricks) to the
+// nearest brick that is not transparent, 0 on those, the cap where there is
+// none; bricks outside the grid count as transparent.
+TEST(MacroCells, BrickRadiiAreChebyshevDistances) {
+  detail::MacroCells mc;
+  mc.bricks = {13, 7, 9};
+  const std::size_t n = std::size_t(mc.bricks.x) * mc.bricks.y * mc.bricks.z;
+  for (int density : {0, 2, 20, 120}) {
+    std::vector<std::uint8_t> empty(n);
+    for (std::size_t i = 0; i < n; ++i)
+      empty[i] = int(mix64(i * 7919u + std::uint64_t(density)) % 1000) >= density;
+    const std::vector<std::uint8_t> r = detail::brick_radii(mc, empty);
+    ASSERT_EQ(r.size(), n);
+    int multi = 0;
+    for (int z = 0; z < mc.bricks.z; ++z)
+      for (int y = 0; y < mc.bricks.y; ++y)
+        for (int x = 0; x < mc.bricks.x; ++x) {
+          int want = empty[mc.index({x, y, z})] ? detail::kMaxBrickRadius : 0;
+          for (int c = 0; c < mc.bricks.z; ++c)
+            for (int b = 0; b < mc.bricks.y; ++b)
+              for (int a = 0; a < mc.bricks.x; ++a)
+                if (!empty[mc.index({a, b, c})])
+                  want =
+                      std::min(want, std::max({std::abs(a - x), std::abs(b - y), std::abs(c - z)}));
+          EXPECT_EQ(int(r[mc.index({x, y, z})]), want) << x << " " << y << " " << z;
+          multi += want > 1;
+        }
+    if (density > 0) {
+      EXPECT_GT(multi, 0);
+    }
+  }
+}
+
 VolumeRenderParams skip_params(bool skip) {
   VolumeRenderParams p;
   p.step_voxels = 0.7f;
@@ -94,6 +128,58 @@ TEST(EmptySpaceSkipping, DoesNotChangeTheImage) {
       EXPECT_EQ(on.color, off.color) << (stochastic ? "stochastic" : "exact");
       EXPECT_EQ(on.depth, off.depth);
     }
+}
+
+// The leaps past a transparent cube of bricks land on the first sample past its
+// far face: a wall whose value rises from 0 at x = 21 to 1 (any value above 0
+// is visible under the ramp) behind empty space that the Chebyshev radii
+// cross several bricks at a time; steps longer than a voxel put the first
+// sample past a cube's face beyond the face's one-node margin, where it has
+// opacity. Landing one sample too far, or a radius one brick too large,
+// changes the image.
+TEST(EmptySpaceSkipping, LeapsLandOnTheFirstSamplePastTheCube) {
+  const auto v = test::make_volume({46, 38, 41}, [](int i, int j, int k) {
+    const double blob =
+        std::sqrt((i - 8.0) * (i - 8.0) + (j - 30.0) * (j - 30.0) + (k - 9.0) * (k - 9.0));
+    return std::max({0.0, std::min(1.0, (i - 21) / 6.0), 1.0 - blob / 2.5});
+  });
+  VolumeRenderParams p;
+  p.transfer_function = TransferFunction::preset(ColorMapPreset::Rainbow);
+  p.transfer_function.set_opacities({{0.0f, 0.0f}, {1.0f, 0.6f}});
+  p.transfer_function.set_range(0.0, 1.0);
+  p.termination_alpha = 1.0f;
+  for (int b : {2, 4}) {
+    p.macro_cell_voxels = b;
+    const detail::VolumeClassifier cls(p.transfer_function, 0.0, 1.0, 1.0f);
+    detail::MacroCellCache cache;
+    const auto cells = cache.get(v, b, cls, {});
+    const std::size_t n = cells.cells->min.size();
+    EXPECT_GT(std::count_if(cells.empty->begin(), cells.empty->begin() + long(n),
+                            [](std::uint8_t r) { return r > 2; }),
+              long(n / 10))
+        << b;
+    Camera oblique = Camera::look_at_bounds(v.bounds(), {-1.0f, 0.35f, 0.2f}, 48, 40);
+    oblique.up = {0, 0, 1};
+    Camera side = Camera::look_at_bounds(v.bounds(), {-1.0f, -0.1f, -0.05f}, 40, 40);
+    side.projection = Projection::Orthographic;
+    for (const Camera& cam : {oblique, side})
+      for (float step : {2.5f, 1.7f, 0.9f})
+        for (bool simd : {true, false}) {
+          detail::set_volume_simd(simd);
+          p.step_voxels = step;
+          p.empty_space_skipping = true;
+          const Image on =
+              test::render_once(test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), cam))
+                  .image;
+          p.empty_space_skipping = false;
+          const Image off =
+              test::render_once(test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), cam))
+                  .image;
+          EXPECT_EQ(on.color, off.color) << b << " " << step << " " << simd;
+          EXPECT_EQ(on.depth, off.depth) << b << " " << step << " " << simd;
+        }
+    detail::set_volume_simd(true);
+  }
 }
 
 // KVS's default transfer function (a linear ramp from 0) over data whose
@@ -174,7 +260,9 @@ TEST(EmptySpaceSkipping, AutomaticBrickSizeFollowsTheCostModel) {
   for (int i = 0; i < 3; ++i) {
     const auto r = cache.get(v, detail::kAutoBrickSizes[i], cls, {});
     const std::size_t n = r.cells->min.size();
-    share[i] = double(std::count(r.empty->begin(), r.empty->begin() + long(n), 1)) / double(n);
+    share[i] = double(std::count_if(r.empty->begin(), r.empty->begin() + long(n),
+                                    [](std::uint8_t x) { return x != 0; })) /
+               double(n);
   }
   const auto chosen = cache.get(v, 0, cls, {});
   EXPECT_EQ(chosen.cells->size, detail::choose_brick_size(share));
