@@ -607,14 +607,15 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   }
 }
 
-// The unshaded exact march with two consecutive samples of each lane's ray
-// per round (k and k + 1): one round's bookkeeping (termination, refill,
-// the macro-cell jump, loop control) for two samples, whose fetches are
-// independent. Sample k + 1 is visited only where the scalar march visits
-// it: sample k was in a non-empty macro-cell (else the lane jumps past it),
-// did not end the ray, and k + 1 < n. Both are composited in the lane in
-// sample order (the scalar operations in their order), so the bytes are the
-// scalar march's. Same arguments as march_exact_simd.
+// The unshaded exact march with two samples of each lane's ray per round: k
+// and k1, the one the scalar march visits next (k + 1, or where k's
+// macro-cell is skipped, the landing of its leap, so that a skip does not
+// waste the round's second sample): one round's bookkeeping (termination,
+// refill, loop control) for two samples, whose fetches are independent.
+// Sample k1 counts only where k did not end the ray and k1 < n. Both are
+// composited in the lane in sample order (the scalar operations in their
+// order), so the bytes are the scalar march's. Same arguments as
+// march_exact_simd.
 template <class T, class State, class Next, class Finish>
 TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, float termination,
                                        int prefetch_steps, State* st_all, Next&& next,
@@ -643,14 +644,21 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       const __m256i active = _mm256_cmpgt_epi32(n, k);
       if (simd_bits(active) == 0) continue;
       ++live;
-      const __m256i nf = simd_ldi(L.nf), k1 = _mm256_add_epi32(k, ione);
-      const __m256i tail0 = _mm256_cmpeq_epi32(k, nf), tail1 = _mm256_cmpeq_epi32(k1, nf);
+      const __m256i nf = simd_ldi(L.nf);
+      const __m256i tail0 = _mm256_cmpeq_epi32(k, nf);
       const SimdSampleAt p0 = simd_sample_at(L, G, k, tail0);
-      const SimdSampleAt p1 = simd_sample_at(L, G, k1, tail1);
-      // Sample k + 1 exists where k samples (is not skipped) and k + 1 < n.
       const __m256i skip0 = _mm256_and_si256(p0.empty, active);
       const __m256i samp0 = _mm256_andnot_si256(p0.empty, active);
-      const __m256i valid1 = _mm256_and_si256(samp0, _mm256_cmpgt_epi32(n, k1));
+      // The second sample k1 is the one the scalar march visits after k:
+      // k + 1, or where k's macro-cell is skipped, the landing of its leap
+      // (RayMarch::past_brick); it exists where k1 < n.
+      __m256i k1 = _mm256_add_epi32(k, ione);
+      if (simd_bits(skip0))
+        k1 =
+            _mm256_blendv_epi8(k1, simd_past_brick(L, G, p0.ix, p0.iy, p0.iz, p0.radius, k), skip0);
+      const __m256i tail1 = _mm256_cmpeq_epi32(k1, nf);
+      const SimdSampleAt p1 = simd_sample_at(L, G, k1, tail1);
+      const __m256i valid1 = _mm256_and_si256(active, _mm256_cmpgt_epi32(n, k1));
       const __m256i skip1 = _mm256_and_si256(p1.empty, valid1);
       const __m256i samp1 = _mm256_andnot_si256(p1.empty, valid1);
       if (ahead > 0.0f) simd_prefetch_cells(g.values, L, p0.base, line_y, line_z, line_yz);
@@ -667,7 +675,7 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
         if (const int th = simd_bits(_mm256_and_si256(hit1, tail1)))
           a1 = simd_partial_opacity(cls, L, th, ti1, tt1, a1);
         // integrate_exact: w = (1 - A) α', C += w c, A += w; sample k, then
-        // (where k did not end the ray) k + 1.
+        // (where k did not end the ray) k1.
         __m256 A = simd_ldf(L.a);
         if (simd_bits(hit0)) {
           A = simd_composite(L, G, hit0, ti0, tt0, a0, p0.s, A);
@@ -682,17 +690,14 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
         }
         _mm256_store_ps(L.a, A);
       }
-      // The next sample: k + 1 or k + 2 past the samples taken, or past the
-      // macro-cell of the one that was skipped (RayMarch::past_brick).
-      __m256i kn = _mm256_sub_epi32(_mm256_sub_epi32(k, samp0), samp1);
-      const __m256i jump = _mm256_or_si256(skip0, skip1);
-      if (simd_bits(jump)) {
-        const __m256i ix = _mm256_blendv_epi8(p0.ix, p1.ix, skip1),
-                      iy = _mm256_blendv_epi8(p0.iy, p1.iy, skip1),
-                      iz = _mm256_blendv_epi8(p0.iz, p1.iz, skip1),
-                      r = _mm256_blendv_epi8(p0.radius, p1.radius, skip1);
-        kn = _mm256_blendv_epi8(kn, simd_past_brick(L, G, ix, iy, iz, r, kn), jump);
-      }
+      // The next sample: k1 + 1 where k1 was taken, past k1's leap where its
+      // macro-cell was skipped, k1 where it does not exist (k1 >= n); lanes
+      // without a ray keep k.
+      __m256i kn = _mm256_sub_epi32(k1, samp1);
+      if (simd_bits(skip1))
+        kn = _mm256_blendv_epi8(kn, simd_past_brick(L, G, p1.ix, p1.iy, p1.iz, p1.radius, k1),
+                                skip1);
+      kn = _mm256_blendv_epi8(k, kn, active);
       simd_sti(L.k, kn);
       // Rays done: terminated, or no sample left.
       const __m256i more = _mm256_cmpgt_epi32(n, kn);
