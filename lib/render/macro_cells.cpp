@@ -11,11 +11,11 @@ namespace {
 
 constexpr float kInf = std::numeric_limits<float>::infinity();
 
-// Node range [first, last] that brick b reads along an axis of n nodes,
-// widened by one node each side (see the header).
+// Node range [first, last] that brick b's cells read along an axis of n
+// nodes (see the header).
 inline void brick_span(int b, int size, int n, int& first, int& last) {
-  first = std::max(b * size - 1, 0);
-  last = std::min((b + 1) * size + 1, n - 1);
+  first = std::min(b * size, n - 1);
+  last = std::min((b + 1) * size, n - 1);
 }
 
 template <class T>

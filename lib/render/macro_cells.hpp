@@ -6,10 +6,12 @@
 // is not, in the max norm). The integrator leaps past that whole cube.
 //
 // A brick covers cells [bB, (b+1)B) per axis, so its samples read nodes
-// [bB, (b+1)B]; the range is taken over one more node on every side, so that a
-// sample whose position rounds across the brick's face still reads only nodes
-// inside the range, and skipping can never change a sample's opacity. NaN
-// nodes are left out (a NaN sample is transparent); infinities are kept.
+// [bB, (b+1)B], the range it holds (since 2026-12-17 without a margin: the
+// one-node margin each side, which covered a sample whose position rounds
+// across the face, made a brick of 4 cells 7 nodes wide). Instead the march
+// checks that the last sample a leap skips lies in the skipped box
+// (RayMarch::past_brick), so skipping can never change a sample's opacity.
+// NaN nodes are left out (a NaN sample is transparent); infinities are kept.
 //
 // Min/max depend on the data only and are cached across frames, keyed on the
 // values' storage identity (the cache keeps a reference, so the identity stays

@@ -71,6 +71,33 @@ struct VolumeSample {
   VolumeClassifier::Lookup look;
 };
 
+// Whether the sample at distance s of a uniform grid's ray lies in the node
+// box [lo, hi], at GridSampler::locate's clamp to [0, grid_hi]: its cell then
+// reads only nodes of the box (or the one past it with weight 0, which
+// leaves the value, or makes it NaN: transparent).
+inline bool sample_within(const UniformMap::Ray& r, float s, const glm::ivec3& lo,
+                          const glm::ivec3& hi, const glm::vec3& grid_hi) {
+  const glm::vec3 p = r.index_at(s);
+  for (int a = 0; a < 3; ++a) {
+    const float x = std::min(std::max(p[a], 0.0f), grid_hi[a]);
+    if (x < float(lo[a]) || x > float(hi[a])) return false;
+  }
+  return true;
+}
+// The same for a rectilinear grid's ray, in object space: the position
+// clamped to the grid as index_at and locate clamp it, node lo at c[lo] and
+// hi at c[hi] (the index is monotone in the position).
+inline bool sample_within(const RectilinearMap::Ray& r, float s, const glm::ivec3& lo,
+                          const glm::ivec3& hi, const glm::vec3&) {
+  const glm::vec3 p = r.o + s * r.d;
+  for (int a = 0; a < 3; ++a) {
+    if (r.n[a] < 2) continue;
+    const float x = std::min(std::max(p[a], r.c[a][0]), r.c[a][r.n[a] - 1]);
+    if (x < r.c[a][lo[a]] || x > r.c[a][hi[a]]) return false;
+  }
+  return true;
+}
+
 // One ray's march as a resumable state: each step() visits one sample (or
 // skips one empty macro-cell), so a renderer can advance a packet of
 // neighbouring rays in lockstep and have them read the same cache lines at
@@ -137,15 +164,24 @@ class RayMarch {
 
   // The index of the first sample past the far face of the transparent cube
   // of Chebyshev radius r about brick b (which holds the current sample k), at
-  // least k + 1: where the march goes on after skipping the cube.
+  // least k + 1: where the march goes on after skipping the cube. The bricks'
+  // ranges hold only their own nodes, so every sample skipped must lie in the
+  // cube's node box [lo, hi]: the last one is checked at its position (the
+  // positions are monotone along the ray, and sample k is in the box), and
+  // the leap shortened while rounding of the exit puts it outside.
   std::int64_t past_brick(const VolumeView<T, Map>& vol, const glm::ivec3& b, int r) const {
     glm::ivec3 lo, hi;
     vol.cells->node_range(b, r, vol.grid.dims, lo, hi);
     const float exit = r_.exit(lo, hi);
     // The first sample past the far face (no NaN: exit is finite or +inf).
     const double next = std::floor(double(exit - s0_) / double(ds_) - 0.5) + 1.0;
-    const std::int64_t kn = next < double(n_full_) ? std::int64_t(next) : n_full_;
-    return std::max(k_ + 1, kn);
+    std::int64_t kn = next < double(n_full_) ? std::int64_t(next) : n_full_;
+    kn = std::max(k_ + 1, kn);
+    // kn - 1 < n_full: step()'s position of a full step.
+    while (kn - 1 > k_ &&
+           !sample_within(r_, s0_ + (float(kn - 1) + 0.5f) * ds_, lo, hi, vol.grid.hi))
+      --kn;
+    return kn;
   }
 
   // The state, for the SIMD march (volume_simd_march.hpp), which runs the

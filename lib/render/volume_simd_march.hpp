@@ -454,24 +454,56 @@ TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __
 }
 
 // RayMarch::past_brick in lanes for the samples in cells (ix, iy, iz) whose
-// macro-cells have Chebyshev radius r, the march at sample k: where the ray
-// leaves the node box of the radius's cube (slab_exit), then the first
-// sample past it, at least k + 1.
+// macro-cells have Chebyshev radius r, the march at sample k, in the lanes
+// `skip` (the others' results are not used): where the ray leaves the node
+// box of the radius's cube (slab_exit), then the first sample past it, at
+// least k + 1, brought back while the last sample it skips is outside the
+// box (sample_within).
 TSUBU_AVX2_INLINE __m256i simd_past_brick(const SimdLanes& L, const SimdGridLanes& G, __m256i ix,
-                                          __m256i iy, __m256i iz, __m256i r, __m256i k) {
+                                          __m256i iy, __m256i iz, __m256i r, __m256i k,
+                                          __m256i skip) {
   const int sh = G.sh;
+  __m256 lo[3], hi[3];
+  simd_cube_range(ix, r, sh, G.vnode_max[0], lo[0], hi[0]);
+  simd_cube_range(iy, r, sh, G.vnode_max[1], lo[1], hi[1]);
+  simd_cube_range(iz, r, sh, G.vnode_max[2], lo[2], hi[2]);
   __m256 exit = _mm256_set1_ps(std::numeric_limits<float>::infinity());
-  if (G.slab_x) exit = simd_slab_exit(exit, ix, r, L.ox, L.ivx, sh, G.vnode_max[0]);
-  if (G.slab_y) exit = simd_slab_exit(exit, iy, r, L.oy, L.ivy, sh, G.vnode_max[1]);
-  if (G.slab_z) exit = simd_slab_exit(exit, iz, r, L.oz, L.ivz, sh, G.vnode_max[2]);
+  if (G.slab_x) exit = simd_slab_exit(exit, lo[0], hi[0], L.ox, L.ivx);
+  if (G.slab_y) exit = simd_slab_exit(exit, lo[1], hi[1], L.oy, L.ivy);
+  if (G.slab_z) exit = simd_slab_exit(exit, lo[2], hi[2], L.oz, L.ivz);
   const __m256 rel = _mm256_sub_ps(exit, simd_ldf(L.s0));
   const __m256i nfull = simd_ldi(L.nf);
   const __m128i k_lo =
       simd_next_k(G.dds, _mm256_castps256_ps128(rel), _mm256_castsi256_si128(nfull));
   const __m128i k_hi =
       simd_next_k(G.dds, _mm256_extractf128_ps(rel, 1), _mm256_extracti128_si256(nfull, 1));
-  const __m256i kn = _mm256_inserti128_si256(_mm256_castsi128_si256(k_lo), k_hi, 1);
-  return _mm256_max_epi32(_mm256_add_epi32(k, _mm256_set1_epi32(1)), kn);
+  __m256i kn = _mm256_max_epi32(_mm256_add_epi32(k, _mm256_set1_epi32(1)),
+                                _mm256_inserti128_si256(_mm256_castsi128_si256(k_lo), k_hi, 1));
+  // The last sample skipped, kn - 1 (never the partial one: kn <= n_full),
+  // at RayMarch::step's position and GridSampler::locate's clamp, must lie
+  // in the box (positions are monotone along the ray, so then every sample
+  // skipped does); rounding of the exit can put it a little outside.
+  const __m256 his[3] = {G.hix, G.hiy, G.hiz};
+  const float* o[3] = {L.ox, L.oy, L.oz};
+  const float* d[3] = {L.dx, L.dy, L.dz};
+  for (;;) {
+    const __m256i j = _mm256_sub_epi32(kn, _mm256_set1_epi32(1));
+    const __m256i check = _mm256_and_si256(skip, _mm256_cmpgt_epi32(j, k));
+    if (simd_bits(check) == 0) break;
+    const __m256 s = _mm256_add_ps(
+        simd_ldf(L.s0), _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(j), G.half), G.ds));
+    __m256 out = _mm256_setzero_ps();
+    for (int a = 0; a < 3; ++a) {
+      const __m256 p = _mm256_add_ps(simd_ldf(o[a]), _mm256_mul_ps(s, simd_ldf(d[a])));
+      const __m256 x = _mm256_min_ps(his[a], _mm256_max_ps(_mm256_setzero_ps(), p));
+      out = _mm256_or_ps(out, _mm256_or_ps(_mm256_cmp_ps(x, lo[a], _CMP_LT_OQ),
+                                           _mm256_cmp_ps(x, hi[a], _CMP_GT_OQ)));
+    }
+    const __m256i bad = _mm256_and_si256(check, _mm256_castps_si256(out));
+    if (simd_bits(bad) == 0) break;
+    kn = _mm256_add_epi32(kn, bad);  // -1 in the lanes outside
+  }
+  return kn;
 }
 
 // Marches every ray `next` gives (next(State&) starts the next ray of the
@@ -594,8 +626,9 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
         term = _mm256_and_si256(hit, _mm256_castps_si256(_mm256_cmp_ps(An, vterm, _CMP_GE_OQ)));
       }
       if (simd_bits(skip))
-        simd_sti(L.k, _mm256_blendv_epi8(simd_ldi(L.k),
-                                         simd_past_brick(L, G, ix, iy, iz, at.radius, k), skip));
+        simd_sti(L.k,
+                 _mm256_blendv_epi8(simd_ldi(L.k),
+                                    simd_past_brick(L, G, ix, iy, iz, at.radius, k, skip), skip));
       // Rays done: terminated, or no sample left.
       const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
       const int dm =
@@ -654,8 +687,8 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       // (RayMarch::past_brick); it exists where k1 < n.
       __m256i k1 = _mm256_add_epi32(k, ione);
       if (simd_bits(skip0))
-        k1 =
-            _mm256_blendv_epi8(k1, simd_past_brick(L, G, p0.ix, p0.iy, p0.iz, p0.radius, k), skip0);
+        k1 = _mm256_blendv_epi8(k1, simd_past_brick(L, G, p0.ix, p0.iy, p0.iz, p0.radius, k, skip0),
+                                skip0);
       const __m256i tail1 = _mm256_cmpeq_epi32(k1, nf);
       const SimdSampleAt p1 = simd_sample_at(L, G, k1, tail1);
       const __m256i valid1 = _mm256_and_si256(active, _mm256_cmpgt_epi32(n, k1));
@@ -695,8 +728,8 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       // without a ray keep k.
       __m256i kn = _mm256_sub_epi32(k1, samp1);
       if (simd_bits(skip1))
-        kn = _mm256_blendv_epi8(kn, simd_past_brick(L, G, p1.ix, p1.iy, p1.iz, p1.radius, k1),
-                                skip1);
+        kn = _mm256_blendv_epi8(
+            kn, simd_past_brick(L, G, p1.ix, p1.iy, p1.iz, p1.radius, k1, skip1), skip1);
       kn = _mm256_blendv_epi8(k, kn, active);
       simd_sti(L.k, kn);
       // Rays done: terminated, or no sample left.

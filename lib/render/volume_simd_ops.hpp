@@ -365,22 +365,27 @@ TSUBU_AVX2_INLINE void simd_value_node_gradient_lanes(const float* v, std::ptrdi
   gz = simd_lerp_zx(yl, fz, fx);
 }
 
-// slab_exit for one axis that bounds, in lanes: the cube of Chebyshev radius
-// r about the brick b = i >> sh of cell i spans nodes [lo, hi] =
-// [max((b - (r - 1)) << sh, 0), min((b + r) << sh, node_max)]
-// (MacroCells::node_range); the ray leaves it at ((inv_d > 0 ? hi : lo) -
-// o) inv_d, and `exit` keeps std::min(exit, far) = far < exit ? far : exit
-// where inv_d is finite.
-TSUBU_AVX2_INLINE __m256 simd_slab_exit(__m256 exit, __m256i i, __m256i r, const float* o,
-                                        const float* inv, int sh, __m256i node_max) {
+// The node range [lo, hi] along one axis of the cube of Chebyshev radius r
+// about the brick b = i >> sh of cell i: [max((b - (r - 1)) << sh, 0),
+// min((b + r) << sh, node_max)] (MacroCells::node_range), as floats.
+TSUBU_AVX2_INLINE void simd_cube_range(__m256i i, __m256i r, int sh, __m256i node_max, __m256& lo,
+                                       __m256& hi) {
   const __m256i b = _mm256_srai_epi32(i, sh);
-  const __m256i lo = _mm256_max_epi32(
+  lo = _mm256_cvtepi32_ps(_mm256_max_epi32(
       _mm256_slli_epi32(_mm256_sub_epi32(_mm256_add_epi32(b, _mm256_set1_epi32(1)), r), sh),
-      _mm256_setzero_si256());
-  const __m256i hi = _mm256_min_epi32(_mm256_slli_epi32(_mm256_add_epi32(b, r), sh), node_max);
+      _mm256_setzero_si256()));
+  hi =
+      _mm256_cvtepi32_ps(_mm256_min_epi32(_mm256_slli_epi32(_mm256_add_epi32(b, r), sh), node_max));
+}
+
+// slab_exit for one axis that bounds, in lanes, the node range [lo, hi]:
+// the ray leaves it at ((inv_d > 0 ? hi : lo) - o) inv_d, and `exit` keeps
+// std::min(exit, far) = far < exit ? far : exit where inv_d is finite.
+TSUBU_AVX2_INLINE __m256 simd_slab_exit(__m256 exit, __m256 lo, __m256 hi, const float* o,
+                                        const float* inv) {
   const __m256 id = simd_ldf(inv);
   const __m256 pos = _mm256_cmp_ps(id, _mm256_setzero_ps(), _CMP_GT_OQ);
-  const __m256 face = _mm256_blendv_ps(_mm256_cvtepi32_ps(lo), _mm256_cvtepi32_ps(hi), pos);
+  const __m256 face = _mm256_blendv_ps(lo, hi, pos);
   const __m256 far = _mm256_mul_ps(_mm256_sub_ps(face, simd_ldf(o)), id);
   const __m256 fin =
       _mm256_cmp_ps(_mm256_andnot_ps(_mm256_set1_ps(-0.0f), id),

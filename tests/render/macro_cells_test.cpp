@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include "render/volume_ray_integrator.hpp"
 #include "render/volume_simd.hpp"
 #include "render/volume_test_util.hpp"
 #include "tsubu/core/random.hpp"
@@ -17,7 +18,7 @@ namespace tsubu {
 namespace {
 
 TEST(MacroCells, MinMaxCoverEveryNodeABricksSamplesRead) {
-  // Odd sizes, a NaN node: compare with brute force over the widened ranges.
+  // Odd sizes, a NaN node: compare with brute force over each brick's nodes.
   auto v = test::make_volume({19, 10, 7}, [](int i, int j, int k) {
     return double(to_unit_float(mix64(std::uint64_t(i + 100 * j + 10000 * k))));
   });
@@ -28,9 +29,9 @@ TEST(MacroCells, MinMaxCoverEveryNodeABricksSamplesRead) {
     for (int by = 0; by < 3; ++by)
       for (int bx = 0; bx < 5; ++bx) {
         float lo = INFINITY, hi = -INFINITY;
-        for (int k = std::max(bz * 4 - 1, 0); k <= std::min(bz * 4 + 5, 6); ++k)
-          for (int j = std::max(by * 4 - 1, 0); j <= std::min(by * 4 + 5, 9); ++j)
-            for (int i = std::max(bx * 4 - 1, 0); i <= std::min(bx * 4 + 5, 18); ++i) {
+        for (int k = bz * 4; k <= std::min(bz * 4 + 4, 6); ++k)
+          for (int j = by * 4; j <= std::min(by * 4 + 4, 9); ++j)
+            for (int i = bx * 4; i <= std::min(bx * 4 + 4, 18); ++i) {
               const float x = float(v.values.at(v.index(i, j, k)));
               if (std::isnan(x)) continue;
               lo = std::min(lo, x);
@@ -180,6 +181,62 @@ TEST(EmptySpaceSkipping, LeapsLandOnTheFirstSamplePastTheCube) {
         }
     detail::set_volume_simd(true);
   }
+}
+
+// Every sample a leap skips lies in the node box of the cube it leaps (the
+// bricks' ranges hold only their own nodes), also where rounding of the exit
+// would put the last one outside: rays from far away (positions lose bits to
+// cancellation) with steps of a hundredth of a voxel, through bricks of 2.
+TEST(EmptySpaceSkipping, LeapsSkipOnlySamplesInsideTheCube) {
+  const auto v = marschner_lobb(29);
+  const glm::ivec3 dims(v.dims);
+  const VolumeRenderParams p = skip_params(true);
+  const detail::VolumeClassifier cls(p.transfer_function, 0.0, 1.0, 0.013f);
+  detail::MacroCellCache cache;
+  const auto cells = cache.get(v, 2, cls, {});
+  const auto view = test::uniform_view(v, cls, cells, 0.013f);
+  const Bounds box = v.bounds();
+  long leaps = 0, checked = 0, shortened = 0;
+  for (std::uint64_t i = 0; i < 6000; ++i) {
+    const auto u = [&](int c) { return to_unit_float(mix64(i * 8 + std::uint64_t(c))); };
+    const glm::vec3 at = box.min + (box.max - box.min) * glm::vec3(u(0), u(1), u(2));
+    const glm::vec3 dir =
+        glm::normalize(glm::vec3(u(3) - 0.5f, u(4) - 0.5f, u(5) - 0.5f) + glm::vec3(0, 0, 1e-3f));
+    detail::VolumeRay ray;
+    ray.origin = at - (700.0f + 300.0f * u(6)) * dir;
+    ray.direction = dir;
+    Ray r{ray.origin, dir};
+    if (!clip_ray_to_box(r, box, ray.s0, ray.s1)) continue;
+    detail::RayMarch<float, detail::UniformMap> m;
+    m.begin(view, ray);
+    const auto& mr = m.map_ray();
+    detail::VolumeSample smp;
+    while (m.k() < m.count()) {
+      const std::int64_t k = m.k();
+      const bool tail = k == m.full_steps();
+      const float s =
+          m.s0() +
+          (tail ? float(m.full_steps()) + 0.5f * m.remainder() : float(k) + 0.5f) * view.ds;
+      const detail::GridCell c = view.grid.locate(mr.index_at(s));
+      const glm::ivec3 b = c.i >> view.cells->shift;
+      const int radius = view.empty[view.cells->index(b)];
+      m.step(view, smp);
+      if (radius == 0) continue;
+      ++leaps;
+      glm::ivec3 lo, hi;
+      view.cells->node_range(b, radius, dims, lo, hi);
+      const float exit = mr.exit(lo, hi);
+      const double next = std::floor(double(exit - m.s0()) / double(view.ds) - 0.5) + 1.0;
+      if (std::int64_t(std::min(next, double(m.full_steps()))) > m.k()) ++shortened;
+      for (std::int64_t j = k + 1; j < m.k(); ++j, ++checked)
+        ASSERT_TRUE(
+            detail::sample_within(mr, m.s0() + (float(j) + 0.5f) * view.ds, lo, hi, view.grid.hi))
+            << "ray " << i << " leap from " << k << " to " << m.k() << ", sample " << j;
+    }
+  }
+  EXPECT_GT(leaps, 1000);
+  EXPECT_GT(checked, 100000);
+  EXPECT_GT(shortened, 0);  // the check did bring some leaps back
 }
 
 // KVS's default transfer function (a linear ramp from 0) over data whose

@@ -242,6 +242,84 @@ TEST(VolumeSimd, RaySetUpInLanes) {
   EXPECT_GT(tiny.scalar, 20);
 }
 
+// simd_past_brick for 8 copies of one ray's march at sample k (cell, radius r).
+TSUBU_AVX2 std::int32_t leap_in_lanes(const detail::VolumeView<float, detail::UniformMap>& view,
+                                      const detail::RayMarch<float, detail::UniformMap>& m,
+                                      const glm::ivec3& cell, int r, std::int32_t k) {
+  detail::SimdLanes L{};
+  const auto& mr = m.map_ray();
+  for (int l = 0; l < 8; ++l) {
+    L.ox[l] = mr.o.x, L.oy[l] = mr.o.y, L.oz[l] = mr.o.z;
+    L.dx[l] = mr.d.x, L.dy[l] = mr.d.y, L.dz[l] = mr.d.z;
+    L.ivx[l] = mr.inv_d.x, L.ivy[l] = mr.inv_d.y, L.ivz[l] = mr.inv_d.z;
+    L.s0[l] = m.s0();
+    L.nf[l] = std::int32_t(m.full_steps());
+  }
+  const detail::SimdGridLanes G = detail::simd_grid_lanes(view);
+  alignas(32) std::int32_t out[8];
+  detail::simd_sti(
+      out, detail::simd_past_brick(L, G, _mm256_set1_epi32(cell.x), _mm256_set1_epi32(cell.y),
+                                   _mm256_set1_epi32(cell.z), _mm256_set1_epi32(r),
+                                   _mm256_set1_epi32(k), _mm256_set1_epi32(-1)));
+  for (int l = 1; l < 8; ++l) EXPECT_EQ(out[l], out[0]);
+  return out[0];
+}
+
+// The leaps in lanes land where RayMarch::past_brick does, its check of the
+// last sample skipped included: rays from far away through bricks of 2 at a
+// step of 0.011 voxel, where rounding of the exit makes the check shorten
+// some leaps.
+TEST(VolumeSimd, LeapsMatchTheScalarLeaps) {
+  if (!detail::volume_simd_available()) GTEST_SKIP() << "no AVX2";
+  const auto v = marschner_lobb(27);
+  const glm::ivec3 dims(v.dims);
+  const detail::VolumeClassifier cls(peer_tf(), 0.0, 1.0, 0.011f);
+  detail::MacroCellCache cache;
+  const auto cells = cache.get(v, 2, cls, {});
+  const auto view = test::uniform_view(v, cls, cells, 0.011f);
+  const Bounds box = v.bounds();
+  const glm::vec3 mid = box.center();
+  Camera cam = Camera::look_at_bounds(box, {0.8f, -0.5f, 0.6f}, 96, 96);
+  cam.eye = mid + 80.0f * (cam.eye - mid);
+  cam.fov_y_degrees = 0.35f;
+  const CameraFrame cf(cam);
+  const glm::mat4 id(1.0f);
+  int leaps = 0, shortened = 0;
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 96; ++x) {
+      Ray world;
+      detail::VolumeRay ray;
+      float scale;
+      if (!detail::start_volume_ray(cf, id, glm::mat3(id), box, x, y, world, ray, scale)) continue;
+      detail::RayMarch<float, detail::UniformMap> m;
+      m.begin(view, ray);
+      detail::VolumeSample smp;
+      while (m.k() < m.count()) {
+        const std::int64_t k = m.k();
+        if (k == m.full_steps()) break;  // the partial step: no leap to compare
+        const float s = m.s0() + (float(k) + 0.5f) * view.ds;
+        const detail::GridCell c = view.grid.locate(m.map_ray().index_at(s));
+        const glm::ivec3 b = c.i >> view.cells->shift;
+        const int r = view.empty[view.cells->index(b)];
+        if (r == 0) {
+          m.step(view, smp);
+          continue;
+        }
+        ++leaps;
+        const std::int64_t scalar = m.past_brick(view, b, r);
+        ASSERT_EQ(leap_in_lanes(view, m, c.i, r, std::int32_t(k)), scalar) << x << " " << y;
+        glm::ivec3 lo, hi;
+        view.cells->node_range(b, r, dims, lo, hi);
+        const double next =
+            std::floor(double(m.map_ray().exit(lo, hi) - m.s0()) / double(view.ds) - 0.5) + 1.0;
+        shortened += double(scalar) < std::min(next, double(m.full_steps()));
+        m.set_k(scalar);
+      }
+    }
+  EXPECT_GT(leaps, 2000);
+  EXPECT_GT(shortened, 0);
+}
+
 TEST(VolumeSimd, MarschnerLobbUnshadedAndShaded) {
   const StructuredVolumeObject v = marschner_lobb(33);
   for (bool shaded : {false, true})

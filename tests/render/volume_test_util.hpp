@@ -5,6 +5,8 @@
 #include <cmath>
 #include <functional>
 
+#include "render/macro_cells.hpp"
+#include "render/volume_ray_integrator.hpp"
 #include "tsubu/render/ray_casting_renderer.hpp"
 #include "tsubu/render/stochastic_uniform_grid_renderer.hpp"
 #include "tsubu/scene/stochastic_rendering_compositor.hpp"
@@ -44,6 +46,24 @@ inline Camera ortho_down_z(glm::vec3 center, float height, int px, float distanc
   c.ortho_height = height;
   c.width = c.height = px;
   return c;
+}
+
+// A uniform float volume `v` ready to be marched by RayMarch (no shading):
+// classifier `cls`, the macro-cells and radii `cells`, step ds.
+inline detail::VolumeView<float, detail::UniformMap> uniform_view(
+    const StructuredVolumeObject& v, const detail::VolumeClassifier& cls,
+    const detail::MacroCellCache::Result& cells, float ds) {
+  const glm::ivec3 dims(v.dims);
+  detail::VolumeView<float, detail::UniformMap> view;
+  view.grid = detail::GridSampler<float>(v.values.get_if<float>()->data(), dims);
+  view.map.origin = v.origin;
+  view.map.inv_spacing = 1.0f / v.spacing;
+  view.map.dims = dims;
+  view.cls = &cls;
+  view.cells = cells.cells.get();
+  view.empty = cells.empty->data();
+  view.ds = ds;
+  return view;
 }
 
 inline Scene volume_scene(const StructuredVolumeObject& v, std::shared_ptr<const Renderer> r,
