@@ -260,9 +260,9 @@ inline void simd_finish_lanes(const VolumeView<T, UniformMap>& vol, float termin
 // The grid's, macro-cells' and transfer function's constants in lanes.
 struct SimdGridLanes {
   __m256 ds, half, hix, hiy, hiz, vlo, vhi, vscale;
-  __m256i cmx, cmy, cmz, sy, sz, gox, goy, goz, nbx, nby, byte, vlast, vsize, vnode_max[3];
+  __m256i cmx, cmy, cmz, sy, sz, gox, goy, goz, nbx, nby, byte, vlast, vnode_max[3];
   __m256d dds;
-  const int* empty;  // the macro-cell flags as 32-bit words (null: no skipping)
+  const int* empty;  // the macro-cells' radii as 32-bit words (null: no skipping)
   const float* alpha_tab;
   const float* color_tab;
   int sh;
@@ -289,7 +289,6 @@ TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>&
   G.nby = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.y : 0);
   G.byte = _mm256_set1_epi32(0xff);
   G.vlast = _mm256_set1_epi32(cls.last() - 1);
-  G.vsize = _mm256_set1_epi32(vol.cells ? vol.cells->size : 0);
   G.vnode_max[0] = _mm256_set1_epi32(std::max(g.dims.x - 1, 0));
   G.vnode_max[1] = _mm256_set1_epi32(std::max(g.dims.y - 1, 0));
   G.vnode_max[2] = _mm256_set1_epi32(std::max(g.dims.z - 1, 0));
@@ -304,11 +303,12 @@ TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>&
 }
 
 // Sample k of each lane's ray (RayMarch::step): its distance, index-space
-// position, cell (GridSampler::locate) and node index, and whether its
-// macro-cell is skipped (all ones) or not.
+// position, cell (GridSampler::locate) and node index, whether its
+// macro-cell is skipped (all ones) or not, and the macro-cell's Chebyshev
+// radius (0 where it is not skipped).
 struct SimdSampleAt {
   __m256 s, px, py, pz, fx, fy, fz;
-  __m256i ix, iy, iz, base, empty;
+  __m256i ix, iy, iz, base, empty, radius;
 };
 
 TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGridLanes& G, __m256i k,
@@ -323,7 +323,7 @@ TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGrid
   p.fx = simd_locate_axis(p.px, G.hix, G.cmx, p.ix);
   p.fy = simd_locate_axis(p.py, G.hiy, G.cmy, p.iy);
   p.fz = simd_locate_axis(p.pz, G.hiz, G.cmz, p.iz);
-  p.empty = _mm256_setzero_si256();
+  p.empty = p.radius = _mm256_setzero_si256();
   if (G.empty) {
     const int sh = G.sh;
     const __m256i b = _mm256_add_epi32(
@@ -332,6 +332,7 @@ TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGrid
                            G.nbx),
         _mm256_srai_epi32(p.ix, sh));
     const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(G.empty, b, 1), G.byte);
+    p.radius = e;
     p.empty =
         _mm256_xor_si256(_mm256_cmpeq_epi32(e, _mm256_setzero_si256()), _mm256_set1_epi32(-1));
   }
@@ -452,24 +453,57 @@ TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __
   return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
 }
 
-// RayMarch::past_brick in lanes for the samples in cells (ix, iy, iz), the
-// march at sample k: where the ray leaves the brick's node box (slab_exit),
-// then the first sample past it, at least k + 1.
+// RayMarch::past_brick in lanes for the samples in cells (ix, iy, iz) whose
+// macro-cells have Chebyshev radius r, the march at sample k, in the lanes
+// `skip` (the others' results are not used): where the ray leaves the node
+// box of the radius's cube (slab_exit), then the first sample past it, at
+// least k + 1, brought back while the last sample it skips is outside the
+// box (sample_within).
 TSUBU_AVX2_INLINE __m256i simd_past_brick(const SimdLanes& L, const SimdGridLanes& G, __m256i ix,
-                                          __m256i iy, __m256i iz, __m256i k) {
+                                          __m256i iy, __m256i iz, __m256i r, __m256i k,
+                                          __m256i skip) {
   const int sh = G.sh;
+  __m256 lo[3], hi[3];
+  simd_cube_range(ix, r, sh, G.vnode_max[0], lo[0], hi[0]);
+  simd_cube_range(iy, r, sh, G.vnode_max[1], lo[1], hi[1]);
+  simd_cube_range(iz, r, sh, G.vnode_max[2], lo[2], hi[2]);
   __m256 exit = _mm256_set1_ps(std::numeric_limits<float>::infinity());
-  if (G.slab_x) exit = simd_slab_exit(exit, ix, L.ox, L.ivx, sh, G.vsize, G.vnode_max[0]);
-  if (G.slab_y) exit = simd_slab_exit(exit, iy, L.oy, L.ivy, sh, G.vsize, G.vnode_max[1]);
-  if (G.slab_z) exit = simd_slab_exit(exit, iz, L.oz, L.ivz, sh, G.vsize, G.vnode_max[2]);
+  if (G.slab_x) exit = simd_slab_exit(exit, lo[0], hi[0], L.ox, L.ivx);
+  if (G.slab_y) exit = simd_slab_exit(exit, lo[1], hi[1], L.oy, L.ivy);
+  if (G.slab_z) exit = simd_slab_exit(exit, lo[2], hi[2], L.oz, L.ivz);
   const __m256 rel = _mm256_sub_ps(exit, simd_ldf(L.s0));
   const __m256i nfull = simd_ldi(L.nf);
   const __m128i k_lo =
       simd_next_k(G.dds, _mm256_castps256_ps128(rel), _mm256_castsi256_si128(nfull));
   const __m128i k_hi =
       simd_next_k(G.dds, _mm256_extractf128_ps(rel, 1), _mm256_extracti128_si256(nfull, 1));
-  const __m256i kn = _mm256_inserti128_si256(_mm256_castsi128_si256(k_lo), k_hi, 1);
-  return _mm256_max_epi32(_mm256_add_epi32(k, _mm256_set1_epi32(1)), kn);
+  __m256i kn = _mm256_max_epi32(_mm256_add_epi32(k, _mm256_set1_epi32(1)),
+                                _mm256_inserti128_si256(_mm256_castsi128_si256(k_lo), k_hi, 1));
+  // The last sample skipped, kn - 1 (never the partial one: kn <= n_full),
+  // at RayMarch::step's position and GridSampler::locate's clamp, must lie
+  // in the box (positions are monotone along the ray, so then every sample
+  // skipped does); rounding of the exit can put it a little outside.
+  const __m256 his[3] = {G.hix, G.hiy, G.hiz};
+  const float* o[3] = {L.ox, L.oy, L.oz};
+  const float* d[3] = {L.dx, L.dy, L.dz};
+  for (;;) {
+    const __m256i j = _mm256_sub_epi32(kn, _mm256_set1_epi32(1));
+    const __m256i check = _mm256_and_si256(skip, _mm256_cmpgt_epi32(j, k));
+    if (simd_bits(check) == 0) break;
+    const __m256 s = _mm256_add_ps(
+        simd_ldf(L.s0), _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(j), G.half), G.ds));
+    __m256 out = _mm256_setzero_ps();
+    for (int a = 0; a < 3; ++a) {
+      const __m256 p = _mm256_add_ps(simd_ldf(o[a]), _mm256_mul_ps(s, simd_ldf(d[a])));
+      const __m256 x = _mm256_min_ps(his[a], _mm256_max_ps(_mm256_setzero_ps(), p));
+      out = _mm256_or_ps(out, _mm256_or_ps(_mm256_cmp_ps(x, lo[a], _CMP_LT_OQ),
+                                           _mm256_cmp_ps(x, hi[a], _CMP_GT_OQ)));
+    }
+    const __m256i bad = _mm256_and_si256(check, _mm256_castps_si256(out));
+    if (simd_bits(bad) == 0) break;
+    kn = _mm256_add_epi32(kn, bad);  // -1 in the lanes outside
+  }
+  return kn;
 }
 
 // Marches every ray `next` gives (next(State&) starts the next ray of the
@@ -593,7 +627,8 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       }
       if (simd_bits(skip))
         simd_sti(L.k,
-                 _mm256_blendv_epi8(simd_ldi(L.k), simd_past_brick(L, G, ix, iy, iz, k), skip));
+                 _mm256_blendv_epi8(simd_ldi(L.k),
+                                    simd_past_brick(L, G, ix, iy, iz, at.radius, k, skip), skip));
       // Rays done: terminated, or no sample left.
       const __m256i more = _mm256_cmpgt_epi32(n, simd_ldi(L.k));
       const int dm =
@@ -605,14 +640,15 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   }
 }
 
-// The unshaded exact march with two consecutive samples of each lane's ray
-// per round (k and k + 1): one round's bookkeeping (termination, refill,
-// the macro-cell jump, loop control) for two samples, whose fetches are
-// independent. Sample k + 1 is visited only where the scalar march visits
-// it: sample k was in a non-empty macro-cell (else the lane jumps past it),
-// did not end the ray, and k + 1 < n. Both are composited in the lane in
-// sample order (the scalar operations in their order), so the bytes are the
-// scalar march's. Same arguments as march_exact_simd.
+// The unshaded exact march with two samples of each lane's ray per round: k
+// and k1, the one the scalar march visits next (k + 1, or where k's
+// macro-cell is skipped, the landing of its leap, so that a skip does not
+// waste the round's second sample): one round's bookkeeping (termination,
+// refill, loop control) for two samples, whose fetches are independent.
+// Sample k1 counts only where k did not end the ray and k1 < n. Both are
+// composited in the lane in sample order (the scalar operations in their
+// order), so the bytes are the scalar march's. Same arguments as
+// march_exact_simd.
 template <class T, class State, class Next, class Finish>
 TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, float termination,
                                        int prefetch_steps, State* st_all, Next&& next,
@@ -641,14 +677,21 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       const __m256i active = _mm256_cmpgt_epi32(n, k);
       if (simd_bits(active) == 0) continue;
       ++live;
-      const __m256i nf = simd_ldi(L.nf), k1 = _mm256_add_epi32(k, ione);
-      const __m256i tail0 = _mm256_cmpeq_epi32(k, nf), tail1 = _mm256_cmpeq_epi32(k1, nf);
+      const __m256i nf = simd_ldi(L.nf);
+      const __m256i tail0 = _mm256_cmpeq_epi32(k, nf);
       const SimdSampleAt p0 = simd_sample_at(L, G, k, tail0);
-      const SimdSampleAt p1 = simd_sample_at(L, G, k1, tail1);
-      // Sample k + 1 exists where k samples (is not skipped) and k + 1 < n.
       const __m256i skip0 = _mm256_and_si256(p0.empty, active);
       const __m256i samp0 = _mm256_andnot_si256(p0.empty, active);
-      const __m256i valid1 = _mm256_and_si256(samp0, _mm256_cmpgt_epi32(n, k1));
+      // The second sample k1 is the one the scalar march visits after k:
+      // k + 1, or where k's macro-cell is skipped, the landing of its leap
+      // (RayMarch::past_brick); it exists where k1 < n.
+      __m256i k1 = _mm256_add_epi32(k, ione);
+      if (simd_bits(skip0))
+        k1 = _mm256_blendv_epi8(k1, simd_past_brick(L, G, p0.ix, p0.iy, p0.iz, p0.radius, k, skip0),
+                                skip0);
+      const __m256i tail1 = _mm256_cmpeq_epi32(k1, nf);
+      const SimdSampleAt p1 = simd_sample_at(L, G, k1, tail1);
+      const __m256i valid1 = _mm256_and_si256(active, _mm256_cmpgt_epi32(n, k1));
       const __m256i skip1 = _mm256_and_si256(p1.empty, valid1);
       const __m256i samp1 = _mm256_andnot_si256(p1.empty, valid1);
       if (ahead > 0.0f) simd_prefetch_cells(g.values, L, p0.base, line_y, line_z, line_yz);
@@ -665,7 +708,7 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
         if (const int th = simd_bits(_mm256_and_si256(hit1, tail1)))
           a1 = simd_partial_opacity(cls, L, th, ti1, tt1, a1);
         // integrate_exact: w = (1 - A) α', C += w c, A += w; sample k, then
-        // (where k did not end the ray) k + 1.
+        // (where k did not end the ray) k1.
         __m256 A = simd_ldf(L.a);
         if (simd_bits(hit0)) {
           A = simd_composite(L, G, hit0, ti0, tt0, a0, p0.s, A);
@@ -680,16 +723,14 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
         }
         _mm256_store_ps(L.a, A);
       }
-      // The next sample: k + 1 or k + 2 past the samples taken, or past the
-      // macro-cell of the one that was skipped (RayMarch::past_brick).
-      __m256i kn = _mm256_sub_epi32(_mm256_sub_epi32(k, samp0), samp1);
-      const __m256i jump = _mm256_or_si256(skip0, skip1);
-      if (simd_bits(jump)) {
-        const __m256i ix = _mm256_blendv_epi8(p0.ix, p1.ix, skip1),
-                      iy = _mm256_blendv_epi8(p0.iy, p1.iy, skip1),
-                      iz = _mm256_blendv_epi8(p0.iz, p1.iz, skip1);
-        kn = _mm256_blendv_epi8(kn, simd_past_brick(L, G, ix, iy, iz, kn), jump);
-      }
+      // The next sample: k1 + 1 where k1 was taken, past k1's leap where its
+      // macro-cell was skipped, k1 where it does not exist (k1 >= n); lanes
+      // without a ray keep k.
+      __m256i kn = _mm256_sub_epi32(k1, samp1);
+      if (simd_bits(skip1))
+        kn = _mm256_blendv_epi8(
+            kn, simd_past_brick(L, G, p1.ix, p1.iy, p1.iz, p1.radius, k1, skip1), skip1);
+      kn = _mm256_blendv_epi8(k, kn, active);
       simd_sti(L.k, kn);
       // Rays done: terminated, or no sample left.
       const __m256i more = _mm256_cmpgt_epi32(n, kn);

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "render/volume_ray_integrator.hpp"
+#include "render/volume_simd.hpp"
 #include "render/volume_test_util.hpp"
 #include "tsubu/core/random.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
@@ -16,7 +18,7 @@ namespace tsubu {
 namespace {
 
 TEST(MacroCells, MinMaxCoverEveryNodeABricksSamplesRead) {
-  // Odd sizes, a NaN node: compare with brute force over the widened ranges.
+  // Odd sizes, a NaN node: compare with brute force over each brick's nodes.
   auto v = test::make_volume({19, 10, 7}, [](int i, int j, int k) {
     return double(to_unit_float(mix64(std::uint64_t(i + 100 * j + 10000 * k))));
   });
@@ -27,9 +29,9 @@ TEST(MacroCells, MinMaxCoverEveryNodeABricksSamplesRead) {
     for (int by = 0; by < 3; ++by)
       for (int bx = 0; bx < 5; ++bx) {
         float lo = INFINITY, hi = -INFINITY;
-        for (int k = std::max(bz * 4 - 1, 0); k <= std::min(bz * 4 + 5, 6); ++k)
-          for (int j = std::max(by * 4 - 1, 0); j <= std::min(by * 4 + 5, 9); ++j)
-            for (int i = std::max(bx * 4 - 1, 0); i <= std::min(bx * 4 + 5, 18); ++i) {
+        for (int k = bz * 4; k <= std::min(bz * 4 + 4, 6); ++k)
+          for (int j = by * 4; j <= std::min(by * 4 + 4, 9); ++j)
+            for (int i = bx * 4; i <= std::min(bx * 4 + 4, 18); ++i) {
               const float x = float(v.values.at(v.index(i, j, k)));
               if (std::isnan(x)) continue;
               lo = std::min(lo, x);
@@ -59,6 +61,39 @@ TEST(MacroCells, TransparentImpliesTransferFunctionMaxOpacityZero) {
   EXPECT_TRUE(cls.transparent(0.1f, 0.35f));
   EXPECT_FALSE(cls.transparent(0.1f, 0.45f));
   EXPECT_TRUE(cls.transparent(1.0f, 0.0f));  // empty range: a brick of NaN only
+}
+
+// brick_radii against brute force: the max-norm distance (in bricks) to the
+// nearest brick that is not transparent, 0 on those, the cap where there is
+// none; bricks outside the grid count as transparent.
+TEST(MacroCells, BrickRadiiAreChebyshevDistances) {
+  detail::MacroCells mc;
+  mc.bricks = {13, 7, 9};
+  const std::size_t n = std::size_t(mc.bricks.x) * mc.bricks.y * mc.bricks.z;
+  for (int density : {0, 2, 20, 120}) {
+    std::vector<std::uint8_t> empty(n);
+    for (std::size_t i = 0; i < n; ++i)
+      empty[i] = int(mix64(i * 7919u + std::uint64_t(density)) % 1000) >= density;
+    const std::vector<std::uint8_t> r = detail::brick_radii(mc, empty);
+    ASSERT_EQ(r.size(), n);
+    int multi = 0;
+    for (int z = 0; z < mc.bricks.z; ++z)
+      for (int y = 0; y < mc.bricks.y; ++y)
+        for (int x = 0; x < mc.bricks.x; ++x) {
+          int want = empty[mc.index({x, y, z})] ? detail::kMaxBrickRadius : 0;
+          for (int c = 0; c < mc.bricks.z; ++c)
+            for (int b = 0; b < mc.bricks.y; ++b)
+              for (int a = 0; a < mc.bricks.x; ++a)
+                if (!empty[mc.index({a, b, c})])
+                  want =
+                      std::min(want, std::max({std::abs(a - x), std::abs(b - y), std::abs(c - z)}));
+          EXPECT_EQ(int(r[mc.index({x, y, z})]), want) << x << " " << y << " " << z;
+          multi += want > 1;
+        }
+    if (density > 0) {
+      EXPECT_GT(multi, 0);
+    }
+  }
 }
 
 VolumeRenderParams skip_params(bool skip) {
@@ -94,6 +129,114 @@ TEST(EmptySpaceSkipping, DoesNotChangeTheImage) {
       EXPECT_EQ(on.color, off.color) << (stochastic ? "stochastic" : "exact");
       EXPECT_EQ(on.depth, off.depth);
     }
+}
+
+// The leaps past a transparent cube of bricks land on the first sample past its
+// far face: a wall whose value rises from 0 at x = 21 to 1 (any value above 0
+// is visible under the ramp) behind empty space that the Chebyshev radii
+// cross several bricks at a time; steps longer than a voxel put the first
+// sample past a cube's face beyond the face's one-node margin, where it has
+// opacity. Landing one sample too far, or a radius one brick too large,
+// changes the image.
+TEST(EmptySpaceSkipping, LeapsLandOnTheFirstSamplePastTheCube) {
+  const auto v = test::make_volume({46, 38, 41}, [](int i, int j, int k) {
+    const double blob =
+        std::sqrt((i - 8.0) * (i - 8.0) + (j - 30.0) * (j - 30.0) + (k - 9.0) * (k - 9.0));
+    return std::max({0.0, std::min(1.0, (i - 21) / 6.0), 1.0 - blob / 2.5});
+  });
+  VolumeRenderParams p;
+  p.transfer_function = TransferFunction::preset(ColorMapPreset::Rainbow);
+  p.transfer_function.set_opacities({{0.0f, 0.0f}, {1.0f, 0.6f}});
+  p.transfer_function.set_range(0.0, 1.0);
+  p.termination_alpha = 1.0f;
+  for (int b : {2, 4}) {
+    p.macro_cell_voxels = b;
+    const detail::VolumeClassifier cls(p.transfer_function, 0.0, 1.0, 1.0f);
+    detail::MacroCellCache cache;
+    const auto cells = cache.get(v, b, cls, {});
+    const std::size_t n = cells.cells->min.size();
+    EXPECT_GT(std::count_if(cells.empty->begin(), cells.empty->begin() + long(n),
+                            [](std::uint8_t r) { return r > 2; }),
+              long(n / 10))
+        << b;
+    Camera oblique = Camera::look_at_bounds(v.bounds(), {-1.0f, 0.35f, 0.2f}, 48, 40);
+    oblique.up = {0, 0, 1};
+    Camera side = Camera::look_at_bounds(v.bounds(), {-1.0f, -0.1f, -0.05f}, 40, 40);
+    side.projection = Projection::Orthographic;
+    for (const Camera& cam : {oblique, side})
+      for (float step : {2.5f, 1.7f, 0.9f})
+        for (bool simd : {true, false}) {
+          detail::set_volume_simd(simd);
+          p.step_voxels = step;
+          p.empty_space_skipping = true;
+          const Image on =
+              test::render_once(test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), cam))
+                  .image;
+          p.empty_space_skipping = false;
+          const Image off =
+              test::render_once(test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), cam))
+                  .image;
+          EXPECT_EQ(on.color, off.color) << b << " " << step << " " << simd;
+          EXPECT_EQ(on.depth, off.depth) << b << " " << step << " " << simd;
+        }
+    detail::set_volume_simd(true);
+  }
+}
+
+// Every sample a leap skips lies in the node box of the cube it leaps (the
+// bricks' ranges hold only their own nodes), also where rounding of the exit
+// would put the last one outside: rays from far away (positions lose bits to
+// cancellation) with steps of a hundredth of a voxel, through bricks of 2.
+TEST(EmptySpaceSkipping, LeapsSkipOnlySamplesInsideTheCube) {
+  const auto v = marschner_lobb(29);
+  const glm::ivec3 dims(v.dims);
+  const VolumeRenderParams p = skip_params(true);
+  const detail::VolumeClassifier cls(p.transfer_function, 0.0, 1.0, 0.013f);
+  detail::MacroCellCache cache;
+  const auto cells = cache.get(v, 2, cls, {});
+  const auto view = test::uniform_view(v, cls, cells, 0.013f);
+  const Bounds box = v.bounds();
+  long leaps = 0, checked = 0, shortened = 0;
+  for (std::uint64_t i = 0; i < 6000; ++i) {
+    const auto u = [&](int c) { return to_unit_float(mix64(i * 8 + std::uint64_t(c))); };
+    const glm::vec3 at = box.min + (box.max - box.min) * glm::vec3(u(0), u(1), u(2));
+    const glm::vec3 dir =
+        glm::normalize(glm::vec3(u(3) - 0.5f, u(4) - 0.5f, u(5) - 0.5f) + glm::vec3(0, 0, 1e-3f));
+    detail::VolumeRay ray;
+    ray.origin = at - (700.0f + 300.0f * u(6)) * dir;
+    ray.direction = dir;
+    Ray r{ray.origin, dir};
+    if (!clip_ray_to_box(r, box, ray.s0, ray.s1)) continue;
+    detail::RayMarch<float, detail::UniformMap> m;
+    m.begin(view, ray);
+    const auto& mr = m.map_ray();
+    detail::VolumeSample smp;
+    while (m.k() < m.count()) {
+      const std::int64_t k = m.k();
+      const bool tail = k == m.full_steps();
+      const float s =
+          m.s0() +
+          (tail ? float(m.full_steps()) + 0.5f * m.remainder() : float(k) + 0.5f) * view.ds;
+      const detail::GridCell c = view.grid.locate(mr.index_at(s));
+      const glm::ivec3 b = c.i >> view.cells->shift;
+      const int radius = view.empty[view.cells->index(b)];
+      m.step(view, smp);
+      if (radius == 0) continue;
+      ++leaps;
+      glm::ivec3 lo, hi;
+      view.cells->node_range(b, radius, dims, lo, hi);
+      const float exit = mr.exit(lo, hi);
+      const double next = std::floor(double(exit - m.s0()) / double(view.ds) - 0.5) + 1.0;
+      if (std::int64_t(std::min(next, double(m.full_steps()))) > m.k()) ++shortened;
+      for (std::int64_t j = k + 1; j < m.k(); ++j, ++checked)
+        ASSERT_TRUE(
+            detail::sample_within(mr, m.s0() + (float(j) + 0.5f) * view.ds, lo, hi, view.grid.hi))
+            << "ray " << i << " leap from " << k << " to " << m.k() << ", sample " << j;
+    }
+  }
+  EXPECT_GT(leaps, 1000);
+  EXPECT_GT(checked, 100000);
+  EXPECT_GT(shortened, 0);  // the check did bring some leaps back
 }
 
 // KVS's default transfer function (a linear ramp from 0) over data whose
@@ -174,7 +317,9 @@ TEST(EmptySpaceSkipping, AutomaticBrickSizeFollowsTheCostModel) {
   for (int i = 0; i < 3; ++i) {
     const auto r = cache.get(v, detail::kAutoBrickSizes[i], cls, {});
     const std::size_t n = r.cells->min.size();
-    share[i] = double(std::count(r.empty->begin(), r.empty->begin() + long(n), 1)) / double(n);
+    share[i] = double(std::count_if(r.empty->begin(), r.empty->begin() + long(n),
+                                    [](std::uint8_t x) { return x != 0; })) /
+               double(n);
   }
   const auto chosen = cache.get(v, 0, cls, {});
   EXPECT_EQ(chosen.cells->size, detail::choose_brick_size(share));
