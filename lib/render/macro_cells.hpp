@@ -2,8 +2,8 @@
 // B^3, each holding the min and max of the node values its samples can read.
 // A brick whose [min, max] maps to zero opacity is transparent, and each
 // transparent brick holds its Chebyshev radius r: the cube of (2r - 1)^3
-// bricks centred on it is transparent (r - 1 bricks to the nearest brick that
-// is not, in the max norm). The integrator leaps past that whole cube.
+// bricks centred on it is transparent (the nearest brick that is not lies r
+// bricks away in the max norm). The integrator leaps past that whole cube.
 //
 // A brick covers cells [bB, (b+1)B) per axis, so its samples read nodes
 // [bB, (b+1)B], the range it holds (since 2026-12-17 without a margin: the
@@ -40,7 +40,7 @@ struct MacroCells {
   std::size_t index(const glm::ivec3& b) const {
     return (std::size_t(b.z) * bricks.y + b.y) * bricks.x + b.x;
   }
-  // The node range (inclusive, without the one-node margin) of the cube of
+  // The node range (inclusive) of the cube of
   // bricks of Chebyshev radius r >= 1 about brick b, clipped to the grid; r =
   // 1 is brick b alone.
   void node_range(const glm::ivec3& b, int r, const glm::ivec3& dims, glm::ivec3& lo,

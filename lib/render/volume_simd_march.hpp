@@ -5,24 +5,24 @@
 // pairs by 64-bit loads from its tables, compositing and termination per lane.
 // A lane whose ray ends takes the next ray of the tile, so the lanes stay
 // full while rays end at different depths. Unshaded, each round takes two
-// consecutive samples of each lane's ray (march_exact_simd_pairs); shaded,
-// one (march_exact_simd). Internal to the library.
+// samples of each lane's ray, the two the scalar march visits next: k and
+// k + 1, or k's leap's landing where k is in a transparent cube of bricks
+// (march_exact_simd_pairs); shaded, one (march_exact_simd). Internal to the
+// library.
 //
 // Same bytes as the scalar march. Every lane runs the scalar code's float
 // operations in the scalar code's order (no reassociation; the target is
 // "avx2" without "fma", so nothing can be contracted into a fused
 // multiply-add, and the project builds with -ffp-contract=off as well); the
-// rare cases call the scalar code itself: a skipped macro-cell
-// (RayMarch::past_brick), the partial last step
+// rare cases call the scalar code itself: the partial last step
 // (VolumeClassifier::partial_opacity) and a gradient near a face
-// (GridSampler::gradient). With VolumeGradient::NodeDifferences the gradient
-// comes from the cached node gradients (simd_node_gradient, the operations
-// of interpolate_gradient) in every cell, from the float values themselves
-// in interior cells (simd_value_node_gradient); those hits are queued and
-// shaded 8 at a time (simd_queue_hits, simd_flush_hits: only the opacity
-// decides termination, and each ray's w c are added in sample order).
-// VolumeSimd.* in tests/render/volume_simd_test.cpp compare the two paths
-// byte for byte.
+// (GridSampler::gradient); a leap past a transparent cube of bricks is
+// simd_past_brick, RayMarch::past_brick's operations in lanes. With VolumeGradient::NodeDifferences
+// the gradient comes from the cached node gradients (simd_node_gradient, the operations of
+// interpolate_gradient) in every cell, from the float values themselves in interior cells
+// (simd_value_node_gradient); those hits are queued and shaded 8 at a time (simd_queue_hits,
+// simd_flush_hits: only the opacity decides termination, and each ray's w c are added in sample
+// order). VolumeSimd.* in tests/render/volume_simd_test.cpp compare the two paths byte for byte.
 #pragma once
 
 #include <immintrin.h>

@@ -135,7 +135,7 @@ TEST(EmptySpaceSkipping, DoesNotChangeTheImage) {
 // far face: a wall whose value rises from 0 at x = 21 to 1 (any value above 0
 // is visible under the ramp) behind empty space that the Chebyshev radii
 // cross several bricks at a time; steps longer than a voxel put the first
-// sample past a cube's face beyond the face's one-node margin, where it has
+// sample past a cube's face more than a node beyond it, where it has
 // opacity. Landing one sample too far, or a radius one brick too large,
 // changes the image.
 TEST(EmptySpaceSkipping, LeapsLandOnTheFirstSamplePastTheCube) {
@@ -228,10 +228,19 @@ TEST(EmptySpaceSkipping, LeapsSkipOnlySamplesInsideTheCube) {
       const float exit = mr.exit(lo, hi);
       const double next = std::floor(double(exit - m.s0()) / double(view.ds) - 0.5) + 1.0;
       if (std::int64_t(std::min(next, double(m.full_steps()))) > m.k()) ++shortened;
-      for (std::int64_t j = k + 1; j < m.k(); ++j, ++checked)
-        ASSERT_TRUE(
-            detail::sample_within(mr, m.s0() + (float(j) + 0.5f) * view.ds, lo, hi, view.grid.hi))
-            << "ray " << i << " leap from " << k << " to " << m.k() << ", sample " << j;
+      // Checked here without sample_within (what the march uses): the cell
+      // the skipped sample locates reads only nodes of the box with a
+      // non-zero weight.
+      for (std::int64_t j = k + 1; j < m.k(); ++j, ++checked) {
+        const detail::GridCell cj =
+            view.grid.locate(mr.index_at(m.s0() + (float(j) + 0.5f) * view.ds));
+        for (int a = 0; a < 3; ++a) {
+          const int last = cj.f[a] > 0.0f ? cj.i[a] + 1 : cj.i[a];
+          ASSERT_TRUE(cj.i[a] >= lo[a] && last <= hi[a])
+              << "ray " << i << " leap from " << k << " to " << m.k() << ", sample " << j
+              << ", axis " << a;
+        }
+      }
     }
   }
   EXPECT_GT(leaps, 1000);
