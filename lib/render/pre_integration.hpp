@@ -356,10 +356,26 @@ class PreIntegration {
     __attribute__((target("avx2,fma"))) int segments8(int lanes, const float* t0, const float* t1,
                                                       const float* v0, const float* v1,
                                                       glm::vec4* c);
+    // segments8's first part alone (the stochastic pass's whole segments;
+    // only where the CPU has AVX2 and FMA): for each lane l in `lanes`,
+    // tau[l], u0[l] and u1[l] as mean_extinction(l, v0[l], v1[l], u0[l],
+    // u1[l]) bit for bit, and the same state after; returned, the lanes with
+    // tau > 0 (the others' three values are not to be used).
+    // PreIntegration.MeanExtinctionsInLanesAreTheSweeps compares.
+    __attribute__((target("avx2,fma"))) int mean_extinctions8(int lanes, const float* v0,
+                                                              const float* v1, float* tau,
+                                                              float* u0, float* u1);
 #endif
 
    private:
 #if defined(__x86_64__)
+    // The lanes' mean extinction and normalised ends (segments8 and
+    // mean_extinctions8), the state left as segment() leaves it.
+    struct Means8 {
+      __m256 mean, u0, u1;
+    };
+    [[gnu::always_inline]] __attribute__((target("avx2,fma"))) inline Means8 means8(
+        int lanes, const float* v0, const float* v1);
     // segments8's lanes: the table indices, then what is loaded at them (for
     // the lanes asked; the others hold values of earlier calls, unused).
     struct alignas(32) Loads8 {

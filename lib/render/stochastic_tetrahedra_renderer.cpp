@@ -1,5 +1,7 @@
 #include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
 
+#include <bit>
+
 #include "render/ray_segments.hpp"
 #include "render/tet_footprint.hpp"
 #include "render/tet_pass_fragments.hpp"
@@ -143,7 +145,45 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       return false;
     }
     // Zero-extinction segments (no random number, nothing accepted) are
-    // taken by the batch (TetZeroRunBatch).
+    // taken by the batch (TetZeroRunBatch), and where the CPU has AVX2 and
+    // FMA the other whole segments too: their mean extinction in AVX2 lanes
+    // (TetZeroRunLanes::take_means8, mean_extinction's bits), then the
+    // random number and the tests of operator() lane by lane; a lane
+    // accepted stops there, reported in bits 8-15 (walk_rays_in_lanes'
+    // lanes8, which gives the lanes' cells).
+#if defined(__x86_64__)
+    bool lanes_mean = false;
+    int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1,
+               const std::uint32_t* cells) {
+      if (!lanes_mean) return runs.take8(mask, t0, t1, v0, v1);
+      return accept8(mask, t0, t1, v0, v1, cells);
+    }
+    [[gnu::noinline]] __attribute__((target("avx2,fma"))) int accept8(int mask, const float* t0,
+                                                                      const float* t1,
+                                                                      const float* v0,
+                                                                      const float* v1,
+                                                                      const std::uint32_t* cells) {
+      alignas(32) float tau[detail::kTetWideLanes], u0[detail::kTetWideLanes],
+          u1[detail::kTetWideLanes];
+      int positive;
+      const int taken = runs.take_means8(mask, t0, t1, v0, v1, tau, u0, u1, positive);
+      int finished = 0;
+      for (int b = positive; b != 0; b &= b - 1) {
+        const int l = std::countr_zero(unsigned(b));
+        const Pixel& p = pixels[l];
+        const float len = t1[l] - t0[l];
+        const float xi = p.rng.uniform(cells[l], 0), optical = tau[l] * len;
+        if (!(xi < optical)) [[likely]]
+          continue;
+        const float alpha = detail::PreIntegration::opacity_of_depth(optical);
+        if (!(xi < alpha)) continue;
+        d.stop<Shaded>(p, detail::TetSegment{cells[l], t0[l], t1[l], v0[l], v1[l]}, u0[l], u1[l],
+                       len, alpha, out);
+        finished |= 1 << l;
+      }
+      return taken | finished << 8;
+    }
+#endif
   };
 
   template <bool Shaded>
@@ -159,6 +199,9 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
     Pixel pixels[detail::kTetWideLanes];
     Segments<Shaded> segments{
         {}, *this, pixels, out, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
+#if defined(__x86_64__)
+    segments.lanes_mean = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
+#endif
     const bool node_values = f_.mesh->cell_values.empty();
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),

@@ -67,6 +67,8 @@ inline constexpr int kTetWideLanes = 8;
 //   by the eight-lane (AVX2) walk; and bits 8-15 (lane l at bit 8 + l): of
 //   the lanes taken, those whose segment on_segment would have answered
 //   false (the ray is done; then its end comes, and the lane takes the next ray).
+//   A lanes8 taking a sixth argument gets the lanes' cells (const
+//   std::uint32_t*, each lane's TetSegment::cell).
 // hint: as TetWalker::walk's, used by the rays in index order.
 template <int Lanes = 4, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
@@ -549,10 +551,20 @@ void TetPacket<W>::walk(const TetMesh& mesh, int count, Begin& begin, OnSegment&
     const int scalar = packet_step(avx2, mesh, P, held, out) & active;
     ++packets;
     int taken = 0;
-    if constexpr (W == 8 && requires { on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1); }) {
+    // A hook taking a sixth argument gets the lanes' cells too (this step's,
+    // TetSegment::cell of each lane's segment; the stochastic pass's random
+    // numbers are keyed by them).
+    constexpr bool with_cells = requires {
+      on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1, cells);
+    };
+    if constexpr (W == 8 && (with_cells ||
+                             requires { on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1); })) {
       // Eight lanes in one call (AVX2 registers); bits 8-15: taken lanes
       // whose walk is over.
-      taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1);
+      if constexpr (with_cells)
+        taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1, cells);
+      else
+        taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1);
       if (taken >> 8 != 0) [[unlikely]] {
         for (int done = taken >> 8; done != 0; done &= done - 1) {
           const int l = std::countr_zero(unsigned(done));

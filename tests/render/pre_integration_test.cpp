@@ -288,11 +288,15 @@ __attribute__((target("avx2,fma"))) glm::vec4 scalar_segment(
   return sweeps.segment(l, v0, v1, length, detail::FmaExp{});
 }
 
-TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
-  if (!detail::fma_exp()) GTEST_SKIP() << "the CPU has no FMA and AVX2";
+// Eight lanes' chains of segments (the inputs of the tests below), on two
+// tables (256 entries with a raw-value normalisation, 257 with the identity):
+// for each step, check(scalar, lanes, mask, t0, t1, v0, v1, whole, step),
+// scalar and lanes two TetZeroRunLanes that have seen the same, whole the
+// lanes in mask the batch may take whole.
+template <class Check>
+void lane_chains(Check&& check) {
   constexpr int kL = detail::TetZeroRunLanes::kLanes;
   static_assert(kL == 8);
-  std::size_t drawn_total = 0, whole_total = 0, empty_total = 0, left_total = 0;
   for (const int resolution : {256, 257}) {
     const TransferFunction tf(
         {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
@@ -367,45 +371,104 @@ TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
         whole |= int((mask >> l & 1) && t1[l] > t0[l] && t0[l] >= t_min[l] && t1[l] <= t_max[l] &&
                      plain[l])
                  << l;
-      const int empty = scalar.take8(mask, t0, t1, v0, v1);
-      ASSERT_EQ(empty & ~whole, 0);
-      glm::vec4 c[kL];
-      int drawn = -1;
-      const int taken = lanes.take_segments8(mask, t0, t1, v0, v1, c, drawn);
-      ASSERT_EQ(taken, whole) << "step " << step;
-      ASSERT_EQ(drawn & ~whole, 0);
-      for (int l = 0; l < kL; ++l) {
-        if (whole >> l & 1) {
-          ++whole_total;
-          glm::vec4 want(0.0f);
-          if (empty >> l & 1)
-            ++empty_total;
-          else
-            want = scalar_segment(scalar.sweeps, l, v0[l], v1[l], t1[l] - t0[l]);
-          ASSERT_EQ(drawn >> l & 1, int(want.a > 0.0f))
-              << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l]
-              << " length " << t1[l] - t0[l] << " a " << want.a;
-          if (!(want.a > 0.0f)) continue;
-          ++drawn_total;
-          for (int k = 0; k < 4; ++k)
-            ASSERT_EQ(bits(c[l][k]), bits(want[k]))
-                << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l]
-                << " length " << t1[l] - t0[l] << " channel " << k;
-          continue;
-        }
-        // Neither takes it: both sweeps give it the same (their states agree).
-        const float len = t1[l] - t0[l];
-        const glm::vec4 a = scalar_segment(scalar.sweeps, l, v0[l], v1[l], len),
-                        b = scalar_segment(lanes.sweeps, l, v0[l], v1[l], len);
-        for (int k = 0; k < 4; ++k)
-          ASSERT_EQ(bits(a[k]), bits(b[k])) << "step " << step << " lane " << l << " channel " << k;
-        ++left_total;
-      }
+      check(scalar, lanes, mask, t0, t1, v0, v1, whole, step);
+      if (::testing::Test::HasFatalFailure()) return;
     }
   }
+}
+
+TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
+  if (!detail::fma_exp()) GTEST_SKIP() << "the CPU has no FMA and AVX2";
+  constexpr int kL = detail::TetZeroRunLanes::kLanes;
+  std::size_t drawn_total = 0, whole_total = 0, empty_total = 0, left_total = 0;
+  lane_chains([&](detail::TetZeroRunLanes& scalar, detail::TetZeroRunLanes& lanes, int mask,
+                  const float* t0, const float* t1, const float* v0, const float* v1, int whole,
+                  std::uint32_t step) {
+    const int empty = scalar.take8(mask, t0, t1, v0, v1);
+    ASSERT_EQ(empty & ~whole, 0);
+    glm::vec4 c[kL];
+    int drawn = -1;
+    const int taken = lanes.take_segments8(mask, t0, t1, v0, v1, c, drawn);
+    ASSERT_EQ(taken, whole) << "step " << step;
+    ASSERT_EQ(drawn & ~whole, 0);
+    for (int l = 0; l < kL; ++l) {
+      if (whole >> l & 1) {
+        ++whole_total;
+        glm::vec4 want(0.0f);
+        if (empty >> l & 1)
+          ++empty_total;
+        else
+          want = scalar_segment(scalar.sweeps, l, v0[l], v1[l], t1[l] - t0[l]);
+        ASSERT_EQ(drawn >> l & 1, int(want.a > 0.0f))
+            << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l] << " length "
+            << t1[l] - t0[l] << " a " << want.a;
+        if (!(want.a > 0.0f)) continue;
+        ++drawn_total;
+        for (int k = 0; k < 4; ++k)
+          ASSERT_EQ(bits(c[l][k]), bits(want[k]))
+              << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l]
+              << " length " << t1[l] - t0[l] << " channel " << k;
+        continue;
+      }
+      // Neither takes it: both sweeps give it the same (their states agree).
+      const float len = t1[l] - t0[l];
+      const glm::vec4 a = scalar_segment(scalar.sweeps, l, v0[l], v1[l], len),
+                      b = scalar_segment(lanes.sweeps, l, v0[l], v1[l], len);
+      for (int k = 0; k < 4; ++k)
+        ASSERT_EQ(bits(a[k]), bits(b[k])) << "step " << step << " lane " << l << " channel " << k;
+      ++left_total;
+    }
+  });
   EXPECT_GT(whole_total, 400000u);
   EXPECT_GT(empty_total, 40000u);
   EXPECT_GT(drawn_total, 150000u);
+  EXPECT_GT(left_total, 150000u);
+}
+
+// The mean extinction of those segments alone in AVX2 lanes (the stochastic
+// pass's: TetZeroRunLanes::take_means8, SweepLanes::mean_extinctions8)
+// against take8 and SweepLanes::mean_extinction lane by lane, bit for bit:
+// every whole lane taken, tau and both normalised ends where the scalar tau
+// is > 0 (and reported exactly there), and sweeps that give the same after.
+TEST(PreIntegration, MeanExtinctionsInLanesAreTheSweeps) {
+  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma"))
+    GTEST_SKIP() << "the CPU has no FMA and AVX2";
+  constexpr int kL = detail::TetZeroRunLanes::kLanes;
+  std::size_t positive_total = 0, whole_total = 0, left_total = 0;
+  lane_chains([&](detail::TetZeroRunLanes& scalar, detail::TetZeroRunLanes& lanes, int mask,
+                  const float* t0, const float* t1, const float* v0, const float* v1, int whole,
+                  std::uint32_t step) {
+    const int empty = scalar.take8(mask, t0, t1, v0, v1);
+    ASSERT_EQ(empty & ~whole, 0);
+    alignas(32) float tau[kL], u0[kL], u1[kL];
+    int positive = -1;
+    ASSERT_EQ(lanes.take_means8(mask, t0, t1, v0, v1, tau, u0, u1, positive), whole)
+        << "step " << step;
+    ASSERT_EQ(positive & ~whole, 0);
+    for (int l = 0; l < kL; ++l) {
+      float a0 = 0.0f, a1 = 0.0f, want = 0.0f;
+      if (!(empty >> l & 1)) want = scalar.sweeps.mean_extinction(l, v0[l], v1[l], a0, a1);
+      if (whole >> l & 1) {
+        ++whole_total;
+        const bool drawn = want > 0.0f;
+        ASSERT_EQ(positive >> l & 1, int(drawn))
+            << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l];
+        if (!drawn) continue;
+        ++positive_total;
+        ASSERT_EQ(bits(tau[l]), bits(want)) << "step " << step << " lane " << l;
+        ASSERT_EQ(bits(u0[l]), bits(a0)) << "step " << step << " lane " << l;
+        ASSERT_EQ(bits(u1[l]), bits(a1)) << "step " << step << " lane " << l;
+        continue;
+      }
+      // Neither takes it: both sweeps give it the same (their states agree).
+      float b0, b1;
+      const float got = lanes.sweeps.mean_extinction(l, v0[l], v1[l], b0, b1);
+      ASSERT_EQ(bits(got), bits(want)) << "step " << step << " lane " << l;
+      ++left_total;
+    }
+  });
+  EXPECT_GT(whole_total, 400000u);
+  EXPECT_GT(positive_total, 150000u);
   EXPECT_GT(left_total, 150000u);
 }
 #endif

@@ -7,13 +7,17 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <vector>
 
 #include "render/pre_integration.hpp"
+#include "render/tet_packet.hpp"
 #include "render/tet_pass_fragments.hpp"
 #include "support/test_scenes.hpp"
 #include "tet_test_meshes.hpp"
 #include "tet_test_scenes.hpp"
+#include "tsubu/filter/analytic_volumes.hpp"
+#include "tsubu/filter/structured_to_tetrahedra.hpp"
 #include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
 
 namespace tsubu {
@@ -242,6 +246,46 @@ TEST(StochasticTetrahedra, SharedWalkMemoryBoundFallsBackToWalksPerPass) {
   EXPECT_LT(e_mixed, 1.5 * e_alone);
   EXPECT_GT(e_mixed, 0.0);
 }
+
+#if defined(__x86_64__)
+// Each pass walked alone: the eight-lane walk's whole segments with
+// extinction, their mean extinction in AVX2 lanes and accepted lane by lane
+// in the batch (where the CPU has AVX2 and FMA), against the four-lane SSE2
+// walk, which gives each segment to the one-lane path: the same bytes, on a
+// field with zero-extinction runs, opaque enough that most rays stop.
+TEST(StochasticTetrahedra, LaneMeansGiveTheOneLanePathsImage) {
+  if (!detail::tet_lanes_avx2() || !__builtin_cpu_supports("fma"))
+    GTEST_SKIP() << "the CPU has no FMA and AVX2";
+  StochasticTetrahedraRenderer::Params p;
+  p.transfer_function = TransferFunction(
+      {{0.0f, {0.2f, 0.1f, 0.9f}}, {0.6f, {0.9f, 0.8f, 0.1f}}, {1.0f, {1.0f, 0.0f, 0.2f}}},
+      {{0.0f, 0.0f}, {0.3f, 0.0f}, {0.45f, 0.3f}, {0.55f, 0.0f}, {0.75f, 0.0f}, {1.0f, 0.6f}});
+  p.opacity_unit_distance = 0.05f;
+  p.share_walk = false;
+  Scene s = test::volume_scene(structured_to_tetrahedra(marschner_lobb(20)),
+                               std::make_shared<StochasticTetrahedraRenderer>(p), 96);
+  s.seed = 9;
+  RenderOptions o;
+  o.mode = RenderMode::Stochastic;  // the renderer's own passes, not exact fusion
+  o.passes = 3;
+  const Image lanes = render(s, o).image;
+  detail::set_tet_lanes_avx2(false);
+  const Image one_lane = render(s, o).image;
+  detail::set_tet_lanes_avx2(true);
+  // The colours' bytes, and the depths'.
+  ASSERT_EQ(lanes.color.size(), one_lane.color.size());
+  EXPECT_EQ(std::memcmp(lanes.color.data(), one_lane.color.data(),
+                        lanes.color.size() * sizeof(glm::vec4)),
+            0);
+  ASSERT_EQ(lanes.depth.size(), one_lane.depth.size());
+  EXPECT_EQ(
+      std::memcmp(lanes.depth.data(), one_lane.depth.data(), lanes.depth.size() * sizeof(float)),
+      0);
+  EXPECT_GT(std::count_if(one_lane.color.begin(), one_lane.color.end(),
+                          [](const glm::vec4& c) { return c.a > 0.0f; }),
+            3000);
+}
+#endif
 
 }  // namespace
 }  // namespace tsubu
