@@ -70,8 +70,8 @@ __attribute__((target("avx2"))) inline __m256 lane_mask(int bits) {
 }
 }  // namespace
 
-__attribute__((target("avx2,fma"))) inline PreIntegration::SweepLanes::Means8
-PreIntegration::SweepLanes::means8(int lanes, const float* v0, const float* v1) {
+__attribute__((target("avx2,fma"))) int PreIntegration::SweepLanes::segments8(
+    int lanes, const float* t0, const float* t1, const float* v0, const float* v1, glm::vec4* c) {
   const PreIntegration& t = *t_;
   Loads8& L = loads_;
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
@@ -219,26 +219,6 @@ PreIntegration::SweepLanes::means8(int lanes, const float* v0, const float* v1) 
                run_hi = _mm256_blendv_ps(_mm256_set1_ps(-INFINITY), load(L.run_hi), e1.finite);
   _mm256_store_ps(lo_, _mm256_blendv_ps(_mm256_load_ps(lo_), run_lo, asked));
   _mm256_store_ps(hi_, _mm256_blendv_ps(_mm256_load_ps(hi_), run_hi, asked));
-  return {mean, u0, u1};
-}
-
-__attribute__((target("avx2,fma"))) int PreIntegration::SweepLanes::mean_extinctions8(
-    int lanes, const float* v0, const float* v1, float* tau, float* u0, float* u1) {
-  const Means8 m = means8(lanes, v0, v1);
-  _mm256_storeu_ps(tau, m.mean);
-  _mm256_storeu_ps(u0, m.u0);
-  _mm256_storeu_ps(u1, m.u1);
-  return _mm256_movemask_ps(_mm256_cmp_ps(m.mean, _mm256_setzero_ps(), _CMP_GT_OQ)) & lanes;
-}
-
-__attribute__((target("avx2,fma"))) int PreIntegration::SweepLanes::segments8(
-    int lanes, const float* t0, const float* t1, const float* v0, const float* v1, glm::vec4* c) {
-  const PreIntegration& t = *t_;
-  Loads8& L = loads_;
-  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
-  const __m256d one_d = _mm256_set1_pd(1.0);
-  const Means8 m = means8(lanes, v0, v1);
-  const __m256 mean = m.mean, u0 = m.u0, u1 = m.u1;
 
   // segment_of: the opacity 1 - exp(-tau L) (opacity_of_depth with FmaExp).
   const __m256 length = _mm256_sub_ps(_mm256_loadu_ps(t1), _mm256_loadu_ps(t0));
@@ -338,6 +318,18 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
   for (std::size_t i = 1; i < a.size(); ++i)
     nonzero_before_[i] =
         nonzero_before_[i - 1] + std::uint32_t(tau_[i - 1] > 0.0f || tau_[i] > 0.0f);
+
+  // The range maxima of extinction_bound: level 0 per interval, level k
+  // from two of level k - 1.
+  const std::size_t intervals = a.size() - 1;
+  range_max_.assign(std::size_t(std::bit_width(intervals)) * intervals, 0.0f);
+  for (std::size_t i = 0; i < intervals; ++i) range_max_[i] = std::max(tau_[i], tau_[i + 1]);
+  for (std::size_t k = 1; (std::size_t(1) << k) <= intervals; ++k)
+    for (std::size_t i = 0; i + (std::size_t(1) << k) <= intervals; ++i)
+      range_max_[k * intervals + i] =
+          std::max(range_max_[(k - 1) * intervals + i],
+                   range_max_[(k - 1) * intervals + i + (1u << (k - 1))]);
+  bound_floor_ = *std::max_element(tau_.begin(), tau_.end()) * 0x1p-18f;
 
   // zero_run: first[k] is the least u whose table interval (set_end's i) is
   // at least k, found by bisection over the ordered bits of [0, 1] with

@@ -178,6 +178,25 @@ class PreIntegration {
     return float(std::max((cumulative(e1.u) - cumulative(e0.u)) / du, 0.0));
   }
 
+  // The table interval of a finite u (set_end's i).
+  int interval(float u) const { return std::min(int(clamp01(u) * last_node_), last_interval_); }
+  // An upper bound of mean_extinction(e0, e1) from the ends' intervals
+  // (e0.i, e1.i; both ends finite): the largest tau at the nodes of the
+  // intervals spanned (two loads of a table of range maxima), times
+  // 1 + 2^-18, plus 2^-18 of the table's largest tau. The margins are above
+  // the rounding of every form of mean_extinction (a few ulps of that
+  // maximum; C's difference, whose interval in double may be one off the
+  // End's: below 2^-20 of the largest tau), so a computed mean never
+  // exceeds the bound, and xi >= bound L implies xi >= tau L (a product
+  // rounded monotonically; L >= 0).
+  float extinction_bound(int i0, int i1) const {
+    const int lo = i0 < i1 ? i0 : i1, hi = i0 < i1 ? i1 : i0;
+    const int k = std::bit_width(unsigned(hi - lo + 1)) - 1;
+    const float* level = range_max_.data() + std::size_t(k) * std::size_t(last_interval_ + 1);
+    const float a = level[lo], b = level[hi + 1 - (1 << k)];
+    return (a < b ? b : a) * (1.0f + 0x1p-18f) + bound_floor_;
+  }
+
   // The segments of one ray, in order: the end of one segment's u1 serves
   // the next segment's u0 when the two values have the same bits (the walk's
   // segments join), so each step evaluates one new end. The same results as
@@ -298,6 +317,24 @@ class PreIntegration {
       stale_[l] = 0;
       return tau;
     }
+    // Whether lane l's segment from raw v0 to v1 of length L may pass xi <
+    // tau L (tau: mean_extinction's): false where xi >= extinction_bound L,
+    // or where an end is not finite (tau 0), the same decision as xi < tau L
+    // without tau; then the segment is taken (the state as mean_extinction
+    // leaves it: the last end v1, its End to be set when needed, its zero
+    // run that of v1's interval). True: nothing changed, the segment is
+    // still to be given to mean_extinction.
+    [[gnu::always_inline]] bool may_reach(int l, float v0, float v1, float length, float xi) {
+      const float u0 = normalize(v0), u1 = normalize(v1);
+      const bool finite1 = std::isfinite(u1);
+      const int i1 = finite1 ? t_->interval(u1) : 0;
+      if (finite1 && std::isfinite(u0) && xi < t_->extinction_bound(t_->interval(u0), i1) * length)
+        return true;
+      last_[l] = v1;
+      stale_[l] = -1;
+      lo_[l] = finite1 ? run_lo_[i1] : INFINITY, hi_[l] = finite1 ? run_hi_[i1] : -INFINITY;
+      return false;
+    }
 #if defined(__SSE2__)
     // Of lanes first .. first + 3 (first 0 or 4), those among `candidates`
     // (all bits set) whose segment from v0 to v1 starts at the lane's last
@@ -356,26 +393,10 @@ class PreIntegration {
     __attribute__((target("avx2,fma"))) int segments8(int lanes, const float* t0, const float* t1,
                                                       const float* v0, const float* v1,
                                                       glm::vec4* c);
-    // segments8's first part alone (the stochastic pass's whole segments;
-    // only where the CPU has AVX2 and FMA): for each lane l in `lanes`,
-    // tau[l], u0[l] and u1[l] as mean_extinction(l, v0[l], v1[l], u0[l],
-    // u1[l]) bit for bit, and the same state after; returned, the lanes with
-    // tau > 0 (the others' three values are not to be used).
-    // PreIntegration.MeanExtinctionsInLanesAreTheSweeps compares.
-    __attribute__((target("avx2,fma"))) int mean_extinctions8(int lanes, const float* v0,
-                                                              const float* v1, float* tau,
-                                                              float* u0, float* u1);
 #endif
 
    private:
 #if defined(__x86_64__)
-    // The lanes' mean extinction and normalised ends (segments8 and
-    // mean_extinctions8), the state left as segment() leaves it.
-    struct Means8 {
-      __m256 mean, u0, u1;
-    };
-    [[gnu::always_inline]] __attribute__((target("avx2,fma"))) inline Means8 means8(
-        int lanes, const float* v0, const float* v1);
     // segments8's lanes: the table indices, then what is loaded at them (for
     // the lanes asked; the others hold values of earlier calls, unused).
     struct alignas(32) Loads8 {
@@ -571,6 +592,11 @@ class PreIntegration {
   std::vector<float> tau_;
   std::vector<double> cum_;
   std::vector<std::uint32_t> nonzero_before_;
+  // range_max_[k (n - 1) + i]: the largest tau at the nodes of intervals
+  // i .. i + 2^k - 1 (where those exist); bound_floor_: 2^-18 of the
+  // largest tau (extinction_bound).
+  std::vector<float> range_max_;
+  float bound_floor_ = 0.0f;
   std::vector<float> zero_run_lo_, zero_run_hi_;  // zero_run's bounds per table interval
   int nc_;
   float last_color_;  // float(nc_ - 1)

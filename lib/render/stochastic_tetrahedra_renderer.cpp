@@ -145,43 +145,45 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       return false;
     }
     // Zero-extinction segments (no random number, nothing accepted) are
-    // taken by the batch (TetZeroRunBatch), and where the CPU has AVX2 and
-    // FMA the other whole segments too: their mean extinction in AVX2 lanes
-    // (TetZeroRunLanes::take_means8, mean_extinction's bits), then the
-    // random number and the tests of operator() lane by lane; a lane
-    // accepted stops there, reported in bits 8-15 (walk_rays_in_lanes'
-    // lanes8, which gives the lanes' cells).
+    // taken by the batch (TetZeroRunBatch; with eight lanes, lanes8).
 #if defined(__x86_64__)
-    bool lanes_mean = false;
-    int lanes8(int mask, const float* t0, const float* t1, const float* v0, const float* v1,
-               const std::uint32_t* cells) {
-      if (!lanes_mean) return runs.take8(mask, t0, t1, v0, v1);
-      return accept8(mask, t0, t1, v0, v1, cells);
-    }
-    [[gnu::noinline]] __attribute__((target("avx2,fma"))) int accept8(int mask, const float* t0,
-                                                                      const float* t1,
-                                                                      const float* v0,
-                                                                      const float* v1,
-                                                                      const std::uint32_t* cells) {
-      alignas(32) float tau[detail::kTetWideLanes], u0[detail::kTetWideLanes],
-          u1[detail::kTetWideLanes];
-      int positive;
-      const int taken = runs.take_means8(mask, t0, t1, v0, v1, tau, u0, u1, positive);
+    // The eight-lane walk's batch: take8, then operator()'s decision on the
+    // whole segments it leaves, the random number first: where it is not
+    // below a bound of the optical depth (SweepLanes::may_reach; ~9% of
+    // them pass it) the segment is rejected without its mean extinction. A
+    // lane accepted stops there, reported in bits 8-15 (walk_rays_in_lanes'
+    // lanes8, which gives the lanes' cells for the random numbers).
+    [[gnu::noinline]] __attribute__((target("avx2"))) int lanes8(int mask, const float* t0,
+                                                                 const float* t1, const float* v0,
+                                                                 const float* v1,
+                                                                 const std::uint32_t* cells) {
+      int whole;
+      const int taken = runs.take8(mask, t0, t1, v0, v1, whole);
       int finished = 0;
-      for (int b = positive; b != 0; b &= b - 1) {
+      for (int b = whole & ~taken; b != 0; b &= b - 1) {
         const int l = std::countr_zero(unsigned(b));
         const Pixel& p = pixels[l];
-        const float len = t1[l] - t0[l];
-        const float xi = p.rng.uniform(cells[l], 0), optical = tau[l] * len;
-        if (!(xi < optical)) [[likely]]
+        const float len = t1[l] - t0[l], xi = p.rng.uniform(cells[l], 0);
+        if (!runs.sweeps.may_reach(l, v0[l], v1[l], len, xi)) [[likely]]
           continue;
-        const float alpha = detail::PreIntegration::opacity_of_depth(optical);
-        if (!(xi < alpha)) continue;
-        d.stop<Shaded>(p, detail::TetSegment{cells[l], t0[l], t1[l], v0[l], v1[l]}, u0[l], u1[l],
-                       len, alpha, out);
-        finished |= 1 << l;
+        if (!decide(l, detail::TetSegment{cells[l], t0[l], t1[l], v0[l], v1[l]}, xi))
+          finished |= 1 << l;
       }
-      return taken | finished << 8;
+      return whole | finished << 8;
+    }
+    // operator()'s tests on lane l's whole segment s with its random number
+    // xi (out of line: ~9% of lanes8's lanes come here, and the loop there
+    // keeps its registers); false where it is accepted.
+    [[gnu::noinline]] bool decide(int l, const detail::TetSegment& s, float xi) {
+      float u0, u1;
+      const float tau = runs.sweeps.mean_extinction(l, s.v0, s.v1, u0, u1);
+      if (!(tau > 0.0f)) return true;
+      const float len = s.t1 - s.t0, optical = tau * len;
+      if (!(xi < optical)) return true;
+      const float alpha = detail::PreIntegration::opacity_of_depth(optical);
+      if (!(xi < alpha)) return true;
+      d.stop<Shaded>(pixels[l], s, u0, u1, len, alpha, out);
+      return false;
     }
 #endif
   };
@@ -199,9 +201,6 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
     Pixel pixels[detail::kTetWideLanes];
     Segments<Shaded> segments{
         {}, *this, pixels, out, {detail::PreIntegration::SweepLanes(table, f_.value_runs)}};
-#if defined(__x86_64__)
-    segments.lanes_mean = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-#endif
     const bool node_values = f_.mesh->cell_values.empty();
     detail::walk_rays_in_lanes<detail::kTetWideLanes>(
         *f_.mesh, (ctx.tile.x1 - ctx.tile.x0) * (ctx.tile.y1 - ctx.tile.y0),

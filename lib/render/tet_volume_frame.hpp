@@ -104,6 +104,14 @@ struct TetZeroRunLanes {
                                             const float* v0, const float* v1) {
     return sweeps.take_zero_runs8(whole8(mask, t0, t1), _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
   }
+  // take8, and in `whole` the lanes whose segment the consumer would take
+  // whole (the lanes taken among them).
+  __attribute__((target("avx2"))) int take8(int mask, const float* t0, const float* t1,
+                                            const float* v0, const float* v1, int& whole) {
+    const __m256i w = whole8(mask, t0, t1);
+    whole = _mm256_movemask_ps(_mm256_castsi256_ps(w));
+    return sweeps.take_zero_runs8(w, _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
+  }
   // take8, and the whole segments it leaves (in AVX2 lanes, where
   // fma_exp(): SweepLanes::segments8): all whole segments are taken (as
   // bits); `drawn` gets those with opacity > 0, c[l] their premultiplied
@@ -115,20 +123,6 @@ struct TetZeroRunLanes {
     const int empty = sweeps.take_zero_runs8(whole, _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
     const int rest = _mm256_movemask_ps(_mm256_castsi256_ps(whole)) & ~empty;
     drawn = rest != 0 ? sweeps.segments8(rest, t0, t1, v0, v1, c) : 0;
-    return empty | rest;
-  }
-  // take8, and the mean extinction of the whole segments it leaves, in AVX2
-  // lanes (SweepLanes::mean_extinctions8; only where the CPU has AVX2 and
-  // FMA): all whole segments are taken (as bits); `positive` gets those
-  // with tau > 0, tau[l], u0[l], u1[l] their mean extinction and normalised
-  // ends, as SweepLanes::mean_extinction.
-  __attribute__((target("avx2,fma"))) int take_means8(int mask, const float* t0, const float* t1,
-                                                      const float* v0, const float* v1, float* tau,
-                                                      float* u0, float* u1, int& positive) {
-    const __m256i whole = whole8(mask, t0, t1);
-    const int empty = sweeps.take_zero_runs8(whole, _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
-    const int rest = _mm256_movemask_ps(_mm256_castsi256_ps(whole)) & ~empty;
-    positive = rest != 0 ? sweeps.mean_extinctions8(rest, v0, v1, tau, u0, u1) : 0;
     return empty | rest;
   }
 

@@ -425,51 +425,91 @@ TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
   EXPECT_GT(left_total, 150000u);
 }
 
-// The mean extinction of those segments alone in AVX2 lanes (the stochastic
-// pass's: TetZeroRunLanes::take_means8, SweepLanes::mean_extinctions8)
-// against take8 and SweepLanes::mean_extinction lane by lane, bit for bit:
-// every whole lane taken, tau and both normalised ends where the scalar tau
-// is > 0 (and reported exactly there), and sweeps that give the same after.
-TEST(PreIntegration, MeanExtinctionsInLanesAreTheSweeps) {
-  if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma"))
-    GTEST_SKIP() << "the CPU has no FMA and AVX2";
+// The stochastic pass's rejection before the mean extinction
+// (SweepLanes::may_reach, after take8) against take8 and mean_extinction
+// lane by lane: where it rejects, tau is 0 or xi >= tau L (and the segment
+// is taken);
+// where it does not, mean_extinction on its sweep gives the same bits; the
+// sweeps give the same after. xi near tau L (within 2^-16 either side, one
+// ulp, equal) as well as uniform. And the bound itself: never below the mean
+// extinction of two ends, for all pairs of values on and next to nodes.
+TEST(PreIntegration, BoundRejectsWhereTheMeanExtinctionRejects) {
   constexpr int kL = detail::TetZeroRunLanes::kLanes;
-  std::size_t positive_total = 0, whole_total = 0, left_total = 0;
+  std::size_t rejected = 0, reached = 0, near = 0, left = 0, cached = 0;
   lane_chains([&](detail::TetZeroRunLanes& scalar, detail::TetZeroRunLanes& lanes, int mask,
                   const float* t0, const float* t1, const float* v0, const float* v1, int whole,
                   std::uint32_t step) {
+    // The sweeps' states are caches of their last ends; the zero run after
+    // an end that is not finite may differ (no interval to take it from),
+    // so one may take a segment as empty that the other computes: as 0.
     const int empty = scalar.take8(mask, t0, t1, v0, v1);
-    ASSERT_EQ(empty & ~whole, 0);
-    alignas(32) float tau[kL], u0[kL], u1[kL];
-    int positive = -1;
-    ASSERT_EQ(lanes.take_means8(mask, t0, t1, v0, v1, tau, u0, u1, positive), whole)
-        << "step " << step;
-    ASSERT_EQ(positive & ~whole, 0);
+    int whole_lanes = -1;
+    const int lanes_empty = lanes.take8(mask, t0, t1, v0, v1, whole_lanes);
+    ASSERT_EQ(whole_lanes, whole);
+    const RandomStream rng(31, 0, step, 0);
     for (int l = 0; l < kL; ++l) {
-      float a0 = 0.0f, a1 = 0.0f, want = 0.0f;
-      if (!(empty >> l & 1)) want = scalar.sweeps.mean_extinction(l, v0[l], v1[l], a0, a1);
-      if (whole >> l & 1) {
-        ++whole_total;
-        const bool drawn = want > 0.0f;
-        ASSERT_EQ(positive >> l & 1, int(drawn))
-            << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l];
-        if (!drawn) continue;
-        ++positive_total;
-        ASSERT_EQ(bits(tau[l]), bits(want)) << "step " << step << " lane " << l;
-        ASSERT_EQ(bits(u0[l]), bits(a0)) << "step " << step << " lane " << l;
-        ASSERT_EQ(bits(u1[l]), bits(a1)) << "step " << step << " lane " << l;
+      const bool scalar_took = (empty >> l & 1) != 0;
+      if (scalar_took && (lanes_empty >> l & 1)) continue;
+      float a0 = 0.0f, a1 = 0.0f, b0, b1;
+      const float tau = scalar_took ? 0.0f : scalar.sweeps.mean_extinction(l, v0[l], v1[l], a0, a1);
+      if (lanes_empty >> l & 1) {
+        ASSERT_FALSE(tau > 0.0f) << "step " << step << " lane " << l;
+        ++cached;
         continue;
       }
-      // Neither takes it: both sweeps give it the same (their states agree).
-      float b0, b1;
-      const float got = lanes.sweeps.mean_extinction(l, v0[l], v1[l], b0, b1);
-      ASSERT_EQ(bits(got), bits(want)) << "step " << step << " lane " << l;
-      ++left_total;
+      if (!(whole >> l & 1)) {
+        ASSERT_EQ(bits(lanes.sweeps.mean_extinction(l, v0[l], v1[l], b0, b1)), bits(tau));
+        ++left;
+        continue;
+      }
+      const float len = t1[l] - t0[l], optical = tau * len, r = rng.uniform(std::uint64_t(l), 0);
+      float xi = rng.uniform(std::uint64_t(l), 1);
+      if (r < 0.5f && optical < 1.0f) {
+        xi = r < 0.1f   ? optical
+             : r < 0.2f ? std::nextafter(optical, 2.0f)
+             : r < 0.3f ? std::nextafter(optical, -1.0f)
+                        : optical * (1.0f + 0x1p-16f * (4.0f * r - 1.0f));
+        ++near;
+      }
+      if (!lanes.sweeps.may_reach(l, v0[l], v1[l], len, xi)) {
+        ASSERT_FALSE(tau > 0.0f && xi < optical)
+            << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l] << " tau "
+            << tau << " length " << len;
+        ++rejected;
+        continue;
+      }
+      ++reached;
+      ASSERT_EQ(bits(lanes.sweeps.mean_extinction(l, v0[l], v1[l], b0, b1)), bits(tau))
+          << "step " << step << " lane " << l;
+      if (scalar_took) continue;
+      ASSERT_EQ(bits(b0), bits(a0));
+      ASSERT_EQ(bits(b1), bits(a1));
     }
   });
-  EXPECT_GT(whole_total, 400000u);
-  EXPECT_GT(positive_total, 150000u);
-  EXPECT_GT(left_total, 150000u);
+  EXPECT_GT(rejected, 100000u);
+  EXPECT_GT(reached, 50000u);
+  EXPECT_GT(near, 50000u);
+  EXPECT_GT(left, 150000u);
+
+  for (const int resolution : {256, 257, 37}) {
+    const TransferFunction tf(
+        {{0.0f, {0.0f, 0.0f, 0.6f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+        {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}},
+        resolution);
+    const detail::PreIntegration table(tf, 0.01f, 0.02f);
+    const int n = int(tf.opacity_table().size());
+    std::vector<float> us = {-1.0f, -0.0f, 1.5f, 1e30f, -1e30f};
+    for (int k = 0; k < n; ++k) {
+      const float node = float(k) / float(n - 1);
+      us.insert(us.end(), {node, std::nextafter(node, -1.0f), std::nextafter(node, 2.0f)});
+    }
+    for (const float a : us)
+      for (const float b : us) {
+        const float tau = table.mean_extinction(a, b),
+                    bound = table.extinction_bound(table.interval(a), table.interval(b));
+        ASSERT_LE(tau, bound) << resolution << " " << a << " " << b;
+      }
+  }
 }
 #endif
 

@@ -249,13 +249,13 @@ TEST(StochasticTetrahedra, SharedWalkMemoryBoundFallsBackToWalksPerPass) {
 
 #if defined(__x86_64__)
 // Each pass walked alone: the eight-lane walk's whole segments with
-// extinction, their mean extinction in AVX2 lanes and accepted lane by lane
-// in the batch (where the CPU has AVX2 and FMA), against the four-lane SSE2
-// walk, which gives each segment to the one-lane path: the same bytes, on a
-// field with zero-extinction runs, opaque enough that most rays stop.
-TEST(StochasticTetrahedra, LaneMeansGiveTheOneLanePathsImage) {
-  if (!detail::tet_lanes_avx2() || !__builtin_cpu_supports("fma"))
-    GTEST_SKIP() << "the CPU has no FMA and AVX2";
+// extinction decided in its batch (the random number first, rejected by a
+// bound of the optical depth before the mean extinction), against the
+// four-lane SSE2 walk, which gives each segment to the one-lane path: the
+// same bytes, on a field with zero-extinction runs, opaque enough that most
+// rays stop.
+TEST(StochasticTetrahedra, BatchAcceptanceGivesTheOneLanePathsImage) {
+  if (!detail::tet_lanes_avx2()) GTEST_SKIP() << "the CPU has no AVX2";
   StochasticTetrahedraRenderer::Params p;
   p.transfer_function = TransferFunction(
       {{0.0f, {0.2f, 0.1f, 0.9f}}, {0.6f, {0.9f, 0.8f, 0.1f}}, {1.0f, {1.0f, 0.0f, 0.2f}}},
