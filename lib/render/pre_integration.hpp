@@ -192,8 +192,12 @@ class PreIntegration {
   float extinction_bound(int i0, int i1) const {
     const int lo = i0 < i1 ? i0 : i1, hi = i0 < i1 ? i1 : i0;
     const int k = std::bit_width(unsigned(hi - lo + 1)) - 1;
-    const float* level = range_max_.data() + std::size_t(k) * std::size_t(last_interval_ + 1);
-    const float a = level[lo], b = level[hi + 1 - (1 << k)];
+    const int level = k * (last_interval_ + 1);
+    return bound_of(level + lo, level + hi + 1 - (1 << k));
+  }
+  // The same from the two range maxima's entries (ia, ib).
+  float bound_of(int ia, int ib) const {
+    const float a = range_max_[std::size_t(ia)], b = range_max_[std::size_t(ib)];
     return (a < b ? b : a) * (1.0f + 0x1p-18f) + bound_floor_;
   }
 
@@ -317,24 +321,69 @@ class PreIntegration {
       stale_[l] = 0;
       return tau;
     }
-    // Whether lane l's segment from raw v0 to v1 of length L may pass xi <
-    // tau L (tau: mean_extinction's): false where xi >= extinction_bound L,
-    // or where an end is not finite (tau 0), the same decision as xi < tau L
-    // without tau; then the segment is taken (the state as mean_extinction
-    // leaves it: the last end v1, its End to be set when needed, its zero
-    // run that of v1's interval). True: nothing changed, the segment is
-    // still to be given to mean_extinction.
-    [[gnu::always_inline]] bool may_reach(int l, float v0, float v1, float length, float xi) {
-      const float u0 = normalize(v0), u1 = normalize(v1);
-      const bool finite1 = std::isfinite(u1);
-      const int i1 = finite1 ? t_->interval(u1) : 0;
-      if (finite1 && std::isfinite(u0) && xi < t_->extinction_bound(t_->interval(u0), i1) * length)
-        return true;
+#if defined(__x86_64__)
+    // What may_reach needs of eight lanes' segments from raw v0[l] to
+    // v1[l], in AVX2 lanes (only in code compiled for AVX2): both ends'
+    // intervals (interval()) and extinction_bound's two entries, lane l at
+    // bit l of the masks.
+    struct Bounds8 {
+      alignas(32) std::int32_t ia[kLanes], ib[kLanes], i1[kLanes];
+      int finite = 0, finite1 = 0;  // both ends finite; v1's end finite
+    };
+    __attribute__((target("avx2"))) void bounds8(const float* v0, const float* v1,
+                                                 Bounds8& b) const {
+      const __m256 offset = _mm256_set1_ps(offset_), scale = _mm256_set1_ps(scale_);
+      const __m256 u0 = _mm256_mul_ps(_mm256_sub_ps(_mm256_loadu_ps(v0), offset), scale),
+                   u1 = _mm256_mul_ps(_mm256_sub_ps(_mm256_loadu_ps(v1), offset), scale);
+      const __m256 abs_mask = _mm256_castsi256_ps(_mm256_set1_epi32(0x7fffffff)),
+                   inf = _mm256_set1_ps(INFINITY);
+      const __m256 finite0 = _mm256_cmp_ps(_mm256_and_ps(u0, abs_mask), inf, _CMP_LT_OQ),
+                   finite1 = _mm256_cmp_ps(_mm256_and_ps(u1, abs_mask), inf, _CMP_LT_OQ);
+      const __m256 last_node = _mm256_set1_ps(t_->last_node_);
+      const __m256i last_interval = _mm256_set1_epi32(t_->last_interval_);
+      // interval(u) (clamp01's order), 0 where u is not finite.
+      const auto interval = [&](__m256 u, __m256 finite) __attribute__((target("avx2"))) {
+        const __m256 f = _mm256_mul_ps(
+            _mm256_min_ps(_mm256_set1_ps(1.0f), _mm256_max_ps(_mm256_setzero_ps(), u)), last_node);
+        return _mm256_and_si256(_mm256_min_epi32(_mm256_cvttps_epi32(f), last_interval),
+                                _mm256_castps_si256(finite));
+      };
+      const __m256i i0 = interval(u0, finite0), i1 = interval(u1, finite1);
+      const __m256i lo = _mm256_min_epi32(i0, i1), hi = _mm256_max_epi32(i0, i1);
+      const __m256i one = _mm256_set1_epi32(1);
+      // bit_width(hi - lo + 1) - 1: the exponent of the count as a float (exact below 2^24).
+      const __m256i k =
+          _mm256_sub_epi32(_mm256_srli_epi32(_mm256_castps_si256(_mm256_cvtepi32_ps(
+                                                 _mm256_add_epi32(_mm256_sub_epi32(hi, lo), one))),
+                                             23),
+                           _mm256_set1_epi32(127));
+      const __m256i level = _mm256_mullo_epi32(k, _mm256_add_epi32(last_interval, one));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(b.ia), _mm256_add_epi32(level, lo));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(b.ib),
+                         _mm256_sub_epi32(_mm256_add_epi32(_mm256_add_epi32(level, hi), one),
+                                          _mm256_sllv_epi32(one, k)));
+      _mm256_store_si256(reinterpret_cast<__m256i*>(b.i1), i1);
+      b.finite = _mm256_movemask_ps(_mm256_and_ps(finite0, finite1));
+      b.finite1 = _mm256_movemask_ps(finite1);
+    }
+    // Whether lane l's segment to raw v1 of length L (its bounds8 in b) may
+    // pass xi < tau L (tau: mean_extinction's): false where xi >=
+    // extinction_bound L, or where an end is not finite (tau 0), the same
+    // decision as xi < tau L without tau; then the segment is taken (the
+    // state as mean_extinction leaves it: the last end v1, its End to be set
+    // when needed, its zero run that of v1's interval). True: nothing
+    // changed, the segment is still to be given to mean_extinction.
+    [[gnu::always_inline]] bool may_reach(int l, const Bounds8& b, float v1, float length,
+                                          float xi) {
+      if ((b.finite >> l & 1) != 0 && xi < t_->bound_of(b.ia[l], b.ib[l]) * length) return true;
+      const bool finite1 = (b.finite1 >> l & 1) != 0;
+      const auto i1 = std::size_t(b.i1[l]);
       last_[l] = v1;
       stale_[l] = -1;
       lo_[l] = finite1 ? run_lo_[i1] : INFINITY, hi_[l] = finite1 ? run_hi_[i1] : -INFINITY;
       return false;
     }
+#endif
 #if defined(__SSE2__)
     // Of lanes first .. first + 3 (first 0 or 4), those among `candidates`
     // (all bits set) whose segment from v0 to v1 starts at the lane's last

@@ -160,11 +160,15 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       int whole;
       const int taken = runs.take8(mask, t0, t1, v0, v1, whole);
       int finished = 0;
-      for (int b = whole & ~taken; b != 0; b &= b - 1) {
+      const int rest = whole & ~taken;
+      if (rest == 0) return whole;
+      detail::PreIntegration::SweepLanes::Bounds8 bounds;
+      runs.sweeps.bounds8(v0, v1, bounds);
+      for (int b = rest; b != 0; b &= b - 1) {
         const int l = std::countr_zero(unsigned(b));
         const Pixel& p = pixels[l];
         const float len = t1[l] - t0[l], xi = p.rng.uniform(cells[l], 0);
-        if (!runs.sweeps.may_reach(l, v0[l], v1[l], len, xi)) [[likely]]
+        if (!runs.sweeps.may_reach(l, bounds, v1[l], len, xi)) [[likely]]
           continue;
         if (!decide(l, detail::TetSegment{cells[l], t0[l], t1[l], v0[l], v1[l]}, xi))
           finished |= 1 << l;

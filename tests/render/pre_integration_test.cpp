@@ -426,14 +426,15 @@ TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
 }
 
 // The stochastic pass's rejection before the mean extinction
-// (SweepLanes::may_reach, after take8) against take8 and mean_extinction
+// (SweepLanes::bounds8 and may_reach, after take8) against take8 and mean_extinction
 // lane by lane: where it rejects, tau is 0 or xi >= tau L (and the segment
-// is taken);
-// where it does not, mean_extinction on its sweep gives the same bits; the
-// sweeps give the same after. xi near tau L (within 2^-16 either side, one
+// is taken); where it does not, mean_extinction on its sweep gives the same
+// bits; the sweeps give the same after. xi near tau L (within 2^-16 either side, one
 // ulp, equal) as well as uniform. And the bound itself: never below the mean
-// extinction of two ends, for all pairs of values on and next to nodes.
+// extinction of two ends, for all pairs of values on and next to nodes, and
+// bounds8's entries in lanes those of extinction_bound.
 TEST(PreIntegration, BoundRejectsWhereTheMeanExtinctionRejects) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "the CPU has no AVX2";
   constexpr int kL = detail::TetZeroRunLanes::kLanes;
   std::size_t rejected = 0, reached = 0, near = 0, left = 0, cached = 0;
   lane_chains([&](detail::TetZeroRunLanes& scalar, detail::TetZeroRunLanes& lanes, int mask,
@@ -447,6 +448,8 @@ TEST(PreIntegration, BoundRejectsWhereTheMeanExtinctionRejects) {
     const int lanes_empty = lanes.take8(mask, t0, t1, v0, v1, whole_lanes);
     ASSERT_EQ(whole_lanes, whole);
     const RandomStream rng(31, 0, step, 0);
+    detail::PreIntegration::SweepLanes::Bounds8 bounds;
+    lanes.sweeps.bounds8(v0, v1, bounds);
     for (int l = 0; l < kL; ++l) {
       const bool scalar_took = (empty >> l & 1) != 0;
       if (scalar_took && (lanes_empty >> l & 1)) continue;
@@ -471,7 +474,7 @@ TEST(PreIntegration, BoundRejectsWhereTheMeanExtinctionRejects) {
                         : optical * (1.0f + 0x1p-16f * (4.0f * r - 1.0f));
         ++near;
       }
-      if (!lanes.sweeps.may_reach(l, v0[l], v1[l], len, xi)) {
+      if (!lanes.sweeps.may_reach(l, bounds, v1[l], len, xi)) {
         ASSERT_FALSE(tau > 0.0f && xi < optical)
             << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l] << " tau "
             << tau << " length " << len;
@@ -503,11 +506,27 @@ TEST(PreIntegration, BoundRejectsWhereTheMeanExtinctionRejects) {
       const float node = float(k) / float(n - 1);
       us.insert(us.end(), {node, std::nextafter(node, -1.0f), std::nextafter(node, 2.0f)});
     }
+    // bounds8's entries in lanes: extinction_bound's (the identity as the
+    // runs' normalisation), and which ends are finite.
+    const detail::PreIntegration::SweepLanes sweeps(table, table.value_runs(0.0f, 1.0f));
+    us.insert(us.end(), {NAN, INFINITY, -INFINITY});
     for (const float a : us)
-      for (const float b : us) {
-        const float tau = table.mean_extinction(a, b),
-                    bound = table.extinction_bound(table.interval(a), table.interval(b));
-        ASSERT_LE(tau, bound) << resolution << " " << a << " " << b;
+      for (std::size_t j = 0; j < us.size(); j += kL) {
+        alignas(32) float v0[kL], v1[kL];
+        for (int l = 0; l < kL; ++l) v0[l] = a, v1[l] = us[(j + std::size_t(l)) % us.size()];
+        detail::PreIntegration::SweepLanes::Bounds8 b;
+        sweeps.bounds8(v0, v1, b);
+        for (int l = 0; l < kL; ++l) {
+          const bool finite = std::isfinite(a) && std::isfinite(v1[l]);
+          ASSERT_EQ(b.finite >> l & 1, int(finite)) << a << " " << v1[l];
+          ASSERT_EQ(b.finite1 >> l & 1, int(std::isfinite(v1[l])));
+          if (!finite) continue;
+          const float bound = table.extinction_bound(table.interval(a), table.interval(v1[l]));
+          ASSERT_EQ(bits(table.bound_of(b.ia[l], b.ib[l])), bits(bound)) << a << " " << v1[l];
+          ASSERT_EQ(b.i1[l], table.interval(v1[l]));
+          ASSERT_LE(table.mean_extinction(a, v1[l]), bound)
+              << resolution << " " << a << " " << v1[l];
+        }
       }
   }
 }
