@@ -319,6 +319,18 @@ PreIntegration::PreIntegration(const TransferFunction& tf, float unit_distance,
     nonzero_before_[i] =
         nonzero_before_[i - 1] + std::uint32_t(tau_[i - 1] > 0.0f || tau_[i] > 0.0f);
 
+  // The range maxima of extinction_bound: level 0 per interval, level k
+  // from two of level k - 1.
+  const std::size_t intervals = a.size() - 1;
+  range_max_.assign(std::size_t(std::bit_width(intervals)) * intervals, 0.0f);
+  for (std::size_t i = 0; i < intervals; ++i) range_max_[i] = std::max(tau_[i], tau_[i + 1]);
+  for (std::size_t k = 1; (std::size_t(1) << k) <= intervals; ++k)
+    for (std::size_t i = 0; i + (std::size_t(1) << k) <= intervals; ++i)
+      range_max_[k * intervals + i] =
+          std::max(range_max_[(k - 1) * intervals + i],
+                   range_max_[(k - 1) * intervals + i + (1u << (k - 1))]);
+  bound_floor_ = *std::max_element(tau_.begin(), tau_.end()) * 0x1p-18f;
+
   // zero_run: first[k] is the least u whose table interval (set_end's i) is
   // at least k, found by bisection over the ordered bits of [0, 1] with
   // set_end itself (i is monotone in u); a run of zero intervals [a, b] holds

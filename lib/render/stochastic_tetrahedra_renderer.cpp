@@ -1,5 +1,7 @@
 #include "tsubu/render/stochastic_tetrahedra_renderer.hpp"
 
+#include <bit>
+
 #include "render/ray_segments.hpp"
 #include "render/tet_footprint.hpp"
 #include "render/tet_pass_fragments.hpp"
@@ -143,7 +145,51 @@ class StochasticTetrahedraDrawable final : public Drawable, public RayTraversabl
       return false;
     }
     // Zero-extinction segments (no random number, nothing accepted) are
-    // taken by the batch (TetZeroRunBatch).
+    // taken by the batch (TetZeroRunBatch; with eight lanes, lanes8).
+#if defined(__x86_64__)
+    // The eight-lane walk's batch: take8, then operator()'s decision on the
+    // whole segments it leaves, the random number first: where it is not
+    // below a bound of the optical depth (SweepLanes::may_reach; ~9% of
+    // them pass it) the segment is rejected without its mean extinction. A
+    // lane accepted stops there, reported in bits 8-15 (walk_rays_in_lanes'
+    // lanes8, which gives the lanes' cells for the random numbers).
+    [[gnu::noinline]] __attribute__((target("avx2"))) int lanes8(int mask, const float* t0,
+                                                                 const float* t1, const float* v0,
+                                                                 const float* v1,
+                                                                 const std::uint32_t* cells) {
+      int whole;
+      const int taken = runs.take8(mask, t0, t1, v0, v1, whole);
+      int finished = 0;
+      const int rest = whole & ~taken;
+      if (rest == 0) return whole;
+      detail::PreIntegration::SweepLanes::Bounds8 bounds;
+      runs.sweeps.bounds8(v0, v1, bounds);
+      for (int b = rest; b != 0; b &= b - 1) {
+        const int l = std::countr_zero(unsigned(b));
+        const Pixel& p = pixels[l];
+        const float len = t1[l] - t0[l], xi = p.rng.uniform(cells[l], 0);
+        if (!runs.sweeps.may_reach(l, bounds, v1[l], len, xi)) [[likely]]
+          continue;
+        if (!decide(l, detail::TetSegment{cells[l], t0[l], t1[l], v0[l], v1[l]}, xi))
+          finished |= 1 << l;
+      }
+      return whole | finished << 8;
+    }
+    // operator()'s tests on lane l's whole segment s with its random number
+    // xi (out of line: ~9% of lanes8's lanes come here, and the loop there
+    // keeps its registers); false where it is accepted.
+    [[gnu::noinline]] bool decide(int l, const detail::TetSegment& s, float xi) {
+      float u0, u1;
+      const float tau = runs.sweeps.mean_extinction(l, s.v0, s.v1, u0, u1);
+      if (!(tau > 0.0f)) return true;
+      const float len = s.t1 - s.t0, optical = tau * len;
+      if (!(xi < optical)) return true;
+      const float alpha = detail::PreIntegration::opacity_of_depth(optical);
+      if (!(xi < alpha)) return true;
+      d.stop<Shaded>(pixels[l], s, u0, u1, len, alpha, out);
+      return false;
+    }
+#endif
   };
 
   template <bool Shaded>

@@ -67,6 +67,8 @@ inline constexpr int kTetWideLanes = 8;
 //   by the eight-lane (AVX2) walk; and bits 8-15 (lane l at bit 8 + l): of
 //   the lanes taken, those whose segment on_segment would have answered
 //   false (the ray is done; then its end comes, and the lane takes the next ray).
+//   A lanes8 taking a sixth argument gets the lanes' cells (const
+//   std::uint32_t*, each lane's TetSegment::cell).
 // hint: as TetWalker::walk's, used by the rays in index order.
 template <int Lanes = 4, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,

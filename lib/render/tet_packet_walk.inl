@@ -99,10 +99,20 @@ TSUBU_TET_WALK_ATTRIBUTES void TetPacket<W>::TSUBU_TET_WALK(const TetMesh& mesh,
       scalar = (avx2 ? step_avx2(mesh, P, held, out) : step(mesh, P, held, out)) & active;
     ++packets;
     int taken = 0;
-    if constexpr (W == 8 && requires { on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1); }) {
+    // A hook taking a sixth argument gets the lanes' cells too (this step's,
+    // TetSegment::cell of each lane's segment; the stochastic pass's random
+    // numbers are keyed by them).
+    constexpr bool with_cells = requires {
+      on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1, cells);
+    };
+    if constexpr (W == 8 && (with_cells ||
+                             requires { on_segment.lanes8(0, out.t0, out.t1, out.v0, out.v1); })) {
       // Eight lanes in one call (AVX2 registers); bits 8-15: taken lanes
       // whose walk is over.
-      taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1);
+      if constexpr (with_cells)
+        taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1, cells);
+      else
+        taken = on_segment.lanes8(active & ~scalar, out.t0, out.t1, out.v0, out.v1);
       if (taken >> 8 != 0) [[unlikely]] {
         for (int done = taken >> 8; done != 0; done &= done - 1) {
           const int l = std::countr_zero(unsigned(done));

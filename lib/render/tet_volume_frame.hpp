@@ -104,6 +104,14 @@ struct TetZeroRunLanes {
                                             const float* v0, const float* v1) {
     return sweeps.take_zero_runs8(whole8(mask, t0, t1), _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
   }
+  // take8, and in `whole` the lanes whose segment the consumer would take
+  // whole (the lanes taken among them).
+  __attribute__((target("avx2"))) int take8(int mask, const float* t0, const float* t1,
+                                            const float* v0, const float* v1, int& whole) {
+    const __m256i w = whole8(mask, t0, t1);
+    whole = _mm256_movemask_ps(_mm256_castsi256_ps(w));
+    return sweeps.take_zero_runs8(w, _mm256_loadu_ps(v0), _mm256_loadu_ps(v1));
+  }
   // take8, and the whole segments it leaves (in AVX2 lanes, where
   // fma_exp(): SweepLanes::segments8): all whole segments are taken (as
   // bits); `drawn` gets those with opacity > 0, c[l] their premultiplied

@@ -288,11 +288,15 @@ __attribute__((target("avx2,fma"))) glm::vec4 scalar_segment(
   return sweeps.segment(l, v0, v1, length, detail::FmaExp{});
 }
 
-TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
-  if (!detail::fma_exp()) GTEST_SKIP() << "the CPU has no FMA and AVX2";
+// Eight lanes' chains of segments (the inputs of the tests below), on two
+// tables (256 entries with a raw-value normalisation, 257 with the identity):
+// for each step, check(scalar, lanes, mask, t0, t1, v0, v1, whole, step),
+// scalar and lanes two TetZeroRunLanes that have seen the same, whole the
+// lanes in mask the batch may take whole.
+template <class Check>
+void lane_chains(Check&& check) {
   constexpr int kL = detail::TetZeroRunLanes::kLanes;
   static_assert(kL == 8);
-  std::size_t drawn_total = 0, whole_total = 0, empty_total = 0, left_total = 0;
   for (const int resolution : {256, 257}) {
     const TransferFunction tf(
         {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
@@ -367,46 +371,164 @@ TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
         whole |= int((mask >> l & 1) && t1[l] > t0[l] && t0[l] >= t_min[l] && t1[l] <= t_max[l] &&
                      plain[l])
                  << l;
-      const int empty = scalar.take8(mask, t0, t1, v0, v1);
-      ASSERT_EQ(empty & ~whole, 0);
-      glm::vec4 c[kL];
-      int drawn = -1;
-      const int taken = lanes.take_segments8(mask, t0, t1, v0, v1, c, drawn);
-      ASSERT_EQ(taken, whole) << "step " << step;
-      ASSERT_EQ(drawn & ~whole, 0);
-      for (int l = 0; l < kL; ++l) {
-        if (whole >> l & 1) {
-          ++whole_total;
-          glm::vec4 want(0.0f);
-          if (empty >> l & 1)
-            ++empty_total;
-          else
-            want = scalar_segment(scalar.sweeps, l, v0[l], v1[l], t1[l] - t0[l]);
-          ASSERT_EQ(drawn >> l & 1, int(want.a > 0.0f))
-              << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l]
-              << " length " << t1[l] - t0[l] << " a " << want.a;
-          if (!(want.a > 0.0f)) continue;
-          ++drawn_total;
-          for (int k = 0; k < 4; ++k)
-            ASSERT_EQ(bits(c[l][k]), bits(want[k]))
-                << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l]
-                << " length " << t1[l] - t0[l] << " channel " << k;
-          continue;
-        }
-        // Neither takes it: both sweeps give it the same (their states agree).
-        const float len = t1[l] - t0[l];
-        const glm::vec4 a = scalar_segment(scalar.sweeps, l, v0[l], v1[l], len),
-                        b = scalar_segment(lanes.sweeps, l, v0[l], v1[l], len);
-        for (int k = 0; k < 4; ++k)
-          ASSERT_EQ(bits(a[k]), bits(b[k])) << "step " << step << " lane " << l << " channel " << k;
-        ++left_total;
-      }
+      check(scalar, lanes, mask, t0, t1, v0, v1, whole, step);
+      if (::testing::Test::HasFatalFailure()) return;
     }
   }
+}
+
+TEST(PreIntegration, SegmentsInLanesAreTheSweepsSegments) {
+  if (!detail::fma_exp()) GTEST_SKIP() << "the CPU has no FMA and AVX2";
+  constexpr int kL = detail::TetZeroRunLanes::kLanes;
+  std::size_t drawn_total = 0, whole_total = 0, empty_total = 0, left_total = 0;
+  lane_chains([&](detail::TetZeroRunLanes& scalar, detail::TetZeroRunLanes& lanes, int mask,
+                  const float* t0, const float* t1, const float* v0, const float* v1, int whole,
+                  std::uint32_t step) {
+    const int empty = scalar.take8(mask, t0, t1, v0, v1);
+    ASSERT_EQ(empty & ~whole, 0);
+    glm::vec4 c[kL];
+    int drawn = -1;
+    const int taken = lanes.take_segments8(mask, t0, t1, v0, v1, c, drawn);
+    ASSERT_EQ(taken, whole) << "step " << step;
+    ASSERT_EQ(drawn & ~whole, 0);
+    for (int l = 0; l < kL; ++l) {
+      if (whole >> l & 1) {
+        ++whole_total;
+        glm::vec4 want(0.0f);
+        if (empty >> l & 1)
+          ++empty_total;
+        else
+          want = scalar_segment(scalar.sweeps, l, v0[l], v1[l], t1[l] - t0[l]);
+        ASSERT_EQ(drawn >> l & 1, int(want.a > 0.0f))
+            << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l] << " length "
+            << t1[l] - t0[l] << " a " << want.a;
+        if (!(want.a > 0.0f)) continue;
+        ++drawn_total;
+        for (int k = 0; k < 4; ++k)
+          ASSERT_EQ(bits(c[l][k]), bits(want[k]))
+              << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l]
+              << " length " << t1[l] - t0[l] << " channel " << k;
+        continue;
+      }
+      // Neither takes it: both sweeps give it the same (their states agree).
+      const float len = t1[l] - t0[l];
+      const glm::vec4 a = scalar_segment(scalar.sweeps, l, v0[l], v1[l], len),
+                      b = scalar_segment(lanes.sweeps, l, v0[l], v1[l], len);
+      for (int k = 0; k < 4; ++k)
+        ASSERT_EQ(bits(a[k]), bits(b[k])) << "step " << step << " lane " << l << " channel " << k;
+      ++left_total;
+    }
+  });
   EXPECT_GT(whole_total, 400000u);
   EXPECT_GT(empty_total, 40000u);
   EXPECT_GT(drawn_total, 150000u);
   EXPECT_GT(left_total, 150000u);
+}
+
+// The stochastic pass's rejection before the mean extinction
+// (SweepLanes::bounds8 and may_reach, after take8) against take8 and mean_extinction
+// lane by lane: where it rejects, tau is 0 or xi >= tau L (and the segment
+// is taken); where it does not, mean_extinction on its sweep gives the same
+// bits; the sweeps give the same after. xi near tau L (within 2^-16 either side, one
+// ulp, equal) as well as uniform. And the bound itself: never below the mean
+// extinction of two ends, for all pairs of values on and next to nodes, and
+// bounds8's entries in lanes those of extinction_bound.
+TEST(PreIntegration, BoundRejectsWhereTheMeanExtinctionRejects) {
+  if (!__builtin_cpu_supports("avx2")) GTEST_SKIP() << "the CPU has no AVX2";
+  constexpr int kL = detail::TetZeroRunLanes::kLanes;
+  std::size_t rejected = 0, reached = 0, near = 0, left = 0, cached = 0;
+  lane_chains([&](detail::TetZeroRunLanes& scalar, detail::TetZeroRunLanes& lanes, int mask,
+                  const float* t0, const float* t1, const float* v0, const float* v1, int whole,
+                  std::uint32_t step) {
+    // The sweeps' states are caches of their last ends; the zero run after
+    // an end that is not finite may differ (no interval to take it from),
+    // so one may take a segment as empty that the other computes: as 0.
+    const int empty = scalar.take8(mask, t0, t1, v0, v1);
+    int whole_lanes = -1;
+    const int lanes_empty = lanes.take8(mask, t0, t1, v0, v1, whole_lanes);
+    ASSERT_EQ(whole_lanes, whole);
+    const RandomStream rng(31, 0, step, 0);
+    detail::PreIntegration::SweepLanes::Bounds8 bounds;
+    lanes.sweeps.bounds8(v0, v1, bounds);
+    for (int l = 0; l < kL; ++l) {
+      const bool scalar_took = (empty >> l & 1) != 0;
+      if (scalar_took && (lanes_empty >> l & 1)) continue;
+      float a0 = 0.0f, a1 = 0.0f, b0, b1;
+      const float tau = scalar_took ? 0.0f : scalar.sweeps.mean_extinction(l, v0[l], v1[l], a0, a1);
+      if (lanes_empty >> l & 1) {
+        ASSERT_FALSE(tau > 0.0f) << "step " << step << " lane " << l;
+        ++cached;
+        continue;
+      }
+      if (!(whole >> l & 1)) {
+        ASSERT_EQ(bits(lanes.sweeps.mean_extinction(l, v0[l], v1[l], b0, b1)), bits(tau));
+        ++left;
+        continue;
+      }
+      const float len = t1[l] - t0[l], optical = tau * len, r = rng.uniform(std::uint64_t(l), 0);
+      float xi = rng.uniform(std::uint64_t(l), 1);
+      if (r < 0.5f && optical < 1.0f) {
+        xi = r < 0.1f   ? optical
+             : r < 0.2f ? std::nextafter(optical, 2.0f)
+             : r < 0.3f ? std::nextafter(optical, -1.0f)
+                        : optical * (1.0f + 0x1p-16f * (4.0f * r - 1.0f));
+        ++near;
+      }
+      if (!lanes.sweeps.may_reach(l, bounds, v1[l], len, xi)) {
+        ASSERT_FALSE(tau > 0.0f && xi < optical)
+            << "step " << step << " lane " << l << " v0 " << v0[l] << " v1 " << v1[l] << " tau "
+            << tau << " length " << len;
+        ++rejected;
+        continue;
+      }
+      ++reached;
+      ASSERT_EQ(bits(lanes.sweeps.mean_extinction(l, v0[l], v1[l], b0, b1)), bits(tau))
+          << "step " << step << " lane " << l;
+      if (scalar_took) continue;
+      ASSERT_EQ(bits(b0), bits(a0));
+      ASSERT_EQ(bits(b1), bits(a1));
+    }
+  });
+  EXPECT_GT(rejected, 100000u);
+  EXPECT_GT(reached, 50000u);
+  EXPECT_GT(near, 50000u);
+  EXPECT_GT(left, 150000u);
+
+  for (const int resolution : {256, 257, 37}) {
+    const TransferFunction tf(
+        {{0.0f, {0.0f, 0.0f, 0.6f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+        {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.08f}, {0.6f, 0.0f}, {0.8f, 0.0f}, {1.0f, 0.5f}},
+        resolution);
+    const detail::PreIntegration table(tf, 0.01f, 0.02f);
+    const int n = int(tf.opacity_table().size());
+    std::vector<float> us = {-1.0f, -0.0f, 1.5f, 1e30f, -1e30f};
+    for (int k = 0; k < n; ++k) {
+      const float node = float(k) / float(n - 1);
+      us.insert(us.end(), {node, std::nextafter(node, -1.0f), std::nextafter(node, 2.0f)});
+    }
+    // bounds8's entries in lanes: extinction_bound's (the identity as the
+    // runs' normalisation), and which ends are finite.
+    const detail::PreIntegration::SweepLanes sweeps(table, table.value_runs(0.0f, 1.0f));
+    us.insert(us.end(), {NAN, INFINITY, -INFINITY});
+    for (const float a : us)
+      for (std::size_t j = 0; j < us.size(); j += kL) {
+        alignas(32) float v0[kL], v1[kL];
+        for (int l = 0; l < kL; ++l) v0[l] = a, v1[l] = us[(j + std::size_t(l)) % us.size()];
+        detail::PreIntegration::SweepLanes::Bounds8 b;
+        sweeps.bounds8(v0, v1, b);
+        for (int l = 0; l < kL; ++l) {
+          const bool finite = std::isfinite(a) && std::isfinite(v1[l]);
+          ASSERT_EQ(b.finite >> l & 1, int(finite)) << a << " " << v1[l];
+          ASSERT_EQ(b.finite1 >> l & 1, int(std::isfinite(v1[l])));
+          if (!finite) continue;
+          const float bound = table.extinction_bound(table.interval(a), table.interval(v1[l]));
+          ASSERT_EQ(bits(table.bound_of(b.ia[l], b.ib[l])), bits(bound)) << a << " " << v1[l];
+          ASSERT_EQ(b.i1[l], table.interval(v1[l]));
+          ASSERT_LE(table.mean_extinction(a, v1[l]), bound)
+              << resolution << " " << a << " " << v1[l];
+        }
+      }
+  }
 }
 #endif
 
