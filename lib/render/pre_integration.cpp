@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "render/lane_mask8.hpp"
+
 namespace tsubu::detail {
 
 #if defined(__x86_64__)
@@ -64,10 +66,6 @@ __attribute__((target("avx2"))) inline __m256 narrow_mask(__m256d lo, __m256d hi
 // segments8's lambdas: GCC compiles a lambda for the default target, not
 // for its enclosing function's.
 #define TSUBU_LANES __attribute__((target("avx2,fma"), always_inline))
-__attribute__((target("avx2"))) inline __m256 lane_mask(int bits) {
-  const __m256i b = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-  return _mm256_castsi256_ps(_mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(bits), b), b));
-}
 }  // namespace
 
 __attribute__((target("avx2,fma"))) int PreIntegration::SweepLanes::segments8(
@@ -211,7 +209,7 @@ __attribute__((target("avx2,fma"))) int PreIntegration::SweepLanes::segments8(
 
   // The state segment() leaves: the last end is v1 (its End to be set when
   // needed), its zero run that of v1's interval.
-  const __m256 asked = lane_mask(lanes);
+  const __m256 asked = _mm256_castsi256_ps(lane_mask8(lanes));
   _mm256_store_ps(last_, _mm256_blendv_ps(_mm256_load_ps(last_), vv1, asked));
   float* const stale = reinterpret_cast<float*>(stale_);
   _mm256_store_ps(stale, _mm256_or_ps(_mm256_load_ps(stale), asked));

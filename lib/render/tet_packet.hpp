@@ -29,6 +29,7 @@
 #include <optional>
 #include <span>
 
+#include "render/lane_mask8.hpp"
 #include "render/tet_walk.hpp"
 
 #if defined(__SSE2__)
@@ -418,8 +419,7 @@ inline TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, Stat
                       _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t3), gl),
                                        _mm256_castps_si256(n3))));
   ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(nb, _mm256_set1_epi32(-1)), ok);
-  const __m256i bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-  const __m256i keep = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(scalar), bits), bits);
+  const __m256i keep = lane_mask8(scalar);
   ok = _mm256_andnot_si256(keep, ok);
   const __m256 okf = _mm256_castsi256_ps(ok);
   const __m256 qa =

@@ -19,6 +19,7 @@
 #include <mutex>
 #include <optional>
 
+#include "render/lane_mask8.hpp"
 #include "render/pre_integration.hpp"
 #include "render/tet_mesh_cache.hpp"
 #include "render/tet_packet.hpp"
@@ -132,9 +133,7 @@ struct TetZeroRunLanes {
   [[gnu::always_inline]] __attribute__((target("avx2"))) __m256i whole8(int mask, const float* t0,
                                                                         const float* t1) const {
     const __m256 a = _mm256_loadu_ps(t0), b = _mm256_loadu_ps(t1);
-    const __m256i bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-    const __m256i in_mask =
-        _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(mask), bits), bits);
+    const __m256i in_mask = lane_mask8(mask);
     const __m256 whole =
         _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(b, a, _CMP_GT_OQ),
                                     _mm256_cmp_ps(a, _mm256_load_ps(t_min), _CMP_GE_OQ)),
