@@ -311,15 +311,33 @@ struct SimdSampleAt {
   __m256i ix, iy, iz, base, empty, radius;
 };
 
+// RayMarch::step's distance and index-space position of the lanes' samples
+// at kf (k + 1/2 for a full step): s = s0 + kf * ds, p = o + s * d.
+// simd_sample_at and simd_past_brick's check both take it, so that the
+// check sees the march's own positions.
+struct SimdSamplePosition {
+  __m256 s, p[3];
+};
+TSUBU_AVX2_INLINE __m256 simd_full_kf(const SimdGridLanes& G, __m256i k) {
+  return _mm256_add_ps(_mm256_cvtepi32_ps(k), G.half);
+}
+TSUBU_AVX2_INLINE SimdSamplePosition simd_sample_position(const SimdLanes& L,
+                                                          const SimdGridLanes& G, __m256 kf) {
+  SimdSamplePosition q;
+  q.s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, G.ds));
+  q.p[0] = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(q.s, simd_ldf(L.dx)));
+  q.p[1] = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(q.s, simd_ldf(L.dy)));
+  q.p[2] = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(q.s, simd_ldf(L.dz)));
+  return q;
+}
+
 TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGridLanes& G, __m256i k,
                                               __m256i tail) {
   SimdSampleAt p;
-  const __m256 kf = _mm256_blendv_ps(_mm256_add_ps(_mm256_cvtepi32_ps(k), G.half),
-                                     simd_ldf(L.kf_tail), _mm256_castsi256_ps(tail));
-  p.s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, G.ds));
-  p.px = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(p.s, simd_ldf(L.dx)));
-  p.py = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(p.s, simd_ldf(L.dy)));
-  p.pz = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(p.s, simd_ldf(L.dz)));
+  const __m256 kf =
+      _mm256_blendv_ps(simd_full_kf(G, k), simd_ldf(L.kf_tail), _mm256_castsi256_ps(tail));
+  const SimdSamplePosition q = simd_sample_position(L, G, kf);
+  p.s = q.s, p.px = q.p[0], p.py = q.p[1], p.pz = q.p[2];
   p.fx = simd_locate_axis(p.px, G.hix, G.cmx, p.ix);
   p.fy = simd_locate_axis(p.py, G.hiy, G.cmy, p.iy);
   p.fz = simd_locate_axis(p.pz, G.hiz, G.cmz, p.iz);
@@ -484,18 +502,14 @@ TSUBU_AVX2_INLINE __m256i simd_past_brick(const SimdLanes& L, const SimdGridLane
   // in the box (positions are monotone along the ray, so then every sample
   // skipped does); rounding of the exit can put it a little outside.
   const __m256 his[3] = {G.hix, G.hiy, G.hiz};
-  const float* o[3] = {L.ox, L.oy, L.oz};
-  const float* d[3] = {L.dx, L.dy, L.dz};
   for (;;) {
     const __m256i j = _mm256_sub_epi32(kn, _mm256_set1_epi32(1));
     const __m256i check = _mm256_and_si256(skip, _mm256_cmpgt_epi32(j, k));
     if (simd_bits(check) == 0) break;
-    const __m256 s = _mm256_add_ps(
-        simd_ldf(L.s0), _mm256_mul_ps(_mm256_add_ps(_mm256_cvtepi32_ps(j), G.half), G.ds));
+    const SimdSamplePosition q = simd_sample_position(L, G, simd_full_kf(G, j));
     __m256 out = _mm256_setzero_ps();
     for (int a = 0; a < 3; ++a) {
-      const __m256 p = _mm256_add_ps(simd_ldf(o[a]), _mm256_mul_ps(s, simd_ldf(d[a])));
-      const __m256 x = _mm256_min_ps(his[a], _mm256_max_ps(_mm256_setzero_ps(), p));
+      const __m256 x = simd_clamp_axis(q.p[a], his[a]);
       out = _mm256_or_ps(out, _mm256_or_ps(_mm256_cmp_ps(x, lo[a], _CMP_LT_OQ),
                                            _mm256_cmp_ps(x, hi[a], _CMP_GT_OQ)));
     }

@@ -64,9 +64,13 @@ TSUBU_AVX2_INLINE int simd_bits(__m256i m) {
 
 // GridSampler::locate along one axis in lanes: the clamped position
 // min(max(p, 0), hi) (std::min(hi, x) is (x < hi) ? x : hi), its cell
-// min(int(c), cell_max) into `cell`, and the fraction c - cell returned.
+// min(int(c), cell_max) into `cell`, and the fraction c - cell returned;
+// simd_clamp_axis is the clamp alone (simd_past_brick's check takes it).
+TSUBU_AVX2_INLINE __m256 simd_clamp_axis(__m256 p, __m256 hi) {
+  return _mm256_min_ps(hi, _mm256_max_ps(_mm256_setzero_ps(), p));
+}
 TSUBU_AVX2_INLINE __m256 simd_locate_axis(__m256 p, __m256 hi, __m256i cell_max, __m256i& cell) {
-  const __m256 c = _mm256_min_ps(hi, _mm256_max_ps(_mm256_setzero_ps(), p));
+  const __m256 c = simd_clamp_axis(p, hi);
   cell = _mm256_min_epi32(_mm256_cvttps_epi32(c), cell_max);
   return _mm256_sub_ps(c, _mm256_cvtepi32_ps(cell));
 }
