@@ -2,10 +2,12 @@
 // bytes: each case renders with the SIMD path forced off and on and compares
 // colour and depth exactly. Skipped on a CPU without AVX2 (the scalar path is
 // then the only one, and the goldens check it).
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -242,82 +244,152 @@ TEST(VolumeSimd, RaySetUpInLanes) {
   EXPECT_GT(tiny.scalar, 20);
 }
 
-// simd_past_brick for 8 copies of one ray's march at sample k (cell, radius r).
-TSUBU_AVX2 std::int32_t leap_in_lanes(const detail::VolumeView<float, detail::UniformMap>& view,
-                                      const detail::RayMarch<float, detail::UniformMap>& m,
-                                      const glm::ivec3& cell, int r, std::int32_t k) {
+// One leap of a ray's march: the ray, the sample k it leaps from (in cell
+// `cell`, radius r), past_brick's answer, and how many samples its check of
+// the last sample skipped brought the leap back (`back`).
+struct LeapCase {
+  glm::vec3 o, d, inv_d;
+  float s0;
+  std::int32_t nf;
+  glm::ivec3 cell;
+  int r;
+  std::int32_t k, scalar, back;
+};
+
+// simd_past_brick for eight leaps in its lanes, the lanes in `skip` (bits)
+// asked; out[l] its answer for lane l.
+TSUBU_AVX2 void leaps_in_lanes(const detail::VolumeView<float, detail::UniformMap>& view,
+                               const LeapCase* const c[8], int skip, std::int32_t out[8]) {
   detail::SimdLanes L{};
-  const auto& mr = m.map_ray();
+  alignas(32) std::int32_t ix[8], iy[8], iz[8], r[8], k[8], sk[8], kn[8];
   for (int l = 0; l < 8; ++l) {
-    L.ox[l] = mr.o.x, L.oy[l] = mr.o.y, L.oz[l] = mr.o.z;
-    L.dx[l] = mr.d.x, L.dy[l] = mr.d.y, L.dz[l] = mr.d.z;
-    L.ivx[l] = mr.inv_d.x, L.ivy[l] = mr.inv_d.y, L.ivz[l] = mr.inv_d.z;
-    L.s0[l] = m.s0();
-    L.nf[l] = std::int32_t(m.full_steps());
+    const LeapCase& e = *c[l];
+    L.ox[l] = e.o.x, L.oy[l] = e.o.y, L.oz[l] = e.o.z;
+    L.dx[l] = e.d.x, L.dy[l] = e.d.y, L.dz[l] = e.d.z;
+    L.ivx[l] = e.inv_d.x, L.ivy[l] = e.inv_d.y, L.ivz[l] = e.inv_d.z;
+    L.s0[l] = e.s0;
+    L.nf[l] = e.nf;
+    ix[l] = e.cell.x, iy[l] = e.cell.y, iz[l] = e.cell.z, r[l] = e.r, k[l] = e.k;
+    sk[l] = (skip >> l & 1) ? -1 : 0;
   }
   const detail::SimdGridLanes G = detail::simd_grid_lanes(view);
-  alignas(32) std::int32_t out[8];
-  detail::simd_sti(
-      out, detail::simd_past_brick(L, G, _mm256_set1_epi32(cell.x), _mm256_set1_epi32(cell.y),
-                                   _mm256_set1_epi32(cell.z), _mm256_set1_epi32(r),
-                                   _mm256_set1_epi32(k), _mm256_set1_epi32(-1)));
-  for (int l = 1; l < 8; ++l) EXPECT_EQ(out[l], out[0]);
-  return out[0];
+  detail::simd_sti(kn, detail::simd_past_brick(L, G, detail::simd_ldi(ix), detail::simd_ldi(iy),
+                                               detail::simd_ldi(iz), detail::simd_ldi(r),
+                                               detail::simd_ldi(k), detail::simd_ldi(sk)));
+  for (int l = 0; l < 8; ++l) out[l] = kn[l];
 }
 
 // The leaps in lanes land where RayMarch::past_brick does, its check of the
-// last sample skipped included: rays from far away through bricks of 2 at a
-// step of 0.011 voxel, where rounding of the exit makes the check shorten
-// some leaps.
+// last sample skipped included: rays from far away through bricks of 2,
+// where rounding of the exit makes the check shorten some leaps: 80 times
+// the framing distance at a step of 0.011 voxel (by one sample), 10,000
+// times at 0.002 (by one or two). The leaps go eight at a time, each lane
+// its own ray: in each group two lanes are left out of `skip` (holding
+// shortened leaps), two asked lanes hold shortened leaps (from both ends of
+// the list sorted by how far they step back) and four leaps the check
+// keeps, the roles turning with the group, so that a lane steps back only
+// where its own last sample skipped is outside, as often as its own needs
+// (a decrement of every lane while one is outside fails it).
 TEST(VolumeSimd, LeapsMatchTheScalarLeaps) {
   if (!detail::volume_simd_available()) GTEST_SKIP() << "no AVX2";
   const auto v = marschner_lobb(27);
   const glm::ivec3 dims(v.dims);
-  const detail::VolumeClassifier cls(peer_tf(), 0.0, 1.0, 0.011f);
-  detail::MacroCellCache cache;
-  const auto cells = cache.get(v, 2, cls, {});
-  const auto view = test::uniform_view(v, cls, cells, 0.011f);
   const Bounds box = v.bounds();
   const glm::vec3 mid = box.center();
-  Camera cam = Camera::look_at_bounds(box, {0.8f, -0.5f, 0.6f}, 96, 96);
-  cam.eye = mid + 80.0f * (cam.eye - mid);
-  cam.fov_y_degrees = 0.35f;
-  const CameraFrame cf(cam);
   const glm::mat4 id(1.0f);
-  int leaps = 0, shortened = 0;
-  for (int y = 0; y < 96; ++y)
-    for (int x = 0; x < 96; ++x) {
-      Ray world;
-      detail::VolumeRay ray;
-      float scale;
-      if (!detail::start_volume_ray(cf, id, glm::mat3(id), box, x, y, world, ray, scale)) continue;
-      detail::RayMarch<float, detail::UniformMap> m;
-      m.begin(view, ray);
-      detail::VolumeSample smp;
-      while (m.k() < m.count()) {
-        const std::int64_t k = m.k();
-        if (k == m.full_steps()) break;  // the partial step: no leap to compare
-        const float s = m.s0() + (float(k) + 0.5f) * view.ds;
-        const detail::GridCell c = view.grid.locate(m.map_ray().index_at(s));
-        const glm::ivec3 b = c.i >> view.cells->shift;
-        const int r = view.empty[view.cells->index(b)];
-        if (r == 0) {
-          m.step(view, smp);
+  struct Setting {
+    float far, ds;
+    int pixels;
+  };
+  int one_and_two = 0;  // groups whose asked lanes step back by 0, 1 and 2
+  for (const Setting set : {Setting{80.0f, 0.011f, 96}, Setting{10000.0f, 0.002f, 48}}) {
+    SCOPED_TRACE(testing::Message() << "far " << set.far << " step " << set.ds);
+    const detail::VolumeClassifier cls(peer_tf(), 0.0, 1.0, set.ds);
+    detail::MacroCellCache cache;
+    const auto cells = cache.get(v, 2, cls, {});
+    const auto view = test::uniform_view(v, cls, cells, set.ds);
+    Camera cam = Camera::look_at_bounds(box, {0.8f, -0.5f, 0.6f}, set.pixels, set.pixels);
+    cam.eye = mid + set.far * (cam.eye - mid);
+    cam.fov_y_degrees = 0.35f * 80.0f / set.far;
+    const CameraFrame cf(cam);
+    std::vector<LeapCase> kept, shortened;
+    for (int y = 0; y < set.pixels; ++y)
+      for (int x = 0; x < set.pixels; ++x) {
+        Ray world;
+        detail::VolumeRay ray;
+        float scale;
+        if (!detail::start_volume_ray(cf, id, glm::mat3(id), box, x, y, world, ray, scale))
+          continue;
+        detail::RayMarch<float, detail::UniformMap> m;
+        m.begin(view, ray);
+        detail::VolumeSample smp;
+        while (m.k() < m.count()) {
+          const std::int64_t k = m.k();
+          if (k == m.full_steps()) break;  // the partial step: no leap to compare
+          const float s = m.s0() + (float(k) + 0.5f) * view.ds;
+          const detail::GridCell c = view.grid.locate(m.map_ray().index_at(s));
+          const glm::ivec3 b = c.i >> view.cells->shift;
+          const int r = view.empty[view.cells->index(b)];
+          if (r == 0) {
+            m.step(view, smp);
+            continue;
+          }
+          const std::int64_t scalar = m.past_brick(view, b, r);
+          glm::ivec3 lo, hi;
+          view.cells->node_range(b, r, dims, lo, hi);
+          const double next =
+              std::floor(double(m.map_ray().exit(lo, hi) - m.s0()) / double(view.ds) - 0.5) + 1.0;
+          const double unchecked = std::max(double(k + 1), std::min(next, double(m.full_steps())));
+          const auto& mr = m.map_ray();
+          const LeapCase e{mr.o,
+                           mr.d,
+                           mr.inv_d,
+                           m.s0(),
+                           std::int32_t(m.full_steps()),
+                           c.i,
+                           r,
+                           std::int32_t(k),
+                           std::int32_t(scalar),
+                           std::int32_t(unchecked - double(scalar))};
+          (e.back > 0 ? shortened : kept).push_back(e);
+          m.set_k(scalar);
+        }
+      }
+    ASSERT_GT(kept.size(), 2000u);
+    ASSERT_GT(shortened.size(), 4u);
+    std::stable_sort(shortened.begin(), shortened.end(),
+                     [](const LeapCase& a, const LeapCase& b) { return a.back < b.back; });
+    const std::size_t n = shortened.size();
+    const std::size_t groups = std::max((kept.size() + 3) / 4, n);
+    for (std::size_t g = 0; g < groups; ++g) {
+      const LeapCase* c[8];
+      int skip = 0, asked_short = 0, out = 0;
+      std::size_t next_kept = 4 * g;
+      for (int l = 0; l < 8; ++l) {
+        const std::size_t role = (std::size_t(l) + g) % 4;
+        if (role == 0) {  // left out: a shortened leap
+          c[l] = &shortened[(g + n / 2 + std::size_t(out++)) % n];
           continue;
         }
-        ++leaps;
-        const std::int64_t scalar = m.past_brick(view, b, r);
-        ASSERT_EQ(leap_in_lanes(view, m, c.i, r, std::int32_t(k)), scalar) << x << " " << y;
-        glm::ivec3 lo, hi;
-        view.cells->node_range(b, r, dims, lo, hi);
-        const double next =
-            std::floor(double(m.map_ray().exit(lo, hi) - m.s0()) / double(view.ds) - 0.5) + 1.0;
-        shortened += double(scalar) < std::min(next, double(m.full_steps()));
-        m.set_k(scalar);
+        skip |= 1 << l;
+        if (role == 1)  // from the front and from the back of the sorted list
+          c[l] = &shortened[asked_short++ == 0 ? g % n : n - 1 - g % n];
+        else
+          c[l] = &kept[next_kept++ % kept.size()];
       }
+      std::int32_t lanes[8];
+      leaps_in_lanes(view, c, skip, lanes);
+      bool back[3] = {};
+      for (int l = 0; l < 8; ++l) {
+        if (!(skip >> l & 1)) continue;  // not asked: the result is not used
+        ASSERT_EQ(lanes[l], c[l]->scalar)
+            << "group " << g << " lane " << l << " stepped back " << c[l]->back;
+        if (c[l]->back < 3) back[c[l]->back] = true;
+      }
+      one_and_two += back[0] && back[1] && back[2];
     }
-  EXPECT_GT(leaps, 2000);
-  EXPECT_GT(shortened, 0);
+  }
+  EXPECT_GT(one_and_two, 0);
 }
 
 TEST(VolumeSimd, MarschnerLobbUnshadedAndShaded) {
