@@ -485,14 +485,18 @@ inline TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, Stat
 
 #define TSUBU_TET_WALK walk
 #define TSUBU_TET_WALK_ATTRIBUTES
+#define TSUBU_TET_WALK_LANES 4
 #include "render/tet_packet_walk.inl"
 #undef TSUBU_TET_WALK
 #undef TSUBU_TET_WALK_ATTRIBUTES
+#undef TSUBU_TET_WALK_LANES
 #define TSUBU_TET_WALK walk8
 #define TSUBU_TET_WALK_ATTRIBUTES TSUBU_TET_STEP8_ATTRIBUTES
+#define TSUBU_TET_WALK_LANES 8
 #include "render/tet_packet_walk.inl"
 #undef TSUBU_TET_WALK
 #undef TSUBU_TET_WALK_ATTRIBUTES
+#undef TSUBU_TET_WALK_LANES
 
 template <int Lanes, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,

@@ -1,11 +1,15 @@
 // The packet loop of TetPacket (internal; included by tet_packet.hpp, twice):
-// TSUBU_TET_WALK names the member it defines and TSUBU_TET_WALK_ATTRIBUTES
-// gives its attributes. walk (four lanes) is compiled for the build's target
+// TSUBU_TET_WALK names the member it defines, TSUBU_TET_WALK_ATTRIBUTES
+// gives its attributes and TSUBU_TET_WALK_LANES the packet width it takes
+// (checked: the eight-lane branches use AVX2 intrinsics, which compile
+// only in walk8's AVX2 target, and walk8 is compiled for eight lanes
+// only). walk (four lanes) is compiled for the build's target
 // (SSE2), walk8 (eight lanes) for AVX2, so that step8 and the consumer's
 // AVX2 batch are inlined into the loop instead of called each packet step
 // (docs/unstructured_volumes.md, 2026-12-17 00:56). One text for both,
 // so that the two loops cannot drift apart.
-#if !defined(TSUBU_TET_WALK) || !defined(TSUBU_TET_WALK_ATTRIBUTES)
+#if !defined(TSUBU_TET_WALK) || !defined(TSUBU_TET_WALK_ATTRIBUTES) || \
+    !defined(TSUBU_TET_WALK_LANES)
 #error "tet_packet_walk.inl is included by tet_packet.hpp only"
 #endif
 
@@ -16,6 +20,9 @@ template <class Begin, class OnSegment, class End>
 TSUBU_TET_WALK_ATTRIBUTES void TetPacket<W>::TSUBU_TET_WALK(const TetMesh& mesh, int count,
                                                             Begin& begin, OnSegment& on_segment,
                                                             End& end, EntryHint* hint) {
+  static_assert(W == TSUBU_TET_WALK_LANES,
+                "TetPacket: walk takes four lanes (compiled for the build's target), walk8 "
+                "eight (compiled for AVX2): call walk_rays_in_lanes");
   State P;
   std::memset(static_cast<void*>(&P), 0, sizeof(P));
   std::optional<Walker> w[W];
