@@ -29,6 +29,7 @@
 #include <optional>
 #include <span>
 
+#include "render/lane_mask8.hpp"
 #include "render/tet_walk.hpp"
 
 #if defined(__SSE2__)
@@ -418,8 +419,7 @@ inline TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, Stat
                       _mm256_and_si256(_mm256_cmpeq_epi32(_mm256_castps_si256(t3), gl),
                                        _mm256_castps_si256(n3))));
   ok = _mm256_andnot_si256(_mm256_cmpeq_epi32(nb, _mm256_set1_epi32(-1)), ok);
-  const __m256i bits = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
-  const __m256i keep = _mm256_cmpeq_epi32(_mm256_and_si256(_mm256_set1_epi32(scalar), bits), bits);
+  const __m256i keep = lane_mask8(scalar);
   ok = _mm256_andnot_si256(keep, ok);
   const __m256 okf = _mm256_castsi256_ps(ok);
   const __m256 qa =
@@ -485,14 +485,18 @@ inline TSUBU_TET_STEP8_ATTRIBUTES int TetPacket<W>::step8(const TetMesh& m, Stat
 
 #define TSUBU_TET_WALK walk
 #define TSUBU_TET_WALK_ATTRIBUTES
+#define TSUBU_TET_WALK_LANES 4
 #include "render/tet_packet_walk.inl"
 #undef TSUBU_TET_WALK
 #undef TSUBU_TET_WALK_ATTRIBUTES
+#undef TSUBU_TET_WALK_LANES
 #define TSUBU_TET_WALK walk8
 #define TSUBU_TET_WALK_ATTRIBUTES TSUBU_TET_STEP8_ATTRIBUTES
+#define TSUBU_TET_WALK_LANES 8
 #include "render/tet_packet_walk.inl"
 #undef TSUBU_TET_WALK
 #undef TSUBU_TET_WALK_ATTRIBUTES
+#undef TSUBU_TET_WALK_LANES
 
 template <int Lanes, class Begin, class OnSegment, class End>
 void walk_rays_in_lanes(const TetMesh& mesh, int count, Begin&& begin, OnSegment&& on_segment,
