@@ -74,25 +74,7 @@ TEST(TetEntryHint, WalkOverTheBoundaryGivesEmbreesEntries) {
         else
           d = dir + 0.75f * (sx * right + sy * up);
         const glm::vec3 om(glm::dvec3(o) - m->origin);
-        std::vector<detail::TetSegment> a, b;
-        detail::TetWalker(*m, om, d).walk(
-            0.0f, INFINITY, {},
-            [&](const detail::TetSegment& s) {
-              a.push_back(s);
-              return true;
-            },
-            &with, &hint);
-        detail::TetWalker(*m, om, d).walk(
-            0.0f, INFINITY, {},
-            [&](const detail::TetSegment& s) {
-              b.push_back(s);
-              return true;
-            },
-            &without);
-        bool same = a.size() == b.size();
-        for (std::size_t i = 0; same && i < a.size(); ++i)
-          same = a[i].cell == b[i].cell && std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;
-        differing += !same;
+        differing += !test::same_walk_with_hint(*m, om, d, hint, with, without);
         ++rays;
       }
     EXPECT_EQ(with.entries, without.entries);

@@ -1,6 +1,8 @@
 // Meshes and oracles shared by the tetrahedra tests, built in code.
 #pragma once
 
+#include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "render/tet_mesh.hpp"
@@ -87,6 +89,27 @@ inline glm::vec3 random_direction(std::uint64_t i) {
   const float phi = 6.2831853f * to_unit_float(mix64(2 * i + 12));
   const float s = std::sqrt(std::max(0.0f, 1.0f - z * z));
   return {s * std::cos(phi), s * std::sin(phi), z};
+}
+
+// The ray (mesh-origin-relative o, d) walked twice, with the entry hint and
+// counters `with` and with counters `without` and no hint: whether the two
+// give the same segments, bit for bit.
+inline bool same_walk_with_hint(const detail::TetMesh& mesh, glm::vec3 o, glm::vec3 d,
+                                detail::EntryHint& hint, detail::WalkCounters& with,
+                                detail::WalkCounters& without) {
+  std::vector<detail::TetSegment> a, b;
+  const auto into = [](std::vector<detail::TetSegment>& out) {
+    return [&out](const detail::TetSegment& s) {
+      out.push_back(s);
+      return true;
+    };
+  };
+  detail::TetWalker(mesh, o, d).walk(0.0f, INFINITY, {}, into(a), &with, &hint);
+  detail::TetWalker(mesh, o, d).walk(0.0f, INFINITY, {}, into(b), &without);
+  bool same = a.size() == b.size();
+  for (std::size_t i = 0; same && i < a.size(); ++i)
+    same = a[i].cell == b[i].cell && std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;
+  return same;
 }
 
 }  // namespace tsubu::test

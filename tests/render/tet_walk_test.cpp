@@ -493,25 +493,7 @@ TEST(TetWalk, EntryHintGivesTheSameWalk) {
     for (int x = 0; x < 96; ++x) {
       const glm::vec3 d =
           fwd + (float(x) / 48.0f - 1.0f) * 0.45f * right + (float(y) / 48.0f - 1.0f) * 0.45f * up;
-      std::vector<detail::TetSegment> a, b;
-      detail::TetWalker(*m, o, d).walk(
-          0.0f, INFINITY, {},
-          [&](const detail::TetSegment& s) {
-            a.push_back(s);
-            return true;
-          },
-          &with, &hint);
-      detail::TetWalker(*m, o, d).walk(
-          0.0f, INFINITY, {},
-          [&](const detail::TetSegment& s) {
-            b.push_back(s);
-            return true;
-          },
-          &without);
-      bool same = a.size() == b.size();
-      for (std::size_t i = 0; same && i < a.size(); ++i)
-        same = a[i].cell == b[i].cell && std::memcmp(&a[i].t0, &b[i].t0, 4 * sizeof(float)) == 0;
-      differing += !same;
+      differing += !test::same_walk_with_hint(*m, o, d, hint, with, without);
     }
   EXPECT_EQ(differing, 0u);
   EXPECT_EQ(with.entries, without.entries);
