@@ -1,0 +1,507 @@
+// The pieces of one round of the SIMD volume march (volume_simd_march.hpp),
+// 8 rays in the lanes of AVX2 registers (internal): the lanes' state, the
+// set-up of 8 rays at once (simd_start_rays), the lanes' loads and
+// hand-overs, the grid's constants, a sample's position and cell, the
+// prefetch, the classification, the colour, the compositing, the partial last
+// step and the leap past a transparent cube of bricks (simd_past_brick). Each
+// does the scalar march's float operations in the scalar order (same bytes);
+// the marches themselves, which put these together, are in
+// volume_simd_march.hpp.
+#pragma once
+
+#include <immintrin.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
+#include "render/volume_ray_integrator.hpp"
+#include "render/volume_simd_ops.hpp"
+#include "render/volume_simd_shade.hpp"
+
+namespace tsubu::detail {
+
+// Per-lane state of the 8 rays in flight.
+struct alignas(32) SimdLanes {
+  float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];  // index-space ray
+  float ivx[8], ivy[8], ivz[8];                    // 1 / d per axis
+  float s0[8], rem[8], kf_tail[8];
+  std::int32_t k[8], n[8], nf[8];  // sample, samples, full steps
+  float r[8], g[8], b[8], a[8], first[8];
+  // Scratch for the lanes that go back to scalar code.
+  float s[8], px[8], py[8], pz[8], fx[8], fy[8], fz[8], t[8], alpha[8];
+  std::int32_t ix[8], iy[8], iz[8], ti[8], pf[8];
+  std::int32_t pf_step[8];  // node offset of the cell `ahead` steps on
+  float cr[8], cg[8], cb[8], gx[8], gy[8], gz[8];
+  // Shading: the object-space ray and the world view direction.
+  float rox[8], roy[8], roz[8], rdx[8], rdy[8], rdz[8], vdx[8], vdy[8], vdz[8];
+};
+
+// The set-up of 8 rays in lanes: start_volume_ray (CameraFrame::ray, the
+// inverse model's affine product, the length, the division, clip_ray_to_box)
+// and RayMarch::begin with UniformMap::start, each lane running the scalar
+// code's float operations in its order: glm sums a + b + c as (a + b) + c, a
+// 3 x 3 product as (m0 x + m1 y) + m2 z and a 4 x 4 one as
+// (m0 x + m1 y) + (m2 z + m3 w); the step count's division in double.
+struct alignas(32) SimdRayStarts {
+  float wox[8], woy[8], woz[8], wdx[8], wdy[8], wdz[8];  // the camera's ray
+  float ox[8], oy[8], oz[8], dx[8], dy[8], dz[8];        // object space, d unit length
+  float scale[8], s0[8], s1[8], rem[8];
+  std::int32_t n_full[8];
+  float mox[8], moy[8], moz[8], mdx[8], mdy[8], mdz[8], mix[8], miy[8], miz[8];  // index space
+};
+
+// CameraFrame::ray's (base + sx right) + sy up along one axis.
+TSUBU_AVX2_INLINE __m256 simd_camera_plane(float base, __m256 sx, float right, __m256 sy,
+                                           float up) {
+  return _mm256_add_ps(
+      _mm256_add_ps(_mm256_set1_ps(base), _mm256_mul_ps(sx, _mm256_set1_ps(right))),
+      _mm256_mul_ps(sy, _mm256_set1_ps(up)));
+}
+
+// Sets up the rays through the centres of pixels (px[l], py[l]) for the
+// lanes in `want` (a bit per lane). `lanes` gets those whose interval has
+// fewer than 2^30 samples, at least one (out holds their values), `scalar`
+// those with more (the scalar start_volume_ray and begin take them); the
+// others miss the box or have no samples.
+TSUBU_AVX2 inline void simd_start_rays(const CameraFrame& cam, const glm::mat4& inv_model,
+                                       const Bounds& box, const UniformMap& map, float ds,
+                                       const std::int32_t* px, const std::int32_t* py, int want,
+                                       SimdRayStarts& out, int& lanes, int& scalar) {
+  const __m256 one = _mm256_set1_ps(1.0f), two = _mm256_set1_ps(2.0f), half = _mm256_set1_ps(0.5f);
+  const __m256 x = _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(px)), half);
+  const __m256 y = _mm256_add_ps(_mm256_cvtepi32_ps(simd_ldi(py)), half);
+  // CameraFrame::ray.
+  const __m256 sx = _mm256_mul_ps(
+      _mm256_sub_ps(_mm256_div_ps(_mm256_mul_ps(two, x), _mm256_set1_ps(float(cam.width))), one),
+      _mm256_set1_ps(cam.half_w));
+  const __m256 sy = _mm256_mul_ps(
+      _mm256_sub_ps(one, _mm256_div_ps(_mm256_mul_ps(two, y), _mm256_set1_ps(float(cam.height)))),
+      _mm256_set1_ps(cam.half_h));
+  __m256 wo[3], wd[3];
+  if (cam.projection == Projection::Perspective) {
+    for (int a = 0; a < 3; ++a)
+      wd[a] = simd_camera_plane(cam.forward[a], sx, cam.right[a], sy, cam.up[a]);
+    const __m256 dd =
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(wd[0], wd[0]), _mm256_mul_ps(wd[1], wd[1])),
+                      _mm256_mul_ps(wd[2], wd[2]));
+    const __m256 inv = _mm256_div_ps(one, _mm256_sqrt_ps(dd));
+    for (int a = 0; a < 3; ++a) {
+      wo[a] = _mm256_set1_ps(cam.eye[a]);
+      wd[a] = _mm256_mul_ps(wd[a], inv);
+    }
+  } else {
+    for (int a = 0; a < 3; ++a) {
+      wo[a] = simd_camera_plane(cam.eye[a], sx, cam.right[a], sy, cam.up[a]);
+      wd[a] = _mm256_set1_ps(cam.forward[a]);
+    }
+  }
+  // The object-space ray.
+  __m256 o[3], d[3];
+  for (int a = 0; a < 3; ++a) {
+    const __m256 m0 = _mm256_set1_ps(inv_model[0][a]), m1 = _mm256_set1_ps(inv_model[1][a]),
+                 m2 = _mm256_set1_ps(inv_model[2][a]);
+    o[a] = _mm256_add_ps(
+        _mm256_add_ps(_mm256_mul_ps(m0, wo[0]), _mm256_mul_ps(m1, wo[1])),
+        _mm256_add_ps(_mm256_mul_ps(m2, wo[2]), _mm256_set1_ps(inv_model[3][a] * 1.0f)));
+    d[a] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(m0, wd[0]), _mm256_mul_ps(m1, wd[1])),
+                         _mm256_mul_ps(m2, wd[2]));
+  }
+  const __m256 scale = _mm256_sqrt_ps(
+      _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(d[0], d[0]), _mm256_mul_ps(d[1], d[1])),
+                    _mm256_mul_ps(d[2], d[2])));
+  const __m256 finite = _mm256_and_ps(
+      _mm256_cmp_ps(scale, _mm256_setzero_ps(), _CMP_GT_OQ),
+      _mm256_cmp_ps(scale, _mm256_set1_ps(std::numeric_limits<float>::infinity()), _CMP_LT_OQ));
+  // clip_ray_to_box from t in [0, inf).
+  __m256 t0 = _mm256_setzero_ps(), t1 = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  for (int a = 0; a < 3; ++a) {
+    d[a] = _mm256_div_ps(d[a], scale);
+    const __m256 inv = _mm256_div_ps(one, d[a]);
+    const __m256 n = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(box.min[a]), o[a]), inv);
+    const __m256 f = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(box.max[a]), o[a]), inv);
+    const __m256 swap = _mm256_cmp_ps(n, f, _CMP_GT_OQ);
+    const __m256 tn = _mm256_blendv_ps(n, f, swap), tf = _mm256_blendv_ps(f, n, swap);
+    t0 = _mm256_blendv_ps(t0, tn, _mm256_cmp_ps(tn, t0, _CMP_GT_OQ));
+    t1 = _mm256_blendv_ps(t1, tf, _mm256_cmp_ps(tf, t1, _CMP_LT_OQ));
+  }
+  // RayMarch::begin: steps = len / ds in double, truncated.
+  const __m256 len = _mm256_sub_ps(t1, t0);
+  const __m256 meets =
+      _mm256_and_ps(finite, _mm256_and_ps(_mm256_cmp_ps(t0, t1, _CMP_LE_OQ),
+                                          _mm256_cmp_ps(len, _mm256_setzero_ps(), _CMP_GT_OQ)));
+  const __m256d dds = _mm256_set1_pd(double(ds)), big = _mm256_set1_pd(double(1 << 30));
+  const __m256d st_lo = _mm256_div_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(len)), dds);
+  const __m256d st_hi = _mm256_div_pd(_mm256_cvtps_pd(_mm256_extractf128_ps(len, 1)), dds);
+  const __m128i nf_lo = _mm256_cvttpd_epi32(st_lo), nf_hi = _mm256_cvttpd_epi32(st_hi);
+  const __m128 rem_lo = _mm256_cvtpd_ps(_mm256_sub_pd(st_lo, _mm256_cvtepi32_pd(nf_lo)));
+  const __m128 rem_hi = _mm256_cvtpd_ps(_mm256_sub_pd(st_hi, _mm256_cvtepi32_pd(nf_hi)));
+  const int small = _mm256_movemask_pd(_mm256_cmp_pd(st_lo, big, _CMP_LT_OQ)) |
+                    (_mm256_movemask_pd(_mm256_cmp_pd(st_hi, big, _CMP_LT_OQ)) << 4);
+  const int met = _mm256_movemask_ps(meets) & want;
+  lanes = met & small;
+  scalar = met & ~small;
+  _mm256_store_ps(out.wox, wo[0]), _mm256_store_ps(out.woy, wo[1]), _mm256_store_ps(out.woz, wo[2]);
+  _mm256_store_ps(out.wdx, wd[0]), _mm256_store_ps(out.wdy, wd[1]), _mm256_store_ps(out.wdz, wd[2]);
+  _mm256_store_ps(out.ox, o[0]), _mm256_store_ps(out.oy, o[1]), _mm256_store_ps(out.oz, o[2]);
+  _mm256_store_ps(out.dx, d[0]), _mm256_store_ps(out.dy, d[1]), _mm256_store_ps(out.dz, d[2]);
+  _mm256_store_ps(out.scale, scale);
+  _mm256_store_ps(out.s0, t0);
+  _mm256_store_ps(out.s1, t1);
+  _mm256_store_ps(out.rem, _mm256_set_m128(rem_hi, rem_lo));
+  simd_sti(out.n_full, _mm256_set_m128i(nf_hi, nf_lo));
+  // UniformMap::start.
+  float* const mo[3] = {out.mox, out.moy, out.moz};
+  float* const md[3] = {out.mdx, out.mdy, out.mdz};
+  float* const mi[3] = {out.mix, out.miy, out.miz};
+  for (int a = 0; a < 3; ++a) {
+    const __m256 is = _mm256_set1_ps(map.inv_spacing[a]);
+    const __m256 m = _mm256_mul_ps(d[a], is);
+    _mm256_store_ps(mo[a], _mm256_mul_ps(_mm256_sub_ps(o[a], _mm256_set1_ps(map.origin[a])), is));
+    _mm256_store_ps(md[a], m);
+    _mm256_store_ps(mi[a], _mm256_div_ps(one, m));
+  }
+}
+
+// Fills lane l of L with the next ray that has samples (rays too long for an
+// int32 sample count run the scalar march here); a lane left without a ray
+// has k = n = 0.
+template <bool Shaded, class T, class State, class Next, class Finish>
+inline void simd_load_lane(const VolumeView<T, UniformMap>& vol, float termination, float pf_ahead,
+                           SimdLanes& L, State* st, int l, Next& next, Finish& finish) {
+  L.k[l] = L.n[l] = L.nf[l] = 0;
+  L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
+  L.first[l] = -1.0f;
+  while (next(st[l])) {
+    const auto& m = st[l].march;
+    if (m.count() == 0) {
+      finish(st[l], Composite{});
+      continue;
+    }
+    if (m.count() >= (std::int64_t(1) << 30)) {
+      finish(st[l], integrate_exact<Shaded>(vol, st[l].ray, termination));
+      continue;
+    }
+    const auto& r = m.map_ray();
+    L.ox[l] = r.o.x, L.oy[l] = r.o.y, L.oz[l] = r.o.z;
+    L.dx[l] = r.d.x, L.dy[l] = r.d.y, L.dz[l] = r.d.z;
+    L.ivx[l] = r.inv_d.x, L.ivy[l] = r.inv_d.y, L.ivz[l] = r.inv_d.z;
+    if constexpr (Shaded) {
+      const VolumeRay& vr = st[l].ray;
+      L.rox[l] = vr.origin.x, L.roy[l] = vr.origin.y, L.roz[l] = vr.origin.z;
+      L.rdx[l] = vr.direction.x, L.rdy[l] = vr.direction.y, L.rdz[l] = vr.direction.z;
+      L.vdx[l] = vr.view_dir.x, L.vdy[l] = vr.view_dir.y, L.vdz[l] = vr.view_dir.z;
+    }
+    L.s0[l] = m.s0();
+    L.rem[l] = m.remainder();
+    L.k[l] = std::int32_t(m.k());
+    L.n[l] = std::int32_t(m.count());
+    L.nf[l] = std::int32_t(m.full_steps());
+    // RayMarch::step's tail sample: float(n_full) + 0.5 rem.
+    L.kf_tail[l] = float(L.nf[l]) + 0.5f * L.rem[l];
+    // Rounded to nearest by cvtss2si (ties to even), not std::lround's call
+    // (three calls a ray were 1.7% of the frame): the offset only aims the
+    // prefetch, no value depends on it.
+    const auto node_step = [&](float d, std::ptrdiff_t o) {
+      return std::int32_t(_mm_cvtss_si32(_mm_set_ss(pf_ahead * d))) * std::int32_t(o);
+    };
+    const auto& gr = vol.grid;
+    L.pf_step[l] = node_step(r.d.x, gr.ox) + node_step(r.d.y, gr.oy) + node_step(r.d.z, gr.oz);
+    return;
+  }
+}
+
+// Fills every lane of the march's groups (8 lanes each, group grp's states
+// at st_all + 8 grp) with its first ray.
+template <bool Shaded, int Groups, class T, class State, class Next, class Finish>
+inline void simd_load_groups(const VolumeView<T, UniformMap>& vol, float termination,
+                             float pf_ahead, SimdLanes (&lanes)[Groups], State* st_all, Next& next,
+                             Finish& finish) {
+  for (int grp = 0; grp < Groups; ++grp)
+    for (int l = 0; l < 8; ++l)
+      simd_load_lane<Shaded>(vol, termination, pf_ahead, lanes[grp], st_all + 8 * grp, l, next,
+                             finish);
+}
+
+// Hands the composites of the lanes in dm (a bit per lane) to finish and
+// fills those lanes with the next rays.
+template <bool Shaded, class T, class State, class Next, class Finish>
+inline void simd_finish_lanes(const VolumeView<T, UniformMap>& vol, float termination,
+                              float pf_ahead, SimdLanes& L, State* st, int dm, Next& next,
+                              Finish& finish) {
+  for (int m = dm; m != 0; m &= m - 1) {
+    const int l = __builtin_ctz(unsigned(m));
+    Composite c;
+    c.rgba = glm::vec4(L.r[l], L.g[l], L.b[l], L.a[l]);
+    c.first_s = L.first[l];
+    finish(st[l], c);
+    simd_load_lane<Shaded>(vol, termination, pf_ahead, L, st, l, next, finish);
+  }
+}
+
+// The grid's, macro-cells' and transfer function's constants in lanes.
+struct SimdGridLanes {
+  __m256 ds, half, hix, hiy, hiz, vlo, vhi, vscale;
+  __m256i cmx, cmy, cmz, sy, sz, gox, goy, goz, nbx, nby, byte, vlast, vnode_max[3];
+  __m256d dds;
+  const int* empty;  // the macro-cells' radii as 32-bit words (null: no skipping)
+  const float* alpha_tab;
+  const float* color_tab;
+  int sh;
+  bool pairs;                   // float values with x-stride 1: corner pairs by 64-bit loads
+  bool slab_x, slab_y, slab_z;  // the axes with two nodes or more
+};
+
+template <class T>
+TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>& vol) {
+  const GridSampler<T>& g = vol.grid;
+  const VolumeClassifier& cls = *vol.cls;
+  SimdGridLanes G;
+  G.ds = _mm256_set1_ps(vol.ds), G.half = _mm256_set1_ps(0.5f);
+  G.hix = _mm256_set1_ps(g.hi.x), G.hiy = _mm256_set1_ps(g.hi.y), G.hiz = _mm256_set1_ps(g.hi.z);
+  G.vlo = _mm256_set1_ps(cls.lo()), G.vhi = _mm256_set1_ps(cls.hi());
+  G.vscale = _mm256_set1_ps(cls.scale());
+  G.cmx = _mm256_set1_epi32(g.cell_max.x), G.cmy = _mm256_set1_epi32(g.cell_max.y);
+  G.cmz = _mm256_set1_epi32(g.cell_max.z);
+  G.sy = _mm256_set1_epi32(std::int32_t(g.stride_y));
+  G.sz = _mm256_set1_epi32(std::int32_t(g.stride_z));
+  G.gox = _mm256_set1_epi32(std::int32_t(g.ox)), G.goy = _mm256_set1_epi32(std::int32_t(g.oy));
+  G.goz = _mm256_set1_epi32(std::int32_t(g.oz));
+  G.nbx = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.x : 0);
+  G.nby = _mm256_set1_epi32(vol.cells ? vol.cells->bricks.y : 0);
+  G.byte = _mm256_set1_epi32(0xff);
+  G.vlast = _mm256_set1_epi32(cls.last() - 1);
+  G.vnode_max[0] = _mm256_set1_epi32(std::max(g.dims.x - 1, 0));
+  G.vnode_max[1] = _mm256_set1_epi32(std::max(g.dims.y - 1, 0));
+  G.vnode_max[2] = _mm256_set1_epi32(std::max(g.dims.z - 1, 0));
+  G.dds = _mm256_set1_pd(double(vol.ds));
+  G.empty = reinterpret_cast<const int*>(vol.empty);
+  G.alpha_tab = cls.alpha_table().data();
+  G.color_tab = cls.color_floats();
+  G.sh = vol.cells ? vol.cells->shift : 0;
+  G.pairs = std::is_same_v<T, float> && g.ox == 1;
+  G.slab_x = g.dims.x > 1, G.slab_y = g.dims.y > 1, G.slab_z = g.dims.z > 1;
+  return G;
+}
+
+// Sample k of each lane's ray (RayMarch::step): its distance, index-space
+// position, cell (GridSampler::locate) and node index, whether its
+// macro-cell is skipped (all ones) or not, and the macro-cell's Chebyshev
+// radius (0 where it is not skipped).
+struct SimdSampleAt {
+  __m256 s, px, py, pz, fx, fy, fz;
+  __m256i ix, iy, iz, base, empty, radius;
+};
+
+// RayMarch::step's distance and index-space position of the lanes' samples
+// at kf (k + 1/2 for a full step): s = s0 + kf * ds, p = o + s * d.
+// simd_sample_at and simd_past_brick's check both take it, so that the
+// check sees the march's own positions.
+struct SimdSamplePosition {
+  __m256 s, p[3];
+};
+TSUBU_AVX2_INLINE __m256 simd_full_kf(const SimdGridLanes& G, __m256i k) {
+  return _mm256_add_ps(_mm256_cvtepi32_ps(k), G.half);
+}
+TSUBU_AVX2_INLINE SimdSamplePosition simd_sample_position(const SimdLanes& L,
+                                                          const SimdGridLanes& G, __m256 kf) {
+  SimdSamplePosition q;
+  q.s = _mm256_add_ps(simd_ldf(L.s0), _mm256_mul_ps(kf, G.ds));
+  q.p[0] = _mm256_add_ps(simd_ldf(L.ox), _mm256_mul_ps(q.s, simd_ldf(L.dx)));
+  q.p[1] = _mm256_add_ps(simd_ldf(L.oy), _mm256_mul_ps(q.s, simd_ldf(L.dy)));
+  q.p[2] = _mm256_add_ps(simd_ldf(L.oz), _mm256_mul_ps(q.s, simd_ldf(L.dz)));
+  return q;
+}
+
+TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGridLanes& G, __m256i k,
+                                              __m256i tail) {
+  SimdSampleAt p;
+  const __m256 kf =
+      _mm256_blendv_ps(simd_full_kf(G, k), simd_ldf(L.kf_tail), _mm256_castsi256_ps(tail));
+  const SimdSamplePosition q = simd_sample_position(L, G, kf);
+  p.s = q.s, p.px = q.p[0], p.py = q.p[1], p.pz = q.p[2];
+  p.fx = simd_locate_axis(p.px, G.hix, G.cmx, p.ix);
+  p.fy = simd_locate_axis(p.py, G.hiy, G.cmy, p.iy);
+  p.fz = simd_locate_axis(p.pz, G.hiz, G.cmz, p.iz);
+  p.empty = p.radius = _mm256_setzero_si256();
+  if (G.empty) {
+    const int sh = G.sh;
+    const __m256i b = _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(p.iz, sh), G.nby),
+                                            _mm256_srai_epi32(p.iy, sh)),
+                           G.nbx),
+        _mm256_srai_epi32(p.ix, sh));
+    const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(G.empty, b, 1), G.byte);
+    p.radius = e;
+    p.empty =
+        _mm256_xor_si256(_mm256_cmpeq_epi32(e, _mm256_setzero_si256()), _mm256_set1_epi32(-1));
+  }
+  p.base = _mm256_add_epi32(
+      p.ix, _mm256_add_epi32(_mm256_mullo_epi32(p.iy, G.sy), _mm256_mullo_epi32(p.iz, G.sz)));
+  return p;
+}
+
+// Prefetches the cells `ahead` steps on of the lanes' samples at `base`:
+// the loads of a round wait on memory otherwise (a 256³ float volume is far
+// larger than the caches). The node `ahead` steps on is about base + pf_step
+// (a per-ray offset, exact to a node per axis); a prefetch never faults, so
+// nothing is clamped. Touches no value: the image does not depend on it.
+template <class T>
+TSUBU_AVX2_INLINE void simd_prefetch_cells(const T* values, SimdLanes& L, __m256i base,
+                                           std::ptrdiff_t line_y, std::ptrdiff_t line_z,
+                                           std::ptrdiff_t line_yz) {
+  const __m256i at = _mm256_add_epi32(base, simd_ldi(L.pf_step));
+  simd_sti(L.pf, at);
+  alignas(32) const T* p[8];
+  simd_lane_pointers(values, at, p);
+  for (int l = 0; l < 8; ++l) {
+    const char* q = reinterpret_cast<const char*>(p[l]);
+    _mm_prefetch(q, _MM_HINT_T0);
+    _mm_prefetch(q + line_y, _MM_HINT_T0);
+    _mm_prefetch(q + line_z, _MM_HINT_T0);
+    _mm_prefetch(q + line_yz, _MM_HINT_T0);
+  }
+}
+
+// The value of the samples p in the lanes `sampling` and its opacity
+// (VolumeClassifier::locate and opacity: table index ti, fraction tt,
+// opacity a, before the partial last step's correction); returns the lanes
+// with non-zero opacity (a NaN value has none). `cell`: the corners read.
+template <class T>
+TSUBU_AVX2_INLINE __m256i simd_classify(const GridSampler<T>& g, const SimdGridLanes& G,
+                                        __m256i sampling, const SimdSampleAt& p, SimdCell& cell,
+                                        __m256i& ti, __m256& tt, __m256& a) {
+  const __m256i ones = _mm256_set1_epi32(-1), izero = _mm256_setzero_si256();
+  // Float values: the corner pairs (x, x + 1) by 64-bit loads where x has
+  // two nodes or more (Zen 3 runs them faster than the gathers).
+  if constexpr (std::is_same_v<T, float>) {
+    if (G.pairs)
+      cell = simd_fetch_cell_pairs(g.values, p.base, g.oy, g.oz);
+    else
+      cell = simd_fetch_cell(g.values, p.base, ones, G.gox, G.goy, G.goz, true);
+  } else {
+    cell = simd_fetch_cell(g.values, p.base, ones, G.gox, G.goy, G.goz, true);
+  }
+  const __m256 v = simd_interpolate(cell, p.fx, p.fy, p.fz);
+  __m256i cand = sampling;
+  if constexpr (std::is_floating_point_v<T>)
+    cand = _mm256_and_si256(cand, _mm256_castps_si256(_mm256_cmp_ps(v, v, _CMP_ORD_Q)));
+  // VolumeClassifier::locate (a NaN lane gets index 0: not a candidate).
+  const __m256 vc = _mm256_min_ps(G.vhi, _mm256_max_ps(G.vlo, v));
+  const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, G.vlo), G.vscale);
+  ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), G.vlast), izero);
+  tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
+  // The table entries ti and ti + 1 of each lane: one 64-bit load.
+  alignas(32) const float* pa[8];
+  simd_lane_pointers(G.alpha_tab, ti, pa);
+  __m256 e0, e1;
+  simd_load_pairs(pa, 0, e0, e1);
+  a = simd_lerp(e0, e1, tt);
+  return _mm256_and_si256(cand,
+                          _mm256_castps_si256(_mm256_cmp_ps(a, _mm256_setzero_ps(), _CMP_GT_OQ)));
+}
+
+// The partial last step's opacity (VolumeClassifier::partial_opacity, scalar)
+// in the lanes `th`; the others keep a.
+TSUBU_AVX2_INLINE __m256 simd_partial_opacity(const VolumeClassifier& cls, SimdLanes& L, int th,
+                                              __m256i ti, __m256 tt, __m256 a) {
+  _mm256_store_ps(L.alpha, a);
+  simd_sti(L.ti, ti);
+  _mm256_store_ps(L.t, tt);
+  for (int l = 0; l < 8; ++l)
+    if (th >> l & 1)
+      L.alpha[l] = cls.partial_opacity(VolumeClassifier::Lookup{L.ti[l], L.t[l]}, L.rem[l]);
+  return simd_ldf(L.alpha);
+}
+
+// VolumeClassifier::color of the lanes' entries: the 6 floats from 3 ti on
+// (three 64-bit pairs), lerped by tt.
+TSUBU_AVX2_INLINE void simd_color(const float* color_tab, __m256i ti, __m256 tt, __m256& cr,
+                                  __m256& cg, __m256& cb) {
+  alignas(32) const float* pc[8];
+  simd_lane_pointers(color_tab, _mm256_add_epi32(ti, _mm256_add_epi32(ti, ti)), pc);
+  __m256 r0, g0, b0, r1, g1, b1;
+  simd_load_pairs(pc, 0, r0, g0);
+  simd_load_pairs(pc, 2, b0, r1);
+  simd_load_pairs(pc, 4, g1, b1);
+  cr = simd_lerp(r0, r1, tt), cg = simd_lerp(g0, g1, tt), cb = simd_lerp(b0, b1, tt);
+}
+
+// c += w v in the lanes of `mask`.
+TSUBU_AVX2_INLINE void simd_add_weighted(float* c, __m256 w, __m256 v, __m256 mask) {
+  _mm256_store_ps(
+      c, _mm256_blendv_ps(simd_ldf(c), _mm256_add_ps(simd_ldf(c), _mm256_mul_ps(w, v)), mask));
+}
+
+// integrate_exact's step for the lanes `hit` (opacity a, colour from ti, tt,
+// distance s) against the lanes' opacity A: w = (1 - A) α', C += w c,
+// A += w, the first hit's distance. Returns the new A (C and first go to L).
+TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __m256i hit,
+                                        __m256i ti, __m256 tt, __m256 a, __m256 s, __m256 A) {
+  __m256 cr, cg, cb;
+  simd_color(G.color_tab, ti, tt, cr, cg, cb);
+  const __m256 hmask = _mm256_castsi256_ps(hit);
+  const __m256 w = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), A), a);
+  simd_add_weighted(L.r, w, cr, hmask);
+  simd_add_weighted(L.g, w, cg, hmask);
+  simd_add_weighted(L.b, w, cb, hmask);
+  const __m256 first = simd_ldf(L.first);
+  _mm256_store_ps(
+      L.first,
+      _mm256_blendv_ps(
+          first, s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, _mm256_setzero_ps(), _CMP_LT_OQ))));
+  return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
+}
+
+// RayMarch::past_brick in lanes for the samples in cells (ix, iy, iz) whose
+// macro-cells have Chebyshev radius r, the march at sample k, in the lanes
+// `skip` (the others' results are not used): where the ray leaves the node
+// box of the radius's cube (slab_exit), then the first sample past it, at
+// least k + 1, brought back while the last sample it skips is outside the
+// box (sample_within).
+TSUBU_AVX2_INLINE __m256i simd_past_brick(const SimdLanes& L, const SimdGridLanes& G, __m256i ix,
+                                          __m256i iy, __m256i iz, __m256i r, __m256i k,
+                                          __m256i skip) {
+  const int sh = G.sh;
+  __m256 lo[3], hi[3];
+  simd_cube_range(ix, r, sh, G.vnode_max[0], lo[0], hi[0]);
+  simd_cube_range(iy, r, sh, G.vnode_max[1], lo[1], hi[1]);
+  simd_cube_range(iz, r, sh, G.vnode_max[2], lo[2], hi[2]);
+  __m256 exit = _mm256_set1_ps(std::numeric_limits<float>::infinity());
+  if (G.slab_x) exit = simd_slab_exit(exit, lo[0], hi[0], L.ox, L.ivx);
+  if (G.slab_y) exit = simd_slab_exit(exit, lo[1], hi[1], L.oy, L.ivy);
+  if (G.slab_z) exit = simd_slab_exit(exit, lo[2], hi[2], L.oz, L.ivz);
+  const __m256 rel = _mm256_sub_ps(exit, simd_ldf(L.s0));
+  const __m256i nfull = simd_ldi(L.nf);
+  const __m128i k_lo =
+      simd_next_k(G.dds, _mm256_castps256_ps128(rel), _mm256_castsi256_si128(nfull));
+  const __m128i k_hi =
+      simd_next_k(G.dds, _mm256_extractf128_ps(rel, 1), _mm256_extracti128_si256(nfull, 1));
+  __m256i kn = _mm256_max_epi32(_mm256_add_epi32(k, _mm256_set1_epi32(1)),
+                                _mm256_inserti128_si256(_mm256_castsi128_si256(k_lo), k_hi, 1));
+  // The last sample skipped, kn - 1 (never the partial one: kn <= n_full),
+  // at RayMarch::step's position and GridSampler::locate's clamp, must lie
+  // in the box (positions are monotone along the ray, so then every sample
+  // skipped does); rounding of the exit can put it a little outside.
+  const __m256 his[3] = {G.hix, G.hiy, G.hiz};
+  for (;;) {
+    const __m256i j = _mm256_sub_epi32(kn, _mm256_set1_epi32(1));
+    const __m256i check = _mm256_and_si256(skip, _mm256_cmpgt_epi32(j, k));
+    if (simd_bits(check) == 0) break;
+    const SimdSamplePosition q = simd_sample_position(L, G, simd_full_kf(G, j));
+    __m256 out = _mm256_setzero_ps();
+    for (int a = 0; a < 3; ++a) {
+      const __m256 x = simd_clamp_axis(q.p[a], his[a]);
+      out = _mm256_or_ps(out, _mm256_or_ps(_mm256_cmp_ps(x, lo[a], _CMP_LT_OQ),
+                                           _mm256_cmp_ps(x, hi[a], _CMP_GT_OQ)));
+    }
+    const __m256i bad = _mm256_and_si256(check, _mm256_castps_si256(out));
+    if (simd_bits(bad) == 0) break;
+    kn = _mm256_add_epi32(kn, bad);  // -1 in the lanes outside
+  }
+  return kn;
+}
+
+}  // namespace tsubu::detail
