@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <variant>
 #include <vector>
@@ -14,6 +15,14 @@
 namespace tsubu::detail {
 
 namespace {
+
+bool shaded_pairs_enabled() {
+  static const bool on = [] {
+    const char* e = std::getenv("TSUBU_SHADED_PAIRS");
+    return !(e && e[0] == '0');
+  }();
+  return on;
+}
 
 // Frame state that does not depend on the value type.
 struct VolumeFrame {
@@ -328,12 +337,20 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
         emit(r.x, r.y, 0u, c.rgba, cam.depth_along(r.world, c.first_s / r.scale));
     };
     RayState st[16];
-    if constexpr (Shaded)
-      march_exact_simd(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st, next,
-                       finish);
-    else
-      march_exact_simd_pairs(view_, f_.params.termination_alpha, volume_simd_prefetch_steps(), st,
-                             next, finish);
+    const float term = f_.params.termination_alpha;
+    const int ahead = volume_simd_prefetch_steps();
+    if constexpr (Shaded) {
+      // Two samples a round where the hits' node gradients come from float
+      // values (march_exact_simd_pairs); else one (the gradient cache's reads
+      // are prefetched there).
+      if (view_.node_gradients && simd_values_give_node_gradients(view_.grid) &&
+          view_.grid.dims.x > 1 && shaded_pairs_enabled())
+        march_exact_simd_pairs<true>(view_, term, ahead, st, next, finish);
+      else
+        march_exact_simd(view_, term, ahead, st, next, finish);
+    } else {
+      march_exact_simd_pairs<false>(view_, term, ahead, st, next, finish);
+    }
   }
 
   // The ray through pixel (x, y) in object space, clipped to the box; false

@@ -176,15 +176,23 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
 // Sample k1 counts only where k did not end the ray and k1 < n. Both are
 // composited in the lane in sample order (the scalar operations in their
 // order), so the bytes are the scalar march's. Same arguments as
-// march_exact_simd.
-template <class T, class State, class Next, class Finish>
+// march_exact_simd. Shaded (node gradients whose interior cells come from
+// float values, so nothing of the gradient cache is prefetched): each
+// sample's hits are queued as in march_exact_simd, k's before k1's, and
+// shaded 8 at a time.
+template <bool Shaded, class T, class State, class Next, class Finish>
 TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, float termination,
                                        int prefetch_steps, State* st_all, Next&& next,
                                        Finish&& finish) {
   constexpr int kGroups = 2;
   SimdLanes lanes[kGroups]{};
+  // Shaded: the hits are queued and shaded 8 at a time, as in march_exact_simd.
+  SimdHitQueue queue[kGroups]{};
+  const __m256i vin_max[3] = {_mm256_set1_epi32(vol.grid.dims.x - 2),
+                              _mm256_set1_epi32(vol.grid.dims.y - 2),
+                              _mm256_set1_epi32(vol.grid.dims.z - 2)};
   const float pf_ahead = float(prefetch_steps) * vol.ds;
-  simd_load_groups<false>(vol, termination, pf_ahead, lanes, st_all, next, finish);
+  simd_load_groups<Shaded>(vol, termination, pf_ahead, lanes, st_all, next, finish);
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
   const SimdGridLanes G = simd_grid_lanes(vol);
@@ -239,12 +247,18 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
         // (where k did not end the ray) k1.
         __m256 A = simd_ldf(L.a);
         if (simd_bits(hit0)) {
-          A = simd_composite(L, G, hit0, ti0, tt0, a0, p0.s, A);
+          if constexpr (Shaded)
+            A = simd_composite_queued(vol, queue[grp], L, G, hit0, ti0, tt0, a0, p0, A, vin_max);
+          else
+            A = simd_composite(L, G, hit0, ti0, tt0, a0, p0.s, A);
           term = _mm256_and_si256(hit0, _mm256_castps_si256(_mm256_cmp_ps(A, vterm, _CMP_GE_OQ)));
           hit1 = _mm256_andnot_si256(term, hit1);
         }
         if (simd_bits(hit1)) {
-          A = simd_composite(L, G, hit1, ti1, tt1, a1, p1.s, A);
+          if constexpr (Shaded)
+            A = simd_composite_queued(vol, queue[grp], L, G, hit1, ti1, tt1, a1, p1, A, vin_max);
+          else
+            A = simd_composite(L, G, hit1, ti1, tt1, a1, p1.s, A);
           term = _mm256_or_si256(
               term,
               _mm256_and_si256(hit1, _mm256_castps_si256(_mm256_cmp_ps(A, vterm, _CMP_GE_OQ))));
@@ -264,7 +278,9 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       const __m256i more = _mm256_cmpgt_epi32(n, kn);
       const int dm =
           simd_bits(_mm256_and_si256(active, _mm256_or_si256(term, _mm256_xor_si256(more, ones))));
-      simd_finish_lanes<false>(vol, termination, pf_ahead, L, st, dm, next, finish);
+      if constexpr (Shaded)
+        if (dm && queue[grp].count) simd_flush_hits(vol, queue[grp], queue[grp].count, L, vin_max);
+      simd_finish_lanes<Shaded>(vol, termination, pf_ahead, L, st, dm, next, finish);
     }
   }
 }

@@ -455,6 +455,30 @@ TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __
   return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
 }
 
+// simd_composite's step for the shaded march with its hit queue: the hits'
+// classified colours and weights w = (1 - A) α' are queued (C += w c is added
+// when the queue is shaded, 8 at a time), A += w and the first hit's distance
+// as simd_composite. Returns the new A.
+template <class T>
+TSUBU_AVX2_INLINE __m256 simd_composite_queued(const VolumeView<T, UniformMap>& vol,
+                                               SimdHitQueue& q, SimdLanes& L,
+                                               const SimdGridLanes& G, __m256i hit, __m256i ti,
+                                               __m256 tt, __m256 a, const SimdSampleAt& p, __m256 A,
+                                               const __m256i* vin_max) {
+  __m256 cr, cg, cb;
+  simd_color(G.color_tab, ti, tt, cr, cg, cb);
+  const __m256 hmask = _mm256_castsi256_ps(hit);
+  const __m256 w = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), A), a);
+  simd_queue_hits(q, simd_bits(hit), p.px, p.py, p.pz, p.s, cr, cg, cb, w);
+  if (q.count >= 8) simd_flush_hits(vol, q, 8, L, vin_max);
+  const __m256 first = simd_ldf(L.first);
+  _mm256_store_ps(
+      L.first,
+      _mm256_blendv_ps(
+          first, p.s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, _mm256_setzero_ps(), _CMP_LT_OQ))));
+  return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
+}
+
 // RayMarch::past_brick in lanes for the samples in cells (ix, iy, iz) whose
 // macro-cells have Chebyshev radius r, the march at sample k, in the lanes
 // `skip` (the others' results are not used): where the ray leaves the node

@@ -472,20 +472,32 @@ TEST(VolumeSimd, QueuedHitsWithAPointLightAlone) {
 // macro-cell; either can be the partial last step. Small macro-cells (many
 // jumps from the second sample), steps with odd and even sample counts, and
 // terminations low enough that the first sample of a round often ends its ray.
-TEST(VolumeSimd, TwoSamplesPerRoundUnshaded) {
+void expect_two_samples_per_round(bool shaded) {
   const StructuredVolumeObject v = marschner_lobb(26);
   for (int brick : {2, 8})
     for (float step : {0.5f, 0.93f, 1.7f})
       for (float term : {1.0f, 0.6f, 0.25f}) {
         SCOPED_TRACE(testing::Message()
                      << "brick " << brick << " step " << step << " term " << term);
-        VolumeRenderParams p = params(step, false, true, term);
+        VolumeRenderParams p = params(step, shaded, true, term);
+        if (shaded) p = with_gradient(p, VolumeGradient::NodeDifferences);
         p.macro_cell_voxels = brick;
         p.transfer_function =
             TransferFunction({{0.0f, {0.2f, 0.3f, 0.9f}}, {1.0f, {0.9f, 0.6f, 0.1f}}},
                              {{0.0f, 0.0f}, {0.55f, 0.0f}, {0.6f, 0.7f}, {1.0f, 0.95f}});
         expect_same_bytes(scene_of(v, p, oblique(v.bounds(), 36)));
       }
+}
+
+TEST(VolumeSimd, TwoSamplesPerRoundUnshaded) {
+  expect_two_samples_per_round(false);
+}
+
+// The same with shading and node gradients of float values (the shaded
+// frame's pair march): both samples' hits go to the queue, k's before k1's,
+// flushed 8 at a time and before a ray ends, also when k ends it.
+TEST(VolumeSimd, TwoSamplesPerRoundShaded) {
+  expect_two_samples_per_round(true);
 }
 
 TEST(VolumeSimd, NoSkippingNoTerminationAndThreads) {
