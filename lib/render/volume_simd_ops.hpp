@@ -102,7 +102,7 @@ TSUBU_AVX2_INLINE SimdCell simd_fetch_cell(const T* v, __m256i base, __m256i mas
 // each), put in lanes by shuffles: `lo` gets the first, `hi` the second.
 TSUBU_AVX2_INLINE void simd_load_pairs(const float* const* p, std::ptrdiff_t o, __m256& lo,
                                        __m256& hi) {
-  const auto pair = [&](int l0, int l1) {
+  const auto pair = [&](int l0, int l1) __attribute__((always_inline)) {
     const __m128 x = _mm_castsi128_ps(_mm_loadu_si64(p[l0] + o));
     return _mm_loadh_pi(x, reinterpret_cast<const __m64*>(p[l1] + o));
   };
@@ -313,60 +313,6 @@ TSUBU_AVX2_INLINE void simd_load_quads_t(const float* const* p, std::ptrdiff_t o
 // y[k][i] (already along y) lerped along z, then x.
 TSUBU_AVX2_INLINE __m256 simd_lerp_zx(const __m256 (&y)[2][2], __m256 fz, __m256 fx) {
   return simd_lerp(simd_lerp(y[0][0], y[1][0], fz), simd_lerp(y[0][1], y[1][1], fz), fx);
-}
-
-// simd_value_node_gradient for 8 lanes at once, every lane's cell interior
-// (`base` its node index): the same differences and lerps, vertical. Per
-// lane 32 values: the rows x - 1 ... x + 2 at the cell's four (y, z) by one
-// 16-byte load each (the cell's own values among them), and the (x, x + 1)
-// pairs at y - 1, y + 2 and z - 1, z + 2 by 8-byte loads. Each component is
-// finished (its differences lerped along y, z, x) before the next is begun,
-// so that few registers are live.
-TSUBU_AVX2_INLINE void simd_value_node_gradient_lanes(const float* v, std::ptrdiff_t oy,
-                                                      std::ptrdiff_t oz, const std::int32_t* base,
-                                                      __m256 fx, __m256 fy, __m256 fz, __m256& gx,
-                                                      __m256& gy, __m256& gz) {
-  const float* p[8];
-  for (int l = 0; l < 8; ++l) p[l] = v + base[l];
-  // d/dx; V[i][j][k]: the cell's values.
-  __m256 V[2][2][2], yl[2][2];  // yl[k][i]: along y
-  for (int k = 0; k < 2; ++k) {
-    __m256 G[2][2];  // [j][i]
-    for (int j = 0; j < 2; ++j) {
-      __m256 r[4];
-      simd_load_quads_t(p, -1 + j * oy + k * oz, r);
-      G[j][0] = simd_half_difference(r[2], r[0]);
-      G[j][1] = simd_half_difference(r[3], r[1]);
-      V[0][j][k] = r[1], V[1][j][k] = r[2];
-    }
-    for (int i = 0; i < 2; ++i) yl[k][i] = simd_lerp(G[0][i], G[1][i], fy);
-  }
-  gx = simd_lerp_zx(yl, fz, fx);
-  // d/dy at (x + i, y + j, z + k): j = 0 is v[y + 1] - v[y - 1], j = 1
-  // v[y + 2] - v[y].
-  for (int k = 0; k < 2; ++k) {
-    __m256 m[2], q[2];
-    simd_load_pairs(p, -oy + k * oz, m[0], m[1]);
-    simd_load_pairs(p, 2 * oy + k * oz, q[0], q[1]);
-    for (int i = 0; i < 2; ++i)
-      yl[k][i] = simd_lerp(simd_half_difference(V[i][1][k], m[i]),
-                           simd_half_difference(q[i], V[i][0][k]), fy);
-  }
-  gy = simd_lerp_zx(yl, fz, fx);
-  // d/dz: k = 0 is v[z + 1] - v[z - 1], k = 1 v[z + 2] - v[z].
-  __m256 G[2][2][2];  // [i][j][k]
-  for (int j = 0; j < 2; ++j) {
-    __m256 m[2], q[2];
-    simd_load_pairs(p, -oz + j * oy, m[0], m[1]);
-    simd_load_pairs(p, 2 * oz + j * oy, q[0], q[1]);
-    for (int i = 0; i < 2; ++i) {
-      G[i][j][0] = simd_half_difference(V[i][j][1], m[i]);
-      G[i][j][1] = simd_half_difference(q[i], V[i][j][0]);
-    }
-  }
-  for (int k = 0; k < 2; ++k)
-    for (int i = 0; i < 2; ++i) yl[k][i] = simd_lerp(G[i][0][k], G[i][1][k], fy);
-  gz = simd_lerp_zx(yl, fz, fx);
 }
 
 // The node range [lo, hi] along one axis of the cube of Chebyshev radius r

@@ -40,14 +40,18 @@ TSUBU_AVX2_INLINE SimdVec3 simd_blend(const SimdVec3& a, const SimdVec3& b, __m2
           _mm256_blendv_ps(a.z, b.z, m)};
 }
 
-// integer_power(x, n) in lanes: the same products in the same order.
-TSUBU_AVX2_INLINE __m256 simd_integer_power(__m256 x, int n) {
-  __m256 r = _mm256_set1_ps(1.0f), b = x;
+// integer_power(x[b], n) in lanes for N batches: the same products in the
+// same order, the batches' products interleaved.
+template <int N>
+TSUBU_AVX2_INLINE void simd_integer_power(const __m256* x, int n, __m256* r) {
+  __m256 b[N];
+  for (int j = 0; j < N; ++j) r[j] = _mm256_set1_ps(1.0f), b[j] = x[j];
   for (;;) {
-    if (n & 1) r = _mm256_mul_ps(r, b);
+    if (n & 1)
+      for (int j = 0; j < N; ++j) r[j] = _mm256_mul_ps(r[j], b[j]);
     n >>= 1;
-    if (n == 0) return r;
-    b = _mm256_mul_ps(b, b);
+    if (n == 0) return;
+    for (int j = 0; j < N; ++j) b[j] = _mm256_mul_ps(b[j], b[j]);
   }
 }
 
@@ -83,90 +87,125 @@ inline SimdShadeSetup make_simd_shade_setup(const Shading& s, const Light* light
   return u;
 }
 
-// The shaded colour of the lanes in `mask` (others come back as `color`):
-// colour c, unit normal n, world position p (read only with a point light),
-// view direction v (unit, eye to point), as shade(s, c, n, p, v, lights,
-// count) of the setup's shading and lights.
-TSUBU_AVX2_INLINE SimdVec3 simd_shade(const SimdShadeSetup& u, const SimdVec3& color, SimdVec3 n,
-                                      const SimdVec3& p, const SimdVec3& v, __m256 mask) {
+// The shaded colour of the lanes in `mask[j]` of N batches j (others keep
+// their colour): colour c[j] (shaded in place), unit normal n[j], world
+// position p[j] (read only with a point light), view direction v[j] (unit,
+// eye to point), as shade(s, c, n, p, v, lights, count) of the setup's
+// shading and lights. The batches' operations are interleaved (independent
+// chains for the core); a branch skips a step only when no lane of any batch
+// needs it, and the lanes that do not are blended away as in one batch.
+template <int N>
+TSUBU_AVX2_INLINE void simd_shade(const SimdShadeSetup& u, SimdVec3* c, const SimdVec3* n_in,
+                                  const SimdVec3* p, const SimdVec3* v, const __m256* mask) {
   const Shading& s = *u.s;
-  if (!s.enabled() || u.count == 0) return color;
+  if (!s.enabled() || u.count == 0) return;
   const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
-  if (s.two_sided) n = simd_blend(n, simd_neg(n), _mm256_cmp_ps(simd_dot(n, v), zero, _CMP_GT_OQ));
+  SimdVec3 n[N];
+  for (int j = 0; j < N; ++j) n[j] = n_in[j];
+  if (s.two_sided)
+    for (int j = 0; j < N; ++j)
+      n[j] =
+          simd_blend(n[j], simd_neg(n[j]), _mm256_cmp_ps(simd_dot(n[j], v[j]), zero, _CMP_GT_OQ));
   const __m256 amb = _mm256_set1_ps(s.ambient);
-  SimdVec3 out{_mm256_mul_ps(amb, color.x), _mm256_mul_ps(amb, color.y),
-               _mm256_mul_ps(amb, color.z)};
+  SimdVec3 out[N];
+  for (int j = 0; j < N; ++j)
+    out[j] = {_mm256_mul_ps(amb, c[j].x), _mm256_mul_ps(amb, c[j].y), _mm256_mul_ps(amb, c[j].z)};
   for (std::size_t i = 0; i < u.count; ++i) {
     const Light& l = u.lights[i];
     const bool kept = i < SimdShadeSetup::kLights;
     // Light::to_light; a directional light's is the same at every point.
-    SimdVec3 L;
+    SimdVec3 L[N];
     if (l.type == LightType::Point) {
-      const SimdVec3 d{_mm256_sub_ps(_mm256_set1_ps(l.position.x), p.x),
-                       _mm256_sub_ps(_mm256_set1_ps(l.position.y), p.y),
-                       _mm256_sub_ps(_mm256_set1_ps(l.position.z), p.z)};
-      const __m256 len = _mm256_sqrt_ps(simd_dot(d, d));
-      const __m256 has = _mm256_cmp_ps(len, zero, _CMP_GT_OQ);
-      L = simd_blend({zero, zero, one},
-                     {_mm256_div_ps(d.x, len), _mm256_div_ps(d.y, len), _mm256_div_ps(d.z, len)},
-                     has);
+      for (int j = 0; j < N; ++j) {
+        const SimdVec3 d{_mm256_sub_ps(_mm256_set1_ps(l.position.x), p[j].x),
+                         _mm256_sub_ps(_mm256_set1_ps(l.position.y), p[j].y),
+                         _mm256_sub_ps(_mm256_set1_ps(l.position.z), p[j].z)};
+        const __m256 len = _mm256_sqrt_ps(simd_dot(d, d));
+        const __m256 has = _mm256_cmp_ps(len, zero, _CMP_GT_OQ);
+        L[j] = simd_blend(
+            {zero, zero, one},
+            {_mm256_div_ps(d.x, len), _mm256_div_ps(d.y, len), _mm256_div_ps(d.z, len)}, has);
+      }
     } else {
       const glm::vec3 to = kept ? u.to[i] : l.to_light(glm::vec3(0.0f));
-      L = {_mm256_set1_ps(to.x), _mm256_set1_ps(to.y), _mm256_set1_ps(to.z)};
+      for (int j = 0; j < N; ++j)
+        L[j] = {_mm256_set1_ps(to.x), _mm256_set1_ps(to.y), _mm256_set1_ps(to.z)};
     }
-    const __m256 ndl = simd_dot(n, L);
-    const __m256 lit = _mm256_and_ps(mask, _mm256_cmp_ps(ndl, zero, _CMP_GT_OQ));
-    if (_mm256_movemask_ps(lit) == 0) continue;
+    __m256 ndl[N], lit[N];
+    int any = 0;
+    for (int j = 0; j < N; ++j) {
+      ndl[j] = simd_dot(n[j], L[j]);
+      lit[j] = _mm256_and_ps(mask[j], _mm256_cmp_ps(ndl[j], zero, _CMP_GT_OQ));
+      any |= _mm256_movemask_ps(lit[j]);
+    }
+    if (any == 0) continue;
     const glm::vec3 lc = kept ? u.lc[i] : l.color * l.intensity;
     const __m256 lcx = _mm256_set1_ps(lc.x), lcy = _mm256_set1_ps(lc.y), lcz = _mm256_set1_ps(lc.z);
     // out += s.diffuse * ndl * color * lc
-    const __m256 k = _mm256_mul_ps(_mm256_set1_ps(s.diffuse), ndl);
-    out.x = _mm256_blendv_ps(
-        out.x, _mm256_add_ps(out.x, _mm256_mul_ps(_mm256_mul_ps(k, color.x), lcx)), lit);
-    out.y = _mm256_blendv_ps(
-        out.y, _mm256_add_ps(out.y, _mm256_mul_ps(_mm256_mul_ps(k, color.y), lcy)), lit);
-    out.z = _mm256_blendv_ps(
-        out.z, _mm256_add_ps(out.z, _mm256_mul_ps(_mm256_mul_ps(k, color.z), lcz)), lit);
+    for (int j = 0; j < N; ++j) {
+      const __m256 k = _mm256_mul_ps(_mm256_set1_ps(s.diffuse), ndl[j]);
+      SimdVec3& o = out[j];
+      o.x = _mm256_blendv_ps(o.x, _mm256_add_ps(o.x, _mm256_mul_ps(_mm256_mul_ps(k, c[j].x), lcx)),
+                             lit[j]);
+      o.y = _mm256_blendv_ps(o.y, _mm256_add_ps(o.y, _mm256_mul_ps(_mm256_mul_ps(k, c[j].y), lcy)),
+                             lit[j]);
+      o.z = _mm256_blendv_ps(o.z, _mm256_add_ps(o.z, _mm256_mul_ps(_mm256_mul_ps(k, c[j].z), lcz)),
+                             lit[j]);
+    }
     if (!u.specular) continue;
-    __m256 spec;
-    if (s.model == ShadingModel::Phong) {
-      const __m256 t = _mm256_mul_ps(_mm256_set1_ps(2.0f), ndl);
-      const SimdVec3 R{_mm256_sub_ps(_mm256_mul_ps(t, n.x), L.x),
-                       _mm256_sub_ps(_mm256_mul_ps(t, n.y), L.y),
-                       _mm256_sub_ps(_mm256_mul_ps(t, n.z), L.z)};
-      spec = simd_dot(R, simd_neg(v));
-    } else {
-      const SimdVec3 h{_mm256_sub_ps(L.x, v.x), _mm256_sub_ps(L.y, v.y), _mm256_sub_ps(L.z, v.z)};
-      const __m256 hl = _mm256_sqrt_ps(simd_dot(h, h));
-      const __m256 hp = _mm256_cmp_ps(hl, zero, _CMP_GT_OQ);
-      const SimdVec3 hn{_mm256_div_ps(h.x, hl), _mm256_div_ps(h.y, hl), _mm256_div_ps(h.z, hl)};
-      spec = _mm256_and_ps(hp, simd_dot(n, hn));
+    __m256 spec[N];
+    for (int j = 0; j < N; ++j) {
+      if (s.model == ShadingModel::Phong) {
+        const __m256 t = _mm256_mul_ps(_mm256_set1_ps(2.0f), ndl[j]);
+        const SimdVec3 R{_mm256_sub_ps(_mm256_mul_ps(t, n[j].x), L[j].x),
+                         _mm256_sub_ps(_mm256_mul_ps(t, n[j].y), L[j].y),
+                         _mm256_sub_ps(_mm256_mul_ps(t, n[j].z), L[j].z)};
+        spec[j] = simd_dot(R, simd_neg(v[j]));
+      } else {
+        const SimdVec3 h{_mm256_sub_ps(L[j].x, v[j].x), _mm256_sub_ps(L[j].y, v[j].y),
+                         _mm256_sub_ps(L[j].z, v[j].z)};
+        const __m256 hl = _mm256_sqrt_ps(simd_dot(h, h));
+        const __m256 hp = _mm256_cmp_ps(hl, zero, _CMP_GT_OQ);
+        const SimdVec3 hn{_mm256_div_ps(h.x, hl), _mm256_div_ps(h.y, hl), _mm256_div_ps(h.z, hl)};
+        spec[j] = _mm256_and_ps(hp, simd_dot(n[j], hn));
+      }
     }
-    const __m256 sp = _mm256_and_ps(lit, _mm256_cmp_ps(spec, zero, _CMP_GT_OQ));
-    const int sm = _mm256_movemask_ps(sp);
-    if (sm == 0) continue;
-    // specular_power(std::min(spec, 1), shininess); std::min(spec, 1) is
-    // (1 < spec) ? 1 : spec. Lanes outside `sp` are blended away below.
-    const __m256 base = _mm256_min_ps(one, spec);
-    __m256 pw;
+    __m256 sp[N], base[N], pw[N];
+    int sm[N], sm_any = 0;
+    for (int j = 0; j < N; ++j) {
+      sp[j] = _mm256_and_ps(lit[j], _mm256_cmp_ps(spec[j], zero, _CMP_GT_OQ));
+      sm[j] = _mm256_movemask_ps(sp[j]);
+      sm_any |= sm[j];
+      // specular_power(std::min(spec, 1), shininess); std::min(spec, 1) is
+      // (1 < spec) ? 1 : spec. Lanes outside `sp` are blended away below.
+      base[j] = _mm256_min_ps(one, spec[j]);
+    }
+    if (sm_any == 0) continue;
     if (u.power >= 0) {
-      pw = simd_integer_power(base, u.power);
+      simd_integer_power<N>(base, u.power, pw);
     } else {
-      alignas(32) float b[8], w[8];
-      _mm256_store_ps(b, base);
-      for (int j = 0; j < 8; ++j) w[j] = sm >> j & 1 ? std::pow(b[j], s.shininess) : 0.0f;
-      pw = _mm256_load_ps(w);
+      for (int j = 0; j < N; ++j) {
+        alignas(32) float bs[8], w[8];
+        _mm256_store_ps(bs, base[j]);
+        for (int e = 0; e < 8; ++e) w[e] = sm[j] >> e & 1 ? std::pow(bs[e], s.shininess) : 0.0f;
+        pw[j] = _mm256_load_ps(w);
+      }
     }
-    const __m256 ks = _mm256_mul_ps(_mm256_set1_ps(s.specular), pw);
-    out.x = _mm256_blendv_ps(out.x, _mm256_add_ps(out.x, _mm256_mul_ps(ks, lcx)), sp);
-    out.y = _mm256_blendv_ps(out.y, _mm256_add_ps(out.y, _mm256_mul_ps(ks, lcy)), sp);
-    out.z = _mm256_blendv_ps(out.z, _mm256_add_ps(out.z, _mm256_mul_ps(ks, lcz)), sp);
+    for (int j = 0; j < N; ++j) {
+      const __m256 ks = _mm256_mul_ps(_mm256_set1_ps(s.specular), pw[j]);
+      SimdVec3& o = out[j];
+      o.x = _mm256_blendv_ps(o.x, _mm256_add_ps(o.x, _mm256_mul_ps(ks, lcx)), sp[j]);
+      o.y = _mm256_blendv_ps(o.y, _mm256_add_ps(o.y, _mm256_mul_ps(ks, lcy)), sp[j]);
+      o.z = _mm256_blendv_ps(o.z, _mm256_add_ps(o.z, _mm256_mul_ps(ks, lcz)), sp[j]);
+    }
   }
   // glm::clamp(out, 0, 1) = min(max(out, 0), 1).
-  const SimdVec3 c{_mm256_min_ps(one, _mm256_max_ps(zero, out.x)),
-                   _mm256_min_ps(one, _mm256_max_ps(zero, out.y)),
-                   _mm256_min_ps(one, _mm256_max_ps(zero, out.z))};
-  return simd_blend(color, c, mask);
+  for (int j = 0; j < N; ++j) {
+    const SimdVec3 cl{_mm256_min_ps(one, _mm256_max_ps(zero, out[j].x)),
+                      _mm256_min_ps(one, _mm256_max_ps(zero, out[j].y)),
+                      _mm256_min_ps(one, _mm256_max_ps(zero, out[j].z))};
+    c[j] = simd_blend(c[j], cl, mask[j]);
+  }
 }
 
 // The lanes of `hit` whose cell (ix, iy, iz) has 1 <= i < vin_max per axis.
@@ -194,53 +233,64 @@ constexpr bool simd_values_give_node_gradients(const GridSampler<T>& g) {
     return false;
 }
 
-// shade_sample for the lanes in `hit` from their gradients g in index units:
-// the normal -(g * inv_spacing) through the normal matrix, kept where its
-// length is finite and above 0, normalised, the world position (only a point
-// light reads it: object-space rays ro + s rd, else unused) and simd_shade;
-// cr, cg, cb come back shaded where the normal is kept.
-template <class T>
+// shade_sample for the lanes in `hit[j]` of N batches j from their gradients
+// g[j] in index units: the normal -(g * inv_spacing) through the normal
+// matrix, kept where its length is finite and above 0, normalised, the world
+// position (only a point light reads it: object-space rays ro + s rd, else
+// unused) and simd_shade; c[j] (the classified colour) comes back shaded
+// where the normal is kept. The batches' operations are interleaved.
+template <int N, class T>
 TSUBU_AVX2_INLINE void simd_shade_gradient(const VolumeView<T, UniformMap>& vol,
-                                           const SimdShadeSetup& u, __m256 hit, __m256 gx,
-                                           __m256 gy, __m256 gz, __m256 s, const SimdVec3& ro,
-                                           const SimdVec3& rd, const SimdVec3& vd, __m256& cr,
-                                           __m256& cg, __m256& cb) {
+                                           const SimdShadeSetup& u, const __m256* hit,
+                                           const SimdVec3* g, const __m256* s, const SimdVec3* ro,
+                                           const SimdVec3* rd, const SimdVec3* vd, SimdVec3* c) {
   const __m256 zero = _mm256_setzero_ps();
   const glm::mat3& nm = vol.normal_matrix;
   const glm::mat4& mm = vol.model;
   const glm::vec3 iw = vol.map.inv_spacing;
   const __m256 sgn = _mm256_set1_ps(-0.0f);
-  const __m256 ngx = _mm256_xor_ps(_mm256_mul_ps(gx, _mm256_set1_ps(iw.x)), sgn);
-  const __m256 ngy = _mm256_xor_ps(_mm256_mul_ps(gy, _mm256_set1_ps(iw.y)), sgn);
-  const __m256 ngz = _mm256_xor_ps(_mm256_mul_ps(gz, _mm256_set1_ps(iw.z)), sgn);
-  SimdVec3 nv;
-  __m256* nvc[3] = {&nv.x, &nv.y, &nv.z};
-  for (int r = 0; r < 3; ++r)
-    *nvc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(nm[0][r]), ngx),
-                                          _mm256_mul_ps(_mm256_set1_ps(nm[1][r]), ngy)),
-                            _mm256_mul_ps(_mm256_set1_ps(nm[2][r]), ngz));
-  const __m256 nl = _mm256_sqrt_ps(simd_dot(nv, nv));
-  const __m256 ok = _mm256_and_ps(
-      hit, _mm256_and_ps(_mm256_cmp_ps(nl, zero, _CMP_GT_OQ),
-                         _mm256_cmp_ps(nl, _mm256_set1_ps(std::numeric_limits<float>::infinity()),
-                                       _CMP_LT_OQ)));
-  if (_mm256_movemask_ps(ok) == 0) return;
-  const SimdVec3 nn{_mm256_div_ps(nv.x, nl), _mm256_div_ps(nv.y, nl), _mm256_div_ps(nv.z, nl)};
-  SimdVec3 pw{zero, zero, zero};
-  if (u.point) {
-    const __m256 qx = _mm256_add_ps(ro.x, _mm256_mul_ps(s, rd.x));
-    const __m256 qy = _mm256_add_ps(ro.y, _mm256_mul_ps(s, rd.y));
-    const __m256 qz = _mm256_add_ps(ro.z, _mm256_mul_ps(s, rd.z));
-    // glm's mat4 * vec4(q, 1): (m0 q.x + m1 q.y) + (m2 q.z + m3).
-    __m256* pwc[3] = {&pw.x, &pw.y, &pw.z};
+  SimdVec3 nv[N];
+  __m256 nl[N], ok[N];
+  int any = 0;
+  for (int j = 0; j < N; ++j) {
+    const __m256 ngx = _mm256_xor_ps(_mm256_mul_ps(g[j].x, _mm256_set1_ps(iw.x)), sgn);
+    const __m256 ngy = _mm256_xor_ps(_mm256_mul_ps(g[j].y, _mm256_set1_ps(iw.y)), sgn);
+    const __m256 ngz = _mm256_xor_ps(_mm256_mul_ps(g[j].z, _mm256_set1_ps(iw.z)), sgn);
+    __m256* nvc[3] = {&nv[j].x, &nv[j].y, &nv[j].z};
     for (int r = 0; r < 3; ++r)
-      *pwc[r] = _mm256_add_ps(
-          _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
-                        _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
-          _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz), _mm256_set1_ps(mm[3][r])));
+      *nvc[r] = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(nm[0][r]), ngx),
+                                            _mm256_mul_ps(_mm256_set1_ps(nm[1][r]), ngy)),
+                              _mm256_mul_ps(_mm256_set1_ps(nm[2][r]), ngz));
   }
-  const SimdVec3 c = simd_shade(u, {cr, cg, cb}, nn, pw, vd, ok);
-  cr = c.x, cg = c.y, cb = c.z;
+  for (int j = 0; j < N; ++j) {
+    nl[j] = _mm256_sqrt_ps(simd_dot(nv[j], nv[j]));
+    ok[j] = _mm256_and_ps(
+        hit[j],
+        _mm256_and_ps(_mm256_cmp_ps(nl[j], zero, _CMP_GT_OQ),
+                      _mm256_cmp_ps(nl[j], _mm256_set1_ps(std::numeric_limits<float>::infinity()),
+                                    _CMP_LT_OQ)));
+    any |= _mm256_movemask_ps(ok[j]);
+  }
+  if (any == 0) return;
+  SimdVec3 nn[N], pw[N];
+  for (int j = 0; j < N; ++j) {
+    nn[j] = {_mm256_div_ps(nv[j].x, nl[j]), _mm256_div_ps(nv[j].y, nl[j]),
+             _mm256_div_ps(nv[j].z, nl[j])};
+    pw[j] = {zero, zero, zero};
+    if (u.point) {
+      const __m256 qx = _mm256_add_ps(ro[j].x, _mm256_mul_ps(s[j], rd[j].x));
+      const __m256 qy = _mm256_add_ps(ro[j].y, _mm256_mul_ps(s[j], rd[j].y));
+      const __m256 qz = _mm256_add_ps(ro[j].z, _mm256_mul_ps(s[j], rd[j].z));
+      // glm's mat4 * vec4(q, 1): (m0 q.x + m1 q.y) + (m2 q.z + m3).
+      __m256* pwc[3] = {&pw[j].x, &pw[j].y, &pw[j].z};
+      for (int r = 0; r < 3; ++r)
+        *pwc[r] = _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[0][r]), qx),
+                          _mm256_mul_ps(_mm256_set1_ps(mm[1][r]), qy)),
+            _mm256_add_ps(_mm256_mul_ps(_mm256_set1_ps(mm[2][r]), qz), _mm256_set1_ps(mm[3][r])));
+    }
+  }
+  simd_shade<N>(u, c, nn, pw, vd, ok);
 }
 
 // One round of march_exact_simd with VolumeGradient::SampleDifferences
@@ -277,21 +327,28 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
     L.gx[l] = gr.x, L.gy[l] = gr.y, L.gz[l] = gr.z;
   }
   const SimdShadeSetup u = make_simd_shade_setup(*vol.shading, vol.lights, vol.light_count);
-  simd_shade_gradient(vol, u, _mm256_castsi256_ps(hit), simd_ldf(L.gx), simd_ldf(L.gy),
-                      simd_ldf(L.gz), s, {simd_ldf(L.rox), simd_ldf(L.roy), simd_ldf(L.roz)},
-                      {simd_ldf(L.rdx), simd_ldf(L.rdy), simd_ldf(L.rdz)},
-                      {simd_ldf(L.vdx), simd_ldf(L.vdy), simd_ldf(L.vdz)}, cr, cg, cb);
+  const __m256 hm8 = _mm256_castsi256_ps(hit);
+  const SimdVec3 gr{simd_ldf(L.gx), simd_ldf(L.gy), simd_ldf(L.gz)};
+  const SimdVec3 ro{simd_ldf(L.rox), simd_ldf(L.roy), simd_ldf(L.roz)};
+  const SimdVec3 rd{simd_ldf(L.rdx), simd_ldf(L.rdy), simd_ldf(L.rdz)};
+  const SimdVec3 vd{simd_ldf(L.vdx), simd_ldf(L.vdy), simd_ldf(L.vdz)};
+  SimdVec3 c{cr, cg, cb};
+  simd_shade_gradient<1>(vol, u, &hm8, &gr, &s, &ro, &rd, &vd, &c);
+  cr = c.x, cg = c.y, cb = c.z;
 }
 
 // Compaction of the shaded samples (march_exact_simd with node gradients):
 // a sample's opacity alone decides its ray's termination, so the march
 // queues each hit (its index-space position, distance, classified colour,
-// weight w and lane) and shades the queue 8 at a time, then adds w c to each
+// weight w and lane) and shades the queue 16 at a time, then adds w c to each
 // ray in queue order, which is its sample order; the queue is flushed before
 // a lane's ray is finished or replaced. The same float operations as
 // shading and compositing in the round, so the same bytes.
 struct alignas(32) SimdHitQueue {
-  static constexpr int kCapacity = 16;  // under 8 between rounds, plus one round
+  // Shaded kBatches x 8 at a time, the batches interleaved (independent
+  // latency chains for the core).
+  static constexpr int kBatches = 2, kFlushAt = 8 * kBatches;
+  static constexpr int kCapacity = kFlushAt + 8;  // under kFlushAt between rounds, plus one round
   float px[kCapacity], py[kCapacity], pz[kCapacity], s[kCapacity];
   float cr[kCapacity], cg[kCapacity], cb[kCapacity], w[kCapacity];
   std::int32_t lane[kCapacity];  // 0 ... 7 in every slot, used or not
@@ -320,7 +377,7 @@ TSUBU_AVX2_INLINE void simd_put_packed(float* dst, __m256 v, __m256i idx) {
   _mm256_storeu_ps(dst, _mm256_permutevar8x32_ps(v, idx));
 }
 
-// Appends the lanes `hm` of a round (in lane order) to q (q.count < 8).
+// Appends the lanes `hm` of a round (in lane order) to q (q.count < kFlushAt).
 TSUBU_AVX2_INLINE void simd_queue_hits(SimdHitQueue& q, int hm, __m256 px, __m256 py, __m256 pz,
                                        __m256 s, __m256 cr, __m256 cg, __m256 cb, __m256 w) {
   const __m256i idx = _mm256_load_si256(reinterpret_cast<const __m256i*>(kSimdCompress.idx[hm]));
@@ -340,99 +397,221 @@ TSUBU_AVX2_INLINE SimdVec3 simd_from_lanes(const float* x, const float* y, const
           _mm256_permutevar8x32_ps(simd_ldf(z), lane)};
 }
 
-// Shades the first nq (1 ... 8) entries of q, adds w c to their rays in
-// queue order and drops them from q. The cell and fractions come from the
+// simd_value_node_gradient (volume_simd_ops.hpp) for N batches of 8 lanes,
+// every lane's cell interior (batch j's node indices at base + 8 j): the
+// same differences and lerps, vertical. Per lane 32 values: the rows
+// x - 1 ... x + 2 at the cell's four (y, z) by one 16-byte load each (the
+// cell's own values among them), and the (x, x + 1) pairs at y - 1, y + 2
+// and z - 1, z + 2 by 8-byte loads. Each component is finished (its
+// differences lerped along y, z, x) before the next is begun, so that few
+// registers are live; the batches' steps are interleaved (independent
+// chains for the core).
+template <int N>
+TSUBU_AVX2_INLINE void simd_value_node_gradient_batches(const float* v, std::ptrdiff_t oy,
+                                                        std::ptrdiff_t oz, const std::int32_t* base,
+                                                        const __m256* fx, const __m256* fy,
+                                                        const __m256* fz, SimdVec3* gr) {
+  const float* p[N][8];
+  for (int j = 0; j < N; ++j)
+    for (int l = 0; l < 8; ++l) p[j][l] = v + base[8 * j + l];
+  // d/dx; V[j][i][jy][k]: the cells' values.
+  __m256 V[N][2][2][2], yl[N][2][2];  // yl[j][k][i]: along y
+  for (int k = 0; k < 2; ++k) {
+    __m256 G[N][2][2];  // [j][jy][i]
+    for (int jy = 0; jy < 2; ++jy)
+      for (int j = 0; j < N; ++j) {
+        __m256 r[4];
+        simd_load_quads_t(p[j], -1 + jy * oy + k * oz, r);
+        G[j][jy][0] = simd_half_difference(r[2], r[0]);
+        G[j][jy][1] = simd_half_difference(r[3], r[1]);
+        V[j][0][jy][k] = r[1], V[j][1][jy][k] = r[2];
+      }
+    for (int j = 0; j < N; ++j)
+      for (int i = 0; i < 2; ++i) yl[j][k][i] = simd_lerp(G[j][0][i], G[j][1][i], fy[j]);
+  }
+  for (int j = 0; j < N; ++j) gr[j].x = simd_lerp_zx(yl[j], fz[j], fx[j]);
+  // d/dy at (x + i, y + jy, z + k): jy = 0 is v[y + 1] - v[y - 1], jy = 1
+  // v[y + 2] - v[y].
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < N; ++j) {
+      __m256 m[2], q[2];
+      simd_load_pairs(p[j], -oy + k * oz, m[0], m[1]);
+      simd_load_pairs(p[j], 2 * oy + k * oz, q[0], q[1]);
+      for (int i = 0; i < 2; ++i)
+        yl[j][k][i] = simd_lerp(simd_half_difference(V[j][i][1][k], m[i]),
+                                simd_half_difference(q[i], V[j][i][0][k]), fy[j]);
+    }
+  for (int j = 0; j < N; ++j) gr[j].y = simd_lerp_zx(yl[j], fz[j], fx[j]);
+  // d/dz: k = 0 is v[z + 1] - v[z - 1], k = 1 v[z + 2] - v[z].
+  __m256 G[N][2][2][2];  // [j][i][jy][k]
+  for (int jy = 0; jy < 2; ++jy)
+    for (int j = 0; j < N; ++j) {
+      __m256 m[2], q[2];
+      simd_load_pairs(p[j], -oz + jy * oy, m[0], m[1]);
+      simd_load_pairs(p[j], 2 * oz + jy * oy, q[0], q[1]);
+      for (int i = 0; i < 2; ++i) {
+        G[j][i][jy][0] = simd_half_difference(V[j][i][jy][1], m[i]);
+        G[j][i][jy][1] = simd_half_difference(q[i], V[j][i][jy][0]);
+      }
+    }
+  for (int j = 0; j < N; ++j) {
+    for (int k = 0; k < 2; ++k)
+      for (int i = 0; i < 2; ++i) yl[j][k][i] = simd_lerp(G[j][i][0][k], G[j][i][1][k], fy[j]);
+    gr[j].z = simd_lerp_zx(yl[j], fz[j], fx[j]);
+  }
+}
+
+// The first nq (8 (N - 1) < nq <= 8 N) entries of q as N batches of 8 (see
+// simd_flush_hits), each batch's node gradients and shading as in one batch,
+// their operations interleaved where every batch has 3 or more interior
+// cells.
+template <int N, class T, class Lanes>
+TSUBU_AVX2_INLINE void simd_flush_batches(const VolumeView<T, UniformMap>& vol, SimdHitQueue& q,
+                                          int nq, Lanes& L, const __m256i* vin_max) {
+  const GridSampler<T>& g = vol.grid;
+  __m256 fx[N], fy[N], fz[N], hit[N];
+  __m256i ix[N], iy[N], iz[N];
+  for (int j = 0; j < N; ++j) {
+    const int o = 8 * j;
+    fx[j] = simd_locate_axis(simd_ldf(q.px + o), _mm256_set1_ps(g.hi.x),
+                             _mm256_set1_epi32(g.cell_max.x), ix[j]);
+    fy[j] = simd_locate_axis(simd_ldf(q.py + o), _mm256_set1_ps(g.hi.y),
+                             _mm256_set1_epi32(g.cell_max.y), iy[j]);
+    fz[j] = simd_locate_axis(simd_ldf(q.pz + o), _mm256_set1_ps(g.hi.z),
+                             _mm256_set1_epi32(g.cell_max.z), iz[j]);
+    hit[j] = _mm256_castsi256_ps(
+        _mm256_cmpgt_epi32(_mm256_set1_epi32(nq - o), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7)));
+  }
+  // The node gradients: interior float cells from the values (in lanes when
+  // 3 or more of a batch are interior), the rest from the cache one lane at
+  // a time.
+  SimdVec3 gr[N];
+  int rest[N];
+  for (int j = 0; j < N; ++j) rest[j] = nq - 8 * j >= 8 ? 0xff : (1 << (nq - 8 * j)) - 1;
+  bool in_lanes = false;
+  alignas(32) float gs[N][3][8] = {};
+  if constexpr (std::is_same_v<T, float>) {
+    if (simd_values_give_node_gradients(g)) {
+      alignas(32) std::int32_t b[8 * N];
+      int im[N];
+      in_lanes = true;
+      for (int j = 0; j < N; ++j) {
+        const __m256i base = _mm256_add_epi32(
+            ix[j], _mm256_add_epi32(
+                       _mm256_mullo_epi32(iy[j], _mm256_set1_epi32(std::int32_t(g.stride_y))),
+                       _mm256_mullo_epi32(iz[j], _mm256_set1_epi32(std::int32_t(g.stride_z)))));
+        const __m256i inside =
+            simd_interior_cells(_mm256_castps_si256(hit[j]), ix[j], iy[j], iz[j], vin_max);
+        im[j] = simd_bits(inside);
+        if (__builtin_popcount(unsigned(im[j])) >= 3) {
+          // The other lanes take the first interior lane's cell.
+          const __m256i first =
+              _mm256_permutevar8x32_epi32(base, _mm256_set1_epi32(__builtin_ctz(unsigned(im[j]))));
+          simd_sti(b + 8 * j, _mm256_blendv_epi8(first, base, inside));
+        } else {
+          in_lanes = false;
+          simd_sti(b + 8 * j, base);
+        }
+        rest[j] &= ~im[j];
+      }
+      if (in_lanes) {
+        simd_value_node_gradient_batches<N>(g.values, g.oy, g.oz, b, fx, fy, fz, gr);
+      } else {
+        for (int j = 0; j < N; ++j) {
+          if (__builtin_popcount(unsigned(im[j])) >= 3) {
+            SimdVec3 one;
+            simd_value_node_gradient_batches<1>(g.values, g.oy, g.oz, b + 8 * j, fx + j, fy + j,
+                                                fz + j, &one);
+            _mm256_store_ps(gs[j][0], one.x), _mm256_store_ps(gs[j][1], one.y);
+            _mm256_store_ps(gs[j][2], one.z);
+          } else if (im[j]) {
+            alignas(32) float f[3][8];
+            _mm256_store_ps(f[0], fx[j]), _mm256_store_ps(f[1], fy[j]);
+            _mm256_store_ps(f[2], fz[j]);
+            simd_value_node_gradient(g.values, g.oy, g.oz, im[j], b + 8 * j, f[0], f[1], f[2],
+                                     gs[j][0], gs[j][1], gs[j][2]);
+          }
+        }
+      }
+    }
+  }
+  for (int j = 0; j < N; ++j) {
+    if (!rest[j]) continue;
+    if (in_lanes) {
+      _mm256_store_ps(gs[j][0], gr[j].x), _mm256_store_ps(gs[j][1], gr[j].y);
+      _mm256_store_ps(gs[j][2], gr[j].z);
+    }
+    alignas(32) std::int32_t i[3][8];
+    alignas(32) float f[3][8];
+    simd_sti(i[0], ix[j]), simd_sti(i[1], iy[j]), simd_sti(i[2], iz[j]);
+    _mm256_store_ps(f[0], fx[j]), _mm256_store_ps(f[1], fy[j]), _mm256_store_ps(f[2], fz[j]);
+    simd_node_gradient(*vol.node_gradients, rest[j], i[0], i[1], i[2], f[0], f[1], f[2], gs[j][0],
+                       gs[j][1], gs[j][2]);
+    gr[j] = {simd_ldf(gs[j][0]), simd_ldf(gs[j][1]), simd_ldf(gs[j][2])};
+  }
+  if (!in_lanes)
+    for (int j = 0; j < N; ++j)
+      gr[j] = {simd_ldf(gs[j][0]), simd_ldf(gs[j][1]), simd_ldf(gs[j][2])};
+  // The rays' view directions (and for a point light their object-space
+  // rays) from their lanes.
+  SimdVec3 vd[N], ro[N]{}, rd[N]{}, c[N];
+  __m256 s[N];
+  for (int j = 0; j < N; ++j) {
+    const int o = 8 * j;
+    const __m256i lane = simd_ldi(q.lane + o);
+    vd[j] = simd_from_lanes(L.vdx, L.vdy, L.vdz, lane);
+    if (q.setup.point) {
+      ro[j] = simd_from_lanes(L.rox, L.roy, L.roz, lane);
+      rd[j] = simd_from_lanes(L.rdx, L.rdy, L.rdz, lane);
+    }
+    c[j] = {simd_ldf(q.cr + o), simd_ldf(q.cg + o), simd_ldf(q.cb + o)};
+    s[j] = simd_ldf(q.s + o);
+  }
+  simd_shade_gradient<N>(vol, q.setup, hit, gr, s, ro, rd, vd, c);
+  // integrate_exact's C += w c, per ray in sample order (the products w c in
+  // lanes: the same float products).
+  alignas(32) float wc[3][8 * N];
+  for (int j = 0; j < N; ++j) {
+    const __m256 w = simd_ldf(q.w + 8 * j);
+    _mm256_store_ps(wc[0] + 8 * j, _mm256_mul_ps(w, c[j].x));
+    _mm256_store_ps(wc[1] + 8 * j, _mm256_mul_ps(w, c[j].y));
+    _mm256_store_ps(wc[2] + 8 * j, _mm256_mul_ps(w, c[j].z));
+  }
+  for (int e = 0; e < nq; ++e) {
+    const int l = q.lane[e];
+    L.r[l] = L.r[l] + wc[0][e];
+    L.g[l] = L.g[l] + wc[1][e];
+    L.b[l] = L.b[l] + wc[2][e];
+  }
+}
+
+// Shades the first nq (1 ... kFlushAt) entries of q, adds w c to their rays
+// in queue order and drops them from q. The cell and fractions come from the
 // position by GridSampler::locate's operations (as in the march); the node
 // gradients of interior float cells from the values, the others from the
-// cache (interpolate_gradient's operations either way).
-// Out of line: the march runs it in about one round in four, and its
+// cache (interpolate_gradient's operations either way). More than 8 entries
+// are shaded as batches of 8 whose operations are interleaved.
+// Out of line: the march runs it in about one round in eight, and its
 // shading inlined there too would crowd the march's own code.
 template <class T, class Lanes>
 __attribute__((target("avx2"), noinline)) void simd_flush_hits(const VolumeView<T, UniformMap>& vol,
                                                                SimdHitQueue& q, int nq, Lanes& L,
                                                                const __m256i* vin_max) {
-  const GridSampler<T>& g = vol.grid;
   if (!q.ready) q.setup = make_simd_shade_setup(*vol.shading, vol.lights, vol.light_count);
   q.ready = true;
-  const __m256 px = simd_ldf(q.px), py = simd_ldf(q.py), pz = simd_ldf(q.pz);
-  __m256i ix, iy, iz;
-  const __m256 fx =
-      simd_locate_axis(px, _mm256_set1_ps(g.hi.x), _mm256_set1_epi32(g.cell_max.x), ix);
-  const __m256 fy =
-      simd_locate_axis(py, _mm256_set1_ps(g.hi.y), _mm256_set1_epi32(g.cell_max.y), iy);
-  const __m256 fz =
-      simd_locate_axis(pz, _mm256_set1_ps(g.hi.z), _mm256_set1_epi32(g.cell_max.z), iz);
-  const __m256i hit =
-      _mm256_cmpgt_epi32(_mm256_set1_epi32(nq), _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7));
-  // The node gradients: interior float cells from the values (in lanes when
-  // 3 or more are interior), the rest from the cache one lane at a time.
-  alignas(32) float gx[8] = {}, gy[8] = {}, gz[8] = {};
-  int rest = (1 << nq) - 1;
-  if constexpr (std::is_same_v<T, float>) {
-    if (simd_values_give_node_gradients(g)) {
-      const __m256i base = _mm256_add_epi32(
-          ix,
-          _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(std::int32_t(g.stride_y))),
-                           _mm256_mullo_epi32(iz, _mm256_set1_epi32(std::int32_t(g.stride_z)))));
-      const __m256i inside = simd_interior_cells(hit, ix, iy, iz, vin_max);
-      const int im = simd_bits(inside);
-      alignas(32) std::int32_t b[8];
-      if (__builtin_popcount(unsigned(im)) >= 3) {
-        // The other lanes take the first interior lane's cell.
-        const __m256i first =
-            _mm256_permutevar8x32_epi32(base, _mm256_set1_epi32(__builtin_ctz(unsigned(im))));
-        simd_sti(b, _mm256_blendv_epi8(first, base, inside));
-        __m256 vx, vy, vz;
-        simd_value_node_gradient_lanes(g.values, g.oy, g.oz, b, fx, fy, fz, vx, vy, vz);
-        _mm256_store_ps(gx, vx), _mm256_store_ps(gy, vy), _mm256_store_ps(gz, vz);
-      } else if (im) {
-        simd_sti(b, base);
-        alignas(32) float f[3][8];
-        _mm256_store_ps(f[0], fx), _mm256_store_ps(f[1], fy), _mm256_store_ps(f[2], fz);
-        simd_value_node_gradient(g.values, g.oy, g.oz, im, b, f[0], f[1], f[2], gx, gy, gz);
-      }
-      rest &= ~im;
-    }
-  }
-  if (rest) {
-    alignas(32) std::int32_t i[3][8];
-    alignas(32) float f[3][8];
-    simd_sti(i[0], ix), simd_sti(i[1], iy), simd_sti(i[2], iz);
-    _mm256_store_ps(f[0], fx), _mm256_store_ps(f[1], fy), _mm256_store_ps(f[2], fz);
-    simd_node_gradient(*vol.node_gradients, rest, i[0], i[1], i[2], f[0], f[1], f[2], gx, gy, gz);
-  }
-  // The rays' view directions (and for a point light their object-space
-  // rays) from their lanes.
-  const __m256i lane = simd_ldi(q.lane);
-  const SimdVec3 vd = simd_from_lanes(L.vdx, L.vdy, L.vdz, lane);
-  SimdVec3 ro{}, rd{};
-  if (q.setup.point) {
-    ro = simd_from_lanes(L.rox, L.roy, L.roz, lane);
-    rd = simd_from_lanes(L.rdx, L.rdy, L.rdz, lane);
-  }
-  __m256 cr = simd_ldf(q.cr), cg = simd_ldf(q.cg), cb = simd_ldf(q.cb);
-  simd_shade_gradient(vol, q.setup, _mm256_castsi256_ps(hit), simd_ldf(gx), simd_ldf(gy),
-                      simd_ldf(gz), simd_ldf(q.s), ro, rd, vd, cr, cg, cb);
-  // integrate_exact's C += w c, per ray in sample order (the products w c in
-  // lanes: the same float products).
-  const __m256 w = simd_ldf(q.w);
-  alignas(32) float wc[3][8];
-  _mm256_store_ps(wc[0], _mm256_mul_ps(w, cr));
-  _mm256_store_ps(wc[1], _mm256_mul_ps(w, cg));
-  _mm256_store_ps(wc[2], _mm256_mul_ps(w, cb));
-  for (int j = 0; j < nq; ++j) {
-    const int l = q.lane[j];
-    L.r[l] = L.r[l] + wc[0][j];
-    L.g[l] = L.g[l] + wc[1][j];
-    L.b[l] = L.b[l] + wc[2][j];
-  }
+  static_assert(SimdHitQueue::kBatches == 1 || SimdHitQueue::kBatches == 2);
+  if (SimdHitQueue::kBatches == 2 && nq > 8)
+    simd_flush_batches<SimdHitQueue::kBatches>(vol, q, nq, L, vin_max);
+  else
+    simd_flush_batches<1>(vol, q, nq, L, vin_max);
   const int left = q.count - nq;
   if (left > 0) {
-    // nq is 8 here: the entries 8 ... count - 1 move down.
+    // nq is kFlushAt here: the entries kFlushAt ... count - 1 (under 8) move down.
+    constexpr int o = SimdHitQueue::kFlushAt;
     float* f[] = {q.px, q.py, q.pz, q.s, q.cr, q.cg, q.cb, q.w};
-    for (float* a : f) _mm256_store_ps(a, _mm256_load_ps(a + 8));
+    for (float* a : f) _mm256_store_ps(a, _mm256_load_ps(a + o));
     _mm256_store_si256(reinterpret_cast<__m256i*>(q.lane),
-                       _mm256_load_si256(reinterpret_cast<const __m256i*>(q.lane + 8)));
+                       _mm256_load_si256(reinterpret_cast<const __m256i*>(q.lane + o)));
   }
   q.count = left;
 }
