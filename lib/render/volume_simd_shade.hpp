@@ -488,13 +488,15 @@ TSUBU_AVX2_INLINE void simd_flush_batches(const VolumeView<T, UniformMap>& vol, 
   SimdVec3 gr[N];
   int rest[N];
   for (int j = 0; j < N; ++j) rest[j] = nq - 8 * j >= 8 ? 0xff : (1 << (nq - 8 * j)) - 1;
-  bool in_lanes = false;
-  alignas(32) float gs[N][3][8] = {};
+  // in_lanes: every batch's gradients in lanes, else written to gs (zeros
+  // outside their lanes).
+  bool values = false, in_lanes = false;
+  alignas(32) float gs[N][3][8];
+  alignas(32) std::int32_t b[8 * N];
+  int im[N] = {};
   if constexpr (std::is_same_v<T, float>) {
     if (simd_values_give_node_gradients(g)) {
-      alignas(32) std::int32_t b[8 * N];
-      int im[N];
-      in_lanes = true;
+      values = in_lanes = true;
       for (int j = 0; j < N; ++j) {
         const __m256i base = _mm256_add_epi32(
             ix[j], _mm256_add_epi32(
@@ -514,23 +516,26 @@ TSUBU_AVX2_INLINE void simd_flush_batches(const VolumeView<T, UniformMap>& vol, 
         }
         rest[j] &= ~im[j];
       }
-      if (in_lanes) {
-        simd_value_node_gradient_batches<N>(g.values, g.oy, g.oz, b, fx, fy, fz, gr);
-      } else {
-        for (int j = 0; j < N; ++j) {
-          if (__builtin_popcount(unsigned(im[j])) >= 3) {
-            SimdVec3 one;
-            simd_value_node_gradient_batches<1>(g.values, g.oy, g.oz, b + 8 * j, fx + j, fy + j,
-                                                fz + j, &one);
-            _mm256_store_ps(gs[j][0], one.x), _mm256_store_ps(gs[j][1], one.y);
-            _mm256_store_ps(gs[j][2], one.z);
-          } else if (im[j]) {
-            alignas(32) float f[3][8];
-            _mm256_store_ps(f[0], fx[j]), _mm256_store_ps(f[1], fy[j]);
-            _mm256_store_ps(f[2], fz[j]);
-            simd_value_node_gradient(g.values, g.oy, g.oz, im[j], b + 8 * j, f[0], f[1], f[2],
-                                     gs[j][0], gs[j][1], gs[j][2]);
-          }
+      if (in_lanes) simd_value_node_gradient_batches<N>(g.values, g.oy, g.oz, b, fx, fy, fz, gr);
+    }
+  }
+  if (!in_lanes) {
+    for (int j = 0; j < N; ++j)
+      for (int c = 0; c < 3; ++c) _mm256_store_ps(gs[j][c], _mm256_setzero_ps());
+    if constexpr (std::is_same_v<T, float>) {
+      for (int j = 0; values && j < N; ++j) {
+        if (__builtin_popcount(unsigned(im[j])) >= 3) {
+          SimdVec3 one;
+          simd_value_node_gradient_batches<1>(g.values, g.oy, g.oz, b + 8 * j, fx + j, fy + j,
+                                              fz + j, &one);
+          _mm256_store_ps(gs[j][0], one.x), _mm256_store_ps(gs[j][1], one.y);
+          _mm256_store_ps(gs[j][2], one.z);
+        } else if (im[j]) {
+          alignas(32) float f[3][8];
+          _mm256_store_ps(f[0], fx[j]), _mm256_store_ps(f[1], fy[j]);
+          _mm256_store_ps(f[2], fz[j]);
+          simd_value_node_gradient(g.values, g.oy, g.oz, im[j], b + 8 * j, f[0], f[1], f[2],
+                                   gs[j][0], gs[j][1], gs[j][2]);
         }
       }
     }
@@ -554,12 +559,14 @@ TSUBU_AVX2_INLINE void simd_flush_batches(const VolumeView<T, UniformMap>& vol, 
       gr[j] = {simd_ldf(gs[j][0]), simd_ldf(gs[j][1]), simd_ldf(gs[j][2])};
   // The rays' view directions (and for a point light their object-space
   // rays) from their lanes.
-  SimdVec3 vd[N], ro[N]{}, rd[N]{}, c[N];
+  const __m256 zero = _mm256_setzero_ps();
+  SimdVec3 vd[N], ro[N], rd[N], c[N];
   __m256 s[N];
   for (int j = 0; j < N; ++j) {
     const int o = 8 * j;
     const __m256i lane = simd_ldi(q.lane + o);
     vd[j] = simd_from_lanes(L.vdx, L.vdy, L.vdz, lane);
+    ro[j] = rd[j] = {zero, zero, zero};
     if (q.setup.point) {
       ro[j] = simd_from_lanes(L.rox, L.roy, L.roz, lane);
       rd[j] = simd_from_lanes(L.rdx, L.rdy, L.rdz, lane);
