@@ -20,7 +20,7 @@
 // simd_past_brick, RayMarch::past_brick's operations in lanes. With VolumeGradient::NodeDifferences
 // the gradient comes from the cached node gradients (simd_node_gradient, the operations of
 // interpolate_gradient) in every cell, from the float values themselves in interior cells
-// (simd_value_node_gradient); those hits are queued and shaded 16 at a time (simd_queue_hits,
+// (simd_value_node_gradient); those hits are queued and shaded 24 at a time (simd_queue_hits,
 // simd_flush_hits: only the opacity decides termination, and each ray's w c are added in sample
 // order). VolumeSimd.* in tests/render/volume_simd_test.cpp compare the two paths byte for byte.
 //
@@ -51,7 +51,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   // latency with the other's work (one group alone waits on its gathers).
   constexpr int kGroups = 2;
   SimdLanes lanes[kGroups]{};
-  // With node gradients the hits are queued and shaded 16 at a time
+  // With node gradients the hits are queued and shaded 24 at a time
   // (simd_queue_hits); the sample-difference gradient shades in the round.
   const bool queued = vol.node_gradients != nullptr;
   SimdHitQueue queue[kGroups]{};

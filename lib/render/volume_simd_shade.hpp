@@ -340,14 +340,14 @@ TSUBU_AVX2_INLINE void simd_shade_round(const VolumeView<T, UniformMap>& vol, La
 // Compaction of the shaded samples (march_exact_simd with node gradients):
 // a sample's opacity alone decides its ray's termination, so the march
 // queues each hit (its index-space position, distance, classified colour,
-// weight w and lane) and shades the queue 16 at a time, then adds w c to each
+// weight w and lane) and shades the queue 24 at a time, then adds w c to each
 // ray in queue order, which is its sample order; the queue is flushed before
 // a lane's ray is finished or replaced. The same float operations as
 // shading and compositing in the round, so the same bytes.
 struct alignas(32) SimdHitQueue {
   // Shaded kBatches x 8 at a time, the batches interleaved (independent
   // latency chains for the core).
-  static constexpr int kBatches = 2, kFlushAt = 8 * kBatches;
+  static constexpr int kBatches = 3, kFlushAt = 8 * kBatches;
   static constexpr int kCapacity = kFlushAt + 8;  // under kFlushAt between rounds, plus one round
   float px[kCapacity], py[kCapacity], pz[kCapacity], s[kCapacity];
   float cr[kCapacity], cg[kCapacity], cb[kCapacity], w[kCapacity];
@@ -606,9 +606,11 @@ __attribute__((target("avx2"), noinline)) void simd_flush_hits(const VolumeView<
                                                                const __m256i* vin_max) {
   if (!q.ready) q.setup = make_simd_shade_setup(*vol.shading, vol.lights, vol.light_count);
   q.ready = true;
-  static_assert(SimdHitQueue::kBatches == 1 || SimdHitQueue::kBatches == 2);
-  if (SimdHitQueue::kBatches == 2 && nq > 8)
-    simd_flush_batches<SimdHitQueue::kBatches>(vol, q, nq, L, vin_max);
+  static_assert(SimdHitQueue::kBatches >= 1 && SimdHitQueue::kBatches <= 3);
+  if (SimdHitQueue::kBatches == 3 && nq > 16)
+    simd_flush_batches<3>(vol, q, nq, L, vin_max);
+  else if (SimdHitQueue::kBatches >= 2 && nq > 8)
+    simd_flush_batches<2>(vol, q, nq, L, vin_max);
   else
     simd_flush_batches<1>(vol, q, nq, L, vin_max);
   const int left = q.count - nq;
