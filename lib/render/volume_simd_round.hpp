@@ -457,7 +457,7 @@ TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __
 
 // simd_composite's step for the shaded march with its hit queue: the hits'
 // classified colours and weights w = (1 - A) α' are queued (C += w c is added
-// when the queue is shaded, 8 at a time), A += w and the first hit's distance
+// when the queue is shaded, SimdHitQueue::kFlushAt at a time), A += w and the first hit's distance
 // as simd_composite. Returns the new A.
 template <class T>
 TSUBU_AVX2_INLINE __m256 simd_composite_queued(const VolumeView<T, UniformMap>& vol,
@@ -470,7 +470,8 @@ TSUBU_AVX2_INLINE __m256 simd_composite_queued(const VolumeView<T, UniformMap>& 
   const __m256 hmask = _mm256_castsi256_ps(hit);
   const __m256 w = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), A), a);
   simd_queue_hits(q, simd_bits(hit), p.px, p.py, p.pz, p.s, cr, cg, cb, w);
-  if (q.count >= 8) simd_flush_hits(vol, q, 8, L, vin_max);
+  if (q.count >= SimdHitQueue::kFlushAt)
+    simd_flush_hits(vol, q, SimdHitQueue::kFlushAt, L, vin_max);
   const __m256 first = simd_ldf(L.first);
   _mm256_store_ps(
       L.first,
