@@ -290,18 +290,20 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     alignas(32) std::int32_t px[8] = {}, py[8] = {};
     SimdRayStarts starts;
     int pending = 0, scalar = 0;
-    const auto next = [&](RayState& r) {
+    const float pf_ahead = float(volume_simd_prefetch_steps()) * view_.ds;
+    const auto next = [&](RayState& r, SimdLanes& lanes, int lane) -> int {
       for (;;) {
         while (pending != 0) {
           const int l = __builtin_ctz(unsigned(pending));
           pending &= pending - 1;
           if (!(scalar >> l & 1)) {
             start_from_lanes(starts, l, px[l], py[l], r);
-            return true;
+            simd_fill_lane<Shaded>(lanes, lane, starts, l);
+            return kLaneFilled;
           }
-          if (start_ray(cam, inv_lin, px[l], py[l], r)) return true;
+          if (start_ray(cam, inv_lin, px[l], py[l], r)) return kStateStarted;
         }
-        if (by >= tile.y1) return false;
+        if (by >= tile.y1) return kNoRay;
         int want = 0;
         if (j % 8 == 0 && bx + kPacket <= tile.x1 && by + kPacket <= tile.y1) {
           // Half of a packet inside the tile: its 8 pixels in order.
@@ -330,6 +332,9 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
         }
         simd_start_rays(cam, f_.inv_model, f_.box, view_.map, view_.ds, px, py, want, starts,
                         pending, scalar);
+        simd_lane_counts(starts, pf_ahead, view_.grid.ox, view_.grid.oy, view_.grid.oz, pending,
+                         scalar);
+        pending |= scalar;
       }
     };
     const auto finish = [&](const RayState& r, const Composite& c) {
@@ -367,25 +372,13 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     return true;
   }
 
-  // start_ray's result for lane l of simd_start_rays (a ray with samples).
-  void start_from_lanes(const SimdRayStarts& s, int l, int x, int y, RayState& r) const {
+  // What finish needs of lane l of simd_start_rays (a ray simd_fill_lane
+  // puts in the march's lanes; its RayMarch and VolumeRay are not set).
+  static void start_from_lanes(const SimdRayStarts& s, int l, int x, int y, RayState& r) {
     r.world = Ray{};
     r.world.origin = glm::vec3(s.wox[l], s.woy[l], s.woz[l]);
     r.world.direction = glm::vec3(s.wdx[l], s.wdy[l], s.wdz[l]);
-    r.ray.origin = glm::vec3(s.ox[l], s.oy[l], s.oz[l]);
-    r.ray.direction = glm::vec3(s.dx[l], s.dy[l], s.dz[l]);
-    r.ray.view_dir = r.world.direction;
-    r.ray.s0 = s.s0[l];
-    r.ray.s1 = s.s1[l];
     r.scale = s.scale[l];
-    typename Map::Ray m;
-    m.o = glm::vec3(s.mox[l], s.moy[l], s.moz[l]);
-    m.d = glm::vec3(s.mdx[l], s.mdy[l], s.mdz[l]);
-    m.inv_d = glm::vec3(s.mix[l], s.miy[l], s.miz[l]);
-    m.dims = view_.map.dims;
-    r.march.begin_with(s.s0[l], view_.ds, s.n_full[l], s.rem[l], m);
-    r.sum = Composite{};
-    r.crossing = TransmittanceCrossing{};
     r.x = x;
     r.y = y;
   }

@@ -34,11 +34,11 @@
 
 namespace tsubu::detail {
 
-// Marches every ray `next` gives (next(State&) starts the next ray of the
-// tile into the state and returns false when there is none) and hands each
-// ray's composite to finish(State&, const Composite&). State has `march`
-// (a RayMarch<T, UniformMap> begun on the ray) and `ray` (its VolumeRay);
-// st_all has 16 of them, one per lane.
+// Marches every ray `next` gives (next(State&, SimdLanes&, lane) starts the
+// next ray of the tile: into the lane itself, or into the state's `march`, a
+// RayMarch<T, UniformMap> begun on it, and `ray`, its VolumeRay; see
+// simd_load_lane) and hands each ray's composite to
+// finish(State&, const Composite&). st_all has 16 states, one per lane.
 // The grid's node count must fit in int32 (the caller checks).
 // prefetch_steps: how many steps ahead of each lane's sample its cells are
 // prefetched (0: none). The shaded march, one sample of each ray per round

@@ -51,6 +51,10 @@ struct alignas(32) SimdRayStarts {
   float scale[8], s0[8], s1[8], rem[8];
   std::int32_t n_full[8];
   float mox[8], moy[8], moz[8], mdx[8], mdy[8], mdz[8], mix[8], miy[8], miz[8];  // index space
+  // simd_lane_counts: RayMarch::begin_with's sample count, RayMarch::step's
+  // tail sample and simd_load_lane's prefetch offset, for simd_fill_lane.
+  std::int32_t n[8], pf_step[8];
+  float kf_tail[8];
 };
 
 // CameraFrame::ray's (base + sx right) + sy up along one axis.
@@ -165,16 +169,75 @@ TSUBU_AVX2 inline void simd_start_rays(const CameraFrame& cam, const glm::mat4& 
   }
 }
 
+// For the lanes of simd_start_rays (`lanes`, updated): the sample count
+// n_full + (rem > 1e-6) of RayMarch::begin_with, the tail sample's
+// float(n_full) + 0.5 rem and the prefetch offset of simd_load_lane (its
+// cvtss2si, here cvtps2dq: both round to nearest). Lanes with no sample
+// leave `lanes` (their composite is empty: nothing to hand over), lanes with
+// 2^30 samples go to `scalar` (simd_load_lane gives them to the scalar
+// march, as before).
+TSUBU_AVX2 inline void simd_lane_counts(SimdRayStarts& s, float pf_ahead, std::ptrdiff_t ox,
+                                        std::ptrdiff_t oy, std::ptrdiff_t oz, int& lanes,
+                                        int& scalar) {
+  const __m256 rem = simd_ldf(s.rem);
+  const __m256i nf = simd_ldi(s.n_full);
+  const __m256i n = _mm256_sub_epi32(
+      nf, _mm256_castps_si256(_mm256_cmp_ps(rem, _mm256_set1_ps(1e-6f), _CMP_GT_OQ)));
+  simd_sti(s.n, n);
+  _mm256_store_ps(s.kf_tail,
+                  _mm256_add_ps(_mm256_cvtepi32_ps(nf), _mm256_mul_ps(_mm256_set1_ps(0.5f), rem)));
+  const __m256 pa = _mm256_set1_ps(pf_ahead);
+  const float* const d[3] = {s.mdx, s.mdy, s.mdz};
+  const std::ptrdiff_t o[3] = {ox, oy, oz};
+  __m256i step[3];
+  for (int a = 0; a < 3; ++a)
+    step[a] = _mm256_mullo_epi32(_mm256_cvtps_epi32(_mm256_mul_ps(pa, simd_ldf(d[a]))),
+                                 _mm256_set1_epi32(std::int32_t(o[a])));
+  simd_sti(s.pf_step, _mm256_add_epi32(_mm256_add_epi32(step[0], step[1]), step[2]));
+  const int none = simd_bits(_mm256_cmpeq_epi32(n, _mm256_setzero_si256()));
+  const int many = simd_bits(_mm256_cmpgt_epi32(n, _mm256_set1_epi32((1 << 30) - 1)));
+  scalar |= lanes & many;
+  lanes &= ~(none | many);
+}
+
+// Lane l of L from lane j of s (a ray of `lanes` after simd_lane_counts):
+// the values simd_load_lane copies from the RayMarch and VolumeRay that
+// begin_with and start_volume_ray would hold, at sample 0.
+template <bool Shaded>
+inline void simd_fill_lane(SimdLanes& L, int l, const SimdRayStarts& s, int j) {
+  L.ox[l] = s.mox[j], L.oy[l] = s.moy[j], L.oz[l] = s.moz[j];
+  L.dx[l] = s.mdx[j], L.dy[l] = s.mdy[j], L.dz[l] = s.mdz[j];
+  L.ivx[l] = s.mix[j], L.ivy[l] = s.miy[j], L.ivz[l] = s.miz[j];
+  if constexpr (Shaded) {
+    L.rox[l] = s.ox[j], L.roy[l] = s.oy[j], L.roz[l] = s.oz[j];
+    L.rdx[l] = s.dx[j], L.rdy[l] = s.dy[j], L.rdz[l] = s.dz[j];
+    L.vdx[l] = s.wdx[j], L.vdy[l] = s.wdy[j], L.vdz[l] = s.wdz[j];
+  }
+  L.s0[l] = s.s0[j];
+  L.rem[l] = s.rem[j];
+  L.k[l] = 0;
+  L.n[l] = s.n[j];
+  L.nf[l] = s.n_full[j];
+  L.kf_tail[l] = s.kf_tail[j];
+  L.pf_step[l] = s.pf_step[j];
+}
+
 // Fills lane l of L with the next ray that has samples (rays too long for an
 // int32 sample count run the scalar march here); a lane left without a ray
-// has k = n = 0.
+// has k = n = 0. next(State&, SimdLanes&, l) returns kNoRay, kLaneFilled
+// (it filled lane l itself, simd_fill_lane, and the state holds only what
+// finish needs) or kStateStarted (the state's march and ray are begun: the
+// scalar start).
+enum SimdNext : int { kNoRay = 0, kLaneFilled = 1, kStateStarted = 2 };
 template <bool Shaded, class T, class State, class Next, class Finish>
 inline void simd_load_lane(const VolumeView<T, UniformMap>& vol, float termination, float pf_ahead,
                            SimdLanes& L, State* st, int l, Next& next, Finish& finish) {
   L.k[l] = L.n[l] = L.nf[l] = 0;
   L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
   L.first[l] = -1.0f;
-  while (next(st[l])) {
+  for (;;) {
+    const int got = next(st[l], L, l);
+    if (got != kStateStarted) return;
     const auto& m = st[l].march;
     if (m.count() == 0) {
       finish(st[l], Composite{});

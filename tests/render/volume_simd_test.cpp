@@ -567,5 +567,49 @@ TEST(VolumeSimd, CameraInsideAndATransformedNode) {
   }
 }
 
+// Rays of 2^30 samples or more go to the scalar march (start_ray, then
+// integrate_exact) in the same tiles as rays the lanes start and fill:
+// opacity 1 ends each ray at its first sample. A 2 x 128 x 128 grid 1e-4
+// thin in x, stretched by the node to a 127-unit cube, seen along (0, 1, 1):
+// step 1e-7, so rays longer than 107.4 (around the diagonal) have 2^30
+// samples or more, the others fewer.
+TEST(VolumeSimd, RaysTooLongForTheLanesAmongLaneRays) {
+  const auto ramp = [](int i, int j, int k) { return 0.2 * i + 0.004 * j + 0.003 * k; };
+  const auto v = make_volume({2, 128, 128}, ramp, {1e-4f, 1.0f, 1.0f});
+  VolumeRenderParams p = params(1e-3f, false);
+  p.transfer_function = TransferFunction(
+      {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1.0f, 0.1f, 0.0f}}},
+      {{0.0f, 1.0f}, {1.0f, 1.0f}});
+  const glm::mat4 stretch = glm::scale(glm::mat4(1.0f), glm::vec3(1.27e6f, 1.0f, 1.0f));
+  Camera c;
+  c.projection = Projection::Orthographic;
+  c.width = c.height = 40;
+  c.center = {63.5f, 63.5f, 63.5f};
+  c.eye = c.center - 150.0f * glm::normalize(glm::vec3(0.0f, 1.0f, 1.0f));
+  c.up = {0.0f, -1.0f, 1.0f};
+  c.ortho_height = 190.0f;
+  // The rays' lengths in the box: both kinds present (else the case proves
+  // nothing about the mix).
+  {
+    const CameraFrame cam(c);
+    const glm::mat4 inv = glm::inverse(stretch);
+    const Bounds box{{0.0f, 0.0f, 0.0f}, {1e-4f, 127.0f, 127.0f}};
+    int longer = 0, shorter = 0;
+    for (int y = 0; y < c.height; ++y)
+      for (int x = 0; x < c.width; ++x) {
+        Ray w;
+        detail::VolumeRay r;
+        float scale = 1.0f;
+        if (!detail::start_volume_ray(cam, inv, glm::mat3(inv), box, x, y, w, r, scale)) continue;
+        const double steps = double(r.s1 - r.s0) / 1e-7;
+        (steps >= double(1 << 30) ? longer : shorter) += 1;
+      }
+    EXPECT_GT(longer, 50);
+    EXPECT_GT(shorter, 50);
+  }
+  expect_same_bytes(scene_of(v, p, c, stretch));
+  expect_same_bytes(scene_of(v, p, c, stretch), 2, 8);
+}
+
 }  // namespace
 }  // namespace tsubu
