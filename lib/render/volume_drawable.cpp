@@ -373,9 +373,9 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
   }
 
   // What finish needs of lane l of simd_start_rays (a ray simd_fill_lane
-  // puts in the march's lanes; its RayMarch and VolumeRay are not set).
+  // puts in the march's lanes; its RayMarch and VolumeRay are not set, nor
+  // the world ray's t range: depth_along reads only origin and direction).
   static void start_from_lanes(const SimdRayStarts& s, int l, int x, int y, RayState& r) {
-    r.world = Ray{};
     r.world.origin = glm::vec3(s.wox[l], s.woy[l], s.woz[l]);
     r.world.direction = glm::vec3(s.wdx[l], s.wdy[l], s.wdz[l]);
     r.scale = s.scale[l];

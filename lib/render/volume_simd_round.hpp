@@ -204,7 +204,8 @@ TSUBU_AVX2 inline void simd_lane_counts(SimdRayStarts& s, float pf_ahead, std::p
 // the values simd_load_lane copies from the RayMarch and VolumeRay that
 // begin_with and start_volume_ray would hold, at sample 0.
 template <bool Shaded>
-inline void simd_fill_lane(SimdLanes& L, int l, const SimdRayStarts& s, int j) {
+[[gnu::always_inline]] inline void simd_fill_lane(SimdLanes& L, int l, const SimdRayStarts& s,
+                                                  int j) {
   L.ox[l] = s.mox[j], L.oy[l] = s.moy[j], L.oz[l] = s.moz[j];
   L.dx[l] = s.mdx[j], L.dy[l] = s.mdy[j], L.dz[l] = s.mdz[j];
   L.ivx[l] = s.mix[j], L.ivy[l] = s.miy[j], L.ivz[l] = s.miz[j];
@@ -229,50 +230,65 @@ inline void simd_fill_lane(SimdLanes& L, int l, const SimdRayStarts& s, int j) {
 // finish needs) or kStateStarted (the state's march and ray are begun: the
 // scalar start).
 enum SimdNext : int { kNoRay = 0, kLaneFilled = 1, kStateStarted = 2 };
+
+// simd_load_lane's scalar start (rare, out of line): lane l of L from the
+// state's begun march, true; or the ray finished here (no sample, or too
+// many for int32 counts: the scalar march), false.
+template <bool Shaded, class T, class State, class Finish>
+[[gnu::noinline]] bool simd_load_started(const VolumeView<T, UniformMap>& vol, float termination,
+                                         float pf_ahead, SimdLanes& L, State& st, int l,
+                                         Finish& finish) {
+  const auto& m = st.march;
+  if (m.count() == 0) {
+    finish(st, Composite{});
+    return false;
+  }
+  if (m.count() >= (std::int64_t(1) << 30)) {
+    finish(st, integrate_exact<Shaded>(vol, st.ray, termination));
+    return false;
+  }
+  const auto& r = m.map_ray();
+  L.ox[l] = r.o.x, L.oy[l] = r.o.y, L.oz[l] = r.o.z;
+  L.dx[l] = r.d.x, L.dy[l] = r.d.y, L.dz[l] = r.d.z;
+  L.ivx[l] = r.inv_d.x, L.ivy[l] = r.inv_d.y, L.ivz[l] = r.inv_d.z;
+  if constexpr (Shaded) {
+    const VolumeRay& vr = st.ray;
+    L.rox[l] = vr.origin.x, L.roy[l] = vr.origin.y, L.roz[l] = vr.origin.z;
+    L.rdx[l] = vr.direction.x, L.rdy[l] = vr.direction.y, L.rdz[l] = vr.direction.z;
+    L.vdx[l] = vr.view_dir.x, L.vdy[l] = vr.view_dir.y, L.vdz[l] = vr.view_dir.z;
+  }
+  L.s0[l] = m.s0();
+  L.rem[l] = m.remainder();
+  L.k[l] = std::int32_t(m.k());
+  L.n[l] = std::int32_t(m.count());
+  L.nf[l] = std::int32_t(m.full_steps());
+  // RayMarch::step's tail sample: float(n_full) + 0.5 rem.
+  L.kf_tail[l] = float(L.nf[l]) + 0.5f * L.rem[l];
+  // Rounded to nearest by cvtss2si (ties to even), not std::lround's call
+  // (three calls a ray were 1.7% of the frame): the offset only aims the
+  // prefetch, no value depends on it.
+  const auto node_step = [&](float d, std::ptrdiff_t o) {
+    return std::int32_t(_mm_cvtss_si32(_mm_set_ss(pf_ahead * d))) * std::int32_t(o);
+  };
+  const auto& gr = vol.grid;
+  L.pf_step[l] = node_step(r.d.x, gr.ox) + node_step(r.d.y, gr.oy) + node_step(r.d.z, gr.oz);
+  return true;
+}
+
+// Out of line: inlined, it costs the march's round more spills than the
+// call saves.
 template <bool Shaded, class T, class State, class Next, class Finish>
-inline void simd_load_lane(const VolumeView<T, UniformMap>& vol, float termination, float pf_ahead,
-                           SimdLanes& L, State* st, int l, Next& next, Finish& finish) {
+[[gnu::noinline]] void simd_load_lane(const VolumeView<T, UniformMap>& vol, float termination,
+                                      float pf_ahead, SimdLanes& L, State* st, int l, Next& next,
+                                      Finish& finish) {
   L.k[l] = L.n[l] = L.nf[l] = 0;
   L.r[l] = L.g[l] = L.b[l] = L.a[l] = 0.0f;
   L.first[l] = -1.0f;
   for (;;) {
     const int got = next(st[l], L, l);
-    if (got != kStateStarted) return;
-    const auto& m = st[l].march;
-    if (m.count() == 0) {
-      finish(st[l], Composite{});
-      continue;
-    }
-    if (m.count() >= (std::int64_t(1) << 30)) {
-      finish(st[l], integrate_exact<Shaded>(vol, st[l].ray, termination));
-      continue;
-    }
-    const auto& r = m.map_ray();
-    L.ox[l] = r.o.x, L.oy[l] = r.o.y, L.oz[l] = r.o.z;
-    L.dx[l] = r.d.x, L.dy[l] = r.d.y, L.dz[l] = r.d.z;
-    L.ivx[l] = r.inv_d.x, L.ivy[l] = r.inv_d.y, L.ivz[l] = r.inv_d.z;
-    if constexpr (Shaded) {
-      const VolumeRay& vr = st[l].ray;
-      L.rox[l] = vr.origin.x, L.roy[l] = vr.origin.y, L.roz[l] = vr.origin.z;
-      L.rdx[l] = vr.direction.x, L.rdy[l] = vr.direction.y, L.rdz[l] = vr.direction.z;
-      L.vdx[l] = vr.view_dir.x, L.vdy[l] = vr.view_dir.y, L.vdz[l] = vr.view_dir.z;
-    }
-    L.s0[l] = m.s0();
-    L.rem[l] = m.remainder();
-    L.k[l] = std::int32_t(m.k());
-    L.n[l] = std::int32_t(m.count());
-    L.nf[l] = std::int32_t(m.full_steps());
-    // RayMarch::step's tail sample: float(n_full) + 0.5 rem.
-    L.kf_tail[l] = float(L.nf[l]) + 0.5f * L.rem[l];
-    // Rounded to nearest by cvtss2si (ties to even), not std::lround's call
-    // (three calls a ray were 1.7% of the frame): the offset only aims the
-    // prefetch, no value depends on it.
-    const auto node_step = [&](float d, std::ptrdiff_t o) {
-      return std::int32_t(_mm_cvtss_si32(_mm_set_ss(pf_ahead * d))) * std::int32_t(o);
-    };
-    const auto& gr = vol.grid;
-    L.pf_step[l] = node_step(r.d.x, gr.ox) + node_step(r.d.y, gr.oy) + node_step(r.d.z, gr.oz);
-    return;
+    if (got != kStateStarted ||
+        simd_load_started<Shaded>(vol, termination, pf_ahead, L, st[l], l, finish))
+      return;
   }
 }
 
