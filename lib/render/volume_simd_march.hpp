@@ -61,7 +61,7 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
   const SimdGridLanes G = simd_grid_lanes(vol);
-  const __m256 zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
+  const __m256 zero = _mm256_setzero_ps();
   const __m256i sy = G.sy, sz = G.sz;
   const __m256i ones = _mm256_set1_epi32(-1), izero = _mm256_setzero_si256();
   const __m256 vterm = _mm256_set1_ps(termination);
@@ -121,37 +121,20 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       __m256i term = izero;
       if (hm) {
         if (const int th = hm & simd_bits(tail)) a = simd_partial_opacity(cls, L, th, ti, tt, a);
-        __m256 cr, cg, cb;
-        simd_color(G.color_tab, ti, tt, cr, cg, cb);
-        if (!queued)
+        // integrate_exact: w = (1 - A) α', C += w c (queued: when the hits
+        // are shaded), A += w.
+        const __m256 A = simd_ldf(L.a);
+        __m256 An;
+        if (queued) {
+          An = simd_composite_queued(vol, queue[grp], L, G, hit, ti, tt, a, at, A, vin_max);
+        } else {
+          __m256 cr, cg, cb;
+          simd_color(G.color_tab, ti, tt, cr, cg, cb);
           simd_shade_round(vol, L, hit, hm, s, px, py, pz, fx, fy, fz, ix, iy, iz, base, cell, sy,
                            sz, vin_max, cr, cg, cb);
-        // integrate_exact: w = (1 - A) α', C += w c, A += w.
-        const __m256 hmask = _mm256_castsi256_ps(hit);
-        const __m256 A = simd_ldf(L.a);
-        const __m256 w = _mm256_mul_ps(_mm256_sub_ps(one, A), a);
-        if (queued) {
-          SimdHitQueue& q = queue[grp];
-          simd_queue_hits(q, hm, px, py, pz, s, cr, cg, cb, w);
-          if (q.count >= SimdHitQueue::kFlushAt)
-            simd_flush_hits(vol, q, SimdHitQueue::kFlushAt, L, vin_max);
-        } else {
-          _mm256_store_ps(
-              L.r, _mm256_blendv_ps(simd_ldf(L.r),
-                                    _mm256_add_ps(simd_ldf(L.r), _mm256_mul_ps(w, cr)), hmask));
-          _mm256_store_ps(
-              L.g, _mm256_blendv_ps(simd_ldf(L.g),
-                                    _mm256_add_ps(simd_ldf(L.g), _mm256_mul_ps(w, cg)), hmask));
-          _mm256_store_ps(
-              L.b, _mm256_blendv_ps(simd_ldf(L.b),
-                                    _mm256_add_ps(simd_ldf(L.b), _mm256_mul_ps(w, cb)), hmask));
+          An = simd_composite_color(L, hit, cr, cg, cb, a, s, A);
         }
-        const __m256 An = _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
         _mm256_store_ps(L.a, An);
-        const __m256 first = simd_ldf(L.first);
-        _mm256_store_ps(
-            L.first, _mm256_blendv_ps(
-                         first, s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, zero, _CMP_LT_OQ))));
         term = _mm256_and_si256(hit, _mm256_castps_si256(_mm256_cmp_ps(An, vterm, _CMP_GE_OQ)));
       }
       if (simd_bits(skip))

@@ -514,30 +514,41 @@ TSUBU_AVX2_INLINE void simd_add_weighted(float* c, __m256 w, __m256 v, __m256 ma
       c, _mm256_blendv_ps(simd_ldf(c), _mm256_add_ps(simd_ldf(c), _mm256_mul_ps(w, v)), mask));
 }
 
-// integrate_exact's step for the lanes `hit` (opacity a, colour from ti, tt,
-// distance s) against the lanes' opacity A: w = (1 - A) α', C += w c,
-// A += w, the first hit's distance. Returns the new A (C and first go to L).
-TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __m256i hit,
-                                        __m256i ti, __m256 tt, __m256 a, __m256 s, __m256 A) {
-  __m256 cr, cg, cb;
-  simd_color(G.color_tab, ti, tt, cr, cg, cb);
-  const __m256 hmask = _mm256_castsi256_ps(hit);
-  const __m256 w = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), A), a);
-  simd_add_weighted(L.r, w, cr, hmask);
-  simd_add_weighted(L.g, w, cg, hmask);
-  simd_add_weighted(L.b, w, cb, hmask);
+// The first hit's distance: s in the lanes of `hmask` that have none yet.
+TSUBU_AVX2_INLINE void simd_first_hit(SimdLanes& L, __m256 hmask, __m256 s) {
   const __m256 first = simd_ldf(L.first);
   _mm256_store_ps(
       L.first,
       _mm256_blendv_ps(
           first, s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, _mm256_setzero_ps(), _CMP_LT_OQ))));
+}
+
+// integrate_exact's step for the lanes `hit` (opacity a, colour c, distance
+// s) against the lanes' opacity A: w = (1 - A) α', C += w c, A += w, the
+// first hit's distance. Returns the new A (C and first go to L).
+TSUBU_AVX2_INLINE __m256 simd_composite_color(SimdLanes& L, __m256i hit, __m256 cr, __m256 cg,
+                                              __m256 cb, __m256 a, __m256 s, __m256 A) {
+  const __m256 hmask = _mm256_castsi256_ps(hit);
+  const __m256 w = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), A), a);
+  simd_add_weighted(L.r, w, cr, hmask);
+  simd_add_weighted(L.g, w, cg, hmask);
+  simd_add_weighted(L.b, w, cb, hmask);
+  simd_first_hit(L, hmask, s);
   return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
 }
 
-// simd_composite's step for the shaded march with its hit queue: the hits'
-// classified colours and weights w = (1 - A) α' are queued (C += w c is added
-// when the queue is shaded, SimdHitQueue::kFlushAt at a time), A += w and the first hit's distance
-// as simd_composite. Returns the new A.
+// The same with the colour from the table entries ti, tt.
+TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __m256i hit,
+                                        __m256i ti, __m256 tt, __m256 a, __m256 s, __m256 A) {
+  __m256 cr, cg, cb;
+  simd_color(G.color_tab, ti, tt, cr, cg, cb);
+  return simd_composite_color(L, hit, cr, cg, cb, a, s, A);
+}
+
+// The same step for a shaded march with a hit queue: the hits' classified
+// colours and weights w = (1 - A) α' are queued (C += w c is added when the
+// queue is shaded, SimdHitQueue::kFlushAt at a time), then A += w and the
+// first hit's distance. Returns the new A.
 template <class T>
 TSUBU_AVX2_INLINE __m256 simd_composite_queued(const VolumeView<T, UniformMap>& vol,
                                                SimdHitQueue& q, SimdLanes& L,
@@ -551,11 +562,7 @@ TSUBU_AVX2_INLINE __m256 simd_composite_queued(const VolumeView<T, UniformMap>& 
   simd_queue_hits(q, simd_bits(hit), p.px, p.py, p.pz, p.s, cr, cg, cb, w);
   if (q.count >= SimdHitQueue::kFlushAt)
     simd_flush_hits(vol, q, SimdHitQueue::kFlushAt, L, vin_max);
-  const __m256 first = simd_ldf(L.first);
-  _mm256_store_ps(
-      L.first,
-      _mm256_blendv_ps(
-          first, p.s, _mm256_and_ps(hmask, _mm256_cmp_ps(first, _mm256_setzero_ps(), _CMP_LT_OQ))));
+  simd_first_hit(L, hmask, p.s);
   return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
 }
 
