@@ -3,8 +3,15 @@
 # VTK peers where the issues name one, so all figures share the machine's load.
 # Prints `uptime` between sections; run it on an idle machine.
 #   bash bench/run_goals.sh [build-dir] [sections...]
-# Sections: volume tetrahedra particles import (default: all of them).
+# Sections: volume volume-ratio tetrahedra particles import (default: all but
+# volume-ratio, which alternates tsubu and VTK 5 times: bench/run_volume_ratio.sh).
 set -u
+case "${1:-}" in
+  -h | --help)
+    sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
+    exit 0
+    ;;
+esac
 BUILD=${1:-build}
 shift || true
 SECTIONS=${*:-volume tetrahedra particles import}
@@ -19,6 +26,9 @@ for s in $SECTIONS; do
   case $s in
     volume)
       bash "$HERE/run_volume_bench.sh" "$BUILD" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
+      ;;
+    volume-ratio)
+      bash "$HERE/run_volume_ratio.sh" "$BUILD" 5
       ;;
     tetrahedra)
       "$BUILD/bench/tsubu_tetrahedra_bench" --benchmark_filter='morton:0|StochasticPasses|WalkLanes'
@@ -36,7 +46,7 @@ for s in $SECTIONS; do
     import)
       "$BUILD/bench/tsubu_import_bench" --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
       ;;
-    *) echo "unknown section: $s (volume tetrahedra particles import)" >&2; exit 2 ;;
+    *) echo "unknown section: $s (volume volume-ratio tetrahedra particles import)" >&2; exit 2 ;;
   esac
 done
 stamp end
