@@ -6,12 +6,7 @@
 # Sections: volume volume-ratio tetrahedra particles import (default: all but
 # volume-ratio, which alternates tsubu and VTK 5 times: bench/run_volume_ratio.sh).
 set -u
-case "${1:-}" in
-  -h | --help)
-    sed -n '2,7p' "$0" | sed 's/^# \{0,1\}//'
-    exit 0
-    ;;
-esac
+. "$(dirname "$0")/help.sh" "$@"
 BUILD=${1:-build}
 shift || true
 SECTIONS=${*:-volume tetrahedra particles import}

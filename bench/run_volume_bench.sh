@@ -3,6 +3,7 @@
 # their figures share the machine's load; prints `uptime` before and after.
 #   bash bench/run_volume_bench.sh [build-dir]
 set -u
+. "$(dirname "$0")/help.sh" "$@"
 BUILD=${1:-build}
 HERE=$(cd "$(dirname "$0")" && pwd)
 XVFB=(xvfb-run -a -s "-screen 0 1024x768x24")

@@ -7,12 +7,7 @@
 # 2026-12-17 07:18) still compares frames measured within a minute.
 #   bash bench/run_volume_ratio.sh [build-dir] [alternations]   (default: build 3)
 set -u
-case "${1:-}" in
-  -h | --help)
-    sed -n '2,8p' "$0" | sed 's/^# \{0,1\}//'
-    exit 0
-    ;;
-esac
+. "$(dirname "$0")/help.sh" "$@"
 BUILD=${1:-build}
 N=${2:-3}
 HERE=$(cd "$(dirname "$0")" && pwd)

@@ -10,6 +10,7 @@
 # build-fuzz/findings/<format>/ and the script exits non-zero: copy the file into
 # tests/fuzz/regressions/<format>/ once fixed. See docs/io.md for longer runs.
 set -euo pipefail
+case "${1:-}" in -h|--help) sed -n '2,11p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;; esac
 cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-5}
 shift || true
