@@ -349,7 +349,7 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
       // values (march_exact_simd_pairs); else one (the gradient cache's reads
       // are prefetched there).
       if (view_.node_gradients && simd_values_give_node_gradients(view_.grid) &&
-          view_.grid.dims.x > 1 && shaded_pairs_enabled())
+          shaded_pairs_enabled())
         march_exact_simd_pairs<true>(view_, term, ahead, st, next, finish);
       else
         march_exact_simd(view_, term, ahead, st, next, finish);

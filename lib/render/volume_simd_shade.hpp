@@ -552,11 +552,10 @@ TSUBU_AVX2_INLINE void simd_flush_batches(const VolumeView<T, UniformMap>& vol, 
     _mm256_store_ps(f[0], fx[j]), _mm256_store_ps(f[1], fy[j]), _mm256_store_ps(f[2], fz[j]);
     simd_node_gradient(*vol.node_gradients, rest[j], i[0], i[1], i[2], f[0], f[1], f[2], gs[j][0],
                        gs[j][1], gs[j][2]);
-    gr[j] = {simd_ldf(gs[j][0]), simd_ldf(gs[j][1]), simd_ldf(gs[j][2])};
   }
-  if (!in_lanes)
-    for (int j = 0; j < N; ++j)
-      gr[j] = {simd_ldf(gs[j][0]), simd_ldf(gs[j][1]), simd_ldf(gs[j][2])};
+  // The batches whose gradients went through gs.
+  for (int j = 0; j < N; ++j)
+    if (!in_lanes || rest[j]) gr[j] = {simd_ldf(gs[j][0]), simd_ldf(gs[j][1]), simd_ldf(gs[j][2])};
   // The rays' view directions (and for a point light their object-space
   // rays) from their lanes.
   const __m256 zero = _mm256_setzero_ps();
