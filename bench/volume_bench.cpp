@@ -18,6 +18,7 @@
 #include <fstream>
 
 #include "render/bricked_grid.hpp"
+#include "render/march_values.hpp"
 #include "render/volume_sampler.hpp"
 #include "render/volume_simd.hpp"
 #include "support/bench_util.hpp"
@@ -122,6 +123,23 @@ BENCHMARK(BM_VolumeExact)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// Exact frames (SIMD march) with the volume's values as given (padded:0) and
+// in the padded layout (padded:1, VolumeLayout: one cache line more per
+// slice; the copy is made in the untimed first frame), so that what the
+// layout gains is a ratio within one run.
+void BM_VolumeLayout(benchmark::State& state) {
+  VolumeRenderParams p = ml_params(state.range(0) != 0, 1.0f);
+  p.layout = state.range(2) != 0 ? VolumeLayout::Padded : VolumeLayout::AsGiven;
+  run_frames(state, make_scene(ml256_object(), std::make_shared<RayCastingRenderer>(p)), 1,
+             int(state.range(1)), ml256().spacing.x);
+}
+BENCHMARK(BM_VolumeLayout)
+    ->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})
+    ->ArgNames({"shaded", "threads", "padded"})
+    ->Iterations(kFrames)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // Shaded exact frames with each VolumeGradient, SIMD march (the node
 // gradients are built in the untimed first frame).
 void BM_VolumeShadedGradient(benchmark::State& state) {
@@ -202,10 +220,17 @@ BENCHMARK(BM_MriExact)
 // the full kernel can reach when it visits every sample.
 void BM_TrilinearFetch(benchmark::State& state) {
   const int threads = int(state.range(0));
-  const bool bricked = state.range(1) != 0;
+  // layout: 0 the array as given, 1 bricked (BrickedSampler), 2 padded
+  // (VolumeLayout::Padded, the renderer's default for this volume).
+  const bool bricked = state.range(1) == 1;
   const StructuredVolumeObject& v = ml256();
   const glm::ivec3 dims(v.dims);
-  const detail::GridSampler<float> grid(v.values.get_if<float>()->data(), dims);
+  const detail::NodeStrides padded = detail::padded_strides(dims, sizeof(float));
+  const auto copy =
+      state.range(1) == 2 ? std::make_unique<detail::MarchValues>(v, padded, Threading{}) : nullptr;
+  const detail::GridSampler<float> grid =
+      copy ? detail::GridSampler<float>(copy->data<float>(), dims, padded.y, padded.z)
+           : detail::GridSampler<float>(v.values.get_if<float>()->data(), dims);
   const auto bricks = detail::build_bricked(v.values.get_if<float>()->data(), dims, Threading{});
   const detail::BrickedSampler<float> bs(*bricks);
   const Bounds box = v.bounds();
@@ -244,8 +269,8 @@ void BM_TrilinearFetch(benchmark::State& state) {
   report(state, samples / double(f), threads);
 }
 BENCHMARK(BM_TrilinearFetch)
-    ->ArgsProduct({{1, 2}, {0, 1}})
-    ->ArgNames({"threads", "bricked"})
+    ->ArgsProduct({{1, 2}, {0, 1, 2}})
+    ->ArgNames({"threads", "layout"})
     ->Iterations(kFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

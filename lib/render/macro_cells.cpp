@@ -226,25 +226,42 @@ ValueRange MacroCellCache::range(const StructuredVolumeObject& volume) {
   return ranges_.back()->range;
 }
 
+template <class Built, class Build>
+std::shared_ptr<const Built> MacroCellCache::per_data(
+    std::vector<std::unique_ptr<DataEntry<Built>>>& entries, const StructuredVolumeObject& volume,
+    NodeStrides strides, std::size_t& builds, Build&& build) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = std::find_if(entries.begin(), entries.end(), [&](const auto& e) {
+    return e->pin.identity() == volume.values.identity() && e->dims == volume.dims &&
+           e->pin.type() == volume.values.type() && e->strides == strides;
+  });
+  if (it == entries.end()) {
+    // Drop the least recently used first: it may be hundreds of megabytes.
+    if (entries.size() >= 2) entries.erase(entries.begin());
+    entries.push_back(std::make_unique<DataEntry<Built>>(DataEntry<Built>{
+        volume.values, volume.dims, strides, std::make_shared<const Built>(build())}));
+    ++builds;
+  } else {
+    std::rotate(it, it + 1, entries.end());
+  }
+  return entries.back()->built;
+}
+
 std::shared_ptr<const NodeGradients> MacroCellCache::node_gradients(
     const StructuredVolumeObject& volume, const Threading& threading) {
+  return per_data(gradients_, volume, NodeStrides{}, gradient_builds_,
+                  [&] { return build_node_gradients(volume, threading); });
+}
+
+std::shared_ptr<const MarchValues> MacroCellCache::march_values(
+    const StructuredVolumeObject& volume, NodeStrides strides, const Threading& threading) {
+  return per_data(march_values_, volume, strides, march_value_builds_,
+                  [&] { return MarchValues(volume, strides, threading); });
+}
+
+std::size_t MacroCellCache::march_value_builds() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  auto it = std::find_if(gradients_.begin(), gradients_.end(),
-                         [&](const std::unique_ptr<GradientEntry>& e) {
-                           return e->pin.identity() == volume.values.identity() &&
-                                  e->dims == volume.dims && e->pin.type() == volume.values.type();
-                         });
-  if (it == gradients_.end()) {
-    // Drop the least recently used first: it may be hundreds of megabytes.
-    if (gradients_.size() >= 2) gradients_.erase(gradients_.begin());
-    gradients_.push_back(std::make_unique<GradientEntry>(GradientEntry{
-        volume.values, volume.dims,
-        std::make_shared<const NodeGradients>(build_node_gradients(volume, threading))}));
-    ++gradient_builds_;
-  } else {
-    std::rotate(it, it + 1, gradients_.end());
-  }
-  return gradients_.back()->gradients;
+  return march_value_builds_;
 }
 
 std::size_t MacroCellCache::gradient_builds() const {

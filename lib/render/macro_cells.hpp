@@ -24,6 +24,7 @@
 #include <mutex>
 #include <vector>
 
+#include "render/march_values.hpp"
 #include "render/node_gradients.hpp"
 #include "render/volume_classifier.hpp"
 #include "tsubu/core/parallel.hpp"
@@ -116,11 +117,16 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
   // recently used volumes are kept (16 bytes per node each).
   std::shared_ptr<const NodeGradients> node_gradients(const StructuredVolumeObject& volume,
                                                       const Threading& threading);
+  // The volume's values in the layout `strides` (VolumeLayout::Padded), copied
+  // once per data and layout; the two most recently used are kept.
+  std::shared_ptr<const MarchValues> march_values(const StructuredVolumeObject& volume,
+                                                  NodeStrides strides, const Threading& threading);
   // How many times min/max and flags were built (for tests of the cache).
   std::size_t cell_builds() const;
   std::size_t flag_builds() const;
   std::size_t range_builds() const;
   std::size_t gradient_builds() const;
+  std::size_t march_value_builds() const;
 
  private:
   struct Entry {
@@ -143,14 +149,24 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
     ValueRange range;
   };
   std::vector<std::unique_ptr<RangeEntry>> ranges_;
-  struct GradientEntry {
+  // Per-data state of up to two volumes, most recently used last: the node
+  // gradients, the padded values (`strides` set).
+  template <class Built>
+  struct DataEntry {
     ValueArray pin;
     glm::uvec3 dims{0};
-    std::shared_ptr<const NodeGradients> gradients;
+    NodeStrides strides;
+    std::shared_ptr<const Built> built;
   };
-  std::vector<std::unique_ptr<GradientEntry>> gradients_;  // most recently used last
-  Store spare_;                                            // most recently used last, a few at most
-  std::size_t cell_builds_ = 0, flag_builds_ = 0, range_builds_ = 0, gradient_builds_ = 0;
+  template <class Built, class Build>
+  std::shared_ptr<const Built> per_data(std::vector<std::unique_ptr<DataEntry<Built>>>& entries,
+                                        const StructuredVolumeObject& volume, NodeStrides strides,
+                                        std::size_t& builds, Build&& build);
+  std::vector<std::unique_ptr<DataEntry<NodeGradients>>> gradients_;
+  std::vector<std::unique_ptr<DataEntry<MarchValues>>> march_values_;
+  Store spare_;
+  std::size_t cell_builds_ = 0, flag_builds_ = 0, range_builds_ = 0, gradient_builds_ = 0,
+              march_value_builds_ = 0;
 };
 
 }  // namespace tsubu::detail

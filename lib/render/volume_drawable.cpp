@@ -33,6 +33,7 @@ struct VolumeFrame {
   VolumeClassifier cls;
   MacroCellCache::Result cells;
   std::shared_ptr<const NodeGradients> gradients;  // shaded, VolumeGradient::NodeDifferences
+  std::shared_ptr<const MarchValues> values;       // VolumeLayout::Padded (else the object's)
   glm::mat4 inv_model{1.0f};
   Bounds box;  // object space, single-node axes one voxel thick
   bool shaded = false;
@@ -45,7 +46,12 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
   VolumeDrawable(VolumeFrame f, const T* values, glm::ivec3 dims, Map map, float ds,
                  MacroCellCache& cache)
       : f_(std::move(f)) {
-    view_.grid = GridSampler<T>(values, dims);
+    if (f_.values) {
+      const NodeStrides st = f_.values->strides();
+      view_.grid = GridSampler<T>(f_.values->template data<T>(), dims, st.y, st.z);
+    } else {
+      view_.grid = GridSampler<T>(values, dims);
+    }
     view_.map = map;
     view_.cls = &f_.cls;
     if (f_.cells.cells) {
@@ -62,7 +68,7 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     owner_ = cache.weak_from_this();
     // The SIMD march: exact, uniform grids, node indices in int32.
     simd_ = f_.simd && f_.mode == VolumeMode::Exact && std::is_same_v<Map, UniformMap> &&
-            std::int64_t(dims.x) * dims.y * dims.z < (std::int64_t(1) << 31) - 1;
+            std::int64_t(view_.grid.stride_z) * dims.z < (std::int64_t(1) << 31) - 1;
   }
 
   // Called only when the passes are drawn one by one (not when the compositor
@@ -401,6 +407,9 @@ void check_params(const VolumeRenderParams& p, const std::string& name) {
   if (p.gradient != VolumeGradient::Auto && p.gradient != VolumeGradient::SampleDifferences &&
       p.gradient != VolumeGradient::NodeDifferences)
     throw invalid_argument(name + ": unknown VolumeGradient " + std::to_string(int(p.gradient)));
+  if (p.layout != VolumeLayout::Auto && p.layout != VolumeLayout::AsGiven &&
+      p.layout != VolumeLayout::Padded)
+    throw invalid_argument(name + ": unknown VolumeLayout " + std::to_string(int(p.layout)));
   if (auto e = p.transfer_function.validate()) throw *e;
 }
 
@@ -479,6 +488,14 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
     f.cells = cache.get(*vol, params.macro_cell_voxels, f.cls, frame.threading);
   if (f.shaded && !f.cls.all_transparent() && node_gradients_for(params.gradient, *vol))
     f.gradients = cache.node_gradients(*vol, frame.threading);
+  if (params.layout != VolumeLayout::AsGiven && !f.cls.all_transparent()) {
+    const std::size_t element = size_of(vol->values.type());
+    const NodeStrides padded = padded_strides(dims, element);
+    const std::size_t bytes = std::size_t(padded.z) * std::size_t(dims.z) * element;
+    if (padded != dense_strides(dims) &&
+        (params.layout == VolumeLayout::Padded || bytes <= (std::size_t(512) << 20)))
+      f.values = cache.march_values(*vol, padded, frame.threading);
+  }
 
   return std::visit(
       [&](const auto& arr) -> std::unique_ptr<Drawable> {

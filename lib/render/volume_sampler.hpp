@@ -40,9 +40,11 @@ struct GridSampler {
   glm::ivec3 cell_max{0};  // max(n - 2, 0): the last cell's first node
 
   GridSampler() = default;
-  GridSampler(const T* v, glm::ivec3 n) : values(v), dims(n) {
-    stride_y = n.x;
-    stride_z = std::ptrdiff_t(n.x) * n.y;
+  GridSampler(const T* v, glm::ivec3 n) : GridSampler(v, n, n.x, std::ptrdiff_t(n.x) * n.y) {}
+  // Rows `sy` and slices `sz` nodes apart (at least n.x and sy n.y).
+  GridSampler(const T* v, glm::ivec3 n, std::ptrdiff_t sy, std::ptrdiff_t sz) : values(v), dims(n) {
+    stride_y = sy;
+    stride_z = sz;
     ox = n.x > 1 ? 1 : 0;
     oy = n.y > 1 ? stride_y : 0;
     oz = n.z > 1 ? stride_z : 0;

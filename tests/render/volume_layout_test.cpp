@@ -1,0 +1,198 @@
+// VolumeLayout: the padded copy of a volume's values (lib/render/march_values.hpp)
+// holds the same values at its strides, and every renderer path draws the same
+// bytes from it as from the object's own array.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <vector>
+
+#include "render/march_values.hpp"
+#include "render/volume_drawable.hpp"
+#include "tsubu/filter/analytic_volumes.hpp"
+#include "tsubu/render/framebuffer.hpp"
+#include "volume_test_util.hpp"
+
+namespace tsubu {
+namespace {
+
+using detail::NodeStrides;
+
+TEST(VolumeLayout, PadsStridesThatShareCacheSets) {
+  // 256³ floats: slices of 256 KiB (a multiple of 1 KiB) get one 64-byte line
+  // more, rows of 1 KiB stay.
+  EXPECT_EQ(detail::padded_strides({256, 256, 256}, 4), (NodeStrides{256, 256 * 256 + 16}));
+  // Rows of 4 KiB get a line more too; the slice of 8 padded rows (33280
+  // bytes) is not a multiple of 1 KiB and stays.
+  EXPECT_EQ(detail::padded_strides({1024, 8, 8}, 4), (NodeStrides{1040, 1040 * 8}));
+  // u16 slices of 8 KiB: 32 nodes more; doubles of 32 KiB slices: 8 more.
+  EXPECT_EQ(detail::padded_strides({64, 64, 64}, 2), (NodeStrides{64, 64 * 64 + 32}));
+  EXPECT_EQ(detail::padded_strides({64, 64, 9}, 8), (NodeStrides{64, 64 * 64 + 8}));
+  // The MRI volume's 301 x 370 bytes and small volumes stay dense.
+  EXPECT_EQ(detail::padded_strides({301, 370, 316}, 1), detail::dense_strides({301, 370, 316}));
+  EXPECT_EQ(detail::padded_strides({2, 2, 2}, 4), detail::dense_strides({2, 2, 2}));
+  EXPECT_EQ(detail::padded_strides({1, 1, 7}, 1), detail::dense_strides({1, 1, 7}));
+  // Every padded slice is an odd number of lines: consecutive slices start in
+  // every L1 set in turn.
+  for (const glm::ivec3 n : {glm::ivec3(256), glm::ivec3(128, 64, 3), glm::ivec3(512, 512, 2)})
+    for (std::size_t e : {1u, 2u, 4u, 8u}) {
+      const NodeStrides s = detail::padded_strides(n, e);
+      if (s == detail::dense_strides(n)) continue;
+      EXPECT_EQ(std::size_t(s.z) * e % 64, 0u);
+      EXPECT_EQ(std::size_t(s.z) * e / 64 % 2, 1u) << n.x << " " << n.y << " " << e;
+    }
+}
+
+TEST(VolumeLayout, CopyHoldsTheValuesAtItsStrides) {
+  const glm::uvec3 dims(32, 16, 5);  // u16 slices of 1 KiB: padded
+  const auto v = test::make_volume<std::uint16_t>(
+      dims, [](int i, int j, int k) { return double(i + 37 * j + 611 * k); });
+  const NodeStrides s = detail::padded_strides(glm::ivec3(dims), 2);
+  ASSERT_NE(s, detail::dense_strides(glm::ivec3(dims)));
+  const detail::MarchValues m(v, s, {});
+  const std::uint16_t* src = v.values.get_if<std::uint16_t>()->data();
+  const std::uint16_t* p = m.data<std::uint16_t>();
+  for (unsigned k = 0; k < dims.z; ++k)
+    for (unsigned j = 0; j < dims.y; ++j)
+      for (unsigned i = 0; i < dims.x; ++i)
+        ASSERT_EQ(p[k * s.z + j * s.y + i], src[v.index(i, j, k)]) << i << " " << j << " " << k;
+  EXPECT_EQ(m.bytes(), std::size_t(s.z) * dims.z * 2);
+}
+
+TEST(VolumeLayout, CopiedOncePerDataAndLayout) {
+  auto v = marschner_lobb(16);
+  const NodeStrides s = detail::padded_strides({16, 16, 16}, 4);
+  detail::MacroCellCache cache;
+  const auto a = cache.march_values(v, s, {});
+  StructuredVolumeObject shallow = v;  // shares the values: same data
+  EXPECT_EQ(cache.march_values(shallow, s, {}), a);
+  EXPECT_EQ(cache.march_value_builds(), 1u);
+  v.values = v.values.clone();  // new storage: copied again
+  EXPECT_NE(cache.march_values(v, s, {}), a);
+  EXPECT_EQ(cache.march_value_builds(), 2u);
+}
+
+// A volume of value type T on a 32 x 32 x 20 grid (slices of 1 KiB x sizeof(T):
+// padded), uniform or rectilinear.
+template <class T>
+StructuredVolumeObject layout_volume(bool rectilinear) {
+  const glm::uvec3 dims(32, 32, 20);
+  const double offset = std::is_signed_v<T> ? -100.0 : 0.0;
+  auto v = test::make_volume<T>(dims, [&](int i, int j, int k) {
+    const glm::vec3 p = (glm::vec3(i, j, k) + 0.5f) / glm::vec3(dims);
+    return offset + 200.0 * double(marschner_lobb_value(2.0f * p - 1.0f));
+  });
+  if (rectilinear) {
+    v.grid = GridType::Rectilinear;
+    for (int a = 0; a < 3; ++a) {
+      v.coords[a] = Array<float>(dims[a]);
+      for (unsigned i = 0; i < dims[a]; ++i)
+        v.coords[a][i] = float(i) + 0.3f * float(i % 3) * float(i > 0 && i + 1 < dims[a]);
+    }
+  }
+  return v;
+}
+
+struct Drawn {
+  PassBuffer buffer{40, 40};
+  std::size_t copies = 0;
+};
+
+Drawn draw(const StructuredVolumeObject& v, VolumeLayout layout, detail::VolumeMode mode,
+           bool shaded, VolumeGradient gradient) {
+  VolumeRenderParams p;
+  p.step_voxels = 0.6f;
+  p.macro_cell_voxels = 4;
+  p.layout = layout;
+  p.gradient = gradient;
+  p.transfer_function = TransferFunction(
+      {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1, 0.1f, 0}}},
+      {{0.0f, 0.0f}, {0.4f, 0.0f}, {0.5f, 0.3f}, {0.6f, 0.0f}, {1.0f, 0.9f}});
+  if (shaded) {
+    p.shading.model = ShadingModel::BlinnPhong;
+    p.shading.specular = 0.4f;
+  }
+  Camera c = Camera::look_at_bounds(v.bounds(), {1.0f, -1.6f, 0.9f}, 40, 40, 30.0f);
+  c.up = {0, 0, 1};
+  const CameraFrame cam(c);
+  Light head;
+  head.direction = glm::normalize(c.center - c.eye);
+  FrameContext f;
+  f.camera = &cam;
+  f.seed = 7;
+  if (shaded) f.lights = std::span<const Light>(&head, 1);
+  auto cache = std::make_shared<detail::MacroCellCache>();
+  const auto d = detail::make_volume_drawable(Object(v), p, mode, f, *cache, "test");
+  Drawn out;
+  for (std::uint32_t pass = 0; pass < (mode == detail::VolumeMode::Stochastic ? 3u : 1u); ++pass)
+    d->render_tile(TileContext{Tile{0, 0, 40, 40}, pass}, out.buffer);
+  out.copies = cache->march_value_builds();
+  return out;
+}
+
+template <class T>
+void expect_same_bytes_in_every_layout() {
+  for (const bool rectilinear : {false, true}) {
+    const auto v = layout_volume<T>(rectilinear);
+    struct Case {
+      detail::VolumeMode mode;
+      bool shaded;
+      VolumeGradient gradient;
+    };
+    for (const Case c : {Case{detail::VolumeMode::Exact, false, VolumeGradient::Auto},
+                         Case{detail::VolumeMode::Exact, true, VolumeGradient::NodeDifferences},
+                         Case{detail::VolumeMode::Exact, true, VolumeGradient::SampleDifferences},
+                         Case{detail::VolumeMode::Stochastic, false, VolumeGradient::Auto}}) {
+      SCOPED_TRACE(testing::Message() << "rectilinear " << rectilinear << ", stochastic "
+                                      << (c.mode == detail::VolumeMode::Stochastic) << ", shaded "
+                                      << c.shaded << ", gradient " << int(c.gradient));
+      const Drawn given = draw(v, VolumeLayout::AsGiven, c.mode, c.shaded, c.gradient);
+      const Drawn padded = draw(v, VolumeLayout::Padded, c.mode, c.shaded, c.gradient);
+      const Drawn automatic = draw(v, VolumeLayout::Auto, c.mode, c.shaded, c.gradient);
+      EXPECT_EQ(given.copies, 0u);
+      EXPECT_EQ(padded.copies, 1u);
+      EXPECT_EQ(automatic.copies, 1u);  // small: within Auto's budget
+      double drawn = 0.0;
+      for (const glm::vec4& px : given.buffer.color) drawn += px.a;
+      EXPECT_GT(drawn, 5.0);
+      EXPECT_EQ(given.buffer.color, padded.buffer.color);
+      EXPECT_EQ(given.buffer.depth, padded.buffer.depth);
+      EXPECT_EQ(given.buffer.color, automatic.buffer.color);
+    }
+  }
+}
+
+TEST(VolumeLayout, SameBytesInEveryLayoutU8) {
+  expect_same_bytes_in_every_layout<std::uint8_t>();
+}
+TEST(VolumeLayout, SameBytesInEveryLayoutI16) {
+  expect_same_bytes_in_every_layout<std::int16_t>();
+}
+TEST(VolumeLayout, SameBytesInEveryLayoutU16) {
+  expect_same_bytes_in_every_layout<std::uint16_t>();
+}
+TEST(VolumeLayout, SameBytesInEveryLayoutF32) {
+  expect_same_bytes_in_every_layout<float>();
+}
+TEST(VolumeLayout, SameBytesInEveryLayoutF64) {
+  expect_same_bytes_in_every_layout<double>();
+}
+
+// Auto keeps the object's array where no stride needs padding (no copy).
+TEST(VolumeLayout, AutoCopiesOnlyWhereAStrideNeedsIt) {
+  const auto v = marschner_lobb(21);  // slices of 1764 bytes
+  EXPECT_EQ(
+      draw(v, VolumeLayout::Auto, detail::VolumeMode::Exact, false, VolumeGradient::Auto).copies,
+      0u);
+  EXPECT_EQ(
+      draw(v, VolumeLayout::Padded, detail::VolumeMode::Exact, false, VolumeGradient::Auto).copies,
+      0u);
+}
+
+TEST(VolumeLayout, UnknownLayoutIsAnError) {
+  const auto v = marschner_lobb(8);
+  EXPECT_THROW(draw(v, VolumeLayout(7), detail::VolumeMode::Exact, false, VolumeGradient::Auto),
+               Error);
+}
+
+}  // namespace
+}  // namespace tsubu
