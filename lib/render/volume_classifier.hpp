@@ -5,7 +5,9 @@
 // the transmittance of a homogeneous segment is exp(-σΔt), so an opacity given
 // for the unit length Δt₀ becomes 1 - (1 - α)^(Δt/Δt₀) over Δt). Colour and
 // opacity are in separate arrays so that the opacity, needed for every sample,
-// is one small array. Internal to the library.
+// is one small array; the SIMD march reads both from entry_rows, where one
+// 32-byte row per entry holds everything a lookup lerps. Internal to the
+// library.
 #pragma once
 
 #include <algorithm>
@@ -40,6 +42,15 @@ class VolumeClassifier {
       alpha_[i] = corrected(a[i], double(step_ratio));
       // Counted on the uncorrected α, which partial steps use too.
       nonzero_before_[i + 1] = nonzero_before_[i] + (a[i] > 0.0f ? 1u : 0u);
+    }
+    // Rows of 8 floats for the SIMD march, 32-byte aligned within the vector
+    // (8 floats of slack): entry i's and i + 1's α', r, g and b.
+    rows_.assign(8 * (n > 1 ? n - 1 : 0) + 8, 0.0f);
+    float* row = entry_rows_at(rows_.data());
+    for (std::size_t i = 0; i + 1 < n; ++i, row += 8) {
+      const float q[8] = {alpha_[i],   alpha_[i + 1],   color_[i].r, color_[i + 1].r,
+                          color_[i].g, color_[i + 1].g, color_[i].b, color_[i + 1].b};
+      std::copy(q, q + 8, row);
     }
     lo_ = float(lo);
     hi_ = float(std::max(lo, hi));
@@ -104,9 +115,12 @@ class VolumeClassifier {
   }
 
   const std::vector<float>& alpha_table() const { return alpha_; }
-  // For the SIMD march: the colour table as floats (r, g, b per entry), the
-  // scale from value to table position and the last entry.
-  const float* color_floats() const { return &color_[0].x; }
+  // For the SIMD march: per entry i < last() a row of 8 floats, 32-byte
+  // aligned: α'[i], α'[i + 1], r[i], r[i + 1], g[i], g[i + 1], b[i], b[i + 1]
+  // (the two entries a lookup lerps, one 32-byte load per lane).
+  const float* entry_rows() const { return entry_rows_at(rows_.data()); }
+  // For the SIMD march: the scale from value to table position and the last
+  // entry.
   float scale() const { return scale_; }
   int last() const { return last_; }
   float lo() const { return lo_; }
@@ -118,6 +132,13 @@ class VolumeClassifier {
   float step_ratio_ = 1.0f;
   std::vector<glm::vec3> color_;
   std::vector<std::uint32_t> nonzero_before_;  // entries with α' > 0 before index i
+  std::vector<float> rows_;                    // entry_rows, from its first 32-byte boundary
+  // Aligned where used: the vector's storage moves with copies.
+  template <class F>
+  static F* entry_rows_at(F* p) {
+    const auto a = reinterpret_cast<std::uintptr_t>(p);
+    return p + ((32 - a % 32) % 32) / sizeof(float);
+  }
   float lo_ = 0.0f, hi_ = 1.0f, scale_ = 0.0f;
   int last_ = 1;
 };

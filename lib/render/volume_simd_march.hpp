@@ -114,9 +114,10 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
       // The value and its opacity; nothing is fetched when every lane skips
       // its macro-cell.
       SimdCell cell;
+      SimdEntries rows;
       __m256i ti = izero, hit = izero;
       __m256 tt = zero, a = zero;
-      if (simd_bits(sampling)) hit = simd_classify(g, G, sampling, at, cell, ti, tt, a);
+      if (simd_bits(sampling)) hit = simd_classify(g, G, sampling, at, cell, ti, tt, a, rows);
       const int hm = simd_bits(hit);
       __m256i term = izero;
       if (hm) {
@@ -126,10 +127,10 @@ TSUBU_AVX2 void march_exact_simd(const VolumeView<T, UniformMap>& vol, float ter
         const __m256 A = simd_ldf(L.a);
         __m256 An;
         if (queued) {
-          An = simd_composite_queued(vol, queue[grp], L, G, hit, ti, tt, a, at, A, vin_max);
+          An = simd_composite_queued(vol, queue[grp], L, rows, hit, tt, a, at, A, vin_max);
         } else {
           __m256 cr, cg, cb;
-          simd_color(G.color_tab, ti, tt, cr, cg, cb);
+          simd_color(rows, tt, cr, cg, cb);
           simd_shade_round(vol, L, hit, hm, s, px, py, pz, fx, fy, fz, ix, iy, iz, base, cell, sy,
                            sz, vin_max, cr, cg, cb);
           An = simd_composite_color(L, hit, cr, cg, cb, a, s, A);
@@ -218,9 +219,11 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       __m256i ti0 = izero, ti1 = izero;
       __m256 tt0 = zero, tt1 = zero, a0 = zero, a1 = zero;
       SimdCell cell;
+      SimdEntries rows0, rows1;
       const __m256i hit0 =
-          simd_bits(samp0) ? simd_classify(g, G, samp0, p0, cell, ti0, tt0, a0) : izero;
-      __m256i hit1 = simd_bits(samp1) ? simd_classify(g, G, samp1, p1, cell, ti1, tt1, a1) : izero;
+          simd_bits(samp0) ? simd_classify(g, G, samp0, p0, cell, ti0, tt0, a0, rows0) : izero;
+      __m256i hit1 =
+          simd_bits(samp1) ? simd_classify(g, G, samp1, p1, cell, ti1, tt1, a1, rows1) : izero;
       __m256i term = izero;
       if (simd_bits(_mm256_or_si256(hit0, hit1))) {
         if (const int th = simd_bits(_mm256_and_si256(hit0, tail0)))
@@ -232,17 +235,17 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
         __m256 A = simd_ldf(L.a);
         if (simd_bits(hit0)) {
           if constexpr (Shaded)
-            A = simd_composite_queued(vol, queue[grp], L, G, hit0, ti0, tt0, a0, p0, A, vin_max);
+            A = simd_composite_queued(vol, queue[grp], L, rows0, hit0, tt0, a0, p0, A, vin_max);
           else
-            A = simd_composite(L, G, hit0, ti0, tt0, a0, p0.s, A);
+            A = simd_composite(L, rows0, hit0, tt0, a0, p0.s, A);
           term = _mm256_and_si256(hit0, _mm256_castps_si256(_mm256_cmp_ps(A, vterm, _CMP_GE_OQ)));
           hit1 = _mm256_andnot_si256(term, hit1);
         }
         if (simd_bits(hit1)) {
           if constexpr (Shaded)
-            A = simd_composite_queued(vol, queue[grp], L, G, hit1, ti1, tt1, a1, p1, A, vin_max);
+            A = simd_composite_queued(vol, queue[grp], L, rows1, hit1, tt1, a1, p1, A, vin_max);
           else
-            A = simd_composite(L, G, hit1, ti1, tt1, a1, p1.s, A);
+            A = simd_composite(L, rows1, hit1, tt1, a1, p1.s, A);
           term = _mm256_or_si256(
               term,
               _mm256_and_si256(hit1, _mm256_castps_si256(_mm256_cmp_ps(A, vterm, _CMP_GE_OQ))));

@@ -325,9 +325,8 @@ struct SimdGridLanes {
   __m256 ds, half, hix, hiy, hiz, vlo, vhi, vscale;
   __m256i cmx, cmy, cmz, sy, sz, gox, goy, goz, nbx, nby, byte, vlast, vnode_max[3];
   __m256d dds;
-  const int* empty;  // the macro-cells' radii as 32-bit words (null: no skipping)
-  const float* alpha_tab;
-  const float* color_tab;
+  const int* empty;         // the macro-cells' radii as 32-bit words (null: no skipping)
+  const float* entry_rows;  // VolumeClassifier::entry_rows
   int sh;
   bool pairs;                   // float values with x-stride 1: corner pairs by 64-bit loads
   bool slab_x, slab_y, slab_z;  // the axes with two nodes or more
@@ -357,8 +356,7 @@ TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>&
   G.vnode_max[2] = _mm256_set1_epi32(std::max(g.dims.z - 1, 0));
   G.dds = _mm256_set1_pd(double(vol.ds));
   G.empty = reinterpret_cast<const int*>(vol.empty);
-  G.alpha_tab = cls.alpha_table().data();
-  G.color_tab = cls.color_floats();
+  G.entry_rows = cls.entry_rows();
   G.sh = vol.cells ? vol.cells->shift : 0;
   G.pairs = std::is_same_v<T, float> && g.ox == 1;
   G.slab_x = g.dims.x > 1, G.slab_y = g.dims.y > 1, G.slab_z = g.dims.z > 1;
@@ -444,14 +442,34 @@ TSUBU_AVX2_INLINE void simd_prefetch_cells(const T* values, SimdLanes& L, __m256
   }
 }
 
+// The lanes' rows of VolumeClassifier::entry_rows (entries ti and ti + 1):
+// their pointers, and their 16-byte halves as 4 vectors, lane l's in the low
+// and lane l + 4's in the high half of vector l.
+struct SimdEntries {
+  alignas(32) const float* p[8];
+};
+TSUBU_AVX2_INLINE void simd_entry_halves(const SimdEntries& e, int half, __m256 (&h)[4]) {
+  for (int l = 0; l < 4; ++l)
+    h[l] = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_load_ps(e.p[l] + 4 * half)),
+                                _mm_load_ps(e.p[l + 4] + 4 * half), 1);
+}
+// From halves (u, u', w, w'): the lanes' u and u' (second = false) or w and w'.
+TSUBU_AVX2_INLINE void simd_entry_pair(const __m256 (&h)[4], bool second, __m256& x0, __m256& x1) {
+  const __m256 t0 = second ? _mm256_unpackhi_ps(h[0], h[1]) : _mm256_unpacklo_ps(h[0], h[1]);
+  const __m256 t1 = second ? _mm256_unpackhi_ps(h[2], h[3]) : _mm256_unpacklo_ps(h[2], h[3]);
+  x0 = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(1, 0, 1, 0));
+  x1 = _mm256_shuffle_ps(t0, t1, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
 // The value of the samples p in the lanes `sampling` and its opacity
 // (VolumeClassifier::locate and opacity: table index ti, fraction tt,
 // opacity a, before the partial last step's correction); returns the lanes
-// with non-zero opacity (a NaN value has none). `cell`: the corners read.
+// with non-zero opacity (a NaN value has none). `cell`: the corners read;
+// `rows`: the lanes' table rows (for simd_color).
 template <class T>
 TSUBU_AVX2_INLINE __m256i simd_classify(const GridSampler<T>& g, const SimdGridLanes& G,
                                         __m256i sampling, const SimdSampleAt& p, SimdCell& cell,
-                                        __m256i& ti, __m256& tt, __m256& a) {
+                                        __m256i& ti, __m256& tt, __m256& a, SimdEntries& rows) {
   const __m256i ones = _mm256_set1_epi32(-1), izero = _mm256_setzero_si256();
   // Float values: the corner pairs (x, x + 1) by 64-bit loads where x has
   // two nodes or more (Zen 3 runs them faster than the gathers).
@@ -472,11 +490,11 @@ TSUBU_AVX2_INLINE __m256i simd_classify(const GridSampler<T>& g, const SimdGridL
   const __m256 tf = _mm256_mul_ps(_mm256_sub_ps(vc, G.vlo), G.vscale);
   ti = _mm256_max_epi32(_mm256_min_epi32(_mm256_cvttps_epi32(tf), G.vlast), izero);
   tt = _mm256_sub_ps(tf, _mm256_cvtepi32_ps(ti));
-  // The table entries ti and ti + 1 of each lane: one 64-bit load.
-  alignas(32) const float* pa[8];
-  simd_lane_pointers(G.alpha_tab, ti, pa);
-  __m256 e0, e1;
-  simd_load_pairs(pa, 0, e0, e1);
+  // The table entries ti and ti + 1 of each lane: its row's first half.
+  simd_lane_pointers(G.entry_rows, _mm256_slli_epi32(ti, 3), rows.p);
+  __m256 h[4], e0, e1;
+  simd_entry_halves(rows, 0, h);
+  simd_entry_pair(h, false, e0, e1);
   a = simd_lerp(e0, e1, tt);
   return _mm256_and_si256(cand,
                           _mm256_castps_si256(_mm256_cmp_ps(a, _mm256_setzero_ps(), _CMP_GT_OQ)));
@@ -495,16 +513,15 @@ TSUBU_AVX2_INLINE __m256 simd_partial_opacity(const VolumeClassifier& cls, SimdL
   return simd_ldf(L.alpha);
 }
 
-// VolumeClassifier::color of the lanes' entries: the 6 floats from 3 ti on
-// (three 64-bit pairs), lerped by tt.
-TSUBU_AVX2_INLINE void simd_color(const float* color_tab, __m256i ti, __m256 tt, __m256& cr,
-                                  __m256& cg, __m256& cb) {
-  alignas(32) const float* pc[8];
-  simd_lane_pointers(color_tab, _mm256_add_epi32(ti, _mm256_add_epi32(ti, ti)), pc);
-  __m256 r0, g0, b0, r1, g1, b1;
-  simd_load_pairs(pc, 0, r0, g0);
-  simd_load_pairs(pc, 2, b0, r1);
-  simd_load_pairs(pc, 4, g1, b1);
+// VolumeClassifier::color of the lanes' rows (simd_classify), lerped by tt.
+TSUBU_AVX2_INLINE void simd_color(const SimdEntries& rows, __m256 tt, __m256& cr, __m256& cg,
+                                  __m256& cb) {
+  __m256 h[4], r0, r1, g0, g1, b0, b1;
+  simd_entry_halves(rows, 0, h);
+  simd_entry_pair(h, true, r0, r1);
+  simd_entry_halves(rows, 1, h);
+  simd_entry_pair(h, false, g0, g1);
+  simd_entry_pair(h, true, b0, b1);
   cr = simd_lerp(r0, r1, tt), cg = simd_lerp(g0, g1, tt), cb = simd_lerp(b0, b1, tt);
 }
 
@@ -537,11 +554,11 @@ TSUBU_AVX2_INLINE __m256 simd_composite_color(SimdLanes& L, __m256i hit, __m256 
   return _mm256_blendv_ps(A, _mm256_add_ps(A, w), hmask);
 }
 
-// The same with the colour from the table entries ti, tt.
-TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __m256i hit,
-                                        __m256i ti, __m256 tt, __m256 a, __m256 s, __m256 A) {
+// The same with the colour from the lanes' table rows, lerped by tt.
+TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdEntries& rows, __m256i hit,
+                                        __m256 tt, __m256 a, __m256 s, __m256 A) {
   __m256 cr, cg, cb;
-  simd_color(G.color_tab, ti, tt, cr, cg, cb);
+  simd_color(rows, tt, cr, cg, cb);
   return simd_composite_color(L, hit, cr, cg, cb, a, s, A);
 }
 
@@ -552,11 +569,11 @@ TSUBU_AVX2_INLINE __m256 simd_composite(SimdLanes& L, const SimdGridLanes& G, __
 template <class T>
 TSUBU_AVX2_INLINE __m256 simd_composite_queued(const VolumeView<T, UniformMap>& vol,
                                                SimdHitQueue& q, SimdLanes& L,
-                                               const SimdGridLanes& G, __m256i hit, __m256i ti,
-                                               __m256 tt, __m256 a, const SimdSampleAt& p, __m256 A,
+                                               const SimdEntries& rows, __m256i hit, __m256 tt,
+                                               __m256 a, const SimdSampleAt& p, __m256 A,
                                                const __m256i* vin_max) {
   __m256 cr, cg, cb;
-  simd_color(G.color_tab, ti, tt, cr, cg, cb);
+  simd_color(rows, tt, cr, cg, cb);
   const __m256 hmask = _mm256_castsi256_ps(hit);
   const __m256 w = _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), A), a);
   simd_queue_hits(q, simd_bits(hit), p.px, p.py, p.pz, p.s, cr, cg, cb, w);
