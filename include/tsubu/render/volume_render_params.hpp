@@ -44,8 +44,8 @@ enum class VolumeLayout : std::uint8_t {
   AsGiven,
   // A copy, made once per data and cached with the renderer, whose slices
   // (and rows that are whole multiples of 4 KiB) are one 64-byte cache line
-  // longer: about the volume's size once more. A 256³ float volume's
-  // unshaded frame is ~10% faster. Where no stride needs it, AsGiven.
+  // longer: about the volume's size once more. The 256³ float benchmark
+  // frame was 6-14% faster (docs). Where no stride needs it, AsGiven.
   Padded,
 };
 
