@@ -93,6 +93,7 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     t.empty = f_.cls.all_transparent();
     t.skips_empty_space = view_.empty != nullptr;
     t.macro_cell_voxels = view_.empty ? f_.cells.cells->size : 0;
+    t.layout_copy_bytes = f_.values ? f_.values->bytes() : 0;
     return t;
   }
 

@@ -177,6 +177,12 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
     if (p.traits.skips_empty_space)
       stats.decisions.push_back(label + ": empty space skipped (transparent macro-cells of " +
                                 std::to_string(p.traits.macro_cell_voxels) + "³ cells)");
+    if (const std::size_t b = p.traits.layout_copy_bytes; b > 0)
+      stats.decisions.push_back(
+          label + ": values marched from a padded copy (slices one cache line longer, " +
+          (b >= (std::size_t(1) << 20) ? std::to_string((b + (std::size_t(1) << 19)) >> 20) + " MiB"
+                                       : std::to_string((b + 512) >> 10) + " KiB") +
+          ")");
     drawables.push_back(std::move(p));
   }
   stats.prepare_ms = ms_since(t_prep);

@@ -188,6 +188,27 @@ TEST(VolumeLayout, AutoCopiesOnlyWhereAStrideNeedsIt) {
       0u);
 }
 
+// The frame's decisions say when the values are marched from a copy, and its size.
+TEST(VolumeLayout, TheCopyIsReported) {
+  // 32 x 32 x 20 floats, slices of 1040 nodes: a copy of 83200 bytes.
+  const auto v = layout_volume<float>(false);
+  const auto decisions = [&](VolumeLayout layout) {
+    VolumeRenderParams p;
+    p.layout = layout;
+    Camera c = Camera::look_at_bounds(v.bounds(), {1.0f, -1.6f, 0.9f}, 24, 24, 30.0f);
+    Scene s = test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), c);
+    std::string all;
+    for (const std::string& d : test::render_once(s).stats.decisions) all += d + "\n";
+    return all;
+  };
+  EXPECT_NE(decisions(VolumeLayout::Auto)
+                .find("values marched from a padded copy (slices one "
+                      "cache line longer, 81 KiB)"),
+            std::string::npos)
+      << decisions(VolumeLayout::Auto);
+  EXPECT_EQ(decisions(VolumeLayout::AsGiven).find("padded copy"), std::string::npos);
+}
+
 TEST(VolumeLayout, UnknownLayoutIsAnError) {
   const auto v = marschner_lobb(8);
   EXPECT_THROW(draw(v, VolumeLayout(7), detail::VolumeMode::Exact, false, VolumeGradient::Auto),

@@ -13,6 +13,7 @@
 // the pixels of its tile and must not depend on the order of tiles.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -41,6 +42,9 @@ struct DrawableTraits {
   // Skips empty space (macro-cells whose transfer function is transparent).
   bool skips_empty_space = false;
   int macro_cell_voxels = 0;  // the brick edge in cells, when it skips empty space
+  // Bytes of the renderer's padded copy of the values it marches
+  // (VolumeLayout); 0: it reads the object's own array.
+  std::size_t layout_copy_bytes = 0;
 };
 
 // Everything fixed for one frame.

@@ -40,7 +40,8 @@ enum class VolumeLayout : std::uint8_t {
   // Padded where the object's array would put consecutive slices (or rows) in
   // the same few cache sets and the copy takes at most 512 MiB; else AsGiven.
   Auto,
-  // The object's own array: no memory.
+  // The object's own array: no memory (and no copy per frame for data that
+  // gets a new array every frame).
   AsGiven,
   // A copy, made once per data and cached with the renderer, whose slices
   // (and rows that are whole multiples of 4 KiB) are one 64-byte cache line
