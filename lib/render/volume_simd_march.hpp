@@ -215,7 +215,11 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       const __m256i valid1 = _mm256_and_si256(active, _mm256_cmpgt_epi32(n, k1));
       const __m256i skip1 = _mm256_and_si256(p1.empty, valid1);
       const __m256i samp1 = _mm256_andnot_si256(p1.empty, valid1);
-      if (ahead > 0.0f) simd_prefetch_cells(g.values, L, p0.base, line_y, line_z, line_yz);
+      if (ahead > 0.0f) {
+        simd_prefetch_cells(g.values, L, p0.base, line_y, line_z, line_yz);
+        // Shaded, the hits' gradients read the rows around the cells too.
+        if constexpr (Shaded) simd_prefetch_stencil(g.values, L, line_y, line_z);
+      }
       __m256i ti0 = izero, ti1 = izero;
       __m256 tt0 = zero, tt1 = zero, a0 = zero, a1 = zero;
       SimdCell cell;

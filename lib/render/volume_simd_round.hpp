@@ -442,6 +442,26 @@ TSUBU_AVX2_INLINE void simd_prefetch_cells(const T* values, SimdLanes& L, __m256
   }
 }
 
+// The rows beyond the cells simd_prefetch_cells just prefetched (L.pf) that
+// a shaded sample's interior gradient from the values reads
+// (simd_value_node_gradient_batches): y - 1 and y + 2 at z and z + 1, z - 1
+// and z + 2 at y and y + 1. Touches no value.
+template <class T>
+TSUBU_AVX2_INLINE void simd_prefetch_stencil(const T* values, const SimdLanes& L,
+                                             std::ptrdiff_t line_y, std::ptrdiff_t line_z) {
+  for (int l = 0; l < 8; ++l) {
+    const char* q = reinterpret_cast<const char*>(values + L.pf[l]);
+    _mm_prefetch(q - line_y, _MM_HINT_T0);
+    _mm_prefetch(q - line_y + line_z, _MM_HINT_T0);
+    _mm_prefetch(q + 2 * line_y, _MM_HINT_T0);
+    _mm_prefetch(q + 2 * line_y + line_z, _MM_HINT_T0);
+    _mm_prefetch(q - line_z, _MM_HINT_T0);
+    _mm_prefetch(q - line_z + line_y, _MM_HINT_T0);
+    _mm_prefetch(q + 2 * line_z, _MM_HINT_T0);
+    _mm_prefetch(q + 2 * line_z + line_y, _MM_HINT_T0);
+  }
+}
+
 // The lanes' rows of VolumeClassifier::entry_rows (entries ti and ti + 1):
 // their pointers, and their 16-byte halves as 4 vectors, lane l's in the low
 // and lane l + 4's in the high half of vector l.
