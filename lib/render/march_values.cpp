@@ -1,17 +1,13 @@
 #include "render/march_values.hpp"
 
 #include <cstring>
-#include <utility>
 #include <variant>
-
-#include "tsubu/core/large_allocation.hpp"
 
 namespace tsubu::detail {
 
 namespace {
 
 constexpr std::size_t kLine = 64;
-constexpr std::size_t kAlign = 64;
 
 // One line more where `bytes` is a multiple of `period` (a stride that maps
 // consecutive rows or slices to few cache sets).
@@ -38,13 +34,12 @@ MarchValues::MarchValues(const StructuredVolumeObject& volume, NodeStrides strid
     : strides_(strides) {
   const glm::ivec3 n(volume.dims);
   const std::size_t e = size_of(volume.values.type());
-  bytes_ = std::size_t(strides.z) * std::size_t(n.z) * e;
-  data_ = allocate_large(bytes_, kAlign);
+  bytes_.resize(std::size_t(strides.z) * std::size_t(n.z) * e);
   std::visit(
       [&](const auto& arr) {
         using T = typename std::decay_t<decltype(arr)>::value_type;
         const T* src = arr.data();
-        T* dst = static_cast<T*>(data_);
+        T* dst = reinterpret_cast<T*>(bytes_.data());
         const std::size_t rows = std::size_t(n.y) * std::size_t(n.z);
         parallel_for(rows, 256, threading, [&](std::size_t r0, std::size_t r1) {
           for (std::size_t r = r0; r < r1; ++r) {
@@ -62,31 +57,6 @@ MarchValues::MarchValues(const StructuredVolumeObject& volume, NodeStrides strid
         });
       },
       volume.values.variant());
-}
-
-MarchValues::MarchValues(MarchValues&& o) noexcept
-    : data_(std::exchange(o.data_, nullptr)),
-      bytes_(std::exchange(o.bytes_, 0)),
-      strides_(o.strides_) {}
-
-MarchValues& MarchValues::operator=(MarchValues&& o) noexcept {
-  if (this != &o) {
-    release();
-    data_ = std::exchange(o.data_, nullptr);
-    bytes_ = std::exchange(o.bytes_, 0);
-    strides_ = o.strides_;
-  }
-  return *this;
-}
-
-MarchValues::~MarchValues() {
-  release();
-}
-
-void MarchValues::release() noexcept {
-  deallocate_large(data_, bytes_, kAlign);
-  data_ = nullptr;
-  bytes_ = 0;
 }
 
 }  // namespace tsubu::detail

@@ -18,6 +18,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "core/raw_buffer.hpp"
 #include "tsubu/core/parallel.hpp"
 #include "tsubu/object/structured_volume_object.hpp"
 
@@ -48,24 +49,17 @@ class MarchValues {
   MarchValues() = default;
   MarchValues(const StructuredVolumeObject& volume, NodeStrides strides,
               const Threading& threading);
-  MarchValues(MarchValues&& o) noexcept;
-  MarchValues& operator=(MarchValues&& o) noexcept;
-  MarchValues(const MarchValues&) = delete;
-  MarchValues& operator=(const MarchValues&) = delete;
-  ~MarchValues();
 
   // The values as T (the volume's own value type).
   template <class T>
   const T* data() const {
-    return static_cast<const T*>(data_);
+    return reinterpret_cast<const T*>(bytes_.data());
   }
   NodeStrides strides() const { return strides_; }
-  std::size_t bytes() const { return bytes_; }
+  std::size_t bytes() const { return bytes_.size(); }
 
  private:
-  void release() noexcept;
-  void* data_ = nullptr;
-  std::size_t bytes_ = 0;
+  RawBuffer<std::byte> bytes_;  // large: 2 MiB aligned; else operator new's alignment
   NodeStrides strides_;
 };
 
