@@ -123,19 +123,22 @@ BENCHMARK(BM_VolumeExact)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// Exact frames (SIMD march) with the volume's values as given (padded:0) and
-// in the padded layout (padded:1, VolumeLayout: one cache line more per
-// slice; the copy is made in the untimed first frame), so that what the
-// layout gains is a ratio within one run.
+// Exact frames (SIMD march) with the volume's values as given (layout:0), in
+// the padded layout (layout:1, VolumeLayout: one cache line more per slice)
+// and in bricks (layout:2, VolumeLayout::Bricked: unshaded only; shaded it is
+// the padded layout); the copy is made in the untimed first frame, so that
+// what a layout gains is a ratio within one run.
 void BM_VolumeLayout(benchmark::State& state) {
   VolumeRenderParams p = ml_params(state.range(0) != 0, 1.0f);
-  p.layout = state.range(2) != 0 ? VolumeLayout::Padded : VolumeLayout::AsGiven;
+  constexpr VolumeLayout kLayouts[] = {VolumeLayout::AsGiven, VolumeLayout::Padded,
+                                       VolumeLayout::Bricked};
+  p.layout = kLayouts[state.range(2)];
   run_frames(state, make_scene(ml256_object(), std::make_shared<RayCastingRenderer>(p)), 1,
              int(state.range(1)), ml256().spacing.x);
 }
 BENCHMARK(BM_VolumeLayout)
-    ->ArgsProduct({{0, 1}, {1, 2}, {0, 1}})
-    ->ArgNames({"shaded", "threads", "padded"})
+    ->ArgsProduct({{0, 1}, {1, 2}, {0, 1, 2}})
+    ->ArgNames({"shaded", "threads", "layout"})
     ->Iterations(kFrames)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

@@ -259,6 +259,17 @@ std::shared_ptr<const MarchValues> MacroCellCache::march_values(
                   [&] { return MarchValues(volume, strides, threading); });
 }
 
+std::shared_ptr<const MarchBricks> MacroCellCache::march_bricks(
+    const StructuredVolumeObject& volume, const Threading& threading) {
+  return per_data(march_bricks_, volume, NodeStrides{}, march_brick_builds_,
+                  [&] { return MarchBricks(volume, threading); });
+}
+
+std::size_t MacroCellCache::march_brick_builds() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return march_brick_builds_;
+}
+
 std::size_t MacroCellCache::march_value_builds() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return march_value_builds_;

@@ -121,12 +121,18 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
   // once per data and layout; the two most recently used are kept.
   std::shared_ptr<const MarchValues> march_values(const StructuredVolumeObject& volume,
                                                   NodeStrides strides, const Threading& threading);
+  // The volume's bricked copy (VolumeLayout::Bricked; float values,
+  // MarchBricks::applies), made once per data; the two most recently used
+  // are kept.
+  std::shared_ptr<const MarchBricks> march_bricks(const StructuredVolumeObject& volume,
+                                                  const Threading& threading);
   // How many times min/max and flags were built (for tests of the cache).
   std::size_t cell_builds() const;
   std::size_t flag_builds() const;
   std::size_t range_builds() const;
   std::size_t gradient_builds() const;
   std::size_t march_value_builds() const;
+  std::size_t march_brick_builds() const;
 
  private:
   struct Entry {
@@ -150,7 +156,7 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
   };
   std::vector<std::unique_ptr<RangeEntry>> ranges_;
   // Per-data state of up to two volumes, most recently used last: the node
-  // gradients, the padded values (`strides` set).
+  // gradients, the padded values (`strides` set), the bricked values.
   template <class Built>
   struct DataEntry {
     ValueArray pin;
@@ -164,9 +170,10 @@ class MacroCellCache : public std::enable_shared_from_this<MacroCellCache> {
                                         std::size_t& builds, Build&& build);
   std::vector<std::unique_ptr<DataEntry<NodeGradients>>> gradients_;
   std::vector<std::unique_ptr<DataEntry<MarchValues>>> march_values_;
+  std::vector<std::unique_ptr<DataEntry<MarchBricks>>> march_bricks_;
   Store spare_;
   std::size_t cell_builds_ = 0, flag_builds_ = 0, range_builds_ = 0, gradient_builds_ = 0,
-              march_value_builds_ = 0;
+              march_value_builds_ = 0, march_brick_builds_ = 0;
 };
 
 }  // namespace tsubu::detail

@@ -1,5 +1,6 @@
 #include "render/march_values.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <variant>
 
@@ -57,6 +58,47 @@ MarchValues::MarchValues(const StructuredVolumeObject& volume, NodeStrides strid
         });
       },
       volume.values.variant());
+}
+
+glm::ivec3 MarchBricks::brick_count(glm::ivec3 dims) {
+  return glm::max((dims - 1 + (kCells - 1)) / kCells, glm::ivec3(1));
+}
+
+std::size_t MarchBricks::bytes_for(glm::ivec3 dims) {
+  const glm::ivec3 b = brick_count(dims);
+  return std::size_t(b.x) * std::size_t(b.y) * std::size_t(b.z) * std::size_t(kBrick) *
+         sizeof(float);
+}
+
+bool MarchBricks::applies(const StructuredVolumeObject& volume) {
+  const glm::ivec3 n(volume.dims);
+  return volume.values.type() == DataType::F32 && n.x >= 2 && n.y >= 2 && n.z >= 2 &&
+         bytes_for(n) / sizeof(float) < (std::size_t(1) << 31) - std::size_t(kBrick);
+}
+
+MarchBricks::MarchBricks(const StructuredVolumeObject& volume, const Threading& threading) {
+  const glm::ivec3 n(volume.dims);
+  bricks_ = brick_count(n);
+  values_.resize(bytes_for(n) / sizeof(float));
+  const float* src = volume.values.get_if<float>()->data();
+  const std::ptrdiff_t sy = n.x, sz = std::ptrdiff_t(n.x) * n.y;
+  const glm::ivec3 nb = bricks_;
+  const std::size_t count = std::size_t(nb.x) * std::size_t(nb.y) * std::size_t(nb.z);
+  parallel_for(count, 16, threading, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t b = b0; b < b1; ++b) {
+      const int bx = int(b % std::size_t(nb.x)),
+                by = int(b / std::size_t(nb.x) % std::size_t(nb.y)),
+                bz = int(b / (std::size_t(nb.x) * std::size_t(nb.y)));
+      float* dst = values_.data() + std::ptrdiff_t(b) * kBrick;
+      std::fill(dst, dst + kBrick, 0.0f);
+      const glm::ivec3 o(bx * kCells, by * kCells, bz * kCells);
+      const glm::ivec3 m = glm::min(glm::ivec3(kNodes), n - o);  // nodes of the brick in the grid
+      for (int z = 0; z < m.z; ++z)
+        for (int y = 0; y < m.y; ++y)
+          std::memcpy(dst + z * kSlice + y * kRow, src + (o.z + z) * sz + (o.y + y) * sy + o.x,
+                      std::size_t(m.x) * sizeof(float));
+    }
+  });
 }
 
 }  // namespace tsubu::detail

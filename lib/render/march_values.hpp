@@ -1,6 +1,8 @@
 // The structured volume's values as the marches read them (VolumeLayout):
 // the object's own array, or a copy whose slice stride (and, where rows are
-// whole multiples of 4 KiB, row stride) is padded by one cache line.
+// whole multiples of 4 KiB, row stride) is padded by one cache line, or (for
+// the exact unshaded SIMD march of float values, MarchBricks below) a copy in
+// bricks of 16³ cells.
 //
 // Why: a cell's fetch reads the rows (y, z), (y + 1, z), (y, z + 1) and
 // (y + 1, z + 1). With x fastest and a slice of 256 x 256 floats, slices are
@@ -61,6 +63,44 @@ class MarchValues {
  private:
   RawBuffer<std::byte> bytes_;  // large: 2 MiB aligned; else operator new's alignment
   NodeStrides strides_;
+};
+
+// The bricked copy of float values (VolumeLayout::Bricked) that the exact,
+// unshaded SIMD march reads: the grid's cells in bricks of kCells³, brick
+// (bx, by, bz) at ((bz nb.y + by) nb.x + bx) kBrick floats, holding the nodes
+// kCells b .. kCells b + kCells of each axis (kNodes³, x fastest, rows kRow
+// and slices kSlice floats apart; a brick's far faces are the next brick's
+// near faces, repeated). Every cell's 8 corners then lie in one brick, within
+// kSlice + kRow + 2 floats: the 4 lines of a cell's rows are about 1 KiB
+// apart instead of a slice (docs/structured_volumes.md, "Layout"). Nodes
+// past the grid's last (in the last bricks) are zero and never read: a cell's
+// first node is at most n - 2. Move-only.
+class MarchBricks {
+ public:
+  static constexpr int kCells = 16, kShift = 4, kNodes = kCells + 1;
+  static constexpr std::ptrdiff_t kRow = kNodes, kSlice = kNodes * kNodes;
+  // kNodes³ = 4913 floats rounded up to whole 64-byte lines.
+  static constexpr std::ptrdiff_t kBrick = (kNodes * kSlice + 15) / 16 * 16;
+
+  MarchBricks() = default;
+  // Float values, at least two nodes on every axis (applies()).
+  MarchBricks(const StructuredVolumeObject& volume, const Threading& threading);
+
+  // The bricks per axis for a grid of `dims` nodes: ceil((n - 1) / kCells).
+  static glm::ivec3 brick_count(glm::ivec3 dims);
+  // The copy's bytes for a grid of `dims` nodes.
+  static std::size_t bytes_for(glm::ivec3 dims);
+  // Whether a volume can be bricked: float values, two nodes or more on every
+  // axis, and every float of the copy addressable by an int32 index.
+  static bool applies(const StructuredVolumeObject& volume);
+
+  const float* data() const { return values_.data(); }
+  glm::ivec3 bricks() const { return bricks_; }
+  std::size_t bytes() const { return values_.size() * sizeof(float); }
+
+ private:
+  RawBuffer<float> values_;
+  glm::ivec3 bricks_{0};
 };
 
 }  // namespace tsubu::detail

@@ -34,6 +34,7 @@ struct VolumeFrame {
   MacroCellCache::Result cells;
   std::shared_ptr<const NodeGradients> gradients;  // shaded, VolumeGradient::NodeDifferences
   std::shared_ptr<const MarchValues> values;       // VolumeLayout::Padded (else the object's)
+  std::shared_ptr<const MarchBricks> bricks;       // VolumeLayout::Bricked (the SIMD march's)
   glm::mat4 inv_model{1.0f};
   Bounds box;  // object space, single-node axes one voxel thick
   bool shaded = false;
@@ -65,6 +66,10 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     view_.model = f_.frame.model;
     view_.normal_matrix = glm::transpose(glm::inverse(glm::mat3(f_.frame.model)));
     view_.node_gradients = f_.gradients.get();
+    if (f_.bricks) {
+      view_.bricks = f_.bricks->data();
+      view_.brick_count = f_.bricks->bricks();
+    }
     owner_ = cache.weak_from_this();
     // The SIMD march: exact, uniform grids, node indices in int32.
     simd_ = f_.simd && f_.mode == VolumeMode::Exact && std::is_same_v<Map, UniformMap> &&
@@ -93,7 +98,8 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     t.empty = f_.cls.all_transparent();
     t.skips_empty_space = view_.empty != nullptr;
     t.macro_cell_voxels = view_.empty ? f_.cells.cells->size : 0;
-    t.layout_copy_bytes = f_.values ? f_.values->bytes() : 0;
+    t.layout_copy_bytes = f_.bricks ? f_.bricks->bytes() : f_.values ? f_.values->bytes() : 0;
+    t.layout_bricked = f_.bricks != nullptr;
     return t;
   }
 
@@ -409,7 +415,7 @@ void check_params(const VolumeRenderParams& p, const std::string& name) {
       p.gradient != VolumeGradient::NodeDifferences)
     throw invalid_argument(name + ": unknown VolumeGradient " + std::to_string(int(p.gradient)));
   if (p.layout != VolumeLayout::Auto && p.layout != VolumeLayout::AsGiven &&
-      p.layout != VolumeLayout::Padded)
+      p.layout != VolumeLayout::Padded && p.layout != VolumeLayout::Bricked)
     throw invalid_argument(name + ": unknown VolumeLayout " + std::to_string(int(p.layout)));
   if (auto e = p.transfer_function.validate()) throw *e;
 }
@@ -489,12 +495,24 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
     f.cells = cache.get(*vol, params.macro_cell_voxels, f.cls, frame.threading);
   if (f.shaded && !f.cls.all_transparent() && node_gradients_for(params.gradient, *vol))
     f.gradients = cache.node_gradients(*vol, frame.threading);
-  if (params.layout != VolumeLayout::AsGiven && !f.cls.all_transparent()) {
+  // Bricked: only the exact, unshaded SIMD march of a uniform grid reads the
+  // bricks (the shaded gradients' stencil and the scalar marches read
+  // strided values), so anything else takes the Padded rule below.
+  constexpr std::size_t kCopyLimit = std::size_t(512) << 20;
+  const bool bricked =
+      (params.layout == VolumeLayout::Bricked || params.layout == VolumeLayout::Auto) &&
+      !f.cls.all_transparent() && f.simd && mode == VolumeMode::Exact && !f.shaded &&
+      vol->grid == GridType::Uniform && MarchBricks::applies(*vol) &&
+      (params.layout == VolumeLayout::Bricked ||
+       MarchBricks::bytes_for(glm::ivec3(vol->dims)) <= kCopyLimit);
+  if (bricked) {
+    f.bricks = cache.march_bricks(*vol, frame.threading);
+  } else if (params.layout != VolumeLayout::AsGiven && !f.cls.all_transparent()) {
     const std::size_t element = size_of(vol->values.type());
     const NodeStrides padded = padded_strides(dims, element);
     const std::size_t bytes = std::size_t(padded.z) * std::size_t(dims.z) * element;
     if (padded != dense_strides(dims) &&
-        (params.layout == VolumeLayout::Padded || bytes <= (std::size_t(512) << 20)))
+        (params.layout != VolumeLayout::Auto || bytes <= kCopyLimit))
       f.values = cache.march_values(*vol, padded, frame.threading);
   }
 

@@ -53,6 +53,11 @@ struct VolumeView {
   // VolumeGradient::NodeDifferences: the cached node gradients; null: the
   // central differences of the field at the sample (cell_gradient).
   const NodeGradients* node_gradients = nullptr;
+  // VolumeLayout::Bricked (MarchBricks): the copy the exact, unshaded SIMD
+  // march fetches its cells from (`grid` holds the same values strided, for
+  // everything else); null: the march reads `grid`.
+  const float* bricks = nullptr;
+  glm::ivec3 brick_count{0};
 };
 
 // One ray interval in object space.

@@ -180,10 +180,12 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
   simd_load_groups<Shaded>(vol, termination, pf_ahead, lanes, st_all, next, finish);
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
-  const SimdGridLanes G = simd_grid_lanes(vol);
+  // Unshaded, the cells come from the bricks where the view has them.
+  const SimdGridLanes G = simd_grid_lanes(vol, !Shaded);
   const __m256 zero = _mm256_setzero_ps();
   const __m256i ones = _mm256_set1_epi32(-1), izero = _mm256_setzero_si256(),
                 ione = _mm256_set1_epi32(1);
+  const __m256 vahead = _mm256_set1_ps(pf_ahead);
   const __m256 vterm = _mm256_set1_ps(termination);
   const float ahead = pf_ahead;
   const std::ptrdiff_t line_y = g.oy * std::ptrdiff_t(sizeof(T)),
@@ -216,9 +218,13 @@ TSUBU_AVX2 void march_exact_simd_pairs(const VolumeView<T, UniformMap>& vol, flo
       const __m256i skip1 = _mm256_and_si256(p1.empty, valid1);
       const __m256i samp1 = _mm256_andnot_si256(p1.empty, valid1);
       if (ahead > 0.0f) {
-        simd_prefetch_cells(g.values, L, p0.base, line_y, line_z, line_yz);
-        // Shaded, the hits' gradients read the rows around the cells too.
-        if constexpr (Shaded) simd_prefetch_stencil(g.values, L, line_y, line_z);
+        if (G.bricks) {
+          simd_prefetch_bricks(G, L, p0, vahead);
+        } else {
+          simd_prefetch_cells(g.values, L, p0.base, line_y, line_z, line_yz);
+          // Shaded, the hits' gradients read the rows around the cells too.
+          if constexpr (Shaded) simd_prefetch_stencil(g.values, L, line_y, line_z);
+        }
       }
       __m256i ti0 = izero, ti1 = izero;
       __m256 tt0 = zero, tt1 = zero, a0 = zero, a1 = zero;

@@ -17,6 +17,7 @@
 #include <limits>
 #include <type_traits>
 
+#include "render/march_values.hpp"
 #include "render/volume_ray_integrator.hpp"
 #include "render/volume_simd_ops.hpp"
 #include "render/volume_simd_shade.hpp"
@@ -327,13 +328,21 @@ struct SimdGridLanes {
   __m256d dds;
   const int* empty;         // the macro-cells' radii as 32-bit words (null: no skipping)
   const float* entry_rows;  // VolumeClassifier::entry_rows
+  // VolumeLayout::Bricked (null: strided values): the bricks, their count per
+  // axis, and whether a sample's brick is its macro-cell (same size).
+  const float* bricks;
+  __m256i bbx, bby;
+  bool brick_is_macro;
   int sh;
   bool pairs;                   // float values with x-stride 1: corner pairs by 64-bit loads
   bool slab_x, slab_y, slab_z;  // the axes with two nodes or more
 };
 
+// bricked: whether the march reads vol.bricks (the exact unshaded march; the
+// shaded one reads strided values for its gradients' stencil).
 template <class T>
-TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>& vol) {
+TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>& vol,
+                                                bool bricked = false) {
   const GridSampler<T>& g = vol.grid;
   const VolumeClassifier& cls = *vol.cls;
   SimdGridLanes G;
@@ -358,6 +367,10 @@ TSUBU_AVX2_INLINE SimdGridLanes simd_grid_lanes(const VolumeView<T, UniformMap>&
   G.empty = reinterpret_cast<const int*>(vol.empty);
   G.entry_rows = cls.entry_rows();
   G.sh = vol.cells ? vol.cells->shift : 0;
+  G.bricks = bricked && std::is_same_v<T, float> ? vol.bricks : nullptr;
+  G.bbx = _mm256_set1_epi32(vol.brick_count.x), G.bby = _mm256_set1_epi32(vol.brick_count.y);
+  G.brick_is_macro = G.bricks && vol.cells && vol.empty && G.sh == MarchBricks::kShift &&
+                     vol.cells->bricks == vol.brick_count;
   G.pairs = std::is_same_v<T, float> && g.ox == 1;
   G.slab_x = g.dims.x > 1, G.slab_y = g.dims.y > 1, G.slab_z = g.dims.z > 1;
   return G;
@@ -392,6 +405,30 @@ TSUBU_AVX2_INLINE SimdSamplePosition simd_sample_position(const SimdLanes& L,
   return q;
 }
 
+// The first node of cells (ix, iy, iz) in MarchBricks (b: their bricks'
+// numbers): b kBrick + the node within the brick.
+TSUBU_AVX2_INLINE __m256i simd_brick_node(__m256i b, __m256i ix, __m256i iy, __m256i iz) {
+  const __m256i m = _mm256_set1_epi32(MarchBricks::kCells - 1);
+  const __m256i ly = _mm256_and_si256(iy, m);
+  const __m256i local = _mm256_add_epi32(
+      _mm256_add_epi32(_mm256_and_si256(ix, m),
+                       _mm256_add_epi32(_mm256_slli_epi32(ly, MarchBricks::kShift), ly)),
+      _mm256_mullo_epi32(_mm256_and_si256(iz, m),
+                         _mm256_set1_epi32(std::int32_t(MarchBricks::kSlice))));
+  return _mm256_add_epi32(
+      _mm256_mullo_epi32(b, _mm256_set1_epi32(std::int32_t(MarchBricks::kBrick))), local);
+}
+// The bricks' numbers of cells (ix, iy, iz), brick edges 2^sh cells, nbx x
+// nby bricks a layer.
+TSUBU_AVX2_INLINE __m256i simd_brick_of(__m256i ix, __m256i iy, __m256i iz, int sh, __m256i nbx,
+                                        __m256i nby) {
+  return _mm256_add_epi32(
+      _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(iz, sh), nby),
+                                          _mm256_srai_epi32(iy, sh)),
+                         nbx),
+      _mm256_srai_epi32(ix, sh));
+}
+
 TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGridLanes& G, __m256i k,
                                               __m256i tail) {
   SimdSampleAt p;
@@ -403,20 +440,23 @@ TSUBU_AVX2_INLINE SimdSampleAt simd_sample_at(const SimdLanes& L, const SimdGrid
   p.fy = simd_locate_axis(p.py, G.hiy, G.cmy, p.iy);
   p.fz = simd_locate_axis(p.pz, G.hiz, G.cmz, p.iz);
   p.empty = p.radius = _mm256_setzero_si256();
+  __m256i brick = _mm256_setzero_si256();
   if (G.empty) {
-    const int sh = G.sh;
-    const __m256i b = _mm256_add_epi32(
-        _mm256_mullo_epi32(_mm256_add_epi32(_mm256_mullo_epi32(_mm256_srai_epi32(p.iz, sh), G.nby),
-                                            _mm256_srai_epi32(p.iy, sh)),
-                           G.nbx),
-        _mm256_srai_epi32(p.ix, sh));
-    const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(G.empty, b, 1), G.byte);
+    brick = simd_brick_of(p.ix, p.iy, p.iz, G.sh, G.nbx, G.nby);
+    const __m256i e = _mm256_and_si256(_mm256_i32gather_epi32(G.empty, brick, 1), G.byte);
     p.radius = e;
     p.empty =
         _mm256_xor_si256(_mm256_cmpeq_epi32(e, _mm256_setzero_si256()), _mm256_set1_epi32(-1));
   }
-  p.base = _mm256_add_epi32(
-      p.ix, _mm256_add_epi32(_mm256_mullo_epi32(p.iy, G.sy), _mm256_mullo_epi32(p.iz, G.sz)));
+  if (G.bricks) {
+    // The macro-cell's number is the brick's where both are 16³ cells.
+    if (!G.brick_is_macro)
+      brick = simd_brick_of(p.ix, p.iy, p.iz, MarchBricks::kShift, G.bbx, G.bby);
+    p.base = simd_brick_node(brick, p.ix, p.iy, p.iz);
+  } else {
+    p.base = _mm256_add_epi32(
+        p.ix, _mm256_add_epi32(_mm256_mullo_epi32(p.iy, G.sy), _mm256_mullo_epi32(p.iz, G.sz)));
+  }
   return p;
 }
 
@@ -439,6 +479,32 @@ TSUBU_AVX2_INLINE void simd_prefetch_cells(const T* values, SimdLanes& L, __m256
     _mm_prefetch(q + line_y, _MM_HINT_T0);
     _mm_prefetch(q + line_z, _MM_HINT_T0);
     _mm_prefetch(q + line_yz, _MM_HINT_T0);
+  }
+}
+
+// simd_prefetch_cells for the bricked values (VolumeLayout::Bricked): the
+// cells `ahead` (object distance) on along the lanes' rays from p, located
+// as the march locates them (a node offset is no use across bricks), their 4
+// rows. Touches no value.
+TSUBU_AVX2_INLINE void simd_prefetch_bricks(const SimdGridLanes& G, const SimdLanes& L,
+                                            const SimdSampleAt& p, __m256 ahead) {
+  __m256i c[3];
+  simd_locate_axis(_mm256_add_ps(p.px, _mm256_mul_ps(ahead, simd_ldf(L.dx))), G.hix, G.cmx, c[0]);
+  simd_locate_axis(_mm256_add_ps(p.py, _mm256_mul_ps(ahead, simd_ldf(L.dy))), G.hiy, G.cmy, c[1]);
+  simd_locate_axis(_mm256_add_ps(p.pz, _mm256_mul_ps(ahead, simd_ldf(L.dz))), G.hiz, G.cmz, c[2]);
+  const __m256i at = simd_brick_node(
+      simd_brick_of(c[0], c[1], c[2], MarchBricks::kShift, G.bbx, G.bby), c[0], c[1], c[2]);
+  alignas(32) const float* q[8];
+  simd_lane_pointers(G.bricks, at, q);
+  // The rows (y + 1, z) and (y + 1, z + 1) end a float later than they start.
+  constexpr std::ptrdiff_t row = (MarchBricks::kRow + 1) * sizeof(float),
+                           slice = MarchBricks::kSlice * sizeof(float);
+  for (int l = 0; l < 8; ++l) {
+    const char* r = reinterpret_cast<const char*>(q[l]);
+    _mm_prefetch(r, _MM_HINT_T0);
+    _mm_prefetch(r + row, _MM_HINT_T0);
+    _mm_prefetch(r + slice, _MM_HINT_T0);
+    _mm_prefetch(r + slice + row, _MM_HINT_T0);
   }
 }
 
@@ -494,7 +560,9 @@ TSUBU_AVX2_INLINE __m256i simd_classify(const GridSampler<T>& g, const SimdGridL
   // Float values: the corner pairs (x, x + 1) by 64-bit loads where x has
   // two nodes or more (Zen 3 runs them faster than the gathers).
   if constexpr (std::is_same_v<T, float>) {
-    if (G.pairs)
+    if (G.bricks)
+      cell = simd_fetch_cell_pairs(G.bricks, p.base, MarchBricks::kRow, MarchBricks::kSlice);
+    else if (G.pairs)
       cell = simd_fetch_cell_pairs(g.values, p.base, g.oy, g.oz);
     else
       cell = simd_fetch_cell(g.values, p.base, ones, G.gox, G.goy, G.goz, true);

@@ -179,7 +179,10 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
                                 std::to_string(p.traits.macro_cell_voxels) + "³ cells)");
     if (const std::size_t b = p.traits.layout_copy_bytes; b > 0)
       stats.decisions.push_back(
-          label + ": values marched from a padded copy (slices one cache line longer, " +
+          label +
+          (p.traits.layout_bricked
+               ? ": values marched from a bricked copy (16³ cells a brick with their 17³ nodes, "
+               : ": values marched from a padded copy (slices one cache line longer, ") +
           (b >= (std::size_t(1) << 20) ? std::to_string((b + (std::size_t(1) << 19)) >> 20) + " MiB"
                                        : std::to_string((b + 512) >> 10) + " KiB") +
           ")");

@@ -1,6 +1,6 @@
-// VolumeLayout: the padded copy of a volume's values (lib/render/march_values.hpp)
-// holds the same values at its strides, and every renderer path draws the same
-// bytes from it as from the object's own array.
+// VolumeLayout: the padded and the bricked copies of a volume's values
+// (lib/render/march_values.hpp) hold the same values, and every renderer path
+// draws the same bytes from them as from the object's own array.
 #include <gtest/gtest.h>
 
 #include <cstdint>
@@ -8,6 +8,7 @@
 
 #include "render/march_values.hpp"
 #include "render/volume_drawable.hpp"
+#include "render/volume_simd.hpp"
 #include "tsubu/filter/analytic_volumes.hpp"
 #include "tsubu/render/framebuffer.hpp"
 #include "volume_test_util.hpp"
@@ -94,14 +95,15 @@ StructuredVolumeObject layout_volume(bool rectilinear) {
 
 struct Drawn {
   PassBuffer buffer{40, 40};
-  std::size_t copies = 0;
+  std::size_t copies = 0;  // padded
+  std::size_t bricks = 0;  // bricked
 };
 
 Drawn draw(const StructuredVolumeObject& v, VolumeLayout layout, detail::VolumeMode mode,
-           bool shaded, VolumeGradient gradient) {
+           bool shaded, VolumeGradient gradient, int macro_cell_voxels = 4) {
   VolumeRenderParams p;
   p.step_voxels = 0.6f;
-  p.macro_cell_voxels = 4;
+  p.macro_cell_voxels = macro_cell_voxels;
   p.layout = layout;
   p.gradient = gradient;
   p.transfer_function = TransferFunction(
@@ -126,6 +128,7 @@ Drawn draw(const StructuredVolumeObject& v, VolumeLayout layout, detail::VolumeM
   for (std::uint32_t pass = 0; pass < (mode == detail::VolumeMode::Stochastic ? 3u : 1u); ++pass)
     d->render_tile(TileContext{Tile{0, 0, 40, 40}, pass}, out.buffer);
   out.copies = cache->march_value_builds();
+  out.bricks = cache->march_brick_builds();
   return out;
 }
 
@@ -147,15 +150,28 @@ void expect_same_bytes_in_every_layout() {
                                       << c.shaded << ", gradient " << int(c.gradient));
       const Drawn given = draw(v, VolumeLayout::AsGiven, c.mode, c.shaded, c.gradient);
       const Drawn padded = draw(v, VolumeLayout::Padded, c.mode, c.shaded, c.gradient);
+      const Drawn bricked = draw(v, VolumeLayout::Bricked, c.mode, c.shaded, c.gradient);
       const Drawn automatic = draw(v, VolumeLayout::Auto, c.mode, c.shaded, c.gradient);
-      EXPECT_EQ(given.copies, 0u);
+      // Only the exact unshaded SIMD march of a uniform float grid reads bricks;
+      // everywhere else Bricked is Padded.
+      const bool bricks = std::is_same_v<T, float> && !rectilinear &&
+                          c.mode == detail::VolumeMode::Exact && !c.shaded &&
+                          detail::volume_simd_enabled();
+      EXPECT_EQ(given.copies + given.bricks, 0u);
       EXPECT_EQ(padded.copies, 1u);
-      EXPECT_EQ(automatic.copies, 1u);  // small: within Auto's budget
+      EXPECT_EQ(padded.bricks, 0u);
+      EXPECT_EQ(bricked.copies, bricks ? 0u : 1u);
+      EXPECT_EQ(bricked.bricks, bricks ? 1u : 0u);
+      // Small: within Auto's budget.
+      EXPECT_EQ(automatic.copies, bricks ? 0u : 1u);
+      EXPECT_EQ(automatic.bricks, bricks ? 1u : 0u);
       double drawn = 0.0;
       for (const glm::vec4& px : given.buffer.color) drawn += px.a;
       EXPECT_GT(drawn, 5.0);
       EXPECT_EQ(given.buffer.color, padded.buffer.color);
       EXPECT_EQ(given.buffer.depth, padded.buffer.depth);
+      EXPECT_EQ(given.buffer.color, bricked.buffer.color);
+      EXPECT_EQ(given.buffer.depth, bricked.buffer.depth);
       EXPECT_EQ(given.buffer.color, automatic.buffer.color);
     }
   }
@@ -175,6 +191,114 @@ TEST(VolumeLayout, SameBytesInEveryLayoutF32) {
 }
 TEST(VolumeLayout, SameBytesInEveryLayoutF64) {
   expect_same_bytes_in_every_layout<double>();
+}
+
+TEST(VolumeLayout, BricksHoldTheNodesOfTheirCells) {
+  // 37 x 18 x 17 nodes: 3 x 2 x 1 bricks, the last ones partly past the grid.
+  const glm::uvec3 dims(37, 18, 17);
+  const auto v = test::make_volume<float>(
+      dims, [](int i, int j, int k) { return double(i + 41 * j + 997 * k) + 0.25; });
+  ASSERT_TRUE(detail::MarchBricks::applies(v));
+  const detail::MarchBricks m(v, {});
+  using B = detail::MarchBricks;
+  EXPECT_EQ(m.bricks(), glm::ivec3(3, 2, 1));
+  EXPECT_EQ(m.bytes(), B::bytes_for(glm::ivec3(dims)));
+  EXPECT_EQ(m.bytes(), std::size_t(6 * B::kBrick) * sizeof(float));
+  const float* src = v.values.get_if<float>()->data();
+  // Every cell's 8 corners, read as the march reads them.
+  for (unsigned k = 0; k + 1 < dims.z; ++k)
+    for (unsigned j = 0; j + 1 < dims.y; ++j)
+      for (unsigned i = 0; i + 1 < dims.x; ++i) {
+        const glm::ivec3 b = glm::ivec3(i, j, k) / B::kCells, l = glm::ivec3(i, j, k) % B::kCells;
+        const float* c = m.data() + ((b.z * m.bricks().y + b.y) * m.bricks().x + b.x) * B::kBrick +
+                         l.x + l.y * B::kRow + l.z * B::kSlice;
+        for (int dz = 0; dz < 2; ++dz)
+          for (int dy = 0; dy < 2; ++dy)
+            for (int dx = 0; dx < 2; ++dx)
+              ASSERT_EQ(c[dx + dy * B::kRow + dz * B::kSlice], src[v.index(i + dx, j + dy, k + dz)])
+                  << i << " " << j << " " << k;
+      }
+  // Not bricked: other value types, a single-node axis.
+  EXPECT_FALSE(detail::MarchBricks::applies(layout_volume<double>(false)));
+  EXPECT_FALSE(detail::MarchBricks::applies(marschner_lobb(1)));
+  EXPECT_FALSE(detail::MarchBricks::applies(
+      test::make_volume<float>({9, 1, 9}, [](int, int, int) { return 1.0; })));
+}
+
+TEST(VolumeLayout, BricksCopiedOncePerData) {
+  auto v = marschner_lobb(20);
+  detail::MacroCellCache cache;
+  const auto a = cache.march_bricks(v, {});
+  StructuredVolumeObject shallow = v;
+  EXPECT_EQ(cache.march_bricks(shallow, {}), a);
+  EXPECT_EQ(cache.march_brick_builds(), 1u);
+  v.values = v.values.clone();
+  EXPECT_NE(cache.march_bricks(v, {}), a);
+  EXPECT_EQ(cache.march_brick_builds(), 2u);
+}
+
+// The bricked march against the object's array where cells and rays cross
+// brick edges: grids of one brick, of a brick and a node, of several partial
+// bricks; macro-cells the size of the bricks (whose number the march reuses),
+// smaller, larger, automatic, and no skipping; steps and views that put
+// samples on brick faces.
+TEST(VolumeLayout, BrickedSameBytesAcrossBrickEdges) {
+  if (!detail::volume_simd_enabled()) GTEST_SKIP() << "no SIMD march on this CPU";
+  for (const glm::uvec3 dims : {glm::uvec3(2, 2, 2), glm::uvec3(17, 17, 17), glm::uvec3(33, 20, 18),
+                                glm::uvec3(40, 31, 47)}) {
+    auto v = test::make_volume<float>(dims, [&](int i, int j, int k) {
+      const glm::vec3 p = (glm::vec3(i, j, k) + 0.5f) / glm::vec3(dims);
+      return double(marschner_lobb_value(2.0f * p - 1.0f));
+    });
+    for (const int mcv : {0, 4, 16, 32, -1}) {
+      for (const float step : {1.0f, 0.37f}) {
+        for (const glm::vec3 dir : {glm::vec3(1.0f, -1.6f, 0.9f), glm::vec3(0.0f, 0.0f, 1.0f),
+                                    glm::vec3(-0.3f, 1.0f, 0.05f)}) {
+          SCOPED_TRACE(testing::Message()
+                       << dims.x << "x" << dims.y << "x" << dims.z << ", macro-cells " << mcv
+                       << ", step " << step << ", view " << dir.x << " " << dir.y << " " << dir.z);
+          const auto frame = [&](VolumeLayout layout, std::size_t& bricks) {
+            VolumeRenderParams p;
+            p.step_voxels = step;
+            p.macro_cell_voxels = std::max(mcv, 0);
+            p.empty_space_skipping = mcv >= 0;
+            p.layout = layout;
+            p.transfer_function = TransferFunction(
+                {{0.0f, {0.0f, 0.0f, 0.6f}}, {0.5f, {0.1f, 0.9f, 0.2f}}, {1.0f, {1, 0.1f, 0}}},
+                {{0.0f, 0.0f},
+                 {0.45f, 0.0f},
+                 {0.5f, 0.4f},
+                 {0.55f, 0.0f},
+                 {0.8f, 0.0f},
+                 {1.0f, 0.9f}});
+            p.transfer_function.set_range(0.0f, 1.0f);
+            Camera c = Camera::look_at_bounds(v.bounds(), dir, 40, 40, 30.0f);
+            if (std::abs(dir.z) > 0.9f) c.up = {0, 1, 0};
+            const CameraFrame cam(c);
+            FrameContext f;
+            f.camera = &cam;
+            auto cache = std::make_shared<detail::MacroCellCache>();
+            const auto d = detail::make_volume_drawable(Object(v), p, detail::VolumeMode::Exact, f,
+                                                        *cache, "test");
+            PassBuffer out(40, 40);
+            d->render_tile(TileContext{Tile{0, 0, 40, 40}, 0}, out);
+            bricks = cache->march_brick_builds();
+            return out;
+          };
+          std::size_t none = 0, one = 0;
+          const PassBuffer given = frame(VolumeLayout::AsGiven, none);
+          const PassBuffer bricked = frame(VolumeLayout::Bricked, one);
+          EXPECT_EQ(none, 0u);
+          EXPECT_EQ(one, 1u);
+          double drawn = 0.0;
+          for (const glm::vec4& px : given.color) drawn += px.a;
+          EXPECT_GT(drawn, 0.1);
+          EXPECT_EQ(given.color, bricked.color);
+          EXPECT_EQ(given.depth, bricked.depth);
+        }
+      }
+    }
+  }
 }
 
 // Auto keeps the object's array where no stride needs padding (no copy).
@@ -201,12 +325,20 @@ TEST(VolumeLayout, TheCopyIsReported) {
     for (const std::string& d : test::render_once(s).stats.decisions) all += d + "\n";
     return all;
   };
-  EXPECT_NE(decisions(VolumeLayout::Auto)
+  EXPECT_NE(decisions(VolumeLayout::Padded)
                 .find("values marched from a padded copy (slices one "
                       "cache line longer, 81 KiB)"),
             std::string::npos)
-      << decisions(VolumeLayout::Auto);
-  EXPECT_EQ(decisions(VolumeLayout::AsGiven).find("padded copy"), std::string::npos);
+      << decisions(VolumeLayout::Padded);
+  EXPECT_EQ(decisions(VolumeLayout::AsGiven).find("copy"), std::string::npos);
+  // 2 x 2 x 2 bricks of 4928 floats: 157696 bytes.
+  if (detail::volume_simd_enabled()) {
+    EXPECT_NE(decisions(VolumeLayout::Auto)
+                  .find("values marched from a bricked copy (16³ cells a brick with their 17³ "
+                        "nodes, 154 KiB)"),
+              std::string::npos)
+        << decisions(VolumeLayout::Auto);
+  }
 }
 
 TEST(VolumeLayout, UnknownLayoutIsAnError) {

@@ -42,9 +42,11 @@ struct DrawableTraits {
   // Skips empty space (macro-cells whose transfer function is transparent).
   bool skips_empty_space = false;
   int macro_cell_voxels = 0;  // the brick edge in cells, when it skips empty space
-  // Bytes of the renderer's padded copy of the values it marches
-  // (VolumeLayout); 0: it reads the object's own array.
+  // Bytes of the renderer's copy of the values it marches (VolumeLayout):
+  // padded, or in bricks when layout_bricked; 0: it reads the object's own
+  // array.
   std::size_t layout_copy_bytes = 0;
+  bool layout_bricked = false;
 };
 
 // Everything fixed for one frame.

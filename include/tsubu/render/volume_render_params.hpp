@@ -37,8 +37,10 @@ enum class VolumeGradient : std::uint8_t {
 // How the marches read a volume's values. Never changes the image, only the
 // time and memory (docs/structured_volumes.md, "Layout").
 enum class VolumeLayout : std::uint8_t {
-  // Padded where the object's array would put consecutive slices (or rows) in
-  // the same few cache sets and the copy takes at most 512 MiB; else AsGiven.
+  // Bricked where it applies (the exact, unshaded SIMD march of float values
+  // on a uniform grid) and its copy takes at most 512 MiB; else Padded where
+  // the object's array would put consecutive slices (or rows) in the same few
+  // cache sets and the copy takes at most 512 MiB; else AsGiven.
   Auto,
   // The object's own array: no memory (and no copy per frame for data that
   // gets a new array every frame).
@@ -48,6 +50,14 @@ enum class VolumeLayout : std::uint8_t {
   // longer: about the volume's size once more. The 256³ float benchmark
   // frame was 6-14% faster (docs). Where no stride needs it, AsGiven.
   Padded,
+  // For the exact, unshaded SIMD march of float values on a uniform grid
+  // with two nodes or more on every axis: a copy, made once per data and
+  // cached with the renderer, in bricks of 16³ cells, each holding its 17³
+  // nodes (the far faces repeated), so that a cell's 8 corners lie within
+  // about 1.2 KiB: about 1.2 times the volume's size. The 256³ float
+  // benchmark frame was ~10% faster than Padded (docs). Anything else (shaded,
+  // stochastic, other value types or grids) marches as Padded.
+  Bricked,
 };
 
 struct VolumeRenderParams {
