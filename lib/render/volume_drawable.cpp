@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <limits>
+#include <optional>
 #include <variant>
 #include <vector>
 
@@ -35,6 +36,10 @@ struct VolumeFrame {
   std::shared_ptr<const NodeGradients> gradients;  // shaded, VolumeGradient::NodeDifferences
   std::shared_ptr<const MarchValues> values;       // VolumeLayout::Padded (else the object's)
   std::shared_ptr<const MarchBricks> bricks;       // VolumeLayout::Bricked (the SIMD march's)
+  // Bricked applies: the bricks are made by begin_passes (the tiles' march
+  // reads them; an exact composite, which traces the object's array, never
+  // pays for them). Holds the volume (shallow: its values are shared).
+  std::optional<StructuredVolumeObject> brick_source;
   glm::mat4 inv_model{1.0f};
   Bounds box;  // object space, single-node axes one voxel thick
   bool shaded = false;
@@ -66,10 +71,6 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     view_.model = f_.frame.model;
     view_.normal_matrix = glm::transpose(glm::inverse(glm::mat3(f_.frame.model)));
     view_.node_gradients = f_.gradients.get();
-    if (f_.bricks) {
-      view_.bricks = f_.bricks->data();
-      view_.brick_count = f_.bricks->bricks();
-    }
     owner_ = cache.weak_from_this();
     // The SIMD march: exact, uniform grids, node indices in int32.
     simd_ = f_.simd && f_.mode == VolumeMode::Exact && std::is_same_v<Map, UniformMap> &&
@@ -84,6 +85,11 @@ class VolumeDrawable final : public Drawable, public RayTraversable {
     const std::size_t pixels =
         std::size_t(f_.frame.camera->width) * std::size_t(f_.frame.camera->height);
     auto cache = owner_.lock();
+    if (cache && f_.brick_source && !f_.bricks) {
+      f_.bricks = cache->march_bricks(*f_.brick_source, threading);
+      view_.bricks = f_.bricks->data();
+      view_.brick_count = f_.bricks->bricks();
+    }
     if (cache && !store_.data && f_.mode == VolumeMode::Stochastic && f_.params.share_march &&
         passes > 1 && !f_.cls.all_transparent() && pixels <= 4096u * 4096u &&
         pixels * passes <= (std::size_t(1) << 25))
@@ -497,7 +503,9 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
     f.gradients = cache.node_gradients(*vol, frame.threading);
   // Bricked: only the exact, unshaded SIMD march of a uniform grid reads the
   // bricks (the shaded gradients' stencil and the scalar marches read
-  // strided values), so anything else takes the Padded rule below.
+  // strided values), so anything else takes the Padded rule below. The bricks
+  // are made in begin_passes, when the compositor draws the volume's tiles;
+  // until then (and in an exact composite) the grid is the object's array.
   constexpr std::size_t kCopyLimit = std::size_t(512) << 20;
   const bool bricked =
       (params.layout == VolumeLayout::Bricked || params.layout == VolumeLayout::Auto) &&
@@ -506,7 +514,7 @@ std::unique_ptr<Drawable> make_volume_drawable(const Object& object,
       (params.layout == VolumeLayout::Bricked ||
        MarchBricks::bytes_for(glm::ivec3(vol->dims)) <= kCopyLimit);
   if (bricked) {
-    f.bricks = cache.march_bricks(*vol, frame.threading);
+    f.brick_source = *vol;
   } else if (params.layout != VolumeLayout::AsGiven && !f.cls.all_transparent()) {
     const std::size_t element = size_of(vol->values.type());
     const NodeStrides padded = padded_strides(dims, element);

@@ -177,15 +177,6 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
     if (p.traits.skips_empty_space)
       stats.decisions.push_back(label + ": empty space skipped (transparent macro-cells of " +
                                 std::to_string(p.traits.macro_cell_voxels) + "³ cells)");
-    if (const std::size_t b = p.traits.layout_copy_bytes; b > 0)
-      stats.decisions.push_back(
-          label +
-          (p.traits.layout_bricked
-               ? ": values marched from a bricked copy (16³ cells a brick with their 17³ nodes, "
-               : ": values marched from a padded copy (slices one cache line longer, ") +
-          (b >= (std::size_t(1) << 20) ? std::to_string((b + (std::size_t(1) << 19)) >> 20) + " MiB"
-                                       : std::to_string((b + 512) >> 10) + " KiB") +
-          ")");
     drawables.push_back(std::move(p));
   }
   stats.prepare_ms = ms_since(t_prep);
@@ -264,6 +255,20 @@ RenderResult StochasticRenderingCompositor::exec(const Scene& scene) const {
       p.drawable->begin_passes(passes, options_.threading);
       raster.push_back(p.drawable.get());
     }
+  }
+  // The copies the drawables march (a volume's layout), once begin_passes has
+  // made those that only the tiles read.
+  for (const Prepared& p : drawables) {
+    const DrawableTraits t = p.drawable->traits();
+    if (const std::size_t b = t.layout_copy_bytes; b > 0)
+      stats.decisions.push_back(
+          p.label +
+          (t.layout_bricked
+               ? ": values marched from a bricked copy (16³ cells a brick with their 17³ nodes, "
+               : ": values marched from a padded copy (slices one cache line longer, ") +
+          (b >= (std::size_t(1) << 20) ? std::to_string((b + (std::size_t(1) << 19)) >> 20) + " MiB"
+                                       : std::to_string((b + 512) >> 10) + " KiB") +
+          ")");
   }
   stats.prepare_ms += ms_since(t_begin);
 

@@ -125,7 +125,9 @@ Drawn draw(const StructuredVolumeObject& v, VolumeLayout layout, detail::VolumeM
   auto cache = std::make_shared<detail::MacroCellCache>();
   const auto d = detail::make_volume_drawable(Object(v), p, mode, f, *cache, "test");
   Drawn out;
-  for (std::uint32_t pass = 0; pass < (mode == detail::VolumeMode::Stochastic ? 3u : 1u); ++pass)
+  const std::uint32_t passes = mode == detail::VolumeMode::Stochastic ? 3u : 1u;
+  d->begin_passes(passes, {});  // where the compositor would: the bricks are made here
+  for (std::uint32_t pass = 0; pass < passes; ++pass)
     d->render_tile(TileContext{Tile{0, 0, 40, 40}, pass}, out.buffer);
   out.copies = cache->march_value_builds();
   out.bricks = cache->march_brick_builds();
@@ -281,6 +283,7 @@ TEST(VolumeLayout, BrickedSameBytesAcrossBrickEdges) {
             const auto d = detail::make_volume_drawable(Object(v), p, detail::VolumeMode::Exact, f,
                                                         *cache, "test");
             PassBuffer out(40, 40);
+            d->begin_passes(1, {});
             d->render_tile(TileContext{Tile{0, 0, 40, 40}, 0}, out);
             bricks = cache->march_brick_builds();
             return out;
@@ -339,6 +342,17 @@ TEST(VolumeLayout, TheCopyIsReported) {
               std::string::npos)
         << decisions(VolumeLayout::Auto);
   }
+  // An exact composite traces the object's array: no bricks are made.
+  VolumeRenderParams p;
+  Camera c = Camera::look_at_bounds(v.bounds(), {1.0f, -1.6f, 0.9f}, 24, 24, 30.0f);
+  Scene s = test::volume_scene(v, std::make_shared<RayCastingRenderer>(p), c);
+  RenderOptions o;
+  o.mode = RenderMode::Exact;
+  o.threading.threads = 1;
+  std::string all;
+  for (const std::string& d : render(s, o).stats.decisions) all += d + "\n";
+  EXPECT_NE(all.find("mode exact"), std::string::npos) << all;
+  EXPECT_EQ(all.find("copy"), std::string::npos) << all;
 }
 
 TEST(VolumeLayout, UnknownLayoutIsAnError) {

@@ -55,7 +55,9 @@ enum class VolumeLayout : std::uint8_t {
   // cached with the renderer, in bricks of 16³ cells, each holding its 17³
   // nodes (the far faces repeated), so that a cell's 8 corners lie within
   // about 1.2 KiB: about 1.2 times the volume's size. The 256³ float
-  // benchmark frame was ~10% faster than Padded (docs). Anything else (shaded,
+  // benchmark frame was ~10% faster than Padded (docs). The copy is made when
+  // the volume's tiles are first drawn; an exact composite (RenderMode::Exact,
+  // Hybrid) traces the object's array instead. Anything else (shaded,
   // stochastic, other value types or grids) marches as Padded.
   Bricked,
 };
