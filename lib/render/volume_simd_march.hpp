@@ -24,8 +24,9 @@
 // simd_flush_hits: only the opacity decides termination, and each ray's w c are added in sample
 // order). VolumeSimd.* in tests/render/volume_simd_test.cpp compare the two paths byte for byte.
 //
-// The round's pieces (set-up, fetch, classification, compositing, leaps) are in
-// volume_simd_round.hpp; this file puts them together into the two marches.
+// The round's pieces (fetch, classification, compositing, leaps) are in
+// volume_simd_round.hpp (the lanes' state and hand-overs in volume_simd_lanes.hpp); this
+// file puts them together into the two marches.
 #pragma once
 
 #include <immintrin.h>
